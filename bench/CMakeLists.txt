@@ -1,0 +1,11 @@
+# Every bench/<name>.cc is a benchmark program bench_<name> (Google Benchmark or a table printer).
+file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+foreach(source IN LISTS bench_sources)
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(bench_${name} ${source})
+  target_link_libraries(bench_${name} PRIVATE robotd_navigation robotd_perception robotd_drivers robotd_core
+                        benchmark::benchmark)
+  target_include_directories(bench_${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(bench_${name} PRIVATE ROBOTD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             ROBOTD_OPENCV_DATA_DIR="${ROBOTD_OPENCV_DATA_DIR}")
+endforeach()

@@ -1,0 +1,82 @@
+#pragma once
+// Typed, validated access to a TOML configuration. Every read names its key, so every error can
+// name the file, the line and the key: "robotd.toml:12:1: camera.rate_hz: must be in [1, 240],
+// got 500". Keys that nothing read are reported as unknown (typos must not pass silently).
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <toml++/toml.h>
+
+namespace robotd {
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class ConfigDocument;
+
+// A view of one table of a ConfigDocument. Cheap to copy; the document must outlive it.
+class ConfigSection {
+ public:
+  ConfigSection(ConfigDocument* doc, const toml::table* table, std::string path);
+
+  bool Has(std::string_view key) const;
+  double Number(std::string_view key, double fallback, double min, double max);
+  int64_t Integer(std::string_view key, int64_t fallback, int64_t min, int64_t max);
+  bool Bool(std::string_view key, bool fallback);
+  std::string String(std::string_view key, std::string fallback);
+  // A string that must be one of `allowed`.
+  std::string Choice(std::string_view key, std::string fallback, const std::vector<std::string>& allowed);
+  std::vector<double> NumberArray(std::string_view key, std::vector<double> fallback);
+  // A sub-table; an empty section when absent, an error when the key holds something else.
+  ConfigSection Section(std::string_view key);
+  // Marks a key as known without reading it (e.g. the section of a driver that is not selected).
+  void Ignore(std::string_view key);
+  // The dotted name of a key in this section, e.g. "camera.rate_hz".
+  std::string KeyPath(std::string_view key) const;
+  // Throws a ConfigError located at `key` (or at the section when the key is absent).
+  [[noreturn]] void Fail(std::string_view key, const std::string& problem) const;
+
+ private:
+  const toml::node* Find(std::string_view key);
+  ConfigDocument* doc_;
+  const toml::table* table_;  // nullptr for an absent section
+  std::string path_;
+};
+
+class ConfigDocument {
+ public:
+  // Parses a file; a syntax error becomes a ConfigError naming the file, line and column.
+  static ConfigDocument Load(const std::filesystem::path& file);
+  static ConfigDocument Parse(std::string_view text, std::string source_name);
+
+  ConfigDocument(ConfigDocument&&) noexcept = default;
+  ConfigDocument& operator=(ConfigDocument&&) noexcept = default;
+
+  ConfigSection Root();
+  const std::string& SourceName() const { return source_name_; }
+  // Throws for the first key that no reader asked for, listing the known keys of its table.
+  void RejectUnknownKeys() const;
+  // Every leaf as "dotted.key" -> value text, to tell which keys changed between two loads.
+  std::map<std::string, std::string> Flatten() const;
+
+ private:
+  friend class ConfigSection;
+  ConfigDocument(toml::table table, std::string source_name);
+  std::string Where(const toml::node* node) const;
+  void MarkUsed(const std::string& dotted_key) { used_->insert(dotted_key); }
+
+  std::unique_ptr<toml::table> table_;
+  std::string source_name_;
+  std::unique_ptr<std::set<std::string>> used_;
+};
+
+}  // namespace robotd

@@ -1,0 +1,33 @@
+#pragma once
+// The devices the daemon owns, built from configuration. Which implementation sits behind each
+// interface (real hardware, the simulated world, a replay) is decided here and nowhere above.
+#include <memory>
+
+#include "core/clock.h"
+#include "core/config_reader.h"
+#include "drivers/base.h"
+#include "drivers/camera.h"
+#include "drivers/heading.h"
+#include "drivers/pan_tilt.h"
+
+namespace robotd::drivers {
+
+struct DriverSet {
+  std::shared_ptr<Clock> clock;       // the time all drivers of this set share
+  std::unique_ptr<Camera> camera;     // never null
+  std::unique_ptr<PanTilt> pan_tilt;  // null when [ptu] driver = "none"
+  std::unique_ptr<Base> base;         // null when [base] driver = "none"
+  std::unique_ptr<Heading> heading;   // null when [heading] driver = "none"
+};
+
+// Reads and validates [camera], [ptu], [base], [heading] (and the sections the chosen drivers
+// need) and constructs the drivers without touching any device: Open() does that.
+DriverSet MakeDrivers(ConfigSection root);
+
+// The driver names each section accepts, for documentation and error messages.
+const std::vector<std::string>& CameraDriverNames();
+const std::vector<std::string>& PanTiltDriverNames();
+const std::vector<std::string>& BaseDriverNames();
+const std::vector<std::string>& HeadingDriverNames();
+
+}  // namespace robotd::drivers

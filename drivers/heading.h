@@ -1,0 +1,22 @@
+#pragma once
+// The robot's yaw in a world-fixed frame, for aligning panoramas (ALV homing needs an external
+// compass reference, thesis ch. 4): from odometry, a simulated compass or a magnetic compass.
+#include <optional>
+#include <string>
+
+#include "drivers/device_health.h"
+
+namespace robotd::drivers {
+
+class Heading {
+ public:
+  virtual ~Heading() = default;
+  virtual std::string Kind() const = 0;
+  virtual void Open() = 0;
+  virtual void Close() = 0;
+  // Yaw in radians, counter-clockwise; nullopt when no reading is available now.
+  virtual std::optional<double> YawRad() = 0;
+  virtual DeviceHealth Health() const = 0;
+};
+
+}  // namespace robotd::drivers

@@ -1,0 +1,42 @@
+include(GoogleTest)
+
+# One test program per area: every tests/<area>/*_test.cc is compiled into robotd_<area>_tests.
+# Labels let the sanitizer runs pick what they need: "threads" marks the areas with concurrency,
+# which also run under ThreadSanitizer.
+function(robotd_test_area area)
+  cmake_parse_arguments(ARG "" "" "DEPS;LABELS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*_test.cc)
+  if(NOT sources)
+    return()
+  endif()
+  file(GLOB support CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/support/*.cc)
+  set(target robotd_${area}_tests)
+  add_executable(${target} ${sources} ${support})
+  target_link_libraries(${target} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${target} PRIVATE
+    ROBOTD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ROBOTD_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    ROBOTD_OPENCV_DATA_DIR="${ROBOTD_OPENCV_DATA_DIR}")
+  gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS "${area};${ARG_LABELS}" TIMEOUT 300)
+endfunction()
+
+robotd_test_area(core DEPS robotd_core LABELS threads)
+robotd_test_area(drivers DEPS robotd_drivers LABELS threads)
+robotd_test_area(perception DEPS robotd_perception)
+robotd_test_area(navigation DEPS robotd_navigation)
+robotd_test_area(daemon DEPS robotd_daemon_lib LABELS threads)
+robotd_test_area(integration DEPS robotd_daemon_lib LABELS threads)
+if(TARGET robotd_integration_tests)
+  add_dependencies(robotd_integration_tests robotd robotctl)
+endif()
+
+# The shipped unit file must pass systemd's own checks.
+find_program(SYSTEMD_ANALYZE systemd-analyze)
+if(SYSTEMD_ANALYZE)
+  add_test(NAME systemd_unit_verify
+           COMMAND ${CMAKE_COMMAND} -DANALYZE=${SYSTEMD_ANALYZE} -DUNIT=${PROJECT_SOURCE_DIR}/systemd/robotd.service
+                   -DROBOTD=$<TARGET_FILE:robotd> -P ${CMAKE_CURRENT_SOURCE_DIR}/verify_unit.cmake)
+  set_tests_properties(systemd_unit_verify PROPERTIES LABELS "systemd")
+endif()
