@@ -76,6 +76,12 @@ spdlog::level::level_enum CurrentLogLevel() {
   return state.level;
 }
 
+void FlushLogs() {
+  LoggingState& state = State();
+  std::lock_guard lock(state.mutex);
+  for (auto& logger : state.loggers) logger->flush();
+}
+
 std::shared_ptr<spdlog::logger> Logger(std::string_view subsystem) {
   LoggingState& state = State();
   std::lock_guard lock(state.mutex);

@@ -20,6 +20,8 @@ spdlog::level::level_enum CurrentLogLevel();
 std::shared_ptr<spdlog::logger> Logger(std::string_view subsystem);
 // "trace", "debug", "info", "warn", "error", "critical", "off"; nullopt for anything else.
 std::optional<spdlog::level::level_enum> ParseLogLevel(std::string_view name);
+// Flushes every subsystem logger (before exit).
+void FlushLogs();
 // True when stderr is connected to the journal (systemd sets JOURNAL_STREAM).
 bool RunningUnderJournal();
 

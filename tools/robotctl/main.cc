@@ -1,1 +1,175 @@
-int main() { return 0; }
+// robotctl: the command-line client of robotd. Human-readable output by default, --json for
+// scripts. Exit status: 0 success, 1 the daemon refused or the goal failed, 2 usage error,
+// 3 the daemon could not be reached.
+#include <cstdlib>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "daemon/client.h"
+#include "daemon/runtime_paths.h"
+#include "tools/robotctl/status_text.h"
+
+namespace {
+
+using nlohmann::json;
+using std::chrono::milliseconds;
+
+constexpr int kRefused = 1;
+constexpr int kUnreachable = 3;
+
+struct Options {
+  std::string socket;
+  bool json_output = false;
+  double timeout_s = 5;
+};
+
+std::filesystem::path SocketPath(const Options& options) {
+  if (!options.socket.empty()) return options.socket;
+  if (const char* env = std::getenv("ROBOTD_SOCKET"); env != nullptr && env[0] != '\0') return env;
+  return robotd::DefaultSocketPath();
+}
+
+milliseconds Timeout(double seconds) { return milliseconds(static_cast<int64_t>(seconds * 1000)); }
+
+// Prints the reply's result (or error) and returns the exit status.
+int Report(const json& reply, const Options& options, const std::function<std::string(const json&)>& text) {
+  if (options.json_output) {
+    std::cout << reply.dump() << "\n";
+  } else if (reply.value("ok", false)) {
+    const std::string rendered = text(reply["result"]);
+    if (!rendered.empty()) std::cout << rendered << (rendered.back() == '\n' ? "" : "\n");
+  }
+  if (!reply.value("ok", false)) {
+    std::cerr << "robotctl: " << reply["error"].value("code", "error") << ": " << reply["error"].value("message", "")
+              << "\n";
+    return kRefused;
+  }
+  return 0;
+}
+
+// Follows one goal's "nav" events until it ends; returns the exit status.
+int WaitForGoal(robotd::Client& client, uint64_t goal_id, const Options& options, double wait_s) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
+  while (std::chrono::steady_clock::now() < deadline) {
+    auto message = client.NextMessage(milliseconds(200));
+    if (!message || message->value("event", "") != "nav") continue;
+    const json& data = (*message)["data"];
+    if (data.value("goal_id", uint64_t{0}) != goal_id) continue;
+    if (options.json_output) {
+      std::cout << message->dump() << std::endl;
+    } else {
+      std::cout << robotctl::EventText(*message) << std::endl;
+    }
+    const std::string state = data.value("state", "");
+    if (state == "succeeded") return 0;
+    if (state == "failed" || state == "cancelled") return kRefused;
+  }
+  std::cerr << "robotctl: goal " << goal_id << " did not end within " << wait_s << " s (it keeps running)\n";
+  return kRefused;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"robotctl: control and watch robotd"};
+  app.require_subcommand(1);
+  Options options;
+  app.add_option("--socket", options.socket, "daemon socket (default: $ROBOTD_SOCKET, else the daemon's default)");
+  app.add_flag("--json", options.json_output, "print the daemon's JSON replies and events, one per line");
+  app.add_option("--timeout", options.timeout_s, "seconds to wait for a reply")->capture_default_str();
+
+  auto* status = app.add_subcommand("status", "show the daemon's state");
+  auto* commands = app.add_subcommand("commands", "list the daemon's commands");
+
+  auto* go = app.add_subcommand("goto", "drive to a map node");
+  std::string node;
+  bool wait = false;
+  double wait_s = 600;
+  go->add_option("node", node, "destination node")->required();
+  go->add_flag("--wait", wait, "follow the goal's progress until it ends (exit 1 unless it succeeds)");
+  go->add_option("--wait-timeout", wait_s, "seconds --wait waits at most")->capture_default_str();
+
+  auto* cancel = app.add_subcommand("cancel", "cancel a goal");
+  uint64_t goal_id = 0;
+  cancel->add_option("goal_id", goal_id, "id printed by goto")->required();
+
+  auto* watch = app.add_subcommand("watch", "print events of streams (stats, nav, detections) until interrupted");
+  std::vector<std::string> streams;
+  int64_t count = -1;
+  double duration_s = -1;
+  watch->add_option("streams", streams, "streams to watch")->required();
+  watch->add_option("--count", count, "stop after this many events");
+  watch->add_option("--duration", duration_s, "stop after this many seconds");
+
+  auto* shutdown = app.add_subcommand("shutdown", "stop the daemon (if its configuration allows)");
+
+  auto* call = app.add_subcommand("call", "send any command with JSON arguments");
+  std::string call_cmd, call_args = "{}";
+  call->add_option("cmd", call_cmd, "command name")->required();
+  call->add_option("args", call_args, "arguments as a JSON object");
+
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    robotd::Client client(SocketPath(options));
+    const milliseconds timeout = Timeout(options.timeout_s);
+    if (*status) return Report(client.Call("status", json::object(), timeout), options, robotctl::StatusText);
+    if (*commands) {
+      return Report(client.Call("help", json::object(), timeout), options, [](const json& list) {
+        std::string text;
+        for (const json& command : list) {
+          text += command.value("cmd", "") + "  " + command.value("help", "") + "\n";
+          for (const json& arg : command["args"]) {
+            text += "    " + arg.value("name", "") + " (" + arg.value("type", "") +
+                    (arg.value("required", false) ? ", required" : "") + "): " + arg.value("help", "") + "\n";
+          }
+        }
+        return text;
+      });
+    }
+    if (*go) {
+      const json reply = client.Call("goto", {{"node", node}}, timeout);
+      const int rc = Report(reply, options, [](const json& result) {
+        return "goal " + std::to_string(result.value("goal_id", 0)) + " to \"" + result.value("node", "") + "\" accepted";
+      });
+      if (rc != 0 || !wait) return rc;
+      return WaitForGoal(client, reply["result"]["goal_id"].get<uint64_t>(), options, wait_s);
+    }
+    if (*cancel) {
+      return Report(client.Call("cancel", {{"goal_id", goal_id}}, timeout), options, [](const json& result) {
+        return "cancel of goal " + std::to_string(result.value("goal_id", 0)) + " requested";
+      });
+    }
+    if (*watch) {
+      const int rc = Report(client.Call("subscribe", {{"streams", streams}}, timeout), options,
+                            [](const json&) { return std::string(); });
+      if (rc != 0) return rc;
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration_s);
+      for (int64_t seen = 0; count < 0 || seen < count;) {
+        if (duration_s >= 0 && std::chrono::steady_clock::now() >= deadline) break;
+        auto message = client.NextMessage(milliseconds(200));
+        if (!message || !message->contains("event")) continue;
+        std::cout << (options.json_output ? message->dump() : robotctl::EventText(*message)) << std::endl;
+        ++seen;
+      }
+      return 0;
+    }
+    if (*shutdown) {
+      return Report(client.Call("shutdown", json::object(), timeout), options,
+                    [](const json&) { return std::string("robotd is shutting down"); });
+    }
+    if (*call) {
+      json args = json::parse(call_args, nullptr, false);
+      if (args.is_discarded() || !args.is_object()) {
+        std::cerr << "robotctl: call: arguments must be a JSON object, got: " << call_args << "\n";
+        return 2;
+      }
+      return Report(client.Call(call_cmd, args, timeout), options, [](const json& result) { return result.dump(2); });
+    }
+  } catch (const robotd::ClientError& error) {
+    std::cerr << "robotctl: " << error.what() << "\n";
+    return kUnreachable;
+  }
+  return 2;
+}

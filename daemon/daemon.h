@@ -1,0 +1,68 @@
+#pragma once
+// The robotd process: owns the drivers, every thread (server, scheduler, navigator) and all
+// shared state, and wires the commands of the protocol to them.
+#include <atomic>
+#include <chrono>
+#include <memory>
+#include <mutex>
+
+#include "daemon/command_registry.h"
+#include "daemon/daemon_config.h"
+#include "daemon/event_hub.h"
+#include "daemon/navigator.h"
+#include "daemon/scheduler.h"
+#include "daemon/server.h"
+
+namespace robotd {
+
+inline constexpr const char* kVersion = "0.1.0";
+
+class Daemon {
+ public:
+  Daemon(LoadedConfig loaded, ConfigOverrides overrides);
+  ~Daemon();
+  Daemon(const Daemon&) = delete;
+  Daemon& operator=(const Daemon&) = delete;
+
+  // Binds the socket (throws ServerError), opens the drivers (a failing device is reported and
+  // retried, not fatal) and starts the threads.
+  void Start();
+  // Stops threads and devices in order: the base is stopped first. Idempotent.
+  void Stop();
+  // Thread-safe; Run loops (main.cc) poll stop_requested().
+  void RequestStop() { stop_requested_.store(true); }
+  bool stop_requested() const { return stop_requested_.load(); }
+  // SIGHUP: re-reads the configuration file; applies what can change live (log level) and names
+  // the keys that need a restart. A broken file is reported and the running configuration kept.
+  void Reload();
+  // Called periodically by the main loop: feeds the systemd watchdog while every loop makes
+  // progress, and publishes the "stats" stream.
+  void Tick();
+  // True when every thread beat within `max_age_s`.
+  bool Healthy(double max_age_s) const;
+  nlohmann::json Status() const;
+
+ private:
+  void RegisterCommands();
+  void OpenDrivers();
+  void CloseDrivers();
+  nlohmann::json StatsJson() const;
+  nlohmann::json DriversJson() const;
+
+  DaemonConfig config_;
+  ConfigOverrides overrides_;
+  drivers::DriverSet drivers_;
+  EventHub events_;
+  CommandRegistry commands_;
+  std::unique_ptr<Server> server_;
+  std::unique_ptr<Scheduler> scheduler_;
+  std::unique_ptr<Navigator> navigator_;
+  std::chrono::steady_clock::time_point started_;
+  std::chrono::steady_clock::time_point last_stats_;
+  std::chrono::steady_clock::time_point last_watchdog_;
+  std::optional<std::chrono::microseconds> watchdog_interval_;
+  std::atomic<bool> stop_requested_{false};
+  bool running_ = false;
+};
+
+}  // namespace robotd

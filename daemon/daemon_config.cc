@@ -1,0 +1,63 @@
+#include "daemon/daemon_config.h"
+
+#include "core/logging.h"
+#include "daemon/runtime_paths.h"
+
+namespace robotd {
+namespace {
+
+const std::vector<std::string> kLogLevels = {"trace", "debug", "info", "warn", "error", "critical", "off"};
+
+}  // namespace
+
+LoadedConfig LoadConfig(const std::filesystem::path& path, const ConfigOverrides& overrides) {
+  ConfigDocument doc = ConfigDocument::Load(path);
+  ConfigSection root = doc.Root();
+  LoadedConfig loaded;
+  DaemonConfig& config = loaded.config;
+  config.config_path = std::filesystem::absolute(path);
+
+  ConfigSection daemon = root.Section("daemon");
+  const std::string socket = daemon.String("socket", "");
+  config.server.socket_path = socket.empty() ? DefaultSocketPath() : std::filesystem::path(socket);
+  const std::string data_dir = daemon.String("data_dir", "");
+  config.data_dir = data_dir.empty() ? DefaultDataDir() : std::filesystem::path(data_dir);
+  config.log_level = daemon.Choice("log_level", "info", kLogLevels);
+  config.allow_shutdown = daemon.Bool("allow_shutdown", true);
+  config.server.max_clients = static_cast<size_t>(daemon.Integer("max_clients", 64, 1, 4096));
+  config.server.max_line_bytes = static_cast<size_t>(daemon.Integer("max_line_bytes", 64 * 1024, 256, 16 << 20));
+
+  ConfigSection scheduler = root.Section("scheduler");
+  config.scheduler.frame_budget_ms = scheduler.Number("frame_budget_ms", 0, 0, 10000);
+  config.stats_period_s = scheduler.Number("stats_period_s", 1.0, 0.05, 3600);
+
+  loaded.drivers = drivers::MakeDrivers(root);
+  doc.RejectUnknownKeys();
+  config.flattened = doc.Flatten();
+
+  if (overrides.socket_path) config.server.socket_path = *overrides.socket_path;
+  if (overrides.data_dir) config.data_dir = *overrides.data_dir;
+  if (overrides.log_level) {
+    if (!ParseLogLevel(*overrides.log_level)) {
+      throw ConfigError("--log-level: must be one of trace, debug, info, warn, error, critical, off, got \"" +
+                        *overrides.log_level + "\"");
+    }
+    config.log_level = *overrides.log_level;
+  }
+  return loaded;
+}
+
+std::vector<std::string> ChangedKeys(const std::map<std::string, std::string>& before,
+                                     const std::map<std::string, std::string>& after) {
+  std::vector<std::string> changed;
+  for (const auto& [key, value] : before) {
+    auto found = after.find(key);
+    if (found == after.end() || found->second != value) changed.push_back(key);
+  }
+  for (const auto& [key, value] : after) {
+    if (!before.contains(key)) changed.push_back(key);
+  }
+  return changed;
+}
+
+}  // namespace robotd

@@ -1,0 +1,46 @@
+#pragma once
+// The whole configuration of one daemon: read from TOML, validated, with the command-line
+// overrides applied. Loading constructs the drivers (without opening them) so that every
+// section, including each driver's, is checked before anything starts.
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+
+#include "daemon/scheduler.h"
+#include "daemon/server.h"
+#include "drivers/driver_set.h"
+
+namespace robotd {
+
+// Flags given on the command line win over the file.
+struct ConfigOverrides {
+  std::optional<std::filesystem::path> socket_path;
+  std::optional<std::filesystem::path> data_dir;
+  std::optional<std::string> log_level;
+};
+
+struct DaemonConfig {
+  std::filesystem::path config_path;
+  std::filesystem::path data_dir;
+  std::string log_level = "info";
+  bool allow_shutdown = true;  // whether the `shutdown` command is honoured
+  ServerOptions server;
+  SchedulerOptions scheduler;
+  double stats_period_s = 1.0;  // period of the "stats" event stream
+  std::map<std::string, std::string> flattened;  // every key as loaded, for SIGHUP diffs
+};
+
+struct LoadedConfig {
+  DaemonConfig config;
+  drivers::DriverSet drivers;
+};
+
+// Throws ConfigError naming the file, line and key.
+LoadedConfig LoadConfig(const std::filesystem::path& path, const ConfigOverrides& overrides);
+
+// Keys whose values differ between two loads (added, removed or changed).
+std::vector<std::string> ChangedKeys(const std::map<std::string, std::string>& before,
+                                     const std::map<std::string, std::string>& after);
+
+}  // namespace robotd

@@ -1,0 +1,146 @@
+#include "daemon/navigator.h"
+
+#include "core/logging.h"
+#include "daemon/protocol.h"
+
+namespace robotd {
+
+const char* ToString(GoalState state) {
+  switch (state) {
+    case GoalState::kAccepted: return "accepted";
+    case GoalState::kActive: return "active";
+    case GoalState::kSucceeded: return "succeeded";
+    case GoalState::kFailed: return "failed";
+    case GoalState::kCancelled: return "cancelled";
+  }
+  return "?";
+}
+
+namespace {
+nlohmann::json ToJson(const GoalRecord& goal) {
+  nlohmann::json json{{"goal_id", goal.id}, {"node", goal.node}, {"state", ToString(goal.state)}};
+  if (!goal.error_code.empty()) json["error"] = {{"code", goal.error_code}, {"message", goal.message}};
+  return json;
+}
+}  // namespace
+
+Navigator::Navigator(NavigatorOptions options, EventHub& events) : options_(std::move(options)), events_(events) {}
+
+Navigator::~Navigator() { Stop(); }
+
+void Navigator::Start() {
+  {
+    std::lock_guard lock(mutex_);
+    stop_ = false;
+  }
+  heartbeat_.SetRunning(true);
+  thread_ = std::thread([this] { Loop(); });
+}
+
+void Navigator::Stop() {
+  {
+    std::lock_guard lock(mutex_);
+    stop_ = true;
+    cancel_requested_ = true;
+  }
+  wake_.notify_all();
+  if (thread_.joinable()) thread_.join();
+  heartbeat_.SetRunning(false);
+}
+
+uint64_t Navigator::Submit(const std::string& node, uint64_t client_id) {
+  std::lock_guard lock(mutex_);
+  if (active_ || pending_) {
+    const uint64_t busy_id = active_ ? active_->id : pending_->id;
+    throw protocol::CommandError(protocol::kBusy, "goal " + std::to_string(busy_id) +
+                                                      " is still running; cancel it first");
+  }
+  GoalRecord goal;
+  goal.id = next_goal_id_++;
+  goal.node = node;
+  goal.client_id = client_id;
+  pending_ = goal;
+  cancel_requested_ = false;
+  wake_.notify_all();
+  return goal.id;
+}
+
+void Navigator::Cancel(uint64_t goal_id) {
+  std::lock_guard lock(mutex_);
+  const bool known = (active_ && active_->id == goal_id) || (pending_ && pending_->id == goal_id);
+  if (!known) {
+    if (last_ && last_->id == goal_id) {
+      throw protocol::CommandError(protocol::kNotFound, "goal " + std::to_string(goal_id) + " already ended (" +
+                                                            ToString(last_->state) + ")");
+    }
+    throw protocol::CommandError(protocol::kNotFound, "no goal " + std::to_string(goal_id));
+  }
+  cancel_requested_ = true;
+  wake_.notify_all();
+}
+
+nlohmann::json Navigator::Status() const {
+  std::lock_guard lock(mutex_);
+  nlohmann::json status{{"state", active_ || pending_ ? "busy" : "idle"}, {"map", options_.map_path.string()}};
+  if (active_) status["goal"] = ToJson(*active_);
+  if (pending_) status["goal"] = ToJson(*pending_);
+  if (last_) status["last_goal"] = ToJson(*last_);
+  return status;
+}
+
+void Navigator::Publish(const GoalRecord& goal, nlohmann::json extra) {
+  nlohmann::json data = ToJson(goal);
+  data.update(extra);
+  events_.Publish("nav", std::move(data), goal.client_id);
+}
+
+void Navigator::Finish(GoalRecord& goal, GoalState state, std::string code, std::string message) {
+  goal.state = state;
+  goal.error_code = std::move(code);
+  goal.message = std::move(message);
+  Publish(goal);
+  Logger("navigator")->info("goal {} ({}) {}{}", goal.id, goal.node, ToString(state),
+                            goal.message.empty() ? "" : ": " + goal.message);
+}
+
+void Navigator::Loop() {
+  std::unique_lock lock(mutex_);
+  while (!stop_) {
+    heartbeat_.Beat();
+    wake_.wait_for(lock, std::chrono::milliseconds(250), [this] { return stop_ || pending_.has_value(); });
+    if (stop_) break;
+    if (!pending_) continue;
+    active_ = std::move(pending_);
+    pending_.reset();
+    GoalRecord goal = *active_;
+    lock.unlock();
+    Run(goal);
+    lock.lock();
+    last_ = goal;
+    active_.reset();
+  }
+}
+
+void Navigator::Run(GoalRecord& goal) {
+  Publish(goal);  // accepted
+  goal.state = GoalState::kActive;
+  {
+    std::lock_guard lock(mutex_);
+    active_->state = goal.state;
+    if (cancel_requested_) {
+      Finish(goal, GoalState::kCancelled, "", "cancelled before start");
+      return;
+    }
+  }
+  Publish(goal, {{"phase", "loading_map"}});
+  std::error_code ec;
+  if (!std::filesystem::exists(options_.map_path, ec)) {
+    Finish(goal, GoalState::kFailed, "no_map",
+           "no topological map at " + options_.map_path.string() + "; the robot cannot localize or plan");
+    return;
+  }
+  Finish(goal, GoalState::kFailed, "no_map",
+         "map file " + options_.map_path.string() + " exists but this build has no navigation layer to load it");
+}
+
+}  // namespace robotd

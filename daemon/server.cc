@@ -1,0 +1,269 @@
+#include "daemon/server.h"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/eventfd.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+
+#include "core/logging.h"
+
+namespace robotd {
+namespace {
+
+sockaddr_un MakeAddress(const std::filesystem::path& path) {
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  if (path.native().size() >= sizeof(address.sun_path)) {
+    throw ServerError("socket path too long (max " + std::to_string(sizeof(address.sun_path) - 1) +
+                      " bytes): " + path.string());
+  }
+  std::memcpy(address.sun_path, path.c_str(), path.native().size() + 1);
+  return address;
+}
+
+std::string ErrnoText() { return std::strerror(errno); }
+
+}  // namespace
+
+Server::Server(ServerOptions options, const CommandRegistry& commands, EventHub& events)
+    : options_(std::move(options)), commands_(commands), events_(events) {}
+
+Server::~Server() {
+  Stop();
+  if (wake_fd_ >= 0) ::close(wake_fd_);
+}
+
+void Server::Bind() {
+  const std::filesystem::path& path = options_.socket_path;
+  const sockaddr_un address = MakeAddress(path);
+  std::error_code ec;
+  if (path.has_parent_path() && !std::filesystem::exists(path.parent_path(), ec)) {
+    std::filesystem::create_directories(path.parent_path(), ec);
+    if (ec) throw ServerError("cannot create socket directory " + path.parent_path().string() + ": " + ec.message());
+  }
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) == 0) {
+    if (!S_ISSOCK(st.st_mode)) throw ServerError(path.string() + " exists and is not a socket; not replacing it");
+    const int probe = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    const bool alive = probe >= 0 && ::connect(probe, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) == 0;
+    if (probe >= 0) ::close(probe);
+    if (alive) throw ServerError("another daemon is already listening on " + path.string());
+    ::unlink(path.c_str());  // stale: left by a daemon that did not shut down cleanly
+  }
+  listen_fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  if (listen_fd_ < 0) throw ServerError("socket(): " + ErrnoText());
+  if (::bind(listen_fd_, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) != 0) {
+    const std::string error = ErrnoText();
+    ::close(listen_fd_);
+    listen_fd_ = -1;
+    throw ServerError("cannot bind " + path.string() + ": " + error);
+  }
+  ::chmod(path.c_str(), 0660);
+  if (::listen(listen_fd_, 64) != 0) throw ServerError("listen(): " + ErrnoText());
+  wake_fd_ = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+  if (wake_fd_ < 0) throw ServerError("eventfd(): " + ErrnoText());
+  events_.SetWakeFd(wake_fd_);
+  Logger("server")->info("listening on {}", path.string());
+}
+
+void Server::Start() {
+  if (listen_fd_ < 0) throw std::logic_error("Server::Start before Bind");
+  stop_.store(false);
+  heartbeat_.SetRunning(true);
+  thread_ = std::thread([this] { Loop(); });
+}
+
+void Server::Stop() {
+  if (thread_.joinable()) {
+    stop_.store(true);
+    const uint64_t one = 1;
+    [[maybe_unused]] ssize_t n = ::write(wake_fd_, &one, sizeof(one));
+    thread_.join();
+  }
+  heartbeat_.SetRunning(false);
+  events_.SetWakeFd(-1);
+  if (listen_fd_ >= 0) {
+    ::close(listen_fd_);
+    listen_fd_ = -1;
+    ::unlink(options_.socket_path.c_str());
+  }
+}
+
+void Server::Loop() {
+  auto log = Logger("server");
+  std::vector<pollfd> fds;
+  std::vector<uint64_t> ids;
+  while (!stop_.load()) {
+    heartbeat_.Beat();
+    fds.clear();
+    ids.clear();
+    fds.push_back({wake_fd_, POLLIN, 0});
+    fds.push_back({listen_fd_, POLLIN, 0});
+    for (auto& [id, client] : clients_) {
+      short wanted = client->closing ? 0 : POLLIN;
+      if (!client->outbox.empty()) wanted |= POLLOUT;
+      fds.push_back({client->fd, wanted, 0});
+      ids.push_back(id);
+    }
+    // The timeout only bounds how stale the heartbeat can get; events wake the loop at once.
+    const int ready = ::poll(fds.data(), fds.size(), 250);
+    if (ready < 0) {
+      if (errno == EINTR) continue;
+      log->error("poll failed: {}", ErrnoText());
+      continue;
+    }
+    if (fds[0].revents & POLLIN) {
+      uint64_t count;
+      [[maybe_unused]] ssize_t n = ::read(wake_fd_, &count, sizeof(count));
+    }
+    DeliverEvents();
+    if (fds[1].revents & POLLIN) Accept();
+    for (size_t i = 0; i < ids.size(); ++i) {
+      auto found = clients_.find(ids[i]);
+      if (found == clients_.end()) continue;
+      Client& client = *found->second;
+      const short revents = fds[i + 2].revents;
+      if (revents & (POLLIN | POLLHUP | POLLERR)) ReadFrom(ids[i], client);
+      found = clients_.find(ids[i]);
+      if (found == clients_.end()) continue;
+      if (!client.outbox.empty() && (revents & POLLOUT)) WriteTo(client);
+      if (client.fd < 0 || (client.closing && client.outbox.empty())) CloseClient(ids[i]);
+    }
+  }
+  // Flush what is queued (the reply to `shutdown`, final events) for a short while, then close.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(200);
+  DeliverEvents();
+  for (auto& [id, client] : clients_) {
+    while (client->fd >= 0 && !client->outbox.empty() && std::chrono::steady_clock::now() < deadline) {
+      pollfd pfd{client->fd, POLLOUT, 0};
+      if (::poll(&pfd, 1, 20) > 0) WriteTo(*client);
+    }
+  }
+  while (!clients_.empty()) CloseClient(clients_.begin()->first);
+}
+
+void Server::Accept() {
+  auto log = Logger("server");
+  for (;;) {
+    const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
+    if (fd < 0) {
+      if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) log->warn("accept failed: {}", ErrnoText());
+      return;
+    }
+    if (clients_.size() >= options_.max_clients) {
+      const std::string reply = protocol::ErrorReply(nullptr, protocol::kBusy,
+                                                     "too many clients (max " + std::to_string(options_.max_clients) + ")");
+      [[maybe_unused]] ssize_t n = ::send(fd, reply.data(), reply.size(), MSG_NOSIGNAL);
+      ::close(fd);
+      log->warn("refused a client: {} already connected", clients_.size());
+      continue;
+    }
+    const uint64_t id = next_client_id_++;
+    auto client = std::make_unique<Client>(Client{fd, LineFramer(options_.max_line_bytes), {}, {}, 0, false});
+    clients_.emplace(id, std::move(client));
+    client_count_.store(clients_.size());
+    log->debug("client {} connected", id);
+  }
+}
+
+void Server::ReadFrom(uint64_t id, Client& client) {
+  char buffer[16384];
+  for (;;) {
+    const ssize_t n = ::recv(client.fd, buffer, sizeof(buffer), 0);
+    if (n == 0) {
+      client.closing = true;  // peer closed its side; a half-line it left is discarded
+      return;
+    }
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      if (errno != EAGAIN && errno != EWOULDBLOCK) client.closing = true;
+      return;
+    }
+    for (LineFramer::Line& line : client.framer.Feed(std::string_view(buffer, static_cast<size_t>(n)))) {
+      requests_.fetch_add(1);
+      if (line.too_long) {
+        client.outbox += protocol::ErrorReply(nullptr, protocol::kLineTooLong,
+                                              "request line exceeds " + std::to_string(options_.max_line_bytes) + " bytes");
+        continue;
+      }
+      auto parsed = protocol::ParseRequest(line.text);
+      if (auto* error = std::get_if<protocol::RequestError>(&parsed)) {
+        client.outbox += protocol::ErrorReply(error->id, error->code, error->message);
+        continue;
+      }
+      client.outbox += commands_.Dispatch(CommandContext{id}, std::get<protocol::Request>(parsed));
+    }
+    if (client.outbox.size() > options_.max_backlog_bytes) {
+      Logger("server")->warn("client {} does not read its replies; disconnecting", id);
+      ::close(client.fd);
+      client.fd = -1;
+      return;
+    }
+    if (static_cast<size_t>(n) < sizeof(buffer)) return;
+  }
+}
+
+void Server::WriteTo(Client& client) {
+  while (!client.outbox.empty()) {
+    const ssize_t n = ::send(client.fd, client.outbox.data(), client.outbox.size(), MSG_NOSIGNAL);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      if (errno != EAGAIN && errno != EWOULDBLOCK) {
+        client.outbox.clear();
+        client.closing = true;
+      }
+      return;
+    }
+    client.outbox.erase(0, static_cast<size_t>(n));
+  }
+}
+
+void Server::DeliverEvents() {
+  for (Event& event : events_.Drain()) {
+    std::string message;
+    for (auto& [id, client] : clients_) {
+      if (client->closing || client->fd < 0) continue;
+      if (event.target_client != id && !client->streams.contains(event.stream)) continue;
+      if (client->outbox.size() > options_.max_event_backlog_bytes) {
+        ++client->events_dropped;
+        continue;
+      }
+      if (message.empty()) message = protocol::EventMessage(event.stream, event.data);
+      client->outbox += message;
+      WriteTo(*client);
+    }
+  }
+}
+
+void Server::CloseClient(uint64_t id) {
+  auto found = clients_.find(id);
+  if (found == clients_.end()) return;
+  if (found->second->fd >= 0) ::close(found->second->fd);
+  if (found->second->events_dropped > 0) {
+    Logger("server")->info("client {} missed {} events (too slow)", id, found->second->events_dropped);
+  }
+  clients_.erase(found);
+  client_count_.store(clients_.size());
+  Logger("server")->debug("client {} disconnected", id);
+}
+
+void Server::Subscribe(uint64_t client_id, const std::vector<std::string>& streams) {
+  auto found = clients_.find(client_id);
+  if (found == clients_.end()) return;
+  found->second->streams.insert(streams.begin(), streams.end());
+}
+
+void Server::Unsubscribe(uint64_t client_id, const std::vector<std::string>& streams) {
+  auto found = clients_.find(client_id);
+  if (found == clients_.end()) return;
+  for (const auto& stream : streams) found->second->streams.erase(stream);
+}
+
+}  // namespace robotd

@@ -1,0 +1,89 @@
+#pragma once
+// The command socket: a Unix-domain stream socket speaking newline-delimited JSON, served by one
+// thread with poll(). Commands run on this thread (they must be quick; long work such as `goto`
+// is handed to its own thread and reports back through the EventHub).
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "daemon/command_registry.h"
+#include "daemon/event_hub.h"
+#include "daemon/heartbeat.h"
+#include "daemon/line_framer.h"
+
+namespace robotd {
+
+struct ServerOptions {
+  std::filesystem::path socket_path;
+  size_t max_line_bytes = 64 * 1024;     // longest request line; longer ones get line_too_long
+  size_t max_clients = 64;               // more are told "busy" and closed
+  size_t max_event_backlog_bytes = 1 << 20;  // a client this far behind misses events (counted)
+  size_t max_backlog_bytes = 8 << 20;    // a client this far behind is disconnected
+};
+
+class ServerError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Server {
+ public:
+  Server(ServerOptions options, const CommandRegistry& commands, EventHub& events);
+  ~Server();
+  Server(const Server&) = delete;
+  Server& operator=(const Server&) = delete;
+
+  // Creates the socket (mode 0660); throws ServerError when the path is unusable or another
+  // daemon listens there. A stale socket file from a crashed daemon is replaced.
+  void Bind();
+  void Start();
+  // Sends what is queued (briefly), closes every client, removes the socket file.
+  void Stop();
+
+  // Called by command handlers, on the server thread.
+  void Subscribe(uint64_t client_id, const std::vector<std::string>& streams);
+  void Unsubscribe(uint64_t client_id, const std::vector<std::string>& streams);
+
+  size_t client_count() const { return client_count_.load(); }
+  uint64_t requests_served() const { return requests_.load(); }
+  const Heartbeat& heartbeat() const { return heartbeat_; }
+  const std::filesystem::path& socket_path() const { return options_.socket_path; }
+
+ private:
+  struct Client {
+    int fd = -1;
+    LineFramer framer;
+    std::string outbox;
+    std::set<std::string> streams;
+    uint64_t events_dropped = 0;
+    bool closing = false;  // close once the outbox is sent
+  };
+
+  void Loop();
+  void Accept();
+  void ReadFrom(uint64_t id, Client& client);
+  void WriteTo(Client& client);
+  void DeliverEvents();
+  void CloseClient(uint64_t id);
+
+  ServerOptions options_;
+  const CommandRegistry& commands_;
+  EventHub& events_;
+  int listen_fd_ = -1;
+  int wake_fd_ = -1;
+  std::map<uint64_t, std::unique_ptr<Client>> clients_;
+  uint64_t next_client_id_ = 1;
+  std::atomic<size_t> client_count_{0};
+  std::atomic<uint64_t> requests_{0};
+  std::atomic<bool> stop_{false};
+  Heartbeat heartbeat_{"server"};
+  std::thread thread_;
+};
+
+}  // namespace robotd

@@ -1,0 +1,98 @@
+#include "tools/robotctl/status_text.h"
+
+#include <cstdio>
+#include <sstream>
+
+namespace robotctl {
+namespace {
+
+using nlohmann::json;
+
+std::string Fixed(double value, int digits) {
+  char text[64];
+  std::snprintf(text, sizeof(text), "%.*f", digits, value);
+  return text;
+}
+
+std::string Device(const json& device) {
+  std::string text = device.value("driver", "?");
+  if (text == "none") return text;
+  text += device.value("connected", false) ? ": connected" : ": NOT CONNECTED";
+  if (device.contains("width_px")) {
+    text += ", " + std::to_string(device["width_px"].get<int>()) + "x" + std::to_string(device["height_px"].get<int>()) +
+            " @ " + Fixed(device.value("rate_hz", 0.0), 1) + " Hz";
+  }
+  const std::string error = device.value("last_error", "");
+  if (!error.empty()) text += " (last error: " + error + ")";
+  if (device.value("errors", 0) > 0) text += ", " + std::to_string(device["errors"].get<int64_t>()) + " errors";
+  if (device.value("reconnects", 0) > 0) text += ", " + std::to_string(device["reconnects"].get<int64_t>()) + " reconnects";
+  return text;
+}
+
+std::string Goal(const json& goal) {
+  std::string text = "goal " + std::to_string(goal.value("goal_id", 0)) + " to \"" + goal.value("node", "") + "\": " +
+                     goal.value("state", "?");
+  if (goal.contains("phase")) text += " (" + goal["phase"].get<std::string>() + ")";
+  if (goal.contains("error")) text += ": " + goal["error"].value("code", "") + ": " + goal["error"].value("message", "");
+  return text;
+}
+
+}  // namespace
+
+std::string StatusText(const json& s) {
+  std::ostringstream out;
+  out << "robotd " << s.value("version", "?") << ", up " << Fixed(s.value("uptime_s", 0.0), 1) << " s, pid "
+      << s.value("pid", 0) << ", " << (s.value("healthy", false) ? "healthy" : "UNHEALTHY") << "\n";
+  out << "config     " << s.value("config", "") << "\n";
+  out << "socket     " << s.value("socket", "") << "\n";
+  out << "data       " << s.value("data_dir", "") << "\n";
+  if (s.contains("drivers")) {
+    for (const char* name : {"camera", "ptu", "base", "heading"}) {
+      if (s["drivers"].contains(name)) out << std::string(name) + std::string(11 - std::string(name).size(), ' ') << Device(s["drivers"][name]) << "\n";
+    }
+  }
+  if (s.contains("threads")) {
+    out << "threads   ";
+    for (const auto& [name, thread] : s["threads"].items()) {
+      out << " " << name << " " << (thread.value("running", false) ? "running" : "STOPPED") << " ("
+          << Fixed(thread.value("seconds_since_progress", 0.0), 2) << " s)";
+    }
+    out << "\n";
+  }
+  if (s.contains("stats")) {
+    const json& sch = s["stats"]["scheduler"];
+    out << "frames     seen " << sch.value("frames_seen", 0) << ", processed " << sch.value("frames_processed", 0)
+        << ", dropped " << sch.value("frames_dropped", 0) << ", deadline misses " << sch.value("deadline_misses", 0)
+        << ", camera errors " << sch.value("camera_errors", 0) << "\n";
+    out << "latency    p50 " << Fixed(sch["latency_ms"].value("p50", 0.0), 1) << " ms, p90 "
+        << Fixed(sch["latency_ms"].value("p90", 0.0), 1) << " ms, p99 " << Fixed(sch["latency_ms"].value("p99", 0.0), 1)
+        << " ms (budget " << Fixed(sch.value("budget_ms", 0.0), 1) << " ms)\n";
+    const json& server = s["stats"]["server"];
+    out << "clients    " << server.value("clients", 0) << " connected, " << server.value("requests", 0) << " requests\n";
+  }
+  if (s.contains("navigator")) {
+    const json& nav = s["navigator"];
+    out << "navigator  " << nav.value("state", "?");
+    if (nav.contains("goal")) out << ", " << Goal(nav["goal"]);
+    if (nav.contains("last_goal")) out << "; last " << Goal(nav["last_goal"]);
+    out << "\n";
+  }
+  return out.str();
+}
+
+std::string EventText(const json& event) {
+  const std::string stream = event.value("event", "?");
+  const json& data = event.contains("data") ? event["data"] : json::object();
+  if (stream == "nav") return "[nav] " + Goal(data);
+  if (stream == "stats" && data.contains("scheduler")) {
+    const json& sch = data["scheduler"];
+    return "[stats] frames " + std::to_string(sch.value("frames_seen", 0)) + " seen, " +
+           std::to_string(sch.value("frames_dropped", 0)) + " dropped, " + std::to_string(sch.value("deadline_misses", 0)) +
+           " late, latency p50 " + Fixed(sch["latency_ms"].value("p50", 0.0), 1) + " ms p99 " +
+           Fixed(sch["latency_ms"].value("p99", 0.0), 1) + " ms, clients " +
+           std::to_string(data["server"].value("clients", 0));
+  }
+  return "[" + stream + "] " + data.dump();
+}
+
+}  // namespace robotctl

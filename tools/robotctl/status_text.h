@@ -1,0 +1,12 @@
+#pragma once
+// Human-readable renderings of daemon replies and events (robotctl's default output).
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace robotctl {
+
+std::string StatusText(const nlohmann::json& status);
+std::string EventText(const nlohmann::json& event);
+
+}  // namespace robotctl
