@@ -1,0 +1,143 @@
+#include "perception/vocabulary_tree/vocabulary_tree.h"
+
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include "core/atomic_file.h"
+#include "perception/support/vt_synthetic_descriptors.h"
+#include "perception/vocabulary_tree/vocabulary_tree_training.h"
+
+namespace robotd::perception {
+namespace {
+
+// Root with children 1, 2; node 1 with children 3, 4. Every value of node n's centre is
+// kValues[n].
+VocabularyTree SmallTree() {
+  constexpr uint8_t kValues[] = {0, 10, 100, 0, 20};
+  std::vector<uint8_t> centers(5 * 128);
+  for (int n = 0; n < 5; ++n) std::fill_n(centers.begin() + n * 128, 128, kValues[n]);
+  return VocabularyTree::FromNodes({2, 2}, {1, 3, 0, 0, 0}, {2, 2, 0, 0, 0}, std::move(centers));
+}
+
+class VocabularyTreeFileTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("robotd-vtree-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::filesystem::path dir_;
+};
+
+TEST(VocabularyTree, DescendsToNearestChildAtEveryLevel) {
+  const VocabularyTree tree = SmallTree();
+  EXPECT_EQ(tree.node_count(), 5u);
+  EXPECT_EQ(tree.leaf_count(), 3u);
+  std::vector<float> descriptor(128, 4.0f);  // node 1 (10) before node 2 (100), then node 3 (0)
+  EXPECT_EQ(tree.QuantizeToLeaf(descriptor.data()), 3u);
+  std::fill(descriptor.begin(), descriptor.end(), 16.0f);
+  EXPECT_EQ(tree.QuantizeToLeaf(descriptor.data()), 4u);
+  // Aliasing of the hierarchy (Figure 6.8.b): 58 is nearer leaf 4 (20) than leaf 2 (100), but
+  // at the first level node 2 (100) is nearer than node 1 (10), so descent ends in node 2.
+  std::fill(descriptor.begin(), descriptor.end(), 58.0f);
+  EXPECT_EQ(tree.QuantizeToLeaf(descriptor.data()), 2u);
+  std::vector<uint8_t> bytes(128, 4);
+  EXPECT_EQ(tree.QuantizeToLeaf(bytes.data()), 3u);
+  EXPECT_EQ(tree.level(4), 2);
+  EXPECT_EQ(tree.parent(4), 1u);
+  std::vector<uint32_t> path;
+  tree.AppendPath(4, path);
+  EXPECT_EQ(path, (std::vector<uint32_t>{1, 4}));
+}
+
+TEST(VocabularyTree, QuantizesByteAndFloatMatricesAlike) {
+  const VocabularyTree tree = SmallTree();
+  cv::Mat bytes(3, 128, CV_8U);
+  bytes.row(0).setTo(4);
+  bytes.row(1).setTo(16);
+  bytes.row(2).setTo(58);
+  cv::Mat floats;
+  bytes.convertTo(floats, CV_32F);
+  EXPECT_EQ(tree.QuantizeToLeaves(bytes), (std::vector<uint32_t>{3, 4, 2}));
+  EXPECT_EQ(tree.QuantizeToLeaves(floats), (std::vector<uint32_t>{3, 4, 2}));
+  EXPECT_THROW(tree.QuantizeToLeaves(cv::Mat(2, 64, CV_32F, cv::Scalar(0))), std::invalid_argument);
+}
+
+TEST(VocabularyTree, RejectsInconsistentNodeArrays) {
+  std::vector<uint8_t> centers(5 * 128, 0);
+  // Children of node 1 listed before those of the root.
+  EXPECT_THROW(VocabularyTree::FromNodes({2, 2}, {3, 1, 0, 0, 0}, {2, 2, 0, 0, 0}, centers), std::invalid_argument);
+  // More children than the branch factor.
+  EXPECT_THROW(VocabularyTree::FromNodes({2, 2}, {1, 0, 0, 0, 0}, {4, 0, 0, 0, 0}, centers), std::invalid_argument);
+  // Deeper than the declared depth.
+  EXPECT_THROW(VocabularyTree::FromNodes({2, 1}, {1, 3, 0, 0, 0}, {2, 2, 0, 0, 0}, centers), std::invalid_argument);
+  // Centre array of the wrong size.
+  EXPECT_THROW(VocabularyTree::FromNodes({2, 2}, {1, 3, 0, 0, 0}, {2, 2, 0, 0, 0}, std::vector<uint8_t>(128)),
+               std::invalid_argument);
+}
+
+TEST_F(VocabularyTreeFileTest, RoundTripsTrainedTree) {
+  const cv::Mat centers = testing::MakeHierarchicalCenters(5, 4, 20.0, 3);
+  const auto data = testing::SampleAllClusters(centers, 12, 6.0, 4);
+  VocabularyTrainingOptions options;
+  options.shape = {4, 3};
+  options.num_threads = 1;
+  for (CenterStorage storage : {CenterStorage::kUint8, CenterStorage::kFloat32}) {
+    options.centers = storage;
+    const VocabularyTree tree = TrainVocabularyTree(data.descriptors, options);
+    tree.Write(dir_ / "tree.bin");
+    const VocabularyTree loaded = VocabularyTree::Read(dir_ / "tree.bin");
+    EXPECT_EQ(loaded.node_count(), tree.node_count());
+    EXPECT_EQ(loaded.leaf_count(), tree.leaf_count());
+    EXPECT_EQ(loaded.center_type(), tree.center_type());
+    EXPECT_EQ(loaded.fingerprint(), tree.fingerprint());
+    EXPECT_EQ(loaded.shape().branch_factor, 4);
+    EXPECT_EQ(loaded.shape().depth, 3);
+    EXPECT_EQ(loaded.QuantizeToLeaves(data.descriptors), tree.QuantizeToLeaves(data.descriptors));
+    for (uint32_t node = 0; node < tree.node_count(); node += 7) EXPECT_EQ(loaded.Center(node), tree.Center(node));
+  }
+}
+
+std::string ErrorOfReading(const std::filesystem::path& path) {
+  try {
+    VocabularyTree::Read(path);
+  } catch (const FileError& error) {
+    return error.what();
+  }
+  return "";
+}
+
+TEST_F(VocabularyTreeFileTest, RejectsTruncatedCorruptAndForeignFiles) {
+  SmallTree().Write(dir_ / "tree.bin");
+  const std::string bytes = ReadWholeFile(dir_ / "tree.bin");
+
+  WriteFileAtomically(dir_ / "truncated.bin", bytes.substr(0, bytes.size() - 100));
+  std::string error = ErrorOfReading(dir_ / "truncated.bin");
+  EXPECT_NE(error.find("truncated.bin"), std::string::npos) << error;
+  EXPECT_NE(error.find("truncated"), std::string::npos) << error;
+
+  WriteFileAtomically(dir_ / "header_only.bin", bytes.substr(0, 10));
+  EXPECT_NE(ErrorOfReading(dir_ / "header_only.bin").find("truncated"), std::string::npos);
+
+  std::string corrupt = bytes;
+  corrupt[corrupt.size() - 50] ^= 0x5A;
+  WriteFileAtomically(dir_ / "corrupt.bin", corrupt);
+  EXPECT_NE(ErrorOfReading(dir_ / "corrupt.bin").find("checksum"), std::string::npos);
+
+  std::string foreign = bytes;
+  foreign.replace(0, 8, "RBDMAP__");
+  WriteFileAtomically(dir_ / "foreign.bin", foreign);
+  EXPECT_NE(ErrorOfReading(dir_ / "foreign.bin").find("wrong magic"), std::string::npos);
+
+  EXPECT_NE(ErrorOfReading(dir_ / "missing.bin").find("cannot open"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace robotd::perception
