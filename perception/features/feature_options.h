@@ -30,7 +30,9 @@ struct MserOptions {
 // Harris-/Hessian-Laplace and -Affine via VLFeat covdet (Mikolajczyk & Schmid 2004). Affine
 // adaptation (thesis 2.4.1 steps 1-7) uses VLFeat's fixed iteration limit and isotropy test.
 struct CovariantOptions {
-  int first_octave = -1;              // -1 doubles the image first (upscaling), as Lowe 2004; 0 = none
+  // 0 starts at the image resolution, as Mikolajczyk & Schmid's detectors used in the thesis do;
+  // -1 doubles the image first (Lowe-style upscaling): more small regions at about 4x the time.
+  int first_octave = 0;
   int num_octaves = -1;               // -1 = as many as the image size allows
   int octave_resolution = 3;          // scales per octave; VLFeat default (xi = 2^(1/3) ~ 1.26, thesis 2.4.1: 1.2-1.4)
   double base_scale = 1.6;            // sigma of the first level, pixels

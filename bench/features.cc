@@ -1,0 +1,220 @@
+// Local-feature benchmark (issue 5): per detector and for M+HA+HE, features per 640x480 image and
+// milliseconds per image (median over real photos and over rendered frames, single thread), and
+// the repeatability / match correctness on graf1 -> graf3 with its ground-truth homography,
+// compared with OpenCV's SIFT defaults. Prints markdown tables.
+//
+//   bench_features [--repeat N]   (N detections per image, the fastest kept; default 1)
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "perception/features/detect_features.h"
+#include "perception/matching/descriptor_matching.h"
+
+namespace {
+
+using robotd::perception::DetectFeatures;
+using robotd::perception::FeatureSet;
+
+const char* kPhotos[] = {"aero1.jpg",    "aero3.jpg",        "aloeL.jpg",   "baboon.jpg",       "building.jpg",
+                         "fruits.jpg",   "home.jpg",         "leuvenA.jpg", "leuvenB.jpg",      "messi5.jpg",
+                         "starry_night.jpg", "stuff.jpg",    "board.jpg",   "basketball1.png",  "squirrel_cls.jpg",
+                         "butterfly.jpg", "Blender_Suzanne1.jpg", "left.jpg", "orange.jpg",      "box_in_scene.png"};
+
+// Scales to cover 640x480 and crops the centre, so every image has the benchmark's frame size.
+cv::Mat To640x480(const cv::Mat& image) {
+  const double scale = std::max(640.0 / image.cols, 480.0 / image.rows);
+  cv::Mat resized;
+  cv::resize(image, resized, cv::Size(), scale, scale, scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+  const int x = (resized.cols - 640) / 2, y = (resized.rows - 480) / 2;
+  return resized(cv::Rect(std::max(x, 0), std::max(y, 0), 640, 480)).clone();
+}
+
+// A rendered frame: a photo seen on a slanted plane (perspective warp), slightly defocused, with
+// sensor noise, as the simulated camera produces.
+cv::Mat RenderFrame(const cv::Mat& photo, int seed) {
+  cv::RNG rng(static_cast<uint64_t>(seed) * 7919 + 17);
+  const std::vector<cv::Point2f> from = {{0, 0}, {639, 0}, {639, 479}, {0, 479}};
+  std::vector<cv::Point2f> to;
+  for (const cv::Point2f& p : from) {
+    to.emplace_back(p.x + rng.uniform(-90.f, 90.f), p.y + rng.uniform(-60.f, 60.f));
+  }
+  cv::Mat warped;
+  cv::warpPerspective(photo, warped, cv::getPerspectiveTransform(from, to), photo.size(), cv::INTER_LINEAR,
+                      cv::BORDER_REFLECT);
+  cv::GaussianBlur(warped, warped, cv::Size(0, 0), 0.8);
+  cv::Mat noise(warped.size(), CV_16SC1);
+  rng.fill(noise, cv::RNG::NORMAL, 0, 3);
+  cv::Mat noisy;
+  warped.convertTo(noisy, CV_16S);
+  noisy += noise;
+  noisy.convertTo(warped, CV_8U);
+  return warped;
+}
+
+double Milliseconds(std::chrono::steady_clock::duration d) {
+  return std::chrono::duration<double, std::milli>(d).count();
+}
+
+double Median(std::vector<double> values) {
+  if (values.empty()) return 0;
+  std::sort(values.begin(), values.end());
+  const size_t n = values.size();
+  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+struct Measured {
+  double features = 0;
+  double ms = 0;
+};
+
+Measured MeasureOn(const std::vector<cv::Mat>& images, const std::string& combination, int repeat) {
+  std::vector<double> counts, times;
+  for (const cv::Mat& image : images) {
+    double best = 1e30;
+    size_t count = 0;
+    for (int r = 0; r < repeat; ++r) {
+      const auto start = std::chrono::steady_clock::now();
+      const FeatureSet set = DetectFeatures(image, combination);
+      best = std::min(best, Milliseconds(std::chrono::steady_clock::now() - start));
+      count = set.size();
+    }
+    counts.push_back(static_cast<double>(count));
+    times.push_back(best);
+  }
+  return {Median(counts), Median(times)};
+}
+
+struct Repeatability {
+  int visible = 0;       // features of image 1 projecting inside image 3
+  int repeated = 0;      // ... with a detection of image 3 within the tolerance
+  int matches = 0;       // ratio-test matches
+  int correct = 0;       // ... whose image-3 position is within the tolerance of the projection
+};
+
+Repeatability Evaluate(const std::vector<cv::Point2f>& points1, const cv::Mat& descriptors1,
+                       const std::vector<cv::Point2f>& points3, const cv::Mat& descriptors3, const cv::Mat& h13,
+                       cv::Size size3, float tolerance_px) {
+  Repeatability result;
+  std::vector<cv::Point2f> projected;
+  if (!points1.empty()) cv::perspectiveTransform(points1, projected, h13);
+  const float tolerance2 = tolerance_px * tolerance_px;
+  for (const cv::Point2f& p : projected) {
+    if (p.x < 0 || p.y < 0 || p.x > size3.width - 1 || p.y > size3.height - 1) continue;
+    ++result.visible;
+    for (const cv::Point2f& q : points3) {
+      const cv::Point2f d = p - q;
+      if (d.dot(d) <= tolerance2) {
+        ++result.repeated;
+        break;
+      }
+    }
+  }
+  robotd::perception::MatchOptions options;
+  options.max_distance_ratio = 0.8f;  // Lowe 2004
+  options.mutual = false;
+  for (const auto& match : robotd::perception::MatchDescriptors(descriptors1, descriptors3, options)) {
+    ++result.matches;
+    const cv::Point2f d = projected[match.query] - points3[match.train];
+    if (d.dot(d) <= tolerance2) ++result.correct;
+  }
+  return result;
+}
+
+std::vector<cv::Point2f> Positions(const FeatureSet& set) {
+  std::vector<cv::Point2f> points;
+  for (const auto& f : set.features) points.push_back(f.position);
+  return points;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int repeat = 1;
+  for (int i = 1; i + 1 < argc; ++i) {
+    if (std::strcmp(argv[i], "--repeat") == 0) repeat = std::max(1, std::atoi(argv[i + 1]));
+  }
+  cv::setNumThreads(1);
+  const std::string data = ROBOTD_OPENCV_DATA_DIR;
+
+  std::vector<cv::Mat> photos, rendered;
+  for (const char* name : kPhotos) {
+    const cv::Mat image = cv::imread(data + "/" + name, cv::IMREAD_GRAYSCALE);
+    if (image.empty()) {
+      std::fprintf(stderr, "skipping missing %s/%s\n", data.c_str(), name);
+      continue;
+    }
+    photos.push_back(To640x480(image));
+  }
+  for (size_t i = 0; i < photos.size() && rendered.size() < 8; i += 2) {
+    rendered.push_back(RenderFrame(photos[i], static_cast<int>(i)));
+  }
+  if (photos.empty()) {
+    std::fprintf(stderr, "no photos found in %s (install opencv-doc)\n", data.c_str());
+    return 1;
+  }
+
+  std::printf("## Detectors on 640x480 frames (single thread, median per image)\n\n");
+  std::printf("%zu real photos (opencv-doc, scaled/cropped), %zu rendered frames (perspective warp, blur, noise)\n\n",
+              photos.size(), rendered.size());
+  std::printf("| detector | photos: features | photos: ms | rendered: features | rendered: ms |\n");
+  std::printf("|---|---:|---:|---:|---:|\n");
+  const char* combinations[] = {"D", "M", "HA", "HE", "HL", "HEL", "M+HA+HE"};
+  for (const char* combination : combinations) {
+    const Measured on_photos = MeasureOn(photos, combination, repeat);
+    const Measured on_rendered = MeasureOn(rendered, combination, repeat);
+    std::printf("| %s | %.0f | %.1f | %.0f | %.1f |\n", combination, on_photos.features, on_photos.ms,
+                on_rendered.features, on_rendered.ms);
+    std::fflush(stdout);
+  }
+
+  const cv::Mat graf1 = cv::imread(data + "/graf1.png", cv::IMREAD_GRAYSCALE);
+  const cv::Mat graf3 = cv::imread(data + "/graf3.png", cv::IMREAD_GRAYSCALE);
+  cv::FileStorage storage(data + "/H1to3p.xml", cv::FileStorage::READ);
+  cv::Mat h13;
+  if (storage.isOpened()) storage["H13"] >> h13;
+  if (graf1.empty() || graf3.empty() || h13.empty()) {
+    std::fprintf(stderr, "graf1/graf3/H1to3p.xml missing; repeatability skipped\n");
+    return 0;
+  }
+  constexpr float kTolerancePx = 2.5f;
+  std::printf("\n## Repeatability graf1 -> graf3 (ground-truth homography H1to3p, tolerance %.1f px)\n\n",
+              kTolerancePx);
+  std::printf("| detector | features 1 / 3 | visible in 3 | repeated | repeatability | ratio-0.8 matches | correct | "
+              "correct share |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|\n");
+  auto print_row = [&](const std::string& name, size_t n1, size_t n3, const Repeatability& r) {
+    std::printf("| %s | %zu / %zu | %d | %d | %.1f%% | %d | %d | %.1f%% |\n", name.c_str(), n1, n3, r.visible,
+                r.repeated, r.visible ? 100.0 * r.repeated / r.visible : 0.0, r.matches, r.correct,
+                r.matches ? 100.0 * r.correct / r.matches : 0.0);
+    std::fflush(stdout);
+  };
+  for (const char* combination : combinations) {
+    const FeatureSet set1 = DetectFeatures(graf1, combination);
+    const FeatureSet set3 = DetectFeatures(graf3, combination);
+    print_row(combination, set1.size(), set3.size(),
+              Evaluate(Positions(set1), set1.descriptors, Positions(set3), set3.descriptors, h13, graf3.size(),
+                       kTolerancePx));
+  }
+  // Reference: OpenCV SIFT with its defaults, descriptors as OpenCV returns them.
+  cv::Ptr<cv::SIFT> sift = cv::SIFT::create();
+  std::vector<cv::KeyPoint> k1, k3;
+  cv::Mat d1, d3;
+  sift->detectAndCompute(graf1, cv::noArray(), k1, d1);
+  sift->detectAndCompute(graf3, cv::noArray(), k3, d3);
+  std::vector<cv::Point2f> p1, p3;
+  cv::KeyPoint::convert(k1, p1);
+  cv::KeyPoint::convert(k3, p3);
+  print_row("OpenCV SIFT defaults", k1.size(), k3.size(), Evaluate(p1, d1, p3, d3, h13, graf3.size(), kTolerancePx));
+  return 0;
+}

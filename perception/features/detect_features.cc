@@ -1,0 +1,142 @@
+#include "perception/features/detect_features.h"
+
+#include <algorithm>
+#include <cctype>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "perception/features/image_input.h"
+#include "perception/features/internal/covariant_detector.h"
+#include "perception/features/internal/covariant_scale_space.h"
+#include "perception/features/internal/dog_detector.h"
+#include "perception/features/internal/mser_detector.h"
+
+namespace robotd::perception {
+
+namespace {
+
+std::string Normalized(std::string_view label) {
+  std::string text;
+  for (char c : label) {
+    if (c == '-' || c == '_' || c == ' ') continue;
+    text.push_back(static_cast<char>(std::toupper(static_cast<unsigned char>(c))));
+  }
+  return text;
+}
+
+void ValidateOptions(const FeatureOptions& options) {
+  auto require = [](bool condition, const char* what) {
+    if (!condition) throw std::invalid_argument(std::string("DetectFeatures: invalid option ") + what);
+  };
+  require(options.dog.octave_layers >= 1, "dog.octave_layers (must be >= 1)");
+  require(options.dog.sigma > 0, "dog.sigma (must be > 0)");
+  require(options.mser.delta >= 1, "mser.delta (must be >= 1)");
+  require(options.mser.min_area_px >= 1, "mser.min_area_px (must be >= 1)");
+  require(options.mser.max_area_fraction > 0 && options.mser.max_area_fraction <= 1,
+          "mser.max_area_fraction (must be in (0, 1])");
+  require(options.mser.measurement_region_scale > 0, "mser.measurement_region_scale (must be > 0)");
+  require(options.covariant.first_octave >= -3, "covariant.first_octave (must be >= -3)");
+  require(options.covariant.octave_resolution >= 1, "covariant.octave_resolution (must be >= 1)");
+  require(options.covariant.base_scale > 0, "covariant.base_scale (must be > 0)");
+  require(options.covariant.max_orientations >= 1, "covariant.max_orientations (must be >= 1)");
+  require(options.descriptor.patch_resolution >= 4, "descriptor.patch_resolution (must be >= 4)");
+  require(options.descriptor.patch_extent > 0, "descriptor.patch_extent (must be > 0)");
+  require(options.descriptor.clip_threshold > 0 && options.descriptor.clip_threshold <= 1,
+          "descriptor.clip_threshold (must be in (0, 1])");
+  require(options.max_features_per_detector >= 0, "max_features_per_detector (must be >= 0)");
+}
+
+}  // namespace
+
+std::vector<DetectorKind> ParseDetectorCombination(std::string_view combination) {
+  std::vector<DetectorKind> detectors;
+  size_t start = 0;
+  bool saw_descriptor = false;
+  while (start <= combination.size()) {
+    const size_t end = std::min(combination.find('+', start), combination.size());
+    const std::string_view raw = combination.substr(start, end - start);
+    const std::string label = Normalized(raw);
+    start = end + 1;
+    if (label.empty()) {
+      throw std::invalid_argument("detector combination '" + std::string(combination) + "': empty label");
+    }
+    if (saw_descriptor) {
+      throw std::invalid_argument("detector combination '" + std::string(combination) +
+                                  "': the descriptor label must come last");
+    }
+    DetectorKind kind;
+    if (label == "D" || label == "DOG") {
+      kind = DetectorKind::kDoG;
+    } else if (label == "M" || label == "MSER") {
+      kind = DetectorKind::kMser;
+    } else if (label == "HA" || label == "HARRISAFFINE" || label == "HARAFF") {
+      kind = DetectorKind::kHarrisAffine;
+    } else if (label == "HE" || label == "HESSIANAFFINE" || label == "HESAFF") {
+      kind = DetectorKind::kHessianAffine;
+    } else if (label == "HL" || label == "HARRISLAPLACE" || label == "HARLAP") {
+      kind = DetectorKind::kHarrisLaplace;
+    } else if (label == "HEL" || label == "HESSIANLAPLACE" || label == "HESLAP") {
+      kind = DetectorKind::kHessianLaplace;
+    } else if (label == "S" || label == "SIFT") {
+      saw_descriptor = true;
+      continue;
+    } else if (label == "G" || label == "GLOH") {
+      throw std::invalid_argument("detector combination '" + std::string(combination) +
+                                  "': the GLOH descriptor is not implemented (see docs/features.md); use S");
+    } else {
+      throw std::invalid_argument("detector combination '" + std::string(combination) + "': unknown label '" +
+                                  std::string(raw) + "' (known: D, M, HA, HE, HL, HEL, and S)");
+    }
+    if (std::find(detectors.begin(), detectors.end(), kind) == detectors.end()) detectors.push_back(kind);
+  }
+  if (detectors.empty()) {
+    throw std::invalid_argument("detector combination '" + std::string(combination) + "' names no detector");
+  }
+  return detectors;
+}
+
+std::string FormatDetectorCombination(const std::vector<DetectorKind>& detectors) {
+  std::string text;
+  for (DetectorKind kind : detectors) {
+    if (!text.empty()) text += '+';
+    text += DetectorLabel(kind);
+  }
+  return text;
+}
+
+FeatureSet DetectFeatures(const cv::Mat& image, const std::vector<DetectorKind>& detectors,
+                          const FeatureOptions& options) {
+  const cv::Mat gray = ToGray8(image, "DetectFeatures");
+  ValidateOptions(options);
+  FeatureSet all;
+  // MSER regions are described on a Gaussian scale space; any covariant detector's will do.
+  std::unique_ptr<internal::CovariantScaleSpace> description_space;
+  for (DetectorKind kind : detectors) {
+    if (kind == DetectorKind::kDoG) {
+      all.Append(internal::DetectDog(gray, options.dog, options.max_features_per_detector,
+                                     options.descriptor.clip_threshold));
+    } else if (internal::IsCovariantDetector(kind)) {
+      auto space = std::make_unique<internal::CovariantScaleSpace>(internal::CovariantMethod(kind),
+                                                                   options.covariant, gray);
+      all.Append(internal::DetectCovariant(kind, *space, options.covariant, options.descriptor,
+                                           options.max_features_per_detector));
+      if (!description_space) description_space = std::move(space);
+    }
+  }
+  if (std::find(detectors.begin(), detectors.end(), DetectorKind::kMser) != detectors.end()) {
+    if (!description_space) {
+      description_space =
+          std::make_unique<internal::CovariantScaleSpace>(VL_COVDET_METHOD_DOG, options.covariant, gray);
+    }
+    all.Append(internal::DetectMser(gray, *description_space, options.mser, options.descriptor,
+                                    options.max_features_per_detector));
+  }
+  return all;
+}
+
+FeatureSet DetectFeatures(const cv::Mat& image, std::string_view combination, const FeatureOptions& options) {
+  return DetectFeatures(image, ParseDetectorCombination(combination), options);
+}
+
+}  // namespace robotd::perception
