@@ -1,0 +1,504 @@
+#include "drivers/iidc/iidc_camera.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <thread>
+
+#include "tests/drivers/support/iidc_fake_bus.h"
+
+namespace robotd::drivers {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::DfwVl500;
+using testing::FakeFrameLuma;
+using testing::FakeIidcCameraSpec;
+using testing::FakeIidcWorld;
+
+// True when `expected` appears in `calls` in this order (other calls may come between).
+bool InOrder(const std::vector<std::string>& calls, const std::vector<std::string>& expected) {
+  size_t next = 0;
+  for (const std::string& call : calls) {
+    if (next < expected.size() && call == expected[next]) ++next;
+  }
+  return next == expected.size();
+}
+
+std::string ErrorOf(const std::function<void()>& action) {
+  try {
+    action();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+class IidcCameraTest : public ::testing::Test {
+ protected:
+  std::unique_ptr<IidcCamera> MakeCamera(IidcCameraOptions options = {}) {
+    return std::make_unique<IidcCamera>(options, world_->BusFactory(), world_->clock());
+  }
+  Seconds Now() const { return world_->clock()->Now(); }
+  static uint8_t Luma(const Frame& frame) { return frame.image.at<cv::Vec3b>(10, 10)[1]; }
+
+  std::unique_ptr<FakeIidcWorld> world_ = std::make_unique<FakeIidcWorld>();
+};
+
+TEST_F(IidcCameraTest, OpensWithTheDocumentedSequenceAndDefaults) {
+  auto camera = MakeCamera();
+  camera->Open();
+  EXPECT_TRUE(InOrder(world_->Calls(), {"enumerate", "camera_new 0800460200060121", "get_supported_modes",
+                                         "get_supported_framerates", "feature_get_all", "transmission off",
+                                         "operation_mode legacy", "iso_speed 400", "video_mode 640x480_yuv422",
+                                         "framerate 30", "capture_setup 4", "transmission on"}))
+      << ::testing::PrintToString(world_->Calls());
+  EXPECT_FALSE(world_->Called("camera_reset"));
+  EXPECT_TRUE(camera->Health().connected);
+  const CameraInfo info = camera->Info();
+  EXPECT_EQ(info.width_px, 640);
+  EXPECT_EQ(info.height_px, 480);
+  EXPECT_EQ(info.rate_hz, 30);
+  EXPECT_EQ(camera->Kind(), "iidc");
+  camera->Close();
+  EXPECT_TRUE(InOrder(world_->Calls(), {"transmission on", "transmission off", "capture_stop", "iso_release_all",
+                                         "camera_free"}));
+  EXPECT_FALSE(camera->Health().connected);
+  EXPECT_THROW(camera->Grab(Seconds(0.1)), DriverError);
+}
+
+TEST_F(IidcCameraTest, SelectsByGuidAndListsTheCamerasFoundOtherwise) {
+  FakeIidcCameraSpec second = DfwVl500();
+  second.id.guid = 0x00b09d0100aabbccULL;
+  world_ = std::make_unique<FakeIidcWorld>(std::vector<FakeIidcCameraSpec>{DfwVl500(), second});
+  IidcCameraOptions options;
+  options.guid = 0x00b09d0100aabbccULL;
+  auto camera = MakeCamera(options);
+  camera->Open();
+  EXPECT_TRUE(world_->Called("camera_new 00b09d0100aabbcc"));
+  EXPECT_FALSE(world_->Called("camera_new 0800460200060121"));
+
+  options.guid = 0x1234;
+  const std::string error = ErrorOf([&] { MakeCamera(options)->Open(); });
+  EXPECT_THAT(error, HasSubstr("no camera with GUID 0000000000001234"));
+  EXPECT_THAT(error, HasSubstr("0800460200060121, 00b09d0100aabbcc"));
+}
+
+TEST_F(IidcCameraTest, AnUnsupportedModeIsAnErrorListingTheSupportedOnes) {
+  IidcCameraOptions options;
+  options.video_mode = IidcVideoMode::k1024x768Yuv422;
+  const std::string error = ErrorOf([&] { MakeCamera(options)->Open(); });
+  EXPECT_THAT(error, HasSubstr("1024x768_yuv422 is not supported by DFW-VL500 2.30"));
+  EXPECT_THAT(error, HasSubstr("320x240_yuv422, 640x480_yuv422, 640x480_mono8"));
+  EXPECT_EQ(world_->CountCalls("video_mode"), 0);  // nothing was changed on the camera
+  EXPECT_EQ(world_->CountCalls("capture_setup"), 0);
+}
+
+TEST_F(IidcCameraTest, AnUnsupportedRateIsAnErrorListingTheSupportedOnes) {
+  IidcCameraOptions options;
+  options.framerate = IidcFramerate::k60;
+  const std::string error = ErrorOf([&] { MakeCamera(options)->Open(); });
+  EXPECT_THAT(error, HasSubstr("60 frames/s is not supported"));
+  EXPECT_THAT(error, HasSubstr("supported: 3.75, 7.5, 15, 30"));
+}
+
+TEST_F(IidcCameraTest, SpeedsAbove400NeedA1394bCamera) {
+  IidcCameraOptions options;
+  options.iso_speed_mbps = 800;
+  EXPECT_THAT(ErrorOf([&] { MakeCamera(options)->Open(); }), HasSubstr("S800 needs 1394b"));
+  FakeIidcCameraSpec b_camera = DfwVl500();
+  b_camera.b_mode = true;
+  world_ = std::make_unique<FakeIidcWorld>(std::vector<FakeIidcCameraSpec>{b_camera});
+  MakeCamera(options)->Open();
+  EXPECT_TRUE(InOrder(world_->Calls(), {"operation_mode 1394b", "iso_speed 800"}));
+}
+
+TEST_F(IidcCameraTest, AppliesConfiguredFeatures) {
+  IidcCameraOptions options;
+  options.features = {
+      {IidcFeature::kShutter, IidcControl::kManual, 400u, std::nullopt, std::nullopt, std::nullopt},
+      {IidcFeature::kGain, IidcControl::kManual, std::nullopt, 6.0, std::nullopt, std::nullopt},
+      {IidcFeature::kWhiteBalance, IidcControl::kManual, std::nullopt, std::nullopt, 80u, 90u},
+      {IidcFeature::kZoom, IidcControl::kManual, 100u, std::nullopt, std::nullopt, std::nullopt},
+      {IidcFeature::kFocus, IidcControl::kAuto, std::nullopt, std::nullopt, std::nullopt, std::nullopt},
+      {IidcFeature::kIris, IidcControl::kOff, std::nullopt, std::nullopt, std::nullopt, std::nullopt},
+      {IidcFeature::kWhiteBalance, IidcControl::kOnePush, std::nullopt, std::nullopt, std::nullopt, std::nullopt},
+  };
+  MakeCamera(options)->Open();
+  const auto calls = world_->Calls();
+  EXPECT_TRUE(InOrder(calls, {"framerate 30", "feature_mode shutter manual", "feature_value shutter 400",
+                              "feature_mode gain manual", "absolute_control gain on", "absolute_value gain 6",
+                              "feature_mode white_balance manual", "white_balance 80 90", "feature_mode zoom manual",
+                              "feature_value zoom 100", "feature_mode focus auto", "feature_power iris off",
+                              "feature_mode white_balance one_push", "capture_setup 4"}))
+      << ::testing::PrintToString(calls);
+  EXPECT_FALSE(world_->Called("absolute_control shutter off"));  // shutter has no absolute control
+}
+
+TEST_F(IidcCameraTest, FeatureRequestsTheCameraCannotMeetAreErrorsBeforeAnythingIsApplied) {
+  auto open_with = [&](IidcFeatureSetting setting) {
+    IidcCameraOptions options;
+    options.features = {setting};
+    return ErrorOf([&] { MakeCamera(options)->Open(); });
+  };
+  const std::string absent = open_with({IidcFeature::kPan, IidcControl::kAuto, {}, {}, {}, {}});
+  EXPECT_THAT(absent, HasSubstr("feature pan is not available on DFW-VL500 2.30"));
+  EXPECT_THAT(absent, HasSubstr("available: brightness, white_balance, shutter, gain, iris, focus, zoom"));
+  EXPECT_THAT(open_with({IidcFeature::kZoom, IidcControl::kManual, 5000u, {}, {}, {}}),
+              HasSubstr("zoom value 5000 is outside the camera's range [40, 1432]"));
+  EXPECT_THAT(open_with({IidcFeature::kZoom, IidcControl::kAuto, {}, {}, {}, {}}),
+              HasSubstr("zoom has no auto mode; modes: manual"));
+  EXPECT_THAT(open_with({IidcFeature::kBrightness, IidcControl::kOff, {}, {}, {}, {}}),
+              HasSubstr("brightness cannot be switched off"));
+  EXPECT_THAT(open_with({IidcFeature::kShutter, IidcControl::kManual, {}, 0.01, {}, {}}),
+              HasSubstr("shutter has no absolute control"));
+  EXPECT_THAT(open_with({IidcFeature::kGain, IidcControl::kManual, {}, 30.0, {}, {}}),
+              HasSubstr("gain absolute 30 is outside the camera's range [0, 18]"));
+  EXPECT_THAT(open_with({IidcFeature::kWhiteBalance, IidcControl::kManual, {}, {}, 80u, 300u}),
+              HasSubstr("white_balance rv 300 is outside"));
+  EXPECT_EQ(world_->CountCalls("feature_mode") + world_->CountCalls("feature_value") +
+                world_->CountCalls("feature_power"),
+            0);
+  EXPECT_EQ(world_->CountCalls("video_mode"), 0);
+}
+
+TEST_F(IidcCameraTest, GrabDrainsTheRingToTheNewestFrame) {
+  auto camera = MakeCamera();
+  camera->Open();
+  world_->Deliver(3);
+  const auto frame = camera->Grab(Seconds(0.5));
+  ASSERT_TRUE(frame);
+  EXPECT_EQ(frame->image.type(), CV_8UC3);
+  EXPECT_EQ(frame->image.size(), cv::Size(640, 480));
+  // Y with U = V = 128 in full range is gray Y.
+  EXPECT_EQ(frame->image.at<cv::Vec3b>(10, 10), cv::Vec3b::all(FakeFrameLuma(2)));
+  EXPECT_EQ(frame->sequence, 3u);
+  EXPECT_EQ(camera->FramesDrained(), 2u);
+  EXPECT_EQ(world_->LentFrames(), 0);
+  EXPECT_EQ(world_->QueuedFrames(), 0);
+}
+
+TEST_F(IidcCameraTest, TimestampsComeFromTheDriver) {
+  IidcCameraOptions options;
+  options.timestamp_offset = Seconds(-0.01);
+  auto camera = MakeCamera(options);
+  camera->Open();
+  world_->clock()->SleepFor(Seconds(0.2));
+  const Seconds landed = Now();
+  world_->Deliver(1);
+  world_->clock()->SleepFor(Seconds(0.05));  // the frame waits in the ring for 50 ms
+  const auto frame = camera->Grab(Seconds(0.5));
+  ASSERT_TRUE(frame);
+  EXPECT_NEAR(frame->timestamp.count(), landed.count() - 0.01, 1e-6);
+}
+
+TEST_F(IidcCameraTest, TimesOutWithoutAFrameByPolling) {
+  auto camera = MakeCamera();
+  camera->Open();
+  const Seconds start = Now();
+  EXPECT_FALSE(camera->Grab(Seconds(0.3)));
+  EXPECT_NEAR((Now() - start).count(), 0.3, 0.01);
+  EXPECT_TRUE(camera->Health().connected);
+  EXPECT_GE(world_->CountCalls("enumerate"), 1);
+}
+
+TEST_F(IidcCameraTest, SequenceCountsFramesTheFullRingDropped) {
+  auto camera = MakeCamera();
+  camera->Open();
+  world_->Deliver(1);
+  ASSERT_EQ(camera->Grab(Seconds(0.5))->sequence, 1u);
+  // Nobody grabs for a second: the 4-buffer ring keeps the 4 oldest of 10 frames.
+  world_->clock()->SleepFor(Seconds(1.0));
+  world_->Deliver(10);
+  const auto frame = camera->Grab(Seconds(0.5));
+  ASSERT_TRUE(frame);
+  // The newest frame in the ring landed at 1.0 - 6/30 s = 24 periods after the first.
+  EXPECT_EQ(frame->sequence, 25u);
+  EXPECT_EQ(Luma(*frame), FakeFrameLuma(4));
+}
+
+TEST_F(IidcCameraTest, AStalledCameraIsReportedThenReopenedAtOneHertz) {
+  auto camera = MakeCamera();
+  camera->Open();
+  world_->Deliver(1);
+  ASSERT_TRUE(camera->Grab(Seconds(0.5)));
+  EXPECT_FALSE(camera->Grab(Seconds(1.0)));
+  EXPECT_FALSE(camera->Grab(Seconds(0.9)));
+  EXPECT_THAT(ErrorOf([&] { camera->Grab(Seconds(1.0)); }), HasSubstr("no frame for"));
+  DeviceHealth health = camera->Health();
+  EXPECT_FALSE(health.connected);
+  EXPECT_EQ(health.errors, 1u);
+  EXPECT_THAT(health.last_error, HasSubstr("no frame for"));
+  EXPECT_TRUE(InOrder(world_->Calls(), {"transmission off", "capture_stop", "iso_release_all", "camera_free"}));
+  const int enumerations = world_->CountCalls("enumerate");
+  // Within the second after the failure, Grab waits and does not touch the bus.
+  EXPECT_FALSE(camera->Grab(Seconds(0.5)));
+  EXPECT_EQ(world_->CountCalls("enumerate"), enumerations);
+  world_->SetAutoRate(30);
+  const auto frame = camera->Grab(Seconds(1.0));  // the attempt at 1 s succeeds; frames flow
+  ASSERT_TRUE(frame);
+  EXPECT_EQ(world_->CountCalls("enumerate"), enumerations + 1);
+  health = camera->Health();
+  EXPECT_TRUE(health.connected);
+  EXPECT_EQ(health.reconnects, 1u);
+  EXPECT_TRUE(health.last_error.empty());
+  EXPECT_GT(frame->sequence, 1u);
+}
+
+TEST_F(IidcCameraTest, AnUnpluggedCameraIsRetriedOnceASecondUntilItReturns) {
+  auto camera = MakeCamera();
+  camera->Open();
+  world_->Unplug();
+  EXPECT_THAT(ErrorOf([&] { camera->Grab(Seconds(0.1)); }), HasSubstr("IOCTL"));
+  const int enumerations = world_->CountCalls("enumerate");
+  const Seconds start = Now();
+  while (Now() - start < Seconds(3.5)) EXPECT_FALSE(camera->Grab(Seconds(0.25)));
+  EXPECT_EQ(world_->CountCalls("enumerate") - enumerations, 3);  // at 1, 2 and 3 s
+  EXPECT_FALSE(camera->Health().connected);
+  EXPECT_THAT(camera->Health().last_error, HasSubstr("no IIDC camera"));
+  EXPECT_EQ(camera->Health().errors, 1u);  // reported once, not once per retry
+  world_->Replug();
+  world_->SetAutoRate(30);
+  std::optional<Frame> frame;
+  for (int i = 0; i < 10 && !frame; ++i) frame = camera->Grab(Seconds(0.5));
+  ASSERT_TRUE(frame);
+  EXPECT_EQ(camera->Health().reconnects, 1u);
+  EXPECT_TRUE(camera->Health().connected);
+}
+
+TEST_F(IidcCameraTest, OpenWithoutACameraFailsButGrabKeepsTrying) {
+  world_->Unplug();
+  auto camera = MakeCamera();
+  EXPECT_THAT(ErrorOf([&] { camera->Open(); }), HasSubstr("no IIDC camera on the IEEE-1394 bus"));
+  EXPECT_FALSE(camera->Health().connected);
+  world_->Replug();
+  world_->SetAutoRate(30);
+  std::optional<Frame> frame;
+  for (int i = 0; i < 10 && !frame; ++i) frame = camera->Grab(Seconds(0.5));
+  ASSERT_TRUE(frame);
+  EXPECT_EQ(camera->Health().reconnects, 0u);  // the first connection is not a reconnect
+}
+
+TEST_F(IidcCameraTest, ALibdc1394ThatCannotStartIsRetriedToo) {
+  world_->FailBusCreation(true);
+  auto camera = MakeCamera();
+  EXPECT_THAT(ErrorOf([&] { camera->Open(); }), HasSubstr("dc1394_new failed"));
+  world_->FailBusCreation(false);
+  world_->SetAutoRate(30);
+  std::optional<Frame> frame;
+  for (int i = 0; i < 10 && !frame; ++i) frame = camera->Grab(Seconds(0.5));
+  EXPECT_TRUE(frame);
+}
+
+TEST_F(IidcCameraTest, CaptureSetupFailureReleasesIsoResourcesAndRetries) {
+  world_->FailNextCaptureSetups(1);
+  auto camera = MakeCamera();
+  camera->Open();
+  EXPECT_TRUE(InOrder(world_->Calls(), {"capture_setup 4", "get_iso_channel", "get_bandwidth_usage", "iso_release_all",
+                                         "iso_release_channel 3", "iso_release_bandwidth 1234", "capture_setup 4",
+                                         "transmission on"}));
+  EXPECT_FALSE(world_->Called("reset_bus"));
+  EXPECT_TRUE(camera->Health().connected);
+}
+
+TEST_F(IidcCameraTest, ABusResetIsTheLastResort) {
+  world_->FailNextCaptureSetups(2);
+  auto camera = MakeCamera();
+  const Seconds start = Now();
+  camera->Open();
+  EXPECT_TRUE(InOrder(world_->Calls(), {"capture_setup 4", "iso_release_all", "capture_setup 4", "reset_bus",
+                                         "video_mode 640x480_yuv422", "capture_setup 4", "transmission on"}));
+  EXPECT_GE((Now() - start).count(), 1.0);  // let the bus settle
+  EXPECT_TRUE(camera->Health().connected);
+}
+
+TEST_F(IidcCameraTest, GivesUpAfterTheBusResetOrWhenBusResetsAreNotAllowed) {
+  world_->FailNextCaptureSetups(3);
+  EXPECT_THAT(ErrorOf([&] { MakeCamera()->Open(); }), HasSubstr("after releasing ISO resources and a bus reset"));
+  world_ = std::make_unique<FakeIidcWorld>();
+  world_->FailNextCaptureSetups(2);
+  IidcCameraOptions options;
+  options.allow_bus_reset = false;
+  EXPECT_THAT(ErrorOf([&] { MakeCamera(options)->Open(); }), HasSubstr("allow_bus_reset is off"));
+  EXPECT_FALSE(world_->Called("reset_bus"));
+}
+
+TEST_F(IidcCameraTest, CorruptFramesAreDroppedAndReturnedToTheRing) {
+  auto camera = MakeCamera();
+  camera->Open();
+  world_->MarkNextFrameCorrupt();
+  world_->Deliver(1);
+  EXPECT_FALSE(camera->Grab(Seconds(0.2)));
+  EXPECT_EQ(world_->LentFrames(), 0);
+  world_->Deliver(1);
+  EXPECT_TRUE(camera->Grab(Seconds(0.2)));
+}
+
+TEST_F(IidcCameraTest, AFrameOfTheWrongSizeIsADeviceError) {
+  auto camera = MakeCamera();
+  camera->Open();
+  world_->SetWrongFrameSize(true);
+  world_->Deliver(1);
+  EXPECT_THAT(ErrorOf([&] { camera->Grab(Seconds(0.2)); }), HasSubstr("does not match the video mode"));
+  EXPECT_EQ(world_->LentFrames(), 0);
+  EXPECT_FALSE(camera->Health().connected);
+}
+
+TEST_F(IidcCameraTest, GrayOutputIsTheLumaPlane) {
+  IidcCameraOptions options;
+  options.color = OutputColor::kGray;
+  options.video_mode = IidcVideoMode::k320x240Yuv422;
+  auto camera = MakeCamera(options);
+  camera->Open();
+  world_->Deliver(1);
+  const auto frame = camera->Grab(Seconds(0.2));
+  ASSERT_TRUE(frame);
+  EXPECT_EQ(frame->image.type(), CV_8UC1);
+  EXPECT_EQ(frame->image.size(), cv::Size(320, 240));
+  EXPECT_EQ(frame->image.at<uint8_t>(5, 5), FakeFrameLuma(0));
+}
+
+TEST_F(IidcCameraTest, FeaturesChangedAtRunTimeAreCheckedAndKeptForReconnects) {
+  auto camera = MakeCamera();
+  camera->Open();
+  camera->SetFeature({IidcFeature::kZoom, IidcControl::kManual, 200u, {}, {}, {}});
+  EXPECT_TRUE(world_->Called("feature_value zoom 200"));
+  EXPECT_THAT(ErrorOf([&] { camera->SetFeature({IidcFeature::kZoom, IidcControl::kManual, 2000u, {}, {}, {}}); }),
+              HasSubstr("outside the camera's range"));
+  EXPECT_FALSE(world_->Called("feature_value zoom 2000"));
+  const auto features = camera->Features();
+  EXPECT_TRUE(std::any_of(features.begin(), features.end(),
+                          [](const IidcFeatureInfo& f) { return f.id == IidcFeature::kZoom && f.max == 1432; }));
+  world_->Unplug();
+  EXPECT_THROW(camera->Grab(Seconds(0.1)), DriverError);
+  world_->Replug();
+  world_->SetAutoRate(30);
+  std::optional<Frame> frame;
+  for (int i = 0; i < 10 && !frame; ++i) frame = camera->Grab(Seconds(0.5));
+  ASSERT_TRUE(frame);
+  EXPECT_EQ(world_->CountCalls("feature_value zoom 200"), 2);
+}
+
+TEST_F(IidcCameraTest, StreamsWhileOtherThreadsReadStatus) {
+  world_->SetAutoRate(30);
+  auto camera = MakeCamera();
+  camera->Open();
+  std::atomic<bool> done{false};
+  std::thread reader([&] {
+    while (!done) {
+      (void)camera->Health();
+      (void)camera->Info();
+      (void)camera->Features();
+      (void)camera->FramesDrained();
+    }
+  });
+  uint64_t last = 0;
+  for (int i = 0; i < 20; ++i) {
+    const auto frame = camera->Grab(Seconds(0.5));
+    ASSERT_TRUE(frame);
+    EXPECT_GT(frame->sequence, last);
+    last = frame->sequence;
+  }
+  done = true;
+  reader.join();
+  EXPECT_EQ(last, 20u);  // one frame per period, nothing lost
+}
+
+TEST(IidcCameraOptionsTest, ReadsTheConfiguration) {
+  auto doc = ConfigDocument::Parse(R"(
+[camera]
+guid = "0x0800460200060121"
+video_mode = "320x240_yuv422"
+rate_hz = 15
+iso_speed = 200
+dma_buffers = 8
+color = "gray"
+yuv_range = "video"
+allow_bus_reset = false
+stall_timeout_s = 3
+features.shutter = { control = "manual", value = 400 }
+features.gain = { control = "manual", absolute = 6.5 }
+features.white_balance = { control = "manual", bu = 80, rv = 90 }
+features.focus = { control = "auto" }
+)",
+                                   "hardware.toml");
+  const IidcCameraOptions options = ReadIidcCameraOptions(doc.Root().Section("camera"));
+  doc.RejectUnknownKeys();
+  EXPECT_EQ(options.guid, 0x0800460200060121ULL);
+  EXPECT_EQ(options.video_mode, IidcVideoMode::k320x240Yuv422);
+  EXPECT_EQ(options.framerate, IidcFramerate::k15);
+  EXPECT_EQ(options.iso_speed_mbps, 200);
+  EXPECT_EQ(options.dma_buffers, 8);
+  EXPECT_EQ(options.color, OutputColor::kGray);
+  EXPECT_EQ(options.yuv_range, YuvRange::kVideo);
+  EXPECT_FALSE(options.allow_bus_reset);
+  EXPECT_EQ(options.stall_timeout.count(), 3);
+  ASSERT_EQ(options.features.size(), 4u);
+  // Read in libdc1394's feature order.
+  EXPECT_EQ(options.features[0].feature, IidcFeature::kWhiteBalance);
+  EXPECT_EQ(options.features[0].bu, 80u);
+  EXPECT_EQ(options.features[1].feature, IidcFeature::kShutter);
+  EXPECT_EQ(options.features[1].value, 400u);
+  EXPECT_EQ(options.features[2].absolute, 6.5);
+  EXPECT_EQ(options.features[3].control, IidcControl::kAuto);
+
+  auto defaults = ConfigDocument::Parse("[camera]\n", "hardware.toml");
+  const IidcCameraOptions d = ReadIidcCameraOptions(defaults.Root().Section("camera"));
+  EXPECT_FALSE(d.guid);
+  EXPECT_EQ(d.video_mode, IidcVideoMode::k640x480Yuv422);
+  EXPECT_EQ(d.framerate, IidcFramerate::k30);
+  EXPECT_EQ(d.iso_speed_mbps, 400);
+}
+
+TEST(IidcCameraOptionsTest, ConfigErrorsNameTheKey) {
+  auto error_of = [](const std::string& body) {
+    auto doc = ConfigDocument::Parse("[camera]\n" + body, "hardware.toml");
+    return ErrorOf([&] {
+      ReadIidcCameraOptions(doc.Root().Section("camera"));
+      doc.RejectUnknownKeys();
+    });
+  };
+  EXPECT_THAT(error_of("rate_hz = 20\n"), HasSubstr("camera.rate_hz"));
+  EXPECT_THAT(error_of("rate_hz = 20\n"), HasSubstr("1.875, 3.75, 7.5, 15, 30, 60, 120, 240"));
+  EXPECT_THAT(error_of("guid = \"xyz\"\n"), HasSubstr("camera.guid"));
+  EXPECT_THAT(error_of("video_mode = \"640x480_mono16\"\n"), HasSubstr("camera.video_mode"));
+  EXPECT_THAT(error_of("iso_speed = 300\n"), HasSubstr("camera.iso_speed"));
+  EXPECT_THAT(error_of("features.zoom = { control = \"auto\", value = 3 }\n"), HasSubstr("camera.features.zoom"));
+  EXPECT_THAT(error_of("features.gain = { control = \"manual\" }\n"), HasSubstr("camera.features.gain.value"));
+  EXPECT_THAT(error_of("features.white_balance = { bu = 3 }\n"), HasSubstr("camera.features.white_balance.rv"));
+  EXPECT_THAT(error_of("features.zooom = { control = \"auto\" }\n"), HasSubstr("zooom"));
+  EXPECT_THAT(error_of("rate_hz = 30\n"), HasSubstr("(no error)"));
+}
+
+TEST(IidcTypesTest, NamesAndRatesRoundTrip) {
+  for (const auto& mode : IidcModes()) EXPECT_EQ(IidcModeByName(mode.name), mode.mode);
+  for (IidcFeature f : AllFeatures()) EXPECT_EQ(FeatureByName(FeatureName(f)), f);
+  EXPECT_EQ(FramerateHz(IidcFramerate::k1_875), 1.875);
+  EXPECT_EQ(FramerateHz(IidcFramerate::k240), 240);
+  EXPECT_EQ(FramerateFromHz(7.5), IidcFramerate::k7_5);
+  EXPECT_FALSE(FramerateFromHz(25));
+  EXPECT_EQ(GuidText(0x0800460200060121ULL), "0800460200060121");
+  EXPECT_EQ(Describe(IidcVideoMode::k640x480Yuv422).layout, PixelLayout::kUyvy);
+  EXPECT_FALSE(Describe(IidcVideoMode::kFormat7_0).layout);
+}
+
+// The real libdc1394 seam on this machine: with no FireWire camera (the usual case here) the
+// driver must fail cleanly with a message naming the cause.
+TEST(Libdc1394BusTest, WithoutACameraOpenFailsCleanly) {
+  std::vector<IidcCameraId> ids;
+  try {
+    ids = MakeLibdc1394Bus()->Enumerate();
+  } catch (const DriverError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("iidc"));
+    GTEST_SKIP() << "libdc1394 cannot start here: " << e.what();
+  }
+  if (!ids.empty()) GTEST_SKIP() << "a real IIDC camera is connected; not touching it from unit tests";
+  IidcCamera camera(IidcCameraOptions{}, MakeLibdc1394Bus, MakeSteadyClock());
+  EXPECT_THAT(ErrorOf([&] { camera.Open(); }), HasSubstr("no IIDC camera"));
+  EXPECT_FALSE(camera.Health().connected);
+  EXPECT_FALSE(camera.Grab(Seconds(0.01)));  // retrying later, not throwing again
+}
+
+}  // namespace
+}  // namespace robotd::drivers
