@@ -1,0 +1,105 @@
+#include "daemon/daemon_config.h"
+
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "common/temp_dir.h"
+
+namespace robotd {
+namespace {
+
+class DaemonConfigTest : public ::testing::Test {
+ protected:
+  std::filesystem::path Write(const std::string& text) {
+    const auto path = dir_ / "robotd.toml";
+    std::ofstream(path) << text;
+    return path;
+  }
+  std::string ErrorOf(const std::string& text) {
+    try {
+      LoadConfig(Write(text), {});
+    } catch (const ConfigError& error) {
+      return error.what();
+    }
+    return "";
+  }
+  testing::TempDir dir_;
+};
+
+TEST_F(DaemonConfigTest, ShippedDefaultConfigLoads) {
+  LoadedConfig loaded = LoadConfig(std::filesystem::path(ROBOTD_SOURCE_DIR) / "config" / "robotd.toml", {});
+  EXPECT_NE(loaded.drivers.camera, nullptr);
+  EXPECT_FALSE(loaded.config.server.socket_path.empty());
+  EXPECT_FALSE(loaded.config.data_dir.empty());
+}
+
+TEST_F(DaemonConfigTest, EmptyFileGivesDefaults) {
+  LoadedConfig loaded = LoadConfig(Write(""), {});
+  EXPECT_EQ(loaded.config.log_level, "info");
+  EXPECT_TRUE(loaded.config.allow_shutdown);
+  EXPECT_EQ(loaded.config.server.max_clients, 64u);
+}
+
+TEST_F(DaemonConfigTest, ReadsValuesAndOverridesWin) {
+  const auto path = Write("[daemon]\nsocket = \"/tmp/a.sock\"\nlog_level = \"debug\"\nallow_shutdown = false\n"
+                          "[scheduler]\nframe_budget_ms = 20\n");
+  LoadedConfig loaded = LoadConfig(path, {});
+  EXPECT_EQ(loaded.config.server.socket_path, "/tmp/a.sock");
+  EXPECT_EQ(loaded.config.log_level, "debug");
+  EXPECT_FALSE(loaded.config.allow_shutdown);
+  EXPECT_DOUBLE_EQ(loaded.config.scheduler.frame_budget_ms, 20);
+  ConfigOverrides overrides;
+  overrides.socket_path = "/tmp/b.sock";
+  overrides.log_level = "warn";
+  overrides.data_dir = "/tmp/data";
+  loaded = LoadConfig(path, overrides);
+  EXPECT_EQ(loaded.config.server.socket_path, "/tmp/b.sock");
+  EXPECT_EQ(loaded.config.log_level, "warn");
+  EXPECT_EQ(loaded.config.data_dir, "/tmp/data");
+  overrides.log_level = "loud";
+  EXPECT_THROW(LoadConfig(path, overrides), ConfigError);
+}
+
+TEST_F(DaemonConfigTest, EachErrorKindNamesFileLineAndKey) {
+  const std::string file = (dir_ / "robotd.toml").string();
+  std::string error = ErrorOf("[daemon]\nlog_levle = \"debug\"\n");
+  EXPECT_NE(error.find(file + ":2:"), std::string::npos) << error;
+  EXPECT_NE(error.find("daemon.log_levle: unknown key"), std::string::npos) << error;
+
+  error = ErrorOf("[daemon]\nallow_shutdown = \"yes\"\n");
+  EXPECT_NE(error.find("daemon.allow_shutdown: must be true or false, got a string"), std::string::npos) << error;
+
+  error = ErrorOf("[scheduler]\n\nstats_period_s = -1\n");
+  EXPECT_NE(error.find(file + ":3:"), std::string::npos) << error;
+  EXPECT_NE(error.find("scheduler.stats_period_s: must be in [0.05, 3600], got -1"), std::string::npos) << error;
+
+  error = ErrorOf("[daemon]\nlog_level = \"loud\"\n");
+  EXPECT_NE(error.find("must be one of \"trace\""), std::string::npos) << error;
+
+  error = ErrorOf("[camera]\ndriver = \"nonesuch\"\n");
+  EXPECT_NE(error.find("camera.driver: must be one of"), std::string::npos) << error;
+
+  error = ErrorOf("[daemon\n");
+  EXPECT_NE(error.find("TOML syntax error"), std::string::npos) << error;
+
+  error = ErrorOf("[robot]\nname = \"r2\"\n");
+  EXPECT_NE(error.find("robot: unknown key"), std::string::npos) << error;
+}
+
+TEST_F(DaemonConfigTest, MissingFileIsAClearError) {
+  try {
+    LoadConfig(dir_ / "absent.toml", {});
+    FAIL();
+  } catch (const ConfigError& error) {
+    EXPECT_NE(std::string(error.what()).find("absent.toml: cannot open"), std::string::npos);
+  }
+}
+
+TEST(ChangedKeys, ListsAddedRemovedAndChanged) {
+  auto changed = ChangedKeys({{"a", "1"}, {"b", "2"}, {"c", "3"}}, {{"a", "1"}, {"b", "5"}, {"d", "4"}});
+  EXPECT_EQ(changed, (std::vector<std::string>{"b", "c", "d"}));
+}
+
+}  // namespace
+}  // namespace robotd
