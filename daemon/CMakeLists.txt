@@ -3,3 +3,8 @@ robotd_library(robotd_daemon_lib DEPS robotd_navigation robotd_perception robotd
 add_executable(robotd main.cc)
 target_link_libraries(robotd PRIVATE robotd_daemon_lib CLI11::CLI11)
 target_compile_definitions(robotd PRIVATE ROBOTD_VERSION="${PROJECT_VERSION}")
+install(TARGETS robotd RUNTIME DESTINATION bin)
+install(FILES ${PROJECT_SOURCE_DIR}/config/robotd.toml DESTINATION /etc/robotd)
+install(FILES ${PROJECT_SOURCE_DIR}/systemd/robotd.service DESTINATION /etc/systemd/system)
+install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION share/doc/robotd)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/ DESTINATION share/doc/robotd/docs)
