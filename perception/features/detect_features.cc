@@ -110,7 +110,9 @@ FeatureSet DetectFeatures(const cv::Mat& image, const std::vector<DetectorKind>&
   const cv::Mat gray = ToGray8(image, "DetectFeatures");
   ValidateOptions(options);
   FeatureSet all;
-  // MSER regions are described on a Gaussian scale space; any covariant detector's will do.
+  // MSER regions are described on a Gaussian scale space. VLFeat's level layout depends on the
+  // method, so MSER always uses a Hessian-Laplace one (reused when a Hessian detector built it),
+  // which keeps MSER features identical whatever the combination.
   std::unique_ptr<internal::CovariantScaleSpace> description_space;
   for (DetectorKind kind : detectors) {
     if (kind == DetectorKind::kDoG) {
@@ -121,13 +123,15 @@ FeatureSet DetectFeatures(const cv::Mat& image, const std::vector<DetectorKind>&
                                                                    options.covariant, gray);
       all.Append(internal::DetectCovariant(kind, *space, options.covariant, options.descriptor,
                                            options.max_features_per_detector));
-      if (!description_space) description_space = std::move(space);
+      if (!description_space && internal::CovariantMethod(kind) == VL_COVDET_METHOD_HESSIAN_LAPLACE) {
+        description_space = std::move(space);
+      }
     }
   }
   if (std::find(detectors.begin(), detectors.end(), DetectorKind::kMser) != detectors.end()) {
     if (!description_space) {
       description_space =
-          std::make_unique<internal::CovariantScaleSpace>(VL_COVDET_METHOD_DOG, options.covariant, gray);
+          std::make_unique<internal::CovariantScaleSpace>(VL_COVDET_METHOD_HESSIAN_LAPLACE, options.covariant, gray);
     }
     all.Append(internal::DetectMser(gray, *description_space, options.mser, options.descriptor,
                                     options.max_features_per_detector));
