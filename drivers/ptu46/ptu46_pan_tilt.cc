@@ -1,0 +1,521 @@
+#include "drivers/ptu46/ptu46_pan_tilt.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "core/logging.h"
+#include "drivers/ptu46/internal/ptu46_link.h"
+
+namespace robotd::drivers {
+
+using ptu46::Axis;
+using ptu46::FormatCommand;
+using ptu46::internal::Ptu46Link;
+
+namespace {
+
+constexpr double kDegree = std::numbers::pi / 180.0;
+
+double ArcsecToRadians(double arcsec) { return arcsec / 3600.0 * kDegree; }
+
+std::string Degrees(double radians) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f deg", radians / kDegree);
+  return text;
+}
+
+std::chrono::steady_clock::duration ToDuration(Seconds seconds) {
+  return std::chrono::duration_cast<std::chrono::steady_clock::duration>(seconds);
+}
+
+}  // namespace
+
+Ptu46Options ReadPtu46Options(ConfigSection section) {
+  Ptu46Options o;
+  o.serial = ReadSerialPortOptions(section, 9600);
+  auto seconds = [&](const char* key, Seconds fallback, double min, double max) {
+    return Seconds(section.Number(key, fallback.count(), min, max));
+  };
+  o.reply_timeout = seconds("reply_timeout_s", o.reply_timeout, 0.01, 30);
+  o.timeout_retries = static_cast<int>(section.Integer("timeout_retries", o.timeout_retries, 0, 10));
+  o.settings_timeout = seconds("settings_timeout_s", o.settings_timeout, 0.01, 120);
+  o.reset_timeout = seconds("reset_timeout_s", o.reset_timeout, 0.1, 300);
+  o.reconnect_period = seconds("reconnect_period_s", o.reconnect_period, 0.01, 60);
+  o.keepalive_period = seconds("keepalive_period_s", o.keepalive_period, 0.01, 60);
+  o.await_poll_period = seconds("await_poll_period_s", o.await_poll_period, 0.001, 1);
+  o.pan_speed_rad_s = section.Number("pan_speed_deg_s", o.pan_speed_rad_s / kDegree, 0.1, 1000) * kDegree;
+  o.tilt_speed_rad_s = section.Number("tilt_speed_deg_s", o.tilt_speed_rad_s / kDegree, 0.1, 1000) * kDegree;
+  o.acceleration_rad_s2 = section.Number("acceleration_deg_s2", 0, 0, 10000) * kDegree;
+  o.reset_if_uncalibrated = section.Bool("reset_if_uncalibrated", o.reset_if_uncalibrated);
+  o.invert_pan = section.Bool("invert_pan", o.invert_pan);
+  o.invert_tilt = section.Bool("invert_tilt", o.invert_tilt);
+  o.completion_time_factor = section.Number("completion_time_factor", o.completion_time_factor, 1, 100);
+  o.completion_time_slack = seconds("completion_time_slack_s", o.completion_time_slack, 0, 600);
+  return o;
+}
+
+Ptu46PanTilt::Ptu46PanTilt(Ptu46Options options) : options_(std::move(options)) {}
+
+Ptu46PanTilt::~Ptu46PanTilt() { Close(); }
+
+void Ptu46PanTilt::Open() {
+  {
+    std::lock_guard lock(state_mutex_);
+    if (opened_) return;
+    opened_ = true;
+    stopping_ = false;
+  }
+  TryConnect();
+  supervisor_ = std::thread([this] { Supervise(); });
+}
+
+void Ptu46PanTilt::Close() {
+  {
+    std::lock_guard lock(state_mutex_);
+    if (!opened_) return;
+    stopping_ = true;
+  }
+  wake_.notify_all();
+  if (supervisor_.joinable()) supervisor_.join();
+  std::lock_guard io(io_mutex_);
+  if (link_) {
+    try {
+      link_->Command(FormatCommand("h"), options_.reply_timeout);  // leave the unit at rest
+    } catch (const DriverError&) {
+      // Closing anyway.
+    }
+    link_.reset();
+  }
+  std::lock_guard lock(state_mutex_);
+  connected_ = false;
+  opened_ = false;
+}
+
+// ---- connection ---------------------------------------------------------------------------
+
+std::string Ptu46PanTilt::Command(Link& link, const std::string& command, Seconds timeout) {
+  for (int attempt = 0;; ++attempt) {
+    try {
+      return link.Command(command, timeout);
+    } catch (const ptu46::Ptu46LinkError& error) {
+      if (attempt >= options_.timeout_retries) throw;
+      // A dropped or garbled reply: every command we send is idempotent (absolute targets,
+      // settings, queries), so sending it again is safe.
+      Logger("ptu")->debug("{}; retrying", error.what());
+      RecordError(error.what());
+    }
+  }
+}
+
+long Ptu46PanTilt::QueryInteger(Link& link, const std::string& query) {
+  const std::string text = Command(link, FormatCommand(query), options_.reply_timeout);
+  const auto value = ptu46::FirstInteger(text);
+  if (!value) throw ptu46::Ptu46LinkError("reply to '" + query + "' is not a number: \"" + text + "\"");
+  return *value;
+}
+
+Ptu46PanTilt::Positions Ptu46PanTilt::QueryPositions(Link& link) {
+  Positions now;
+  now.pan = QueryInteger(link, "pp");
+  now.tilt = QueryInteger(link, "tp");
+  return now;
+}
+
+Ptu46UnitInfo Ptu46PanTilt::QueryUnit(Link& link) {
+  Ptu46UnitInfo info;
+  auto number = [&](const char* query) {
+    const std::string text = Command(link, FormatCommand(query), options_.reply_timeout);
+    const auto value = ptu46::FirstNumber(text);
+    if (!value) throw ptu46::Ptu46LinkError(std::string("reply to '") + query + "' is not a number: \"" + text + "\"");
+    return *value;
+  };
+  info.pan_resolution_arcsec = number("pr");
+  info.tilt_resolution_arcsec = number("tr");
+  info.pan_min = QueryInteger(link, "pn");
+  info.pan_max = QueryInteger(link, "px");
+  info.tilt_min = QueryInteger(link, "tn");
+  info.tilt_max = QueryInteger(link, "tx");
+  info.pan_speed_min = QueryInteger(link, "pl");
+  info.pan_speed_max = QueryInteger(link, "pu");
+  info.tilt_speed_min = QueryInteger(link, "tl");
+  info.tilt_speed_max = QueryInteger(link, "tu");
+  info.pan_acceleration = QueryInteger(link, "pa");
+  info.tilt_acceleration = QueryInteger(link, "ta");
+  return info;
+}
+
+namespace {
+bool Calibrated(const Ptu46UnitInfo& info) {
+  return info.pan_resolution_arcsec > 0 && info.tilt_resolution_arcsec > 0 && info.pan_min < info.pan_max &&
+         info.tilt_min < info.tilt_max && info.pan_speed_max > 0 && info.tilt_speed_max > 0;
+}
+std::string Describe(const Ptu46UnitInfo& info) {
+  return "PN..PX " + std::to_string(info.pan_min) + ".." + std::to_string(info.pan_max) + ", TN..TX " +
+         std::to_string(info.tilt_min) + ".." + std::to_string(info.tilt_max);
+}
+}  // namespace
+
+void Ptu46PanTilt::ResetUnit(Link& link) {
+  Logger("ptu")->info("resetting the unit (axes run to their limits; up to {:.0f} s)", options_.reset_timeout.count());
+  link.Command(FormatCommand("r"), options_.reset_timeout);
+}
+
+Ptu46UnitInfo Ptu46PanTilt::Initialize(Link& link) {
+  // devices.md 1.5: the init sequence shared by the ROS and Player drivers.
+  Command(link, FormatCommand("ft"), options_.reply_timeout);
+  Command(link, FormatCommand("ed"), options_.reply_timeout);
+  Command(link, FormatCommand("ci"), options_.reply_timeout);
+  Command(link, FormatCommand("i"), options_.reply_timeout);
+  Ptu46UnitInfo info = QueryUnit(link);
+  if (!Calibrated(info)) {
+    if (!options_.reset_if_uncalibrated) {
+      throw DriverError("ptu46", "unit reports no usable limits (" + Describe(info) +
+                                     "): not calibrated; reset it or set reset_if_uncalibrated");
+    }
+    ResetUnit(link);
+    info = QueryUnit(link);
+    if (!Calibrated(info)) throw DriverError("ptu46", "unit still reports no usable limits after a reset (" + Describe(info) + ")");
+  }
+  auto speed = [&](double rad_s, double arcsec, long low, long high, const char* axis) {
+    const long wanted = std::lround(rad_s / ArcsecToRadians(arcsec));
+    const long speed = std::clamp(wanted, low, high);
+    if (speed != wanted) {
+      Logger("ptu")->warn("{} speed {} pos/s is outside the unit's {}..{}; using {}", axis, wanted, low, high, speed);
+    }
+    return speed;
+  };
+  info.pan_speed = speed(options_.pan_speed_rad_s, info.pan_resolution_arcsec, info.pan_speed_min, info.pan_speed_max, "pan");
+  info.tilt_speed =
+      speed(options_.tilt_speed_rad_s, info.tilt_resolution_arcsec, info.tilt_speed_min, info.tilt_speed_max, "tilt");
+  Command(link, FormatCommand("ps", info.pan_speed), options_.reply_timeout);
+  Command(link, FormatCommand("ts", info.tilt_speed), options_.reply_timeout);
+  if (options_.acceleration_rad_s2 > 0) {
+    info.pan_acceleration = std::max(1L, std::lround(options_.acceleration_rad_s2 / ArcsecToRadians(info.pan_resolution_arcsec)));
+    info.tilt_acceleration = std::max(1L, std::lround(options_.acceleration_rad_s2 / ArcsecToRadians(info.tilt_resolution_arcsec)));
+    Command(link, FormatCommand("pa", info.pan_acceleration), options_.settings_timeout);
+    Command(link, FormatCommand("ta", info.tilt_acceleration), options_.settings_timeout);
+  }
+  info.firmware = Command(link, FormatCommand("v"), options_.reply_timeout);
+  return info;
+}
+
+bool Ptu46PanTilt::TryConnect() {
+  std::lock_guard io(io_mutex_);
+  try {
+    auto link = std::make_unique<Link>(OpenSerialPort(options_.serial), [this](Axis axis) { OnLimitHit(axis); });
+    const Ptu46UnitInfo info = Initialize(*link);
+    const Positions now = QueryPositions(*link);
+    link_ = std::move(link);
+    std::lock_guard lock(state_mutex_);
+    const bool reconnect = ever_connected_;
+    connected_ = ever_connected_ = true;
+    info_ = info;
+    target_ = now;
+    move_nominal_end_ = move_deadline_ = Steady::now();
+    halted_ = limit_hit_in_move_ = false;
+    last_io_ = Steady::now();
+    health_.connected = true;
+    health_.last_error.clear();
+    if (reconnect) ++health_.reconnects;
+    failed_attempts_ = 0;
+    Logger("ptu")->info("{} on {}: \"{}\"; {}, {:.4f}/{:.4f} arc-s per position, speed {}/{} pos/s",
+                        reconnect ? "reconnected" : "connected", options_.serial.path, info.firmware,
+                        Describe(info), info.pan_resolution_arcsec, info.tilt_resolution_arcsec, info.pan_speed,
+                        info.tilt_speed);
+    return true;
+  } catch (const DriverError& error) {
+    std::lock_guard lock(state_mutex_);
+    connected_ = false;
+    health_.connected = false;
+    health_.last_error = error.what();
+    ++health_.errors;
+    // The first failure is news; the retries every second are not (camera1394's pattern).
+    if (failed_attempts_++ == 0) {
+      Logger("ptu")->error("cannot connect: {} (retrying every {:.1f} s)", error.what(), options_.reconnect_period.count());
+    } else {
+      Logger("ptu")->debug("still cannot connect: {}", error.what());
+    }
+    return false;
+  }
+}
+
+void Ptu46PanTilt::DropLink(const std::string& reason) {
+  link_.reset();
+  std::lock_guard lock(state_mutex_);
+  connected_ = false;
+  health_.connected = false;
+  health_.last_error = reason;
+  ++health_.errors;
+  failed_attempts_ = 1;
+  Logger("ptu")->error("link lost: {} (reconnecting every {:.1f} s)", reason, options_.reconnect_period.count());
+}
+
+void Ptu46PanTilt::RecordError(const std::string& message) {
+  std::lock_guard lock(state_mutex_);
+  health_.last_error = message;
+  ++health_.errors;
+}
+
+void Ptu46PanTilt::OnLimitHit(Axis axis) {
+  // With limits enabled this only happens when the unit lost steps (manual p.8); positions are
+  // then wrong until a reset.
+  const std::string message = std::string(ptu46::AxisName(axis)) + " axis hit its limit (\"!" +
+                              static_cast<char>(std::toupper(ptu46::AxisLetter(axis))) +
+                              "\"): the unit lost steps and needs a reset";
+  Logger("ptu")->warn("{}", message);
+  std::lock_guard lock(state_mutex_);
+  limit_hit_in_move_ = true;
+  limit_hit_axis_ = message;
+  health_.last_error = message;
+  ++health_.errors;
+}
+
+template <typename Action>
+auto Ptu46PanTilt::WithLink(const std::string& what, Action action) {
+  std::unique_lock io(io_mutex_, std::defer_lock);
+  // Long enough to wait out a command or two, short enough that a caller does not hang behind a reset.
+  if (!io.try_lock_for(ToDuration(options_.reply_timeout * 3))) {
+    throw DriverError("ptu46", "busy: cannot " + what + " while another command (e.g. a reset) runs");
+  }
+  if (!link_) {
+    std::lock_guard lock(state_mutex_);
+    throw DriverError("ptu46", "cannot " + what + ": not connected (" + health_.last_error + ")");
+  }
+  try {
+    auto result = action(*link_);
+    std::lock_guard lock(state_mutex_);
+    last_io_ = Steady::now();
+    return result;
+  } catch (const ptu46::Ptu46Error& error) {
+    RecordError(error.what());
+    throw;
+  } catch (const DriverError& error) {
+    DropLink(error.what());
+    throw DriverError("ptu46", "cannot " + what + ": link lost (" + error.what() + ")");
+  }
+}
+
+void Ptu46PanTilt::Supervise() {
+  std::unique_lock lock(state_mutex_);
+  while (!stopping_) {
+    const Seconds period = connected_ ? std::min(options_.keepalive_period, options_.reconnect_period)
+                                      : options_.reconnect_period;
+    wake_.wait_for(lock, ToDuration(period), [this] { return stopping_; });
+    if (stopping_) break;
+    const bool connected = connected_;
+    const bool idle = Steady::now() - last_io_ >= ToDuration(options_.keepalive_period);
+    lock.unlock();
+    if (!connected) {
+      TryConnect();
+    } else if (idle) {
+      std::unique_lock io(io_mutex_, std::try_to_lock);
+      if (io.owns_lock() && link_) {
+        try {
+          QueryPositions(*link_);  // also collects unsolicited limit tokens
+          std::lock_guard state(state_mutex_);
+          last_io_ = Steady::now();
+        } catch (const ptu46::Ptu46Error& error) {
+          RecordError(error.what());
+        } catch (const DriverError& error) {
+          DropLink(error.what());
+        }
+      }
+    }
+    lock.lock();
+  }
+}
+
+// ---- units and limits ---------------------------------------------------------------------
+
+long Ptu46PanTilt::ToPositions(double angle_rad, Axis axis) const {
+  const bool pan = axis == Axis::kPan;
+  const double sign = (pan ? options_.invert_pan : options_.invert_tilt) ? -1.0 : 1.0;
+  const double arcsec = pan ? info_->pan_resolution_arcsec : info_->tilt_resolution_arcsec;
+  return std::lround(sign * angle_rad / ArcsecToRadians(arcsec));
+}
+
+double Ptu46PanTilt::ToRadians(long positions, Axis axis) const {
+  const bool pan = axis == Axis::kPan;
+  const double sign = (pan ? options_.invert_pan : options_.invert_tilt) ? -1.0 : 1.0;
+  const double arcsec = pan ? info_->pan_resolution_arcsec : info_->tilt_resolution_arcsec;
+  return sign * static_cast<double>(positions) * ArcsecToRadians(arcsec);
+}
+
+PanTiltLimits Ptu46PanTilt::Limits() const {
+  std::lock_guard lock(state_mutex_);
+  PanTiltLimits limits;
+  if (!info_) return limits;
+  const auto [pan_a, pan_b] = std::minmax(ToRadians(info_->pan_min, Axis::kPan), ToRadians(info_->pan_max, Axis::kPan));
+  const auto [tilt_a, tilt_b] =
+      std::minmax(ToRadians(info_->tilt_min, Axis::kTilt), ToRadians(info_->tilt_max, Axis::kTilt));
+  limits.pan_min_rad = pan_a;
+  limits.pan_max_rad = pan_b;
+  limits.tilt_min_rad = tilt_a;
+  limits.tilt_max_rad = tilt_b;
+  limits.pan_resolution_rad = ArcsecToRadians(info_->pan_resolution_arcsec);
+  limits.tilt_resolution_rad = ArcsecToRadians(info_->tilt_resolution_arcsec);
+  limits.max_pan_speed_rad_s = info_->pan_speed_max * limits.pan_resolution_rad;
+  limits.max_tilt_speed_rad_s = info_->tilt_speed_max * limits.tilt_resolution_rad;
+  return limits;
+}
+
+Ptu46PanTilt::Positions Ptu46PanTilt::CheckedTarget(PanTiltPose target) const {
+  std::lock_guard lock(state_mutex_);
+  if (!connected_ || !info_) throw DriverError("ptu46", "cannot move: not connected (" + health_.last_error + ")");
+  auto check = [&](double angle, Axis axis, long min, long max) {
+    if (!std::isfinite(angle)) throw ptu46::PanTiltLimitError(std::string(ptu46::AxisName(axis)) + " target is not a number");
+    const long positions = ToPositions(angle, axis);
+    const std::string name = ptu46::AxisName(axis);
+    if (positions > max) {
+      throw ptu46::PanTiltLimitError(name + " target " + std::to_string(positions) + " exceeds max " +
+                                     std::to_string(max) + " (" + Degrees(angle) + " vs limit " +
+                                     Degrees(ToRadians(max, axis)) + ")");
+    }
+    if (positions < min) {
+      throw ptu46::PanTiltLimitError(name + " target " + std::to_string(positions) + " is below min " +
+                                     std::to_string(min) + " (" + Degrees(angle) + " vs limit " +
+                                     Degrees(ToRadians(min, axis)) + ")");
+    }
+    return positions;
+  };
+  return Positions{check(target.pan_rad, Axis::kPan, info_->pan_min, info_->pan_max),
+                   check(target.tilt_rad, Axis::kTilt, info_->tilt_min, info_->tilt_max)};
+}
+
+Seconds Ptu46PanTilt::TrapezoidTime(long distance, long speed, long acceleration) const {
+  const double d = std::abs(static_cast<double>(distance));
+  const double v = std::max(1L, speed);
+  if (acceleration <= 0) return Seconds(d / v);
+  const double a = static_cast<double>(acceleration);
+  // Triangle profile when the axis cannot reach full speed, else accelerate-cruise-decelerate.
+  if (d < v * v / a) return Seconds(2 * std::sqrt(d / a));
+  return Seconds(d / v + v / a);
+}
+
+void Ptu46PanTilt::StartMove(Link& link, Positions target) {
+  Command(link, FormatCommand("pp", target.pan), options_.reply_timeout);
+  Command(link, FormatCommand("tp", target.tilt), options_.reply_timeout);
+  std::lock_guard lock(state_mutex_);
+  const Seconds pan_time = TrapezoidTime(target.pan - target_.pan, info_->pan_speed, info_->pan_acceleration);
+  const Seconds tilt_time = TrapezoidTime(target.tilt - target_.tilt, info_->tilt_speed, info_->tilt_acceleration);
+  // A move that replaces one still running may first have to finish that one's remaining way.
+  const auto now = Steady::now();
+  const auto leftover = std::max(Steady::duration::zero(), move_nominal_end_ - now);
+  const Seconds nominal = std::max(pan_time, tilt_time) + std::chrono::duration_cast<Seconds>(leftover);
+  move_nominal_end_ = now + ToDuration(nominal);
+  move_deadline_ = now + ToDuration(nominal * options_.completion_time_factor + options_.completion_time_slack);
+  target_ = target;
+  halted_ = false;
+  limit_hit_in_move_ = false;
+}
+
+// ---- commands -----------------------------------------------------------------------------
+
+void Ptu46PanTilt::MoveTo(PanTiltPose target) {
+  const Positions positions = CheckedTarget(target);
+  WithLink("move", [&](Link& link) {
+    StartMove(link, positions);
+    return 0;
+  });
+}
+
+void Ptu46PanTilt::MoveBy(PanTiltPose delta) {
+  PanTiltPose target;
+  {
+    std::lock_guard lock(state_mutex_);
+    if (!info_) throw DriverError("ptu46", "cannot move: never connected");
+    target.pan_rad = ToRadians(target_.pan, Axis::kPan) + delta.pan_rad;
+    target.tilt_rad = ToRadians(target_.tilt, Axis::kTilt) + delta.tilt_rad;
+  }
+  MoveTo(target);
+}
+
+bool Ptu46PanTilt::AwaitCompletion(Seconds timeout) {
+  const auto caller_deadline = Steady::now() + ToDuration(timeout);
+  std::optional<Positions> previous;
+  while (true) {
+    const Positions now = WithLink("await the move", [&](Link& link) { return QueryPositions(link); });
+    Positions target;
+    bool halted = false;
+    Steady::time_point deadline;
+    {
+      std::lock_guard lock(state_mutex_);
+      if (limit_hit_in_move_) throw DriverError("ptu46", limit_hit_axis_);
+      target = target_;
+      halted = halted_;
+      deadline = move_deadline_;
+    }
+    if (now == target) return true;
+    if (halted && previous && *previous == now) return true;  // a halted move ends where it stops
+    previous = now;
+    const auto time = Steady::now();
+    if (!halted && time >= deadline) {
+      const std::string message = "move did not finish within its expected time (pan at " + std::to_string(now.pan) + ", target " +
+                                  std::to_string(target.pan) + "; tilt at " + std::to_string(now.tilt) + ", target " +
+                                  std::to_string(target.tilt) + "): axis stalled?";
+      RecordError(message);
+      throw DriverError("ptu46", message);
+    }
+    if (time >= caller_deadline) return false;
+    std::this_thread::sleep_for(std::min(ToDuration(options_.await_poll_period), caller_deadline - time));
+  }
+}
+
+PanTiltPose Ptu46PanTilt::Position() {
+  const Positions now = WithLink("read the position", [&](Link& link) { return QueryPositions(link); });
+  std::lock_guard lock(state_mutex_);
+  return PanTiltPose{ToRadians(now.pan, Axis::kPan), ToRadians(now.tilt, Axis::kTilt)};
+}
+
+void Ptu46PanTilt::Halt() {
+  WithLink("halt", [&](Link& link) {
+    Command(link, FormatCommand("h"), options_.reply_timeout);
+    std::lock_guard lock(state_mutex_);
+    halted_ = true;
+    return 0;
+  });
+}
+
+void Ptu46PanTilt::Reset() {
+  std::unique_lock io(io_mutex_);
+  if (!link_) {
+    std::lock_guard lock(state_mutex_);
+    throw DriverError("ptu46", "cannot reset: not connected (" + health_.last_error + ")");
+  }
+  try {
+    ResetUnit(*link_);
+    const Ptu46UnitInfo info = Initialize(*link_);
+    const Positions now = QueryPositions(*link_);
+    std::lock_guard lock(state_mutex_);
+    info_ = info;
+    target_ = now;
+    move_nominal_end_ = move_deadline_ = last_io_ = Steady::now();
+    halted_ = limit_hit_in_move_ = false;
+    health_.last_error.clear();
+  } catch (const ptu46::Ptu46Error& error) {
+    RecordError(error.what());
+    throw;
+  } catch (const DriverError& error) {
+    DropLink(error.what());
+    throw DriverError("ptu46", std::string("reset failed: link lost (") + error.what() + ")");
+  }
+}
+
+std::string Ptu46PanTilt::FirmwareVersion() const {
+  std::lock_guard lock(state_mutex_);
+  return info_ ? info_->firmware : "";
+}
+
+std::optional<Ptu46UnitInfo> Ptu46PanTilt::UnitInfo() const {
+  std::lock_guard lock(state_mutex_);
+  return info_;
+}
+
+DeviceHealth Ptu46PanTilt::Health() const {
+  std::lock_guard lock(state_mutex_);
+  return health_;
+}
+
+}  // namespace robotd::drivers

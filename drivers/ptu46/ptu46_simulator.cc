@@ -1,0 +1,157 @@
+#include "drivers/ptu46/ptu46_simulator.h"
+
+namespace robotd::drivers::ptu46 {
+namespace {
+constexpr Seconds kPollInterval{0.002};  // how long the server waits for input per turn
+constexpr const char* kResetTokens[] = {"!T", "!T", "!P", "!P"};  // tilt both limits, then pan
+}  // namespace
+
+Ptu46Simulator::Ptu46Simulator(Ptu46SimulatorOptions options, std::shared_ptr<Clock> clock)
+    : options_(std::move(options)),
+      clock_(std::move(clock)),
+      pty_(options_.link_path),
+      unit_(options_.unit),
+      random_(options_.seed) {
+  thread_ = std::thread([this] { Serve(); });
+}
+
+Ptu46Simulator::~Ptu46Simulator() {
+  stop_ = true;
+  thread_.join();
+}
+
+std::string Ptu46Simulator::Path() const {
+  std::lock_guard lock(mutex_);
+  return pty_.Path();
+}
+
+void Ptu46Simulator::InjectGarbage(size_t bytes) {
+  std::lock_guard lock(mutex_);
+  garbage_bytes_ += bytes;
+}
+
+void Ptu46Simulator::DropReplies(int count) {
+  std::lock_guard lock(mutex_);
+  drop_replies_ += count;
+}
+
+void Ptu46Simulator::SetSilent(bool silent) {
+  std::lock_guard lock(mutex_);
+  silent_ = silent;
+}
+
+void Ptu46Simulator::Unplug() {
+  std::lock_guard lock(mutex_);
+  pty_.Hangup();
+  input_.clear();
+  waiting_ = Waiting::kNothing;
+}
+
+void Ptu46Simulator::Plug() {
+  std::lock_guard lock(mutex_);
+  if (!pty_.IsOpen()) pty_.Reopen();
+}
+
+void Ptu46Simulator::EmitLimitHit(Axis axis) {
+  std::lock_guard lock(mutex_);
+  Emit(axis == Axis::kPan ? "!P" : "!T");
+}
+
+std::vector<std::string> Ptu46Simulator::ReceivedCommands() const {
+  std::lock_guard lock(mutex_);
+  return received_;
+}
+
+long Ptu46Simulator::Position(Axis axis) {
+  std::lock_guard lock(mutex_);
+  return unit_.Position(axis, clock_->Now());
+}
+
+void Ptu46Simulator::Emit(const std::string& bytes) {
+  if (!silent_) pty_.Write(bytes);
+}
+
+void Ptu46Simulator::SendReply(const std::string& echo, const std::string& reply) {
+  if (drop_replies_ > 0) {
+    --drop_replies_;
+    return;
+  }
+  if (garbage_bytes_ > 0) {
+    // Line noise: any byte but the line ends and the reply marks, then a line end.
+    std::string noise;
+    std::uniform_int_distribution<int> byte(0, 255);
+    while (noise.size() < garbage_bytes_) {
+      const char c = static_cast<char>(byte(random_));
+      if (c != '\r' && c != '\n' && c != '*' && c != '!') noise.push_back(c);
+    }
+    garbage_bytes_ = 0;
+    Emit(noise + options_.line_end);
+  }
+  Emit(echo + reply + options_.line_end);
+}
+
+void Ptu46Simulator::ProcessInput(Seconds now) {
+  while (waiting_ == Waiting::kNothing) {
+    const size_t end = input_.find_first_of(" \r\n");
+    if (end == std::string::npos) return;
+    const std::string token = input_.substr(0, end);
+    input_.erase(0, end + 1);
+    if (token.empty()) continue;
+    received_.push_back(token);
+    // With echo on, the unit sends the command text back before its reply (manual p.19).
+    const std::string echo = unit_.echo() ? token + " " : "";
+    const Ptu46UnitModel::Response response = unit_.Execute(token, now);
+    switch (response.completion) {
+      case Ptu46UnitModel::Completion::kNow:
+        SendReply(echo, response.reply);
+        break;
+      case Ptu46UnitModel::Completion::kAfterMotion:
+        waiting_ = Waiting::kMotion;
+        waiting_echo_ = echo;
+        break;
+      case Ptu46UnitModel::Completion::kAfterReset:
+        waiting_ = Waiting::kReset;
+        waiting_echo_ = echo;
+        reset_start_ = now;
+        reset_tokens_sent_ = 0;
+        Emit(echo);
+        waiting_echo_.clear();
+        break;
+    }
+  }
+}
+
+void Ptu46Simulator::Serve() {
+  uint8_t buffer[256];
+  while (!stop_) {
+    std::unique_lock lock(mutex_);
+    size_t n = 0;
+    if (pty_.IsOpen()) {
+      n = pty_.Read(buffer, kPollInterval);
+    } else {
+      lock.unlock();
+      std::this_thread::sleep_for(kPollInterval);
+      continue;
+    }
+    input_.append(reinterpret_cast<const char*>(buffer), n);
+    const Seconds now = clock_->Now();
+    if (waiting_ == Waiting::kMotion && !unit_.Moving(now)) {
+      waiting_ = Waiting::kNothing;
+      SendReply(waiting_echo_, "*");
+    }
+    if (waiting_ == Waiting::kReset) {
+      const Seconds step = options_.unit.reset_duration / 5.0;
+      while (reset_tokens_sent_ < 4 && now - reset_start_ >= step * (reset_tokens_sent_ + 1.0)) {
+        Emit(kResetTokens[reset_tokens_sent_++]);
+      }
+      if (now - reset_start_ >= options_.unit.reset_duration) {
+        unit_.FinishReset(now);
+        waiting_ = Waiting::kNothing;
+        SendReply("", "*");  // "!T!T!P!P*" followed by the line end
+      }
+    }
+    ProcessInput(now);
+  }
+}
+
+}  // namespace robotd::drivers::ptu46
