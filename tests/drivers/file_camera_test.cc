@@ -9,6 +9,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "drivers/driver_set.h"
+
 namespace robotd::drivers {
 namespace {
 namespace fs = std::filesystem;
@@ -279,6 +281,34 @@ TEST(FileCameraOptionsTest, ReadsAndValidatesConfig) {
     FAIL();
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("camera.height_px"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace robotd::drivers
+
+namespace robotd::drivers {
+namespace {
+
+TEST(CameraFactoryTest, BuildsTheCameraDriversFromConfigWithoutTouchingDevices) {
+  for (const std::string name : {"iidc", "v4l2", "file"}) {
+    EXPECT_NE(std::find(CameraDriverNames().begin(), CameraDriverNames().end(), name), CameraDriverNames().end());
+  }
+  auto file = ConfigDocument::Parse("[camera]\ndriver = \"file\"\npath = \"/no/such/dataset\"\n", "robotd.toml");
+  EXPECT_EQ(MakeDrivers(file.Root()).camera->Kind(), "file");
+  auto iidc = ConfigDocument::Parse("[camera]\ndriver = \"iidc\"\nrate_hz = 15\n", "robotd.toml");
+  EXPECT_EQ(MakeDrivers(iidc.Root()).camera->Kind(), "iidc");
+  auto v4l2 = ConfigDocument::Parse("[camera]\ndriver = \"v4l2\"\ndevice = \"/dev/video7\"\n", "robotd.toml");
+  DriverSet set = MakeDrivers(v4l2.Root());
+  EXPECT_EQ(set.camera->Kind(), "v4l2");
+  EXPECT_EQ(set.camera->Info().width_px, 640);
+  auto bad = ConfigDocument::Parse("[camera]\ndriver = \"iidc\"\nrate_hz = 29\n", "robotd.toml");
+  try {
+    MakeDrivers(bad.Root());
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("robotd.toml:3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("camera.rate_hz"), std::string::npos) << e.what();
   }
 }
 
