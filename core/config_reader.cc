@@ -114,6 +114,8 @@ std::string ConfigSection::KeyPath(std::string_view key) const {
   return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
 }
 
+const std::string& ConfigSection::SourceName() const { return doc_->SourceName(); }
+
 bool ConfigSection::Has(std::string_view key) const { return table_ != nullptr && table_->contains(key); }
 
 const toml::node* ConfigSection::Find(std::string_view key) {

@@ -42,6 +42,8 @@ class ConfigSection {
   void Ignore(std::string_view key);
   // The dotted name of a key in this section, e.g. "camera.rate_hz".
   std::string KeyPath(std::string_view key) const;
+  // The file (or source name) the section was read from, to resolve paths relative to it.
+  const std::string& SourceName() const;
   // Throws a ConfigError located at `key` (or at the section when the key is absent).
   [[noreturn]] void Fail(std::string_view key, const std::string& problem) const;
 

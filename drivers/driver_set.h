@@ -12,12 +12,18 @@
 
 namespace robotd::drivers {
 
+namespace sim {
+class Simulation;
+}
+
 struct DriverSet {
   std::shared_ptr<Clock> clock;       // the time all drivers of this set share
   std::unique_ptr<Camera> camera;     // never null
   std::unique_ptr<PanTilt> pan_tilt;  // null when [ptu] driver = "none"
   std::unique_ptr<Base> base;         // null when [base] driver = "none"
   std::unique_ptr<Heading> heading;   // null when [heading] driver = "none"
+  // The simulated world's truth (true pose, lighting, ...) when any driver is "sim", else null.
+  std::shared_ptr<sim::Simulation> simulation;
 };
 
 // Reads and validates [camera], [ptu], [base], [heading] (and the sections the chosen drivers

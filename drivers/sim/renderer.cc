@@ -318,7 +318,7 @@ cv::Mat RenderView(const World& world, const CameraPose& pose, const RenderOptio
   const double cz = pose.position_m.z;
   const cv::Point2d forward(std::cos(pose.yaw_rad), std::sin(pose.yaw_rad));
   const cv::Point2d left(-forward.y, forward.x);
-  const Lighting& light = world.lighting;
+  const Lighting& light = options.lighting ? *options.lighting : world.lighting;
   const cv::Point2d light_horizontal = cv::Point2d(std::cos(light.key_azimuth_rad), std::sin(light.key_azimuth_rad)) *
                                        std::cos(light.key_elevation_rad);
   const double light_up = std::sin(light.key_elevation_rad);

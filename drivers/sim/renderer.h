@@ -3,6 +3,8 @@
 // horizontal slabs, so each pixel's ray is intersected exactly with the few surfaces that its
 // azimuth can reach (a per-frame table of candidates per azimuth bin); tilt is a real rotation of
 // the camera, not a shift. Pure: no state between calls, no threads.
+#include <optional>
+
 #include <opencv2/core.hpp>
 
 #include "drivers/sim/world.h"
@@ -25,6 +27,7 @@ struct RenderOptions {
   double principal_y_px = -1;
   double brightness = 1;           // exposure x gain x lighting factor applied to every pixel (1 = reference)
   bool bilinear = true;            // bilinear texture filtering (false: nearest texel, faster, blockier)
+  std::optional<Lighting> lighting;  // replaces the world's lighting (a lighting change) when set
 };
 
 // Throws std::invalid_argument when the options are out of range or the camera looks so steeply
