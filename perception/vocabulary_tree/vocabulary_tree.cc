@@ -14,6 +14,7 @@ namespace {
 
 constexpr char kTreeMagic[] = "RBDVTREE";
 constexpr uint32_t kTreeFormatVersion = 1;
+constexpr size_t kCenterAlignment = 64;
 
 void CheckShape(TreeShape shape) {
   if (shape.branch_factor < 2 || shape.branch_factor > std::numeric_limits<uint16_t>::max()) {
@@ -29,7 +30,7 @@ void CheckShape(TreeShape shape) {
 }  // namespace
 
 VocabularyTree::VocabularyTree()
-    : first_child_(1, 0), child_count_(1, 0), centers_u8_(kDescriptorLength, 0) {
+    : first_child_(1, 0), child_count_(1, 0), center_storage_(kDescriptorLength, '\0') {
   Index();
 }
 
@@ -41,8 +42,7 @@ VocabularyTree VocabularyTree::FromNodes(TreeShape shape, std::vector<uint32_t> 
   tree.center_type_ = CenterType::kUint8;
   tree.first_child_ = std::move(first_child);
   tree.child_count_ = std::move(child_count);
-  tree.centers_u8_ = std::move(centers);
-  tree.centers_f32_.clear();
+  tree.center_storage_.assign(reinterpret_cast<const char*>(centers.data()), centers.size());
   tree.Index();
   return tree;
 }
@@ -55,8 +55,7 @@ VocabularyTree VocabularyTree::FromNodes(TreeShape shape, std::vector<uint32_t> 
   tree.center_type_ = CenterType::kFloat32;
   tree.first_child_ = std::move(first_child);
   tree.child_count_ = std::move(child_count);
-  tree.centers_u8_.clear();
-  tree.centers_f32_ = std::move(centers);
+  tree.center_storage_.assign(reinterpret_cast<const char*>(centers.data()), centers.size() * sizeof(float));
   tree.Index();
   return tree;
 }
@@ -67,9 +66,9 @@ void VocabularyTree::Index(bool compute_fingerprint) {
   if (nodes == 0) fail("no root node");
   if (first_child_.size() != nodes) fail("first_child and child_count differ in length");
   if (nodes > std::numeric_limits<uint32_t>::max()) fail("more than 2^32 nodes");
-  const size_t center_values = center_type_ == CenterType::kUint8 ? centers_u8_.size() : centers_f32_.size();
-  if (center_values != nodes * kDescriptorLength) {
-    fail("centre array holds " + std::to_string(center_values) + " values, expected " +
+  const size_t value_size = center_type_ == CenterType::kUint8 ? 1 : sizeof(float);
+  if (center_bytes() != nodes * kDescriptorLength * value_size) {
+    fail("centre array holds " + std::to_string(center_bytes() / value_size) + " values, expected " +
          std::to_string(nodes * kDescriptorLength));
   }
   parent_.assign(nodes, kRoot);
@@ -109,10 +108,7 @@ void VocabularyTree::Index(bool compute_fingerprint) {
   if (!compute_fingerprint) return;
   const std::string_view structure(reinterpret_cast<const char*>(child_count_.data()),
                                    child_count_.size() * sizeof(uint16_t));
-  const std::string_view centers =
-      center_type_ == CenterType::kUint8
-          ? std::string_view(reinterpret_cast<const char*>(centers_u8_.data()), centers_u8_.size())
-          : std::string_view(reinterpret_cast<const char*>(centers_f32_.data()), centers_f32_.size() * sizeof(float));
+  const std::string_view centers = std::string_view(center_storage_).substr(center_offset_);
   fingerprint_ = (Crc32(structure) * 0x9E3779B1u) ^ Crc32(centers);
 }
 
@@ -127,8 +123,8 @@ uint32_t VocabularyTree::Descend(const Query* descriptor) const {
     for (uint32_t child = begin; child < end; ++child) {
       const float distance =
           center_type_ == CenterType::kUint8
-              ? internal::SquaredDistance128(descriptor, &centers_u8_[size_t{child} * kDescriptorLength])
-              : internal::SquaredDistance128(descriptor, &centers_f32_[size_t{child} * kDescriptorLength]);
+              ? internal::SquaredDistance128(descriptor, centers_u8() + size_t{child} * kDescriptorLength)
+              : internal::SquaredDistance128(descriptor, centers_f32() + size_t{child} * kDescriptorLength);
       if (distance < best_distance) {
         best_distance = distance;
         best = child;
@@ -169,13 +165,13 @@ std::vector<float> VocabularyTree::Center(uint32_t node) const {
   std::vector<float> center(kDescriptorLength);
   for (int j = 0; j < kDescriptorLength; ++j) {
     const size_t at = size_t{node} * kDescriptorLength + j;
-    center[j] = center_type_ == CenterType::kUint8 ? centers_u8_[at] : centers_f32_[at];
+    center[j] = center_type_ == CenterType::kUint8 ? centers_u8()[at] : centers_f32()[at];
   }
   return center;
 }
 
 size_t VocabularyTree::MemoryBytes() const {
-  return centers_u8_.size() + centers_f32_.size() * sizeof(float) +
+  return center_storage_.size() +
          node_count() * (sizeof(uint32_t) * 2 + sizeof(uint16_t) + sizeof(uint8_t));
 }
 
@@ -187,16 +183,17 @@ void VocabularyTree::Write(const std::filesystem::path& path) const {
   writer.Put<uint32_t>(fingerprint_);
   writer.PutVector(first_child_);
   writer.PutVector(child_count_);
-  if (center_type_ == CenterType::kUint8) {
-    writer.PutVector(centers_u8_);
-  } else {
-    writer.PutVector(centers_f32_);
-  }
+  // Centres last, 64-byte aligned within the payload, so Read can use them in place.
+  writer.Put<uint64_t>(center_bytes());
+  const size_t padding = (kCenterAlignment - writer.bytes().size() % kCenterAlignment) % kCenterAlignment;
+  const char zeros[kCenterAlignment] = {};
+  writer.PutBytes(zeros, padding);
+  writer.PutBytes(center_storage_.data() + center_offset_, center_bytes());
   WriteContainer(path, std::string_view(kTreeMagic, 8), kTreeFormatVersion, writer.bytes());
 }
 
 VocabularyTree VocabularyTree::Read(const std::filesystem::path& path) {
-  const std::string payload = ReadContainer(path, std::string_view(kTreeMagic, 8), {kTreeFormatVersion});
+  std::string payload = ReadContainer(path, std::string_view(kTreeMagic, 8), {kTreeFormatVersion});
   BinaryReader reader(payload, path.string());
   TreeShape shape;
   shape.branch_factor = static_cast<int>(reader.Get<uint32_t>());
@@ -205,6 +202,15 @@ VocabularyTree VocabularyTree::Read(const std::filesystem::path& path) {
   const uint32_t fingerprint = reader.Get<uint32_t>();
   std::vector<uint32_t> first_child = reader.GetVector<uint32_t>();
   std::vector<uint16_t> child_count = reader.GetVector<uint16_t>();
+  const uint64_t center_bytes = reader.Get<uint64_t>();
+  const size_t offset = payload.size() - reader.remaining();
+  const size_t padding = (kCenterAlignment - offset % kCenterAlignment) % kCenterAlignment;
+  if (reader.remaining() < padding || reader.remaining() - padding != center_bytes) {
+    reader.Fail("centre block of " + std::to_string(center_bytes) + " bytes does not fill the rest of the file");
+  }
+  if (center_type != CenterType::kUint8 && center_type != CenterType::kFloat32) {
+    reader.Fail("unknown centre type " + std::to_string(static_cast<int>(center_type)));
+  }
   VocabularyTree tree;
   try {
     CheckShape(shape);
@@ -212,15 +218,8 @@ VocabularyTree VocabularyTree::Read(const std::filesystem::path& path) {
     tree.first_child_ = std::move(first_child);
     tree.child_count_ = std::move(child_count);
     tree.center_type_ = center_type;
-    if (center_type == CenterType::kUint8) {
-      tree.centers_u8_ = reader.GetVector<uint8_t>();
-    } else if (center_type == CenterType::kFloat32) {
-      tree.centers_u8_.clear();
-      tree.centers_f32_ = reader.GetVector<float>();
-    } else {
-      reader.Fail("unknown centre type " + std::to_string(static_cast<int>(center_type)));
-    }
-    if (reader.remaining() != 0) reader.Fail(std::to_string(reader.remaining()) + " trailing bytes");
+    tree.center_storage_ = std::move(payload);
+    tree.center_offset_ = offset + padding;
     tree.Index(/*compute_fingerprint=*/false);
   } catch (const std::invalid_argument& error) {
     throw FileError(path.string() + ": inconsistent vocabulary tree: " + error.what());

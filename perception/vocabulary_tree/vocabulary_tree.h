@@ -85,8 +85,14 @@ class VocabularyTree {
   CenterType center_type_ = CenterType::kUint8;
   std::vector<uint32_t> first_child_;
   std::vector<uint16_t> child_count_;
-  std::vector<uint8_t> centers_u8_;  // node_count x 128 when center_type_ is kUint8
-  std::vector<float> centers_f32_;   // node_count x 128 when center_type_ is kFloat32
+  // node_count x 128 centres (uint8 or float by center_type_) at center_offset_ in
+  // center_storage_. Read() keeps the whole file payload here, so a large tree is not copied
+  // again after loading; the offset is 64-byte aligned.
+  std::string center_storage_;
+  size_t center_offset_ = 0;
+  const uint8_t* centers_u8() const { return reinterpret_cast<const uint8_t*>(center_storage_.data() + center_offset_); }
+  const float* centers_f32() const { return reinterpret_cast<const float*>(center_storage_.data() + center_offset_); }
+  size_t center_bytes() const { return center_storage_.size() - center_offset_; }
   std::vector<uint32_t> parent_;
   std::vector<uint8_t> level_;
   size_t leaf_count_ = 1;
