@@ -1,6 +1,7 @@
 #include "core/atomic_file.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -74,12 +75,24 @@ void WriteFileAtomically(const std::filesystem::path& path, std::string_view con
 }
 
 std::string ReadWholeFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError(path.string() + ": cannot open: " + std::strerror(errno));
-  std::ostringstream out;
-  out << in.rdbuf();
-  if (in.bad()) throw FileError(path.string() + ": read failed");
-  return out.str();
+  // One allocation of the file's size and plain read() calls: stored vocabulary trees reach
+  // hundreds of MB and must load in well under a second (stream copies took several).
+  FileDescriptor fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
+  if (fd.get() < 0) ThrowErrno("cannot open", path);
+  struct stat info {};
+  if (::fstat(fd.get(), &info) != 0) ThrowErrno("cannot stat", path);
+  std::string contents(static_cast<size_t>(info.st_size), '\0');
+  size_t done = 0;
+  while (true) {
+    if (done == contents.size()) contents.resize(done + 65536);  // the file grew, or is not regular
+    const ssize_t got = ::read(fd.get(), contents.data() + done, contents.size() - done);
+    if (got < 0 && errno == EINTR) continue;
+    if (got < 0) ThrowErrno("read failed", path);
+    if (got == 0) break;
+    done += static_cast<size_t>(got);
+  }
+  contents.resize(done);
+  return contents;
 }
 
 }  // namespace robotd
