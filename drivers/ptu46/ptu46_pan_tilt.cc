@@ -159,7 +159,8 @@ std::string Describe(const Ptu46UnitInfo& info) {
 
 void Ptu46PanTilt::ResetUnit(Link& link) {
   Logger("ptu")->info("resetting the unit (axes run to their limits; up to {:.0f} s)", options_.reset_timeout.count());
-  link.Command(FormatCommand("r"), options_.reset_timeout);
+  // The reset reply "!T!T!P!P*" is made of limit tokens that, here, mean success.
+  link.Command(FormatCommand("r"), options_.reset_timeout, /*limit_tokens_expected=*/true);
 }
 
 Ptu46UnitInfo Ptu46PanTilt::Initialize(Link& link) {
@@ -347,13 +348,13 @@ PanTiltLimits Ptu46PanTilt::Limits() const {
   std::lock_guard lock(state_mutex_);
   PanTiltLimits limits;
   if (!info_) return limits;
-  const auto [pan_a, pan_b] = std::minmax(ToRadians(info_->pan_min, Axis::kPan), ToRadians(info_->pan_max, Axis::kPan));
-  const auto [tilt_a, tilt_b] =
-      std::minmax(ToRadians(info_->tilt_min, Axis::kTilt), ToRadians(info_->tilt_max, Axis::kTilt));
-  limits.pan_min_rad = pan_a;
-  limits.pan_max_rad = pan_b;
-  limits.tilt_min_rad = tilt_a;
-  limits.tilt_max_rad = tilt_b;
+  // An inverted axis swaps which unit limit is the minimum.
+  const double pan_a = ToRadians(info_->pan_min, Axis::kPan), pan_b = ToRadians(info_->pan_max, Axis::kPan);
+  const double tilt_a = ToRadians(info_->tilt_min, Axis::kTilt), tilt_b = ToRadians(info_->tilt_max, Axis::kTilt);
+  limits.pan_min_rad = std::min(pan_a, pan_b);
+  limits.pan_max_rad = std::max(pan_a, pan_b);
+  limits.tilt_min_rad = std::min(tilt_a, tilt_b);
+  limits.tilt_max_rad = std::max(tilt_a, tilt_b);
   limits.pan_resolution_rad = ArcsecToRadians(info_->pan_resolution_arcsec);
   limits.tilt_resolution_rad = ArcsecToRadians(info_->tilt_resolution_arcsec);
   limits.max_pan_speed_rad_s = info_->pan_speed_max * limits.pan_resolution_rad;

@@ -57,6 +57,11 @@ void Ptu46Simulator::EmitLimitHit(Axis axis) {
   Emit(axis == Axis::kPan ? "!P" : "!T");
 }
 
+void Ptu46Simulator::RefuseNext(std::string message) {
+  std::lock_guard lock(mutex_);
+  refusal_ = std::move(message);
+}
+
 std::vector<std::string> Ptu46Simulator::ReceivedCommands() const {
   std::lock_guard lock(mutex_);
   return received_;
@@ -100,6 +105,11 @@ void Ptu46Simulator::ProcessInput(Seconds now) {
     received_.push_back(token);
     // With echo on, the unit sends the command text back before its reply (manual p.19).
     const std::string echo = unit_.echo() ? token + " " : "";
+    if (!refusal_.empty()) {
+      SendReply(echo, "! " + refusal_);
+      refusal_.clear();
+      continue;
+    }
     const Ptu46UnitModel::Response response = unit_.Execute(token, now);
     switch (response.completion) {
       case Ptu46UnitModel::Completion::kNow:

@@ -43,6 +43,7 @@ class Ptu46Simulator {
   void Unplug();                     // the pty goes away: the driver's port hangs up
   void Plug();                       // a new pty appears under the same link path
   void EmitLimitHit(Axis axis);      // an unsolicited "!P" / "!T" now
+  void RefuseNext(std::string message);  // the next command is answered "! <message>" (e.g. "Axis Error")
 
   // Observation, for tests.
   std::vector<std::string> ReceivedCommands() const;  // every command token, as received
@@ -65,6 +66,7 @@ class Ptu46Simulator {
   size_t garbage_bytes_ = 0;
   int drop_replies_ = 0;
   bool silent_ = false;
+  std::string refusal_;
   // A reply that waits: "A" until the axes stop, "R" until the reset sequence ends.
   enum class Waiting { kNothing, kMotion, kReset } waiting_ = Waiting::kNothing;
   std::string waiting_echo_;

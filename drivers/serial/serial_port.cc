@@ -37,6 +37,10 @@ bool IsPseudoTerminal(const std::string& path) {
 
 std::unique_ptr<SerialPort> OpenSerialPort(const SerialPortOptions& options) {
   if (options.path.empty()) throw SerialError("serial port", "no port path given");
+  std::error_code error;
+  if (!std::filesystem::exists(options.path, error)) {
+    throw SerialError(options.path, "no such device (unplugged, or the simulator is not running?)");
+  }
   const bool use_termios = options.backend == SerialBackend::kTermios ||
                            (options.backend == SerialBackend::kAuto && IsPseudoTerminal(options.path));
   if (use_termios) return internal::OpenTermiosPort(options);

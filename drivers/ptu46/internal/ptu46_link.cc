@@ -23,10 +23,11 @@ std::string Trimmed(const std::string& command) {
 Ptu46Link::Ptu46Link(std::unique_ptr<SerialPort> port, std::function<void(Axis)> on_limit_hit)
     : port_(std::move(port)), on_limit_hit_(std::move(on_limit_hit)) {}
 
-void Ptu46Link::Dispatch(const std::vector<UnitEvent>& events, std::optional<Reply>* reply) {
+void Ptu46Link::Dispatch(const std::vector<UnitEvent>& events, std::optional<Reply>* reply,
+                         bool report_limit_hits) {
   for (const UnitEvent& event : events) {
     if (const auto* hit = std::get_if<LimitHit>(&event)) {
-      on_limit_hit_(hit->axis);
+      if (report_limit_hits) on_limit_hit_(hit->axis);
     } else if (reply != nullptr && !reply->has_value()) {
       *reply = std::get<Reply>(event);
     }
@@ -39,12 +40,12 @@ void Ptu46Link::DrainStaleInput() {
   // (flir_ptu, devices.md 1.5).
   uint8_t buffer[256];
   while (size_t n = port_->Read(buffer, Seconds(0))) {
-    Dispatch(parser_.Feed(std::string_view(reinterpret_cast<const char*>(buffer), n)), nullptr);
+    Dispatch(parser_.Feed(std::string_view(reinterpret_cast<const char*>(buffer), n)), nullptr, true);
   }
   parser_.Clear();
 }
 
-std::string Ptu46Link::Command(const std::string& command, Seconds timeout) {
+std::string Ptu46Link::Command(const std::string& command, Seconds timeout, bool limit_tokens_expected) {
   DrainStaleInput();
   port_->Write(command, timeout);
   const auto start = Steady::now();
@@ -58,7 +59,8 @@ std::string Ptu46Link::Command(const std::string& command, Seconds timeout) {
     std::optional<Reply> reply;
     if (n > 0) {
       last_byte = Steady::now();
-      Dispatch(parser_.Feed(std::string_view(reinterpret_cast<const char*>(buffer), n)), &reply);
+      Dispatch(parser_.Feed(std::string_view(reinterpret_cast<const char*>(buffer), n)), &reply,
+               !limit_tokens_expected);
     } else if (parser_.HasPartialLine() && Steady::now() - last_byte >= kBareAckQuiet) {
       reply = parser_.CompleteBareAck();
     }

@@ -19,11 +19,12 @@ class Ptu46Link {
 
   // Sends `command` (e.g. "pp-120 ") and returns the text of its "*" reply.
   // Throws Ptu46Error for a "!" reply, Ptu46LinkError when no reply came within `timeout`,
-  // SerialError when the port failed.
-  std::string Command(const std::string& command, Seconds timeout);
+  // SerialError when the port failed. With `limit_tokens_expected` (the reset, whose reply is
+  // "!T!T!P!P*"), limit tokens are part of the reply and not reported.
+  std::string Command(const std::string& command, Seconds timeout, bool limit_tokens_expected = false);
 
  private:
-  void Dispatch(const std::vector<UnitEvent>& events, std::optional<Reply>* reply);
+  void Dispatch(const std::vector<UnitEvent>& events, std::optional<Reply>* reply, bool report_limit_hits);
   void DrainStaleInput();
 
   std::unique_ptr<SerialPort> port_;

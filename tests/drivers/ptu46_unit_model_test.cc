@@ -1,0 +1,111 @@
+#include "drivers/ptu46/ptu46_unit_model.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace robotd::drivers::ptu46 {
+namespace {
+
+Ptu46UnitOptions Terse() {
+  Ptu46UnitOptions options;
+  options.echo = false;
+  options.verbose = false;
+  return options;
+}
+
+TEST(Ptu46UnitModel, QueriesInTerseAndVerboseMode) {
+  Ptu46UnitModel unit(Terse());
+  EXPECT_EQ(unit.Execute("PR", Seconds(0)).reply, "* 185.1428");
+  EXPECT_EQ(unit.Execute("px", Seconds(0)).reply, "* 3090");
+  EXPECT_EQ(unit.Execute("TN", Seconds(0)).reply, "* -907");
+  EXPECT_EQ(unit.Execute("pu", Seconds(0)).reply, "* 2902");
+  EXPECT_EQ(unit.Execute("FV", Seconds(0)).reply, "*");
+  EXPECT_EQ(unit.Execute("PP", Seconds(0)).reply, "* Current Pan position is 0");
+  EXPECT_EQ(unit.Execute("F", Seconds(0)).reply, "* ASCII verbose mode");
+}
+
+TEST(Ptu46UnitModel, OutOfRangeValuesAreRefusedWithTheUnitsWords) {
+  Ptu46UnitModel unit(Terse());
+  EXPECT_EQ(unit.Execute("PP3500", Seconds(0)).reply, "! Maximum allowable Pan position is 3090");
+  EXPECT_EQ(unit.Execute("TP-1000", Seconds(0)).reply, "! Minimum allowable Tilt position is -907");
+  EXPECT_EQ(unit.Execute("PS3000", Seconds(0)).reply, "! Pan speed cannot exceed 2902 positions/sec");
+  EXPECT_EQ(unit.Execute("PS10", Seconds(0)).reply, "! Motor speed cannot be less than 31 pos/sec");
+  EXPECT_EQ(unit.Execute("POS", Seconds(0)).reply, "! Illegal argument");
+  EXPECT_EQ(unit.Execute("PPx", Seconds(0)).reply, "! Illegal argument");
+  // With limits disabled the unit accepts them (manual p.10).
+  EXPECT_EQ(unit.Execute("LD", Seconds(0)).reply, "*");
+  EXPECT_EQ(unit.Execute("PP3500", Seconds(0)).reply, "*");
+}
+
+TEST(Ptu46UnitModel, TrapezoidalMotionTakesTheExpectedTime) {
+  Ptu46UnitModel unit(Terse());
+  unit.Execute("PS1000", Seconds(0));
+  unit.Execute("PA2000", Seconds(0));
+  unit.Execute("PP2000", Seconds(0));
+  // 2000 positions at 1000 pos/s with 2000 pos/s^2: 0.5 s up, 1.5 s cruise, 0.5 s down = 2.5 s.
+  EXPECT_NEAR(unit.Position(Axis::kPan, Seconds(0.5)), 250, 3);  // a t^2 / 2
+  EXPECT_NEAR(unit.Position(Axis::kPan, Seconds(1.5)), 1250, 3);
+  EXPECT_TRUE(unit.Moving(Seconds(2.4)));
+  EXPECT_FALSE(unit.Moving(Seconds(2.55)));
+  EXPECT_EQ(unit.Position(Axis::kPan, Seconds(2.6)), 2000);
+  EXPECT_EQ(unit.Position(Axis::kTilt, Seconds(2.6)), 0);
+}
+
+TEST(Ptu46UnitModel, NewTargetsTakeEffectMidMoveAndOffsetsAreRelative) {
+  Ptu46UnitModel unit(Terse());
+  unit.Execute("PP2000", Seconds(0));
+  unit.Execute("PP-100", Seconds(0.5));
+  EXPECT_EQ(unit.Position(Axis::kPan, Seconds(10)), -100);
+  unit.Execute("PO300", Seconds(10));
+  EXPECT_EQ(unit.Position(Axis::kPan, Seconds(20)), 200);
+  EXPECT_EQ(unit.Execute("PO3000", Seconds(20)).reply, "! Maximum allowable Pan position is 3090");
+}
+
+TEST(Ptu46UnitModel, SlavedModeWaitsForAwait) {
+  Ptu46UnitModel unit(Terse());
+  unit.Execute("S", Seconds(0));
+  unit.Execute("PP500", Seconds(0));
+  EXPECT_EQ(unit.Position(Axis::kPan, Seconds(5)), 0);
+  const auto await = unit.Execute("A", Seconds(5));
+  EXPECT_EQ(await.completion, Ptu46UnitModel::Completion::kAfterMotion);
+  EXPECT_TRUE(unit.Moving(Seconds(5.1)));
+  EXPECT_EQ(unit.Position(Axis::kPan, Seconds(10)), 500);
+}
+
+TEST(Ptu46UnitModel, HaltDeceleratesToAStop) {
+  Ptu46UnitModel unit(Terse());
+  unit.Execute("PP3000", Seconds(0));
+  unit.Execute("H", Seconds(1.0));  // at 1000 pos/s, 2000 pos/s^2: stops 250 positions later
+  const long stopped = unit.Position(Axis::kPan, Seconds(5));
+  EXPECT_FALSE(unit.Moving(Seconds(5)));
+  EXPECT_GT(stopped, 700);
+  EXPECT_LT(stopped, 1100);
+}
+
+TEST(Ptu46UnitModel, UncalibratedUnitNeedsAReset) {
+  Ptu46UnitOptions options = Terse();
+  options.calibrated = false;
+  Ptu46UnitModel unit(options);
+  EXPECT_EQ(unit.Execute("PX", Seconds(0)).reply, "* 0");
+  EXPECT_EQ(unit.Execute("PP10", Seconds(0)).reply, "! Axis Error");
+  EXPECT_EQ(unit.Execute("R", Seconds(0)).completion, Ptu46UnitModel::Completion::kAfterReset);
+  unit.FinishReset(Seconds(1));
+  EXPECT_EQ(unit.Execute("PX", Seconds(1)).reply, "* 3090");
+  EXPECT_EQ(unit.Execute("PP10", Seconds(1)).reply, "*");
+}
+
+TEST(Ptu46UnitModel, EchoAndModesFollowTheirCommands) {
+  Ptu46UnitOptions options;
+  Ptu46UnitModel unit(options);
+  EXPECT_TRUE(unit.echo());
+  unit.Execute("ed", Seconds(0));
+  EXPECT_FALSE(unit.echo());
+  EXPECT_EQ(unit.Execute("E", Seconds(0)).reply, "* Echoing OFF");
+  EXPECT_EQ(unit.Execute("ft", Seconds(0)).reply, "*");
+  EXPECT_EQ(unit.Execute("pp", Seconds(0)).reply, "* 0");
+  EXPECT_EQ(unit.Execute("v", Seconds(0)).reply, "* " + options.firmware);
+}
+
+}  // namespace
+}  // namespace robotd::drivers::ptu46
