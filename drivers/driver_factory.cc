@@ -2,6 +2,7 @@
 
 #include "drivers/driver_set.h"
 #include "drivers/pattern/pattern_camera.h"
+#include "drivers/ptu46/ptu46_pan_tilt.h"
 #include "drivers/file/file_camera.h"
 #include "drivers/iidc/iidc_camera.h"
 #include "drivers/v4l2/v4l2_camera.h"
@@ -19,7 +20,7 @@ const std::vector<std::string>& CameraDriverNames() {
   return names;
 }
 const std::vector<std::string>& PanTiltDriverNames() {
-  static const std::vector<std::string> names = {"none", "sim"};
+  static const std::vector<std::string> names = {"none", "sim", "ptu46"};
   return names;
 }
 const std::vector<std::string>& BaseDriverNames() {
@@ -52,6 +53,7 @@ std::unique_ptr<Camera> MakeCamera(const std::string& kind, ConfigSection sectio
 std::unique_ptr<PanTilt> MakePanTilt(const std::string& kind, ConfigSection section, const DriverSet& set) {
   if (kind == "none") return nullptr;
   if (kind == "sim") return std::make_unique<sim::SimPanTilt>(set.simulation);  // options read with the world
+  if (kind == "ptu46") return std::make_unique<Ptu46PanTilt>(ReadPtu46Options(section));
   section.Fail("driver", "no pan-tilt driver named \"" + kind + "\"");
 }
 
