@@ -9,14 +9,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <string>
-#include <vector>
-
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
 
 #include "perception/features/detect_features.h"
 #include "perception/matching/descriptor_matching.h"
@@ -26,10 +25,26 @@ namespace {
 using robotd::perception::DetectFeatures;
 using robotd::perception::FeatureSet;
 
-const char* kPhotos[] = {"aero1.jpg",    "aero3.jpg",        "aloeL.jpg",   "baboon.jpg",       "building.jpg",
-                         "fruits.jpg",   "home.jpg",         "leuvenA.jpg", "leuvenB.jpg",      "messi5.jpg",
-                         "starry_night.jpg", "stuff.jpg",    "board.jpg",   "basketball1.png",  "squirrel_cls.jpg",
-                         "butterfly.jpg", "Blender_Suzanne1.jpg", "left.jpg", "orange.jpg",      "box_in_scene.png"};
+const char* kPhotos[] = {"aero1.jpg",
+                         "aero3.jpg",
+                         "aloeL.jpg",
+                         "baboon.jpg",
+                         "building.jpg",
+                         "fruits.jpg",
+                         "home.jpg",
+                         "leuvenA.jpg",
+                         "leuvenB.jpg",
+                         "messi5.jpg",
+                         "starry_night.jpg",
+                         "stuff.jpg",
+                         "board.jpg",
+                         "basketball1.png",
+                         "squirrel_cls.jpg",
+                         "butterfly.jpg",
+                         "Blender_Suzanne1.jpg",
+                         "left.jpg",
+                         "orange.jpg",
+                         "box_in_scene.png"};
 
 // Scales to cover 640x480 and crops the centre, so every image has the benchmark's frame size.
 cv::Mat To640x480(const cv::Mat& image) {
@@ -96,15 +111,15 @@ Measured MeasureOn(const std::vector<cv::Mat>& images, const std::string& combin
 }
 
 struct Repeatability {
-  int visible = 0;       // features of image 1 projecting inside image 3
-  int repeated = 0;      // ... with a detection of image 3 within the tolerance
-  int matches = 0;       // ratio-test matches
-  int correct = 0;       // ... whose image-3 position is within the tolerance of the projection
+  int visible = 0;   // features of image 1 projecting inside image 3
+  int repeated = 0;  // ... with a detection of image 3 within the tolerance
+  int matches = 0;   // ratio-test matches
+  int correct = 0;   // ... whose image-3 position is within the tolerance of the projection
 };
 
 Repeatability Evaluate(const std::vector<cv::Point2f>& points1, const cv::Mat& descriptors1,
-                       const std::vector<cv::Point2f>& points3, const cv::Mat& descriptors3, const cv::Mat& h13,
-                       cv::Size size3, float tolerance_px) {
+                       const std::vector<cv::Point2f>& points3, const cv::Mat& descriptors3,
+                       const cv::Mat& h13, cv::Size size3, float tolerance_px) {
   Repeatability result;
   std::vector<cv::Point2f> projected;
   if (!points1.empty()) cv::perspectiveTransform(points1, projected, h13);
@@ -165,8 +180,9 @@ int main(int argc, char** argv) {
   }
 
   std::printf("## Detectors on 640x480 frames (single thread, median per image)\n\n");
-  std::printf("%zu real photos (opencv-doc, scaled/cropped), %zu rendered frames (perspective warp, blur, noise)\n\n",
-              photos.size(), rendered.size());
+  std::printf(
+      "%zu real photos (opencv-doc, scaled/cropped), %zu rendered frames (perspective warp, blur, noise)\n\n",
+      photos.size(), rendered.size());
   std::printf("| detector | photos: features | photos: ms | rendered: features | rendered: ms |\n");
   std::printf("|---|---:|---:|---:|---:|\n");
   const char* combinations[] = {"D", "M", "HA", "HE", "HL", "HEL", "M+HA+HE"};
@@ -190,8 +206,9 @@ int main(int argc, char** argv) {
   constexpr float kTolerancePx = 2.5f;
   std::printf("\n## Repeatability graf1 -> graf3 (ground-truth homography H1to3p, tolerance %.1f px)\n\n",
               kTolerancePx);
-  std::printf("| detector | features 1 / 3 | visible in 3 | repeated | repeatability | ratio-0.8 matches | correct | "
-              "correct share |\n");
+  std::printf(
+      "| detector | features 1 / 3 | visible in 3 | repeated | repeatability | ratio-0.8 matches | correct | "
+      "correct share |\n");
   std::printf("|---|---:|---:|---:|---:|---:|---:|---:|\n");
   auto print_row = [&](const std::string& name, size_t n1, size_t n3, const Repeatability& r) {
     std::printf("| %s | %zu / %zu | %d | %d | %.1f%% | %d | %d | %.1f%% |\n", name.c_str(), n1, n3, r.visible,
@@ -203,8 +220,8 @@ int main(int argc, char** argv) {
     const FeatureSet set1 = DetectFeatures(graf1, combination);
     const FeatureSet set3 = DetectFeatures(graf3, combination);
     print_row(combination, set1.size(), set3.size(),
-              Evaluate(Positions(set1), set1.descriptors, Positions(set3), set3.descriptors, h13, graf3.size(),
-                       kTolerancePx));
+              Evaluate(Positions(set1), set1.descriptors, Positions(set3), set3.descriptors, h13,
+                       graf3.size(), kTolerancePx));
   }
   // Reference: OpenCV SIFT with its defaults, descriptors as OpenCV returns them.
   cv::Ptr<cv::SIFT> sift = cv::SIFT::create();
@@ -215,6 +232,7 @@ int main(int argc, char** argv) {
   std::vector<cv::Point2f> p1, p3;
   cv::KeyPoint::convert(k1, p1);
   cv::KeyPoint::convert(k3, p3);
-  print_row("OpenCV SIFT defaults", k1.size(), k3.size(), Evaluate(p1, d1, p3, d3, h13, graf3.size(), kTolerancePx));
+  print_row("OpenCV SIFT defaults", k1.size(), k3.size(),
+            Evaluate(p1, d1, p3, d3, h13, graf3.size(), kTolerancePx));
   return 0;
 }

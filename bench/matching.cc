@@ -8,13 +8,12 @@
 #include <chrono>
 #include <cstdio>
 #include <numeric>
-#include <string>
-#include <vector>
-
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
 
 #include "perception/features/detect_features.h"
 #include "perception/matching/descriptor_matching.h"
@@ -27,10 +26,11 @@ using namespace robotd::perception;
 constexpr int kDatabaseSize = 20000;
 constexpr int kQueryCount = 2000;
 
-const char* kPhotos[] = {"aero1.jpg",  "baboon.jpg",    "building.jpg",  "fruits.jpg",       "home.jpg",
-                         "leuvenA.jpg", "messi5.jpg",   "starry_night.jpg", "stuff.jpg",     "board.jpg",
-                         "aloeL.jpg",  "basketball1.png", "squirrel_cls.jpg", "butterfly.jpg", "orange.jpg",
-                         "left.jpg",   "box_in_scene.png", "Blender_Suzanne1.jpg", "aero3.jpg", "leuvenB.jpg"};
+const char* kPhotos[] = {
+    "aero1.jpg",   "baboon.jpg",       "building.jpg",         "fruits.jpg",    "home.jpg",
+    "leuvenA.jpg", "messi5.jpg",       "starry_night.jpg",     "stuff.jpg",     "board.jpg",
+    "aloeL.jpg",   "basketball1.png",  "squirrel_cls.jpg",     "butterfly.jpg", "orange.jpg",
+    "left.jpg",    "box_in_scene.png", "Blender_Suzanne1.jpg", "aero3.jpg",     "leuvenB.jpg"};
 
 cv::Mat To640x480(const cv::Mat& image) {
   const double scale = std::max(640.0 / image.cols, 480.0 / image.rows);
@@ -43,7 +43,8 @@ cv::Mat RenderFrame(const cv::Mat& photo, int seed) {
   cv::RNG rng(static_cast<uint64_t>(seed) * 7919 + 17);
   const std::vector<cv::Point2f> from = {{0, 0}, {639, 0}, {639, 479}, {0, 479}};
   std::vector<cv::Point2f> to;
-  for (const cv::Point2f& p : from) to.emplace_back(p.x + rng.uniform(-60.f, 60.f), p.y + rng.uniform(-40.f, 40.f));
+  for (const cv::Point2f& p : from)
+    to.emplace_back(p.x + rng.uniform(-60.f, 60.f), p.y + rng.uniform(-40.f, 40.f));
   cv::Mat warped;
   cv::warpPerspective(photo, warped, cv::getPerspectiveTransform(from, to), photo.size(), cv::INTER_LINEAR,
                       cv::BORDER_REFLECT);
@@ -113,8 +114,8 @@ int main() {
     }
   }
   if (database.rows < kDatabaseSize || related.rows < kQueryCount) {
-    std::fprintf(stderr, "not enough descriptors (%d database, %d queries); install opencv-doc\n", database.rows,
-                 related.rows);
+    std::fprintf(stderr, "not enough descriptors (%d database, %d queries); install opencv-doc\n",
+                 database.rows, related.rows);
     return 1;
   }
   database = database.rowRange(0, kDatabaseSize).clone();
@@ -123,7 +124,8 @@ int main() {
     cv::Mat queries;
   };
   std::vector<QuerySet> query_sets = {{"related", SampleRows(related, kQueryCount, 1)}};
-  if (unrelated.rows >= kQueryCount) query_sets.push_back({"unrelated", SampleRows(unrelated, kQueryCount, 2)});
+  if (unrelated.rows >= kQueryCount)
+    query_sets.push_back({"unrelated", SampleRows(unrelated, kQueryCount, 2)});
 
   std::printf("## Matching %d x %d SIFT descriptors (128-D float), single thread, k = 2\n\n", kQueryCount,
               kDatabaseSize);
@@ -143,7 +145,8 @@ int main() {
     std::printf("| search | build ms | query ms | speed-up vs exact | NN recall | ratio-match recall |\n");
     std::printf("|---|---:|---:|---:|---:|---:|\n");
     std::printf("| exact (ours, Eigen GEMM) | 0 | %.1f | 1.0x | 100.0%% | 100.0%% |\n", 1e3 * exact_s);
-    std::printf("| exact (OpenCV BFMatcher) | 0 | %.1f | %.2fx | - | - |\n", 1e3 * opencv_s, exact_s / opencv_s);
+    std::printf("| exact (OpenCV BFMatcher) | 0 | %.1f | %.2fx | - | - |\n", 1e3 * opencv_s,
+                exact_s / opencv_s);
     for (int trees : {4, 8}) {
       for (int checks : {16, 32, 64, 128, 256, 512}) {
         NeighborSearchOptions options;
@@ -154,9 +157,9 @@ int main() {
         const double build_s = BestOf(1, [&] { forest = BuildNearestNeighborIndex(database, options); });
         Neighbors approximate;
         const double query_s = BestOf(3, [&] { approximate = forest->Search(set.queries, 2); });
-        std::printf("| kd-forest %d trees, %d checks | %.0f | %.1f | %.1fx | %.1f%% | %.1f%% |\n", trees, checks,
-                    1e3 * build_s, 1e3 * query_s, exact_s / query_s, 100 * NearestNeighborRecall(truth, approximate),
-                    100 * MatchRecall(truth, approximate));
+        std::printf("| kd-forest %d trees, %d checks | %.0f | %.1f | %.1fx | %.1f%% | %.1f%% |\n", trees,
+                    checks, 1e3 * build_s, 1e3 * query_s, exact_s / query_s,
+                    100 * NearestNeighborRecall(truth, approximate), 100 * MatchRecall(truth, approximate));
         std::fflush(stdout);
       }
     }

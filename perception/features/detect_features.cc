@@ -130,8 +130,8 @@ FeatureSet DetectFeatures(const cv::Mat& image, const std::vector<DetectorKind>&
   }
   if (std::find(detectors.begin(), detectors.end(), DetectorKind::kMser) != detectors.end()) {
     if (!description_space) {
-      description_space =
-          std::make_unique<internal::CovariantScaleSpace>(VL_COVDET_METHOD_HESSIAN_LAPLACE, options.covariant, gray);
+      description_space = std::make_unique<internal::CovariantScaleSpace>(VL_COVDET_METHOD_HESSIAN_LAPLACE,
+                                                                          options.covariant, gray);
     }
     all.Append(internal::DetectMser(gray, *description_space, options.mser, options.descriptor,
                                     options.max_features_per_detector));

@@ -1,10 +1,9 @@
 #pragma once
 // Entry point of local-feature extraction: any combination of detectors in one call, e.g.
 // DetectFeatures(image, "M+HA+HE") as in thesis Table 3.1. Pure: image in, features out.
+#include <opencv2/core.hpp>
 #include <string_view>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "perception/features/feature.h"
 #include "perception/features/feature_options.h"

@@ -21,7 +21,8 @@ cv::Matx22f Feature::Ellipse() const {
   return frame * frame.t();
 }
 
-Feature FeatureFromFrame(cv::Point2f position, const cv::Matx22f& frame, DetectorKind detector, float response) {
+Feature FeatureFromFrame(cv::Point2f position, const cv::Matx22f& frame, DetectorKind detector,
+                         float response) {
   const cv::Matx22d a(frame(0, 0), frame(0, 1), frame(1, 0), frame(1, 1));
   const double det = cv::determinant(a);
   assert(det > 0 && "a region frame must preserve orientation");
@@ -82,24 +83,36 @@ FeatureSet FeatureSet::OfDetector(DetectorKind kind) const {
 
 std::string_view DetectorName(DetectorKind kind) {
   switch (kind) {
-    case DetectorKind::kDoG: return "DoG";
-    case DetectorKind::kMser: return "MSER";
-    case DetectorKind::kHarrisAffine: return "Harris-Affine";
-    case DetectorKind::kHessianAffine: return "Hessian-Affine";
-    case DetectorKind::kHarrisLaplace: return "Harris-Laplace";
-    case DetectorKind::kHessianLaplace: return "Hessian-Laplace";
+    case DetectorKind::kDoG:
+      return "DoG";
+    case DetectorKind::kMser:
+      return "MSER";
+    case DetectorKind::kHarrisAffine:
+      return "Harris-Affine";
+    case DetectorKind::kHessianAffine:
+      return "Hessian-Affine";
+    case DetectorKind::kHarrisLaplace:
+      return "Harris-Laplace";
+    case DetectorKind::kHessianLaplace:
+      return "Hessian-Laplace";
   }
   return "unknown";
 }
 
 std::string_view DetectorLabel(DetectorKind kind) {
   switch (kind) {
-    case DetectorKind::kDoG: return "D";
-    case DetectorKind::kMser: return "M";
-    case DetectorKind::kHarrisAffine: return "HA";
-    case DetectorKind::kHessianAffine: return "HE";
-    case DetectorKind::kHarrisLaplace: return "HL";
-    case DetectorKind::kHessianLaplace: return "HEL";
+    case DetectorKind::kDoG:
+      return "D";
+    case DetectorKind::kMser:
+      return "M";
+    case DetectorKind::kHarrisAffine:
+      return "HA";
+    case DetectorKind::kHessianAffine:
+      return "HE";
+    case DetectorKind::kHarrisLaplace:
+      return "HL";
+    case DetectorKind::kHessianLaplace:
+      return "HEL";
   }
   return "?";
 }

@@ -3,10 +3,9 @@
 // that travels beside it. Features and descriptors are kept apart so that matching and
 // vocabulary-tree quantization run over one contiguous block of memory.
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <string_view>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 namespace robotd::perception {
 
@@ -14,12 +13,12 @@ namespace robotd::perception {
 inline constexpr int kSiftDimensions = 128;
 
 enum class DetectorKind : uint8_t {
-  kDoG = 0,            // Difference of Gaussians (Lowe 2004), similarity covariant
-  kMser = 1,           // Maximally Stable Extremal Regions (Matas 2002), affine covariant
-  kHarrisAffine = 2,   // Harris-Laplace + affine shape adaptation (Mikolajczyk & Schmid 2004)
-  kHessianAffine = 3,  // Hessian-Laplace + affine shape adaptation (Mikolajczyk et al 2005)
-  kHarrisLaplace = 4,  // Harris corners at their characteristic (LoG) scale
-  kHessianLaplace = 5, // Hessian blobs at their characteristic (LoG) scale
+  kDoG = 0,             // Difference of Gaussians (Lowe 2004), similarity covariant
+  kMser = 1,            // Maximally Stable Extremal Regions (Matas 2002), affine covariant
+  kHarrisAffine = 2,    // Harris-Laplace + affine shape adaptation (Mikolajczyk & Schmid 2004)
+  kHessianAffine = 3,   // Hessian-Laplace + affine shape adaptation (Mikolajczyk et al 2005)
+  kHarrisLaplace = 4,   // Harris corners at their characteristic (LoG) scale
+  kHessianLaplace = 5,  // Hessian blobs at their characteristic (LoG) scale
 };
 inline constexpr int kDetectorKindCount = 6;
 
@@ -29,12 +28,12 @@ inline constexpr int kDetectorKindCount = 6;
 // For a DoG blob the unit disc is one detection sigma; the descriptor window spans +-6 units
 // (4 cells of 3 sigma, Lowe 2004). MSER frames are sized the same way from the measurement region.
 struct Feature {
-  cv::Point2f position;        // region centre, pixels
-  float scale = 1;             // pixels; sqrt(det(Frame())), the detection sigma for DoG
-  float orientation_rad = 0;   // dominant gradient direction in image coordinates (y down)
+  cv::Point2f position;                    // region centre, pixels
+  float scale = 1;                         // pixels; sqrt(det(Frame())), the detection sigma for DoG
+  float orientation_rad = 0;               // dominant gradient direction in image coordinates (y down)
   cv::Matx22f shape = cv::Matx22f::eye();  // symmetric positive definite, det 1; identity = circle
   DetectorKind detector = DetectorKind::kDoG;
-  float response = 0;          // detector strength, comparable only within one detector kind
+  float response = 0;  // detector strength, comparable only within one detector kind
 
   // The 2x2 affine frame scale * shape * R(orientation_rad) described above.
   cv::Matx22f Frame() const;
@@ -45,7 +44,8 @@ struct Feature {
 
 // Builds a Feature from any frame A with det(A) > 0 by polar decomposition A = P R:
 // scale = sqrt(det A), shape = P / scale, orientation = angle of R.
-Feature FeatureFromFrame(cv::Point2f position, const cv::Matx22f& frame, DetectorKind detector, float response);
+Feature FeatureFromFrame(cv::Point2f position, const cv::Matx22f& frame, DetectorKind detector,
+                         float response);
 
 // Features of one image with their descriptors: descriptors.rows == features.size(), one row per
 // feature, CV_32F, kSiftDimensions columns, continuous; every row has unit L2 norm and was

@@ -2,26 +2,24 @@
 // Knobs of the detectors and the descriptor, with the defaults of the thesis and of the original
 // papers it follows (ch. 2.4). Pixel values are on the 0..255 scale for OpenCV detectors and on
 // the 0..1 scale for the VLFeat covariant detectors, which is what their thresholds refer to.
-#include <string>
-
 namespace robotd::perception {
 
 // DoG via OpenCV SIFT (Lowe 2004). OpenCV always doubles the image first (first octave -1,
 // Lowe 2004 sec. 3.3); it has no switch to turn that off.
 struct DogOptions {
-  int octave_layers = 3;              // scales sampled per octave; Lowe 2004 sec. 3.2
-  double contrast_threshold = 0.04;   // |D| threshold (OpenCV scaling of Lowe's 0.03); low-contrast rejection
-  double edge_threshold = 10;         // principal curvature ratio r; Lowe 2004 sec. 4.1
-  double sigma = 1.6;                 // base smoothing, pixels; Lowe 2004 sec. 3.3
+  int octave_layers = 3;             // scales sampled per octave; Lowe 2004 sec. 3.2
+  double contrast_threshold = 0.04;  // |D| threshold (OpenCV scaling of Lowe's 0.03); low-contrast rejection
+  double edge_threshold = 10;        // principal curvature ratio r; Lowe 2004 sec. 4.1
+  double sigma = 1.6;                // base smoothing, pixels; Lowe 2004 sec. 3.3
 };
 
 // MSER via OpenCV (Matas et al 2002), on both polarities (MSER+ and MSER-), thesis 2.4.1.
 struct MserOptions {
-  int delta = 5;                      // grey-level step over which stability is measured; Matas 2002
-  int min_area_px = 60;               // smallest region, pixels (OpenCV default)
-  double max_area_fraction = 0.1;     // largest region as a fraction of the image area
-  double max_variation = 0.25;        // maximal relative area change over delta (OpenCV default)
-  double min_diversity = 0.2;         // prunes nested regions of almost equal size (OpenCV default)
+  int delta = 5;                   // grey-level step over which stability is measured; Matas 2002
+  int min_area_px = 60;            // smallest region, pixels (OpenCV default)
+  double max_area_fraction = 0.1;  // largest region as a fraction of the image area
+  double max_variation = 0.25;     // maximal relative area change over delta (OpenCV default)
+  double min_diversity = 0.2;      // prunes nested regions of almost equal size (OpenCV default)
   // Measurement region = the region's second-moment ellipse scaled by this factor; thesis 2.4.1
   // (Matas 2002 use 1.5, 2 and 3 times the region; we take the most distinctive, 3).
   double measurement_region_scale = 3.0;
@@ -33,23 +31,25 @@ struct CovariantOptions {
   // 0 starts at the image resolution, as Mikolajczyk & Schmid's detectors used in the thesis do;
   // -1 doubles the image first (Lowe-style upscaling): more small regions at about 4x the time.
   int first_octave = 0;
-  int num_octaves = -1;               // -1 = as many as the image size allows
-  int octave_resolution = 3;          // scales per octave; VLFeat default (xi = 2^(1/3) ~ 1.26, thesis 2.4.1: 1.2-1.4)
-  double base_scale = 1.6;            // sigma of the first level, pixels
-  double harris_peak_threshold = 2e-6;   // scale-normalized Harris response, 0..1 images (VLFeat default)
-  double hessian_peak_threshold = 0.003; // scale-normalized det(Hessian), 0..1 images (VLFeat default)
-  double edge_threshold = 10;         // rejects edge-like peaks (curvature ratio), as Lowe 2004
+  int num_octaves = -1;  // -1 = as many as the image size allows
+  // Scales per octave; VLFeat default (xi = 2^(1/3) ~ 1.26; thesis 2.4.1 quotes 1.2-1.4).
+  int octave_resolution = 3;
+  double base_scale = 1.6;                 // sigma of the first level, pixels
+  double harris_peak_threshold = 2e-6;     // scale-normalized Harris response, 0..1 images (VLFeat default)
+  double hessian_peak_threshold = 0.003;   // scale-normalized det(Hessian), 0..1 images (VLFeat default)
+  double edge_threshold = 10;              // rejects edge-like peaks (curvature ratio), as Lowe 2004
   double laplacian_peak_threshold = 0.01;  // LoG response needed at the characteristic scale, eq. 2.7
-  int max_orientations = 4;           // dominant orientations kept per region (each becomes a feature)
-  double boundary_margin_px = 2;      // drops regions whose centre is this close to the border
+  int max_orientations = 4;                // dominant orientations kept per region (each becomes a feature)
+  double boundary_margin_px = 2;           // drops regions whose centre is this close to the border
 };
 
 // SIFT descriptor computed on each region's normalized patch (thesis 2.4.2).
 struct DescriptorOptions {
-  int patch_resolution = 15;          // normalized patch is (2r+1)^2 pixels
-  double patch_extent = 7.5;          // patch half-width in frame units: 4 cells x 3 sigma, +1 cell margin (Lowe 2004)
-  double patch_smoothing = 1.0;       // anti-aliasing of the warp, in patch pixels
-  float clip_threshold = 0.2f;        // Lowe 2004 / thesis 2.4.2: clip unit vector at 0.2 and renormalize
+  int patch_resolution = 15;  // normalized patch is (2r+1)^2 pixels
+  // Patch half-width in frame units: 4 cells of 3 sigma plus one cell of margin (Lowe 2004).
+  double patch_extent = 7.5;
+  double patch_smoothing = 1.0;  // anti-aliasing of the warp, in patch pixels
+  float clip_threshold = 0.2f;   // Lowe 2004 / thesis 2.4.2: clip unit vector at 0.2 and renormalize
 };
 
 struct FeatureOptions {

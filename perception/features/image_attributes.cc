@@ -3,9 +3,8 @@
 #include <array>
 #include <cassert>
 #include <cmath>
-#include <stdexcept>
-
 #include <opencv2/imgproc.hpp>
+#include <stdexcept>
 
 #include "perception/features/image_input.h"
 #include "perception/features/internal/dog_detector.h"

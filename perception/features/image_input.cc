@@ -9,13 +9,14 @@ cv::Mat ToGray8(const cv::Mat& image, std::string_view where) {
   if (image.empty()) throw InvalidImageError(prefix + "image is empty");
   if (image.dims != 2) throw InvalidImageError(prefix + "image must be two-dimensional");
   if (image.depth() != CV_8U) {
-    throw InvalidImageError(prefix + "image must be 8-bit (CV_8U), got depth " + std::to_string(image.depth()) +
-                            " (" + cv::typeToString(image.type()) + ")");
+    throw InvalidImageError(prefix + "image must be 8-bit (CV_8U), got depth " +
+                            std::to_string(image.depth()) + " (" + cv::typeToString(image.type()) + ")");
   }
   if (image.cols < kMinImageSide || image.rows < kMinImageSide) {
-    throw InvalidImageError(prefix + "image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
-                            " pixels; at least " + std::to_string(kMinImageSide) + "x" +
-                            std::to_string(kMinImageSide) + " is required");
+    throw InvalidImageError(prefix + "image is " + std::to_string(image.cols) + "x" +
+                            std::to_string(image.rows) + " pixels; at least " +
+                            std::to_string(kMinImageSide) + "x" + std::to_string(kMinImageSide) +
+                            " is required");
   }
   switch (image.channels()) {
     case 1:

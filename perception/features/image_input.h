@@ -2,11 +2,10 @@
 // Validation and conversion of images handed to the feature code. Bad input is an expected
 // failure (a frame from a broken camera, a wrong file), so it raises InvalidImageError with a
 // message naming the function and the problem rather than crashing inside OpenCV or VLFeat.
+#include <opencv2/core.hpp>
 #include <stdexcept>
 #include <string>
 #include <string_view>
-
-#include <opencv2/core.hpp>
 
 namespace robotd::perception {
 

@@ -57,7 +57,8 @@ std::vector<FeatureMatch> MatchDescriptors(const cv::Mat& query, const NearestNe
   // Reciprocal check (thesis 3.2): the nearest query of each matched train row must be the query
   // that chose it. Only the matched train rows are searched, exactly.
   cv::Mat matched_train(static_cast<int>(matches.size()), train.cols, CV_32F);
-  for (size_t i = 0; i < matches.size(); ++i) train.row(matches[i].train).copyTo(matched_train.row(static_cast<int>(i)));
+  for (size_t i = 0; i < matches.size(); ++i)
+    train.row(matches[i].train).copyTo(matched_train.row(static_cast<int>(i)));
   const auto query_index = BuildNearestNeighborIndex(query, {NeighborSearchKind::kExact});
   const Neighbors backward = query_index->Search(matched_train, 1);
   std::vector<FeatureMatch> mutual;
@@ -66,12 +67,14 @@ std::vector<FeatureMatch> MatchDescriptors(const cv::Mat& query, const NearestNe
     const int nearest_query = backward.indices.at<int>(static_cast<int>(i), 0);
     const float nearest_distance = backward.distances.at<float>(static_cast<int>(i), 0);
     // Ties (two identical query descriptors) count as reciprocal.
-    if (nearest_query == matches[i].query || nearest_distance >= matches[i].distance) mutual.push_back(matches[i]);
+    if (nearest_query == matches[i].query || nearest_distance >= matches[i].distance)
+      mutual.push_back(matches[i]);
   }
   return mutual;
 }
 
-std::vector<FeatureMatch> MatchDescriptors(const cv::Mat& query, const cv::Mat& train, const MatchOptions& options) {
+std::vector<FeatureMatch> MatchDescriptors(const cv::Mat& query, const cv::Mat& train,
+                                           const MatchOptions& options) {
   ValidatePair(query, train);
   if (query.rows == 0 || train.rows == 0) return {};
   const auto index = BuildNearestNeighborIndex(train, options.search);

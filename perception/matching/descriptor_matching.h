@@ -1,19 +1,18 @@
 #pragma once
 // Nearest-neighbour descriptor matching with Lowe's distance-ratio test and reciprocal (mutual)
 // matching, as used to compare panoramas (thesis 3.2) and for SIFT object recognition (ch. 5).
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "perception/matching/nearest_neighbors.h"
 
 namespace robotd::perception {
 
 struct FeatureMatch {
-  int query = -1;       // row in the query descriptors
-  int train = -1;       // row in the train (database) descriptors
-  float distance = 0;   // Euclidean descriptor distance to the nearest neighbour
-  float ratio = 0;      // distance / second-neighbour distance (0..1; 0 when there is no second)
+  int query = -1;      // row in the query descriptors
+  int train = -1;      // row in the train (database) descriptors
+  float distance = 0;  // Euclidean descriptor distance to the nearest neighbour
+  float ratio = 0;     // distance / second-neighbour distance (0..1; 0 when there is no second)
 };
 
 struct MatchOptions {

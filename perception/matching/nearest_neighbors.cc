@@ -1,13 +1,12 @@
 #include "perception/matching/nearest_neighbors.h"
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <opencv2/flann.hpp>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <opencv2/flann.hpp>
 
 namespace robotd::perception {
 
@@ -24,7 +23,8 @@ void ValidateDescriptors(const cv::Mat& descriptors, const char* what) {
                                   cv::typeToString(descriptors.type()));
   }
   if (descriptors.dims != 2 || descriptors.cols <= 0) {
-    throw InvalidDescriptorsError(std::string(what) + ": descriptors must be a matrix with at least one column");
+    throw InvalidDescriptorsError(std::string(what) +
+                                  ": descriptors must be a matrix with at least one column");
   }
 }
 
@@ -45,7 +45,8 @@ Neighbors EmptyNeighbors(int rows, int k) {
 }
 
 ConstRowMap MapRows(const cv::Mat& m) {
-  return ConstRowMap(m.ptr<float>(), m.rows, m.cols, Eigen::OuterStride<>(static_cast<Eigen::Index>(m.step1())));
+  return ConstRowMap(m.ptr<float>(), m.rows, m.cols,
+                     Eigen::OuterStride<>(static_cast<Eigen::Index>(m.step1())));
 }
 
 // Exact search: ||q - t||^2 = ||q||^2 + ||t||^2 - 2 q.t, with the dot products of a block of
@@ -178,7 +179,8 @@ std::unique_ptr<NearestNeighborIndex> BuildNearestNeighborIndex(const cv::Mat& d
     case NeighborSearchKind::kExact:
       return std::make_unique<BruteForceIndex>(descriptors);
     case NeighborSearchKind::kKdForest:
-      if (options.kd_trees < 1) throw std::invalid_argument("BuildNearestNeighborIndex: kd_trees must be >= 1");
+      if (options.kd_trees < 1)
+        throw std::invalid_argument("BuildNearestNeighborIndex: kd_trees must be >= 1");
       if (options.checks < 1) throw std::invalid_argument("BuildNearestNeighborIndex: checks must be >= 1");
       return std::make_unique<KdForestIndex>(descriptors, options);
   }
@@ -186,7 +188,8 @@ std::unique_ptr<NearestNeighborIndex> BuildNearestNeighborIndex(const cv::Mat& d
 }
 
 double NearestNeighborRecall(const Neighbors& exact, const Neighbors& approximate) {
-  if (exact.indices.rows != approximate.indices.rows || exact.indices.cols < 1 || approximate.indices.cols < 1) {
+  if (exact.indices.rows != approximate.indices.rows || exact.indices.cols < 1 ||
+      approximate.indices.cols < 1) {
     throw std::invalid_argument("NearestNeighborRecall: neighbour tables of different queries");
   }
   if (exact.indices.rows == 0) return 1.0;

@@ -3,9 +3,8 @@
 // force and an approximate randomized kd-forest (OpenCV FLANN, Muja & Lowe 2009). Both answer the
 // same query so matching code does not care which one it uses.
 #include <memory>
-#include <stdexcept>
-
 #include <opencv2/core.hpp>
+#include <stdexcept>
 
 namespace robotd::perception {
 
@@ -28,9 +27,9 @@ enum class NeighborSearchKind {
 
 struct NeighborSearchOptions {
   NeighborSearchKind kind = NeighborSearchKind::kExact;
-  int kd_trees = 4;       // randomized kd-trees in the forest (FLANN default, Muja & Lowe 2009)
-  int checks = 64;        // leaves visited per query; more = slower and closer to exact (see docs/features.md)
-  unsigned seed = 0;      // seeds the random split dimensions of the forest (repeatable builds)
+  int kd_trees = 4;   // randomized kd-trees in the forest (FLANN default, Muja & Lowe 2009)
+  int checks = 64;    // leaves visited per query; more = slower and closer to exact (see docs/features.md)
+  unsigned seed = 0;  // seeds the random split dimensions of the forest (repeatable builds)
 };
 
 // An immutable index over a descriptor matrix (CV_32F, one row per descriptor). The index keeps

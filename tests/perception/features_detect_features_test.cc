@@ -1,10 +1,9 @@
-#include "perception/features/detect_features.h"
+#include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 
-#include <gtest/gtest.h>
-
+#include "perception/features/detect_features.h"
 #include "perception/features/image_input.h"
 #include "perception/support/features_test_images.h"
 
@@ -118,8 +117,10 @@ TEST(DetectFeaturesCombinationTest, MaximumKeepsTheStrongestPerDetector) {
 
 TEST(DetectFeaturesCombinationTest, ParsesTheThesisLabelsAndLongNames) {
   using K = DetectorKind;
-  EXPECT_EQ(ParseDetectorCombination("M+HA+HE"), (std::vector<K>{K::kMser, K::kHarrisAffine, K::kHessianAffine}));
-  EXPECT_EQ(ParseDetectorCombination("m+ha+he+S"), (std::vector<K>{K::kMser, K::kHarrisAffine, K::kHessianAffine}));
+  EXPECT_EQ(ParseDetectorCombination("M+HA+HE"),
+            (std::vector<K>{K::kMser, K::kHarrisAffine, K::kHessianAffine}));
+  EXPECT_EQ(ParseDetectorCombination("m+ha+he+S"),
+            (std::vector<K>{K::kMser, K::kHarrisAffine, K::kHessianAffine}));
   EXPECT_EQ(ParseDetectorCombination("DoG+Hessian-Laplace+HarrisLaplace+HA+HA"),
             (std::vector<K>{K::kDoG, K::kHessianLaplace, K::kHarrisLaplace, K::kHarrisAffine}));
   EXPECT_EQ(FormatDetectorCombination({K::kMser, K::kHarrisAffine, K::kHessianAffine}), "M+HA+HE");

@@ -1,8 +1,8 @@
 #include "perception/features/feature.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 namespace robotd::perception {
 namespace {
@@ -25,7 +25,8 @@ TEST(FeatureTest, FromFrameDecomposesIntoScaleShapeAndOrientation) {
 
 TEST(FeatureTest, RotationOnlyFrameGivesIdentityShapeAndItsAngle) {
   const float angle = 0.7f;
-  const cv::Matx22f frame = 3.0f * cv::Matx22f(std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle));
+  const cv::Matx22f frame =
+      3.0f * cv::Matx22f(std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle));
   const Feature feature = FeatureFromFrame({0, 0}, frame, DetectorKind::kDoG, 1);
   EXPECT_NEAR(feature.scale, 3.0f, 1e-5);
   EXPECT_NEAR(feature.orientation_rad, angle, 1e-5);

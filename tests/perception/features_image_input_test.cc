@@ -1,6 +1,6 @@
-#include "perception/features/image_input.h"
-
 #include <gtest/gtest.h>
+
+#include "perception/features/image_input.h"
 
 namespace robotd::perception {
 namespace {

@@ -1,11 +1,10 @@
-#include "perception/features/internal/mser_detector.h"
+#include <gtest/gtest.h>
 
 #include <cmath>
-
-#include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
 #include "perception/features/detect_features.h"
+#include "perception/features/internal/mser_detector.h"
 
 namespace robotd::perception {
 namespace {

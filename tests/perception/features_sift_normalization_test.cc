@@ -1,9 +1,9 @@
-#include "perception/features/sift_normalization.h"
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
 
-#include <gtest/gtest.h>
+#include "perception/features/sift_normalization.h"
 
 namespace robotd::perception {
 namespace {
@@ -27,7 +27,7 @@ TEST(SiftNormalizationTest, LargeEntriesAreClippedAtPointTwoBeforeRenormalizing)
   v[0] = 10;
   for (int i = 1; i <= 4; ++i) v[i] = 1;
   NormalizeSiftDescriptor(v.data(), 128, 0.2f);
-  const double unit_small = 1 / std::sqrt(104.0);            // 1 / ||(10,1,1,1,1)||
+  const double unit_small = 1 / std::sqrt(104.0);  // 1 / ||(10,1,1,1,1)||
   const double clipped_norm = std::sqrt(0.04 + 4 * unit_small * unit_small);
   EXPECT_NEAR(v[0], 0.2 / clipped_norm, 1e-5);
   EXPECT_NEAR(v[1], unit_small / clipped_norm, 1e-5);

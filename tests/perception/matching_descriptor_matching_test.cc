@@ -1,8 +1,7 @@
-#include "perception/matching/descriptor_matching.h"
-
 #include <gtest/gtest.h>
 
 #include "perception/features/detect_features.h"
+#include "perception/matching/descriptor_matching.h"
 #include "perception/support/features_test_images.h"
 
 namespace robotd::perception {
@@ -51,7 +50,8 @@ TEST(DescriptorMatchingTest, ASingleTrainRowCannotFailTheRatioTest) {
 
 TEST(DescriptorMatchingTest, BadInputIsRejected) {
   EXPECT_THROW(MatchDescriptors(Rows({{1, 2}}), Rows({{1, 2, 3}})), InvalidDescriptorsError);
-  EXPECT_THROW(MatchDescriptors(cv::Mat(2, 2, CV_8U, cv::Scalar(1)), Rows({{1, 2}})), InvalidDescriptorsError);
+  EXPECT_THROW(MatchDescriptors(cv::Mat(2, 2, CV_8U, cv::Scalar(1)), Rows({{1, 2}})),
+               InvalidDescriptorsError);
   MatchOptions options;
   options.max_distance_ratio = 0;
   EXPECT_THROW(MatchDescriptors(Rows({{1, 2}}), Rows({{1, 2}}), options), std::invalid_argument);
@@ -59,7 +59,8 @@ TEST(DescriptorMatchingTest, BadInputIsRejected) {
 }
 
 // Detects on a real photo and on a synthetic warp of it; the matches must agree with the warp.
-class WarpedPhotoMatchingTest : public ::testing::TestWithParam<std::tuple<const char*, NeighborSearchKind>> {};
+class WarpedPhotoMatchingTest : public ::testing::TestWithParam<std::tuple<const char*, NeighborSearchKind>> {
+};
 
 TEST_P(WarpedPhotoMatchingTest, RecoversTheKnownCorrespondences) {
   const auto [combination, search] = GetParam();

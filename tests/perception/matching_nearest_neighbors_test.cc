@@ -1,9 +1,9 @@
-#include "perception/matching/nearest_neighbors.h"
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
-#include <gtest/gtest.h>
+#include "perception/matching/nearest_neighbors.h"
 
 namespace robotd::perception {
 namespace {

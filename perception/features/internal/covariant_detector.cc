@@ -60,7 +60,8 @@ FeatureSet DetectCovariant(DetectorKind kind, const CovariantScaleSpace& scale_s
   }
   set.descriptors = cv::Mat(static_cast<int>(set.features.size()), kSiftDimensions, CV_32F);
   for (size_t i = 0; i < set.features.size(); ++i) {
-    scale_space.Describe(set.features[i], descriptor_options, set.descriptors.ptr<float>(static_cast<int>(i)));
+    scale_space.Describe(set.features[i], descriptor_options,
+                         set.descriptors.ptr<float>(static_cast<int>(i)));
   }
   return set;
 }

@@ -39,8 +39,10 @@ CovariantScaleSpace::CovariantScaleSpace(VlCovDetMethod method, const CovariantO
   vl_covdet_set_edge_threshold(covdet_, options.edge_threshold);
   vl_covdet_set_laplacian_peak_threshold(covdet_, options.laplacian_peak_threshold);
   vl_covdet_set_max_num_orientations(covdet_, static_cast<vl_size>(options.max_orientations));
-  const bool harris = method == VL_COVDET_METHOD_HARRIS_LAPLACE || method == VL_COVDET_METHOD_MULTISCALE_HARRIS;
-  vl_covdet_set_peak_threshold(covdet_, harris ? options.harris_peak_threshold : options.hessian_peak_threshold);
+  const bool harris =
+      method == VL_COVDET_METHOD_HARRIS_LAPLACE || method == VL_COVDET_METHOD_MULTISCALE_HARRIS;
+  vl_covdet_set_peak_threshold(covdet_,
+                               harris ? options.harris_peak_threshold : options.hessian_peak_threshold);
   // Regions near the border are sampled with edge padding instead of being dropped.
   vl_covdet_set_allow_padded_warping(covdet_, VL_TRUE);
 

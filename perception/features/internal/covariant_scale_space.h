@@ -2,9 +2,8 @@
 // Owns a VLFeat covariant detector (vl/covdet.h) holding one image's Gaussian scale space. The
 // Harris/Hessian detectors run on it, and every detector's regions are warped from it into
 // normalized patches for the SIFT descriptor. Internal to perception/features.
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "perception/features/feature.h"
 #include "perception/features/feature_options.h"

@@ -1,9 +1,8 @@
 #include "perception/features/internal/dog_detector.h"
 
 #include <cmath>
-#include <vector>
-
 #include <opencv2/features2d.hpp>
+#include <vector>
 
 #include "perception/features/sift_normalization.h"
 
@@ -12,13 +11,14 @@ namespace robotd::perception::internal {
 namespace {
 
 cv::Ptr<cv::SIFT> MakeSift(const DogOptions& options, int max_features) {
-  return cv::SIFT::create(max_features, options.octave_layers, options.contrast_threshold, options.edge_threshold,
-                          options.sigma, CV_32F);
+  return cv::SIFT::create(max_features, options.octave_layers, options.contrast_threshold,
+                          options.edge_threshold, options.sigma, CV_32F);
 }
 
 }  // namespace
 
-FeatureSet DetectDog(const cv::Mat& gray8, const DogOptions& options, int max_features, float clip_threshold) {
+FeatureSet DetectDog(const cv::Mat& gray8, const DogOptions& options, int max_features,
+                     float clip_threshold) {
   std::vector<cv::KeyPoint> keypoints;
   cv::Mat descriptors;
   MakeSift(options, max_features)->detectAndCompute(gray8, cv::noArray(), keypoints, descriptors);

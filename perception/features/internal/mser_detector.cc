@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-
 #include <opencv2/features2d.hpp>
 
 namespace robotd::perception::internal {
@@ -43,12 +42,13 @@ cv::Matx22f MserFrame(const RegionMoments& moments, double measurement_region_sc
                      static_cast<float>(factor * root(1, 0)), static_cast<float>(factor * root(1, 1)));
 }
 
-FeatureSet DetectMser(const cv::Mat& gray8, const CovariantScaleSpace& scale_space, const MserOptions& options,
-                      const DescriptorOptions& descriptor_options, int max_features) {
+FeatureSet DetectMser(const cv::Mat& gray8, const CovariantScaleSpace& scale_space,
+                      const MserOptions& options, const DescriptorOptions& descriptor_options,
+                      int max_features) {
   const int max_area = std::max(options.min_area_px + 1,
                                 static_cast<int>(options.max_area_fraction * gray8.rows * gray8.cols));
-  cv::Ptr<cv::MSER> mser = cv::MSER::create(options.delta, options.min_area_px, max_area, options.max_variation,
-                                            options.min_diversity);
+  cv::Ptr<cv::MSER> mser = cv::MSER::create(options.delta, options.min_area_px, max_area,
+                                            options.max_variation, options.min_diversity);
   std::vector<std::vector<cv::Point>> regions;
   std::vector<cv::Rect> boxes;
   mser->detectRegions(gray8, regions, boxes);
@@ -77,7 +77,8 @@ FeatureSet DetectMser(const cv::Mat& gray8, const CovariantScaleSpace& scale_spa
   }
   set.descriptors = cv::Mat(static_cast<int>(set.features.size()), kSiftDimensions, CV_32F);
   for (size_t i = 0; i < set.features.size(); ++i) {
-    scale_space.Describe(set.features[i], descriptor_options, set.descriptors.ptr<float>(static_cast<int>(i)));
+    scale_space.Describe(set.features[i], descriptor_options,
+                         set.descriptors.ptr<float>(static_cast<int>(i)));
   }
   return set;
 }

@@ -1,9 +1,8 @@
 #pragma once
 // MSER regions (OpenCV) turned into affine frames from their second moments (thesis 2.4.1) and
 // described on the normalized measurement region.
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "perception/features/feature.h"
 #include "perception/features/feature_options.h"
@@ -26,7 +25,8 @@ cv::Matx22f MserFrame(const RegionMoments& moments, double measurement_region_sc
 
 // `gray8` is CV_8UC1, `scale_space` holds the same image. Each region gets one feature per
 // dominant orientation.
-FeatureSet DetectMser(const cv::Mat& gray8, const CovariantScaleSpace& scale_space, const MserOptions& options,
-                      const DescriptorOptions& descriptor_options, int max_features);
+FeatureSet DetectMser(const cv::Mat& gray8, const CovariantScaleSpace& scale_space,
+                      const MserOptions& options, const DescriptorOptions& descriptor_options,
+                      int max_features);
 
 }  // namespace robotd::perception::internal

@@ -1,7 +1,6 @@
 #include "perception/support/features_test_images.h"
 
 #include <cmath>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -10,7 +9,8 @@ namespace robotd::perception::testing {
 cv::Mat PhotoCrop(const std::string& name, cv::Size size) {
   const cv::Mat photo = cv::imread(std::string(ROBOTD_OPENCV_DATA_DIR) + "/" + name, cv::IMREAD_GRAYSCALE);
   if (photo.empty() || photo.cols < size.width || photo.rows < size.height) return {};
-  const cv::Rect centre((photo.cols - size.width) / 2, (photo.rows - size.height) / 2, size.width, size.height);
+  const cv::Rect centre((photo.cols - size.width) / 2, (photo.rows - size.height) / 2, size.width,
+                        size.height);
   return photo(centre).clone();
 }
 

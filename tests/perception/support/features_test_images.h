@@ -1,9 +1,8 @@
 #pragma once
 // Small real and synthetic test images for the feature and matching tests (kept small so the
 // tests stay fast under sanitizers).
-#include <string>
-
 #include <opencv2/core.hpp>
+#include <string>
 
 namespace robotd::perception::testing {
 
