@@ -1,0 +1,137 @@
+#include "drivers/p2os/p2os_simulator.h"
+
+namespace robotd::drivers::p2os {
+namespace {
+constexpr Seconds kPollInterval{0.002};
+}
+
+P2osSimulator::P2osSimulator(P2osSimulatorOptions options, std::shared_ptr<Clock> clock)
+    : options_(std::move(options)),
+      clock_(std::move(clock)),
+      pty_(options_.link_path),
+      robot_(options_.robot),
+      random_(options_.seed) {
+  thread_ = std::thread([this] { Serve(); });
+}
+
+P2osSimulator::~P2osSimulator() {
+  stop_ = true;
+  thread_.join();
+}
+
+std::string P2osSimulator::Path() const {
+  std::lock_guard lock(mutex_);
+  return pty_.Path();
+}
+
+void P2osSimulator::Unplug() {
+  std::lock_guard lock(mutex_);
+  pty_.Hangup();
+  receiver_.Reset();
+}
+
+void P2osSimulator::Plug() {
+  std::lock_guard lock(mutex_);
+  if (!pty_.IsOpen()) pty_.Reopen();
+}
+
+void P2osSimulator::SetSilent(bool silent) {
+  std::lock_guard lock(mutex_);
+  silent_ = silent;
+}
+
+void P2osSimulator::CorruptNext(int packets) {
+  std::lock_guard lock(mutex_);
+  corrupt_ += packets;
+}
+
+void P2osSimulator::InjectGarbage(size_t bytes) {
+  std::lock_guard lock(mutex_);
+  std::uniform_int_distribution<int> byte(0, 255);
+  Bytes noise(bytes);
+  for (uint8_t& b : noise) b = static_cast<uint8_t>(byte(random_));
+  if (!silent_) pty_.Write(noise);
+}
+
+void P2osSimulator::SetStall(bool left, bool right) {
+  std::lock_guard lock(mutex_);
+  robot_.SetStall(left, right);
+}
+
+void P2osSimulator::SetBumpers(uint8_t front, uint8_t rear) {
+  std::lock_guard lock(mutex_);
+  robot_.SetBumpers(front, rear);
+}
+
+void P2osSimulator::SetBattery(double volts) {
+  std::lock_guard lock(mutex_);
+  robot_.SetBattery(volts);
+}
+
+std::vector<P2osSimulator::Received> P2osSimulator::ReceivedPackets() const {
+  std::lock_guard lock(mutex_);
+  return received_;
+}
+
+P2osRobotModel::Link P2osSimulator::LinkState() const {
+  std::lock_guard lock(mutex_);
+  return robot_.link();
+}
+
+bool P2osSimulator::MotorsEnabled() const {
+  std::lock_guard lock(mutex_);
+  return robot_.motors_enabled();
+}
+
+bool P2osSimulator::WatchdogTripped() const {
+  std::lock_guard lock(mutex_);
+  return robot_.watchdog_tripped();
+}
+
+Pose2D P2osSimulator::PoseMm() const {
+  std::lock_guard lock(mutex_);
+  return robot_.pose_mm();
+}
+
+double P2osSimulator::VelocityMmPerS() const {
+  std::lock_guard lock(mutex_);
+  return robot_.velocity_mm_s();
+}
+
+double P2osSimulator::SetpointMmPerS() const {
+  std::lock_guard lock(mutex_);
+  return robot_.setpoint_mm_s();
+}
+
+void P2osSimulator::Send(const Bytes& data) {
+  if (silent_) return;
+  Bytes packet = Frame(data);
+  if (corrupt_ > 0) {
+    --corrupt_;
+    packet.back() ^= 0x5A;
+  }
+  pty_.Write(packet);
+}
+
+void P2osSimulator::Serve() {
+  uint8_t buffer[512];
+  while (!stop_) {
+    std::unique_lock lock(mutex_);
+    if (!pty_.IsOpen()) {
+      // The robot runs on while its cable is out (the watchdog will stop it).
+      robot_.Advance(clock_->Now());
+      lock.unlock();
+      std::this_thread::sleep_for(kPollInterval);
+      continue;
+    }
+    const size_t n = pty_.Read(buffer, kPollInterval);
+    const Seconds now = clock_->Now();
+    for (const Bytes& packet : receiver_.Feed(std::span<const uint8_t>(buffer, n))) {
+      if (auto command = DecodeCommand(packet)) received_.push_back(Received{now, *command, robot_.link()});
+      for (const Bytes& reply : robot_.Receive(packet, now)) Send(reply);
+    }
+    if (auto sip = robot_.DueSip(now)) Send(*sip);
+  }
+}
+
+}  // namespace robotd::drivers::p2os
