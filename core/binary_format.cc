@@ -1,7 +1,13 @@
 #include "core/binary_format.h"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <array>
 #include <bit>
+#include <cerrno>
 
 namespace robotd {
 
@@ -71,15 +77,16 @@ void WriteContainer(const std::filesystem::path& path, std::string_view magic8, 
   WriteFileAtomically(path, contents);
 }
 
-std::string ReadContainer(const std::filesystem::path& path, std::string_view magic8,
-                          const std::vector<uint32_t>& accepted_versions, uint32_t* version) {
-  std::string contents = ReadWholeFile(path);
-  const std::string name = path.string();
+namespace {
+
+// Checks header, version, size and CRC of a whole container file; returns the stored version.
+uint32_t CheckContainer(std::string_view contents, const std::string& name, std::string_view magic8,
+                        const std::vector<uint32_t>& accepted_versions) {
   if (contents.size() < kHeaderSize) throw FileError(name + ": truncated (no complete header)");
-  if (std::string_view(contents).substr(0, 8) != magic8) {
+  if (contents.substr(0, 8) != magic8) {
     throw FileError(name + ": not a " + std::string(magic8) + " file (wrong magic)");
   }
-  BinaryReader reader(std::string_view(contents).substr(8, kHeaderSize - 8), name);
+  BinaryReader reader(contents.substr(8, kHeaderSize - 8), name);
   const uint32_t stored_version = reader.Get<uint32_t>();
   const uint64_t size = reader.Get<uint64_t>();
   const uint32_t crc = reader.Get<uint32_t>();
@@ -90,12 +97,56 @@ std::string ReadContainer(const std::filesystem::path& path, std::string_view ma
     throw FileError(name + ": truncated or padded (payload " + std::to_string(contents.size() - kHeaderSize) +
                     " bytes, header says " + std::to_string(size) + ")");
   }
-  if (Crc32(std::string_view(contents).substr(kHeaderSize)) != crc) {
-    throw FileError(name + ": checksum mismatch (file is corrupt)");
-  }
+  if (Crc32(contents.substr(kHeaderSize)) != crc) throw FileError(name + ": checksum mismatch (file is corrupt)");
+  return stored_version;
+}
+
+}  // namespace
+
+std::string ReadContainer(const std::filesystem::path& path, std::string_view magic8,
+                          const std::vector<uint32_t>& accepted_versions, uint32_t* version) {
+  std::string contents = ReadWholeFile(path);
+  const uint32_t stored_version = CheckContainer(contents, path.string(), magic8, accepted_versions);
   if (version != nullptr) *version = stored_version;
   contents.erase(0, kHeaderSize);  // in place: no second buffer of the file's size
   return contents;
+}
+
+MappedContainer::MappedContainer(const std::filesystem::path& path, std::string_view magic8,
+                                 const std::vector<uint32_t>& accepted_versions) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw FileError(path.string() + ": cannot open: " + std::strerror(errno));
+  struct stat info {};
+  if (::fstat(fd, &info) != 0) {
+    const int saved = errno;
+    ::close(fd);
+    throw FileError(path.string() + ": cannot stat: " + std::strerror(saved));
+  }
+  size_ = static_cast<size_t>(info.st_size);
+  if (size_ > 0) {
+    void* mapped = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+    const int saved = errno;
+    ::close(fd);
+    if (mapped == MAP_FAILED) throw FileError(path.string() + ": cannot map: " + std::strerror(saved));
+    data_ = static_cast<const char*>(mapped);
+  } else {
+    ::close(fd);
+  }
+  try {
+    version_ = CheckContainer(std::string_view(data_ == nullptr ? "" : data_, size_), path.string(), magic8,
+                              accepted_versions);
+  } catch (...) {
+    if (data_ != nullptr) ::munmap(const_cast<char*>(data_), size_);
+    throw;
+  }
+}
+
+MappedContainer::~MappedContainer() {
+  if (data_ != nullptr) ::munmap(const_cast<char*>(data_), size_);
+}
+
+std::string_view MappedContainer::payload() const {
+  return std::string_view(data_, size_).substr(kHeaderSize);
 }
 
 }  // namespace robotd

@@ -84,4 +84,24 @@ void WriteContainer(const std::filesystem::path& path, std::string_view magic8, 
 std::string ReadContainer(const std::filesystem::path& path, std::string_view magic8,
                           const std::vector<uint32_t>& accepted_versions, uint32_t* version = nullptr);
 
+// The same checks as ReadContainer on a read-only memory map of the file, for stored data of
+// hundreds of MB (vocabulary trees): no copy of the file is made, so loading costs about one CRC
+// pass. The payload view lives as long as the object. Files are replaced by rename
+// (WriteFileAtomically), so a mapping keeps seeing the version it opened.
+class MappedContainer {
+ public:
+  MappedContainer(const std::filesystem::path& path, std::string_view magic8,
+                  const std::vector<uint32_t>& accepted_versions);
+  ~MappedContainer();
+  MappedContainer(const MappedContainer&) = delete;
+  MappedContainer& operator=(const MappedContainer&) = delete;
+  std::string_view payload() const;
+  uint32_t version() const { return version_; }
+
+ private:
+  const char* data_ = nullptr;
+  size_t size_ = 0;
+  uint32_t version_ = 0;
+};
+
 }  // namespace robotd
