@@ -12,11 +12,14 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
+#include <fstream>
 #include <filesystem>
 #include <map>
 #include <numeric>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
@@ -164,11 +167,13 @@ void LoadTimeTable() {
   start = Clock::now();
   tree.Write(path);
   const double write_ms = MillisecondsSince(start);
-  std::vector<double> loads;
+  std::vector<double> loads, load_cpu;
   size_t leaves = 0;
   for (int trial = 0; trial < 3; ++trial) {
     start = Clock::now();
+    const std::clock_t cpu_start = std::clock();
     const VocabularyTree loaded = VocabularyTree::Read(path);
+    load_cpu.push_back(1000.0 * static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC);
     loads.push_back(MillisecondsSince(start));
     leaves = loaded.leaf_count();
   }
@@ -180,10 +185,11 @@ void LoadTimeTable() {
   const double quantize_us = MillisecondsSince(start) * 1000 / queries.rows;
   std::printf("\n## 2. Tree persistence (complete 10 x 6 tree, %zu leaves, %zu nodes, uint8 centres)\n\n", leaves,
               tree.node_count());
-  std::printf("| file MB | memory MB | write ms | load ms (3 runs, warm page cache) | in-memory build ms | "
-              "quantize us/descriptor |\n|---|---|---|---|---|---|\n");
-  std::printf("| %.1f | %.1f | %.0f | %.0f / %.0f / %.0f | %.0f | %.2f |\n", fs::file_size(path) / 1e6,
-              tree.MemoryBytes() / 1e6, write_ms, loads[0], loads[1], loads[2], build_ms, quantize_us);
+  std::printf("| file MB | memory MB | write ms (with fsync) | load ms, wall (3 runs, warm page cache) | load ms, CPU | "
+              "in-memory build ms | quantize us/descriptor |\n|---|---|---|---|---|---|---|\n");
+  std::printf("| %.1f | %.1f | %.0f | %.0f / %.0f / %.0f | %.0f / %.0f / %.0f | %.0f | %.2f |\n", fs::file_size(path) / 1e6,
+              tree.MemoryBytes() / 1e6, write_ms, loads[0], loads[1], loads[2], load_cpu[0], load_cpu[1], load_cpu[2],
+              build_ms, quantize_us);
   fs::remove(path);
   (void)words;
 }
@@ -291,8 +297,8 @@ void Evaluate(const std::vector<Detection>& detections, const Scene& scene, Scor
 
 void SceneTables(int scene_count) {
   const fs::path data = ROBOTD_OPENCV_DATA_DIR;
-  const std::vector<std::string> object_files{"box.png", "graf1.png", "butterfly.jpg", "starry_night.jpg", "lena.jpg",
-                                              "baboon.jpg"};
+  const std::vector<std::string> object_files{"box.png", "graf1.png", "butterfly.jpg", "starry_night.jpg", "baboon.jpg",
+                                              "orange.jpg"};
   const std::vector<std::string> clutter_train{"building.jpg", "home.jpg", "fruits.jpg", "board.jpg"};
   const std::vector<std::string> clutter_test{"aero1.jpg", "messi5.jpg", "stuff.jpg", "leuvenA.jpg", "squirrel_cls.jpg"};
   std::vector<SceneObject> objects;
@@ -447,6 +453,34 @@ void SceneTables(int scene_count) {
       Evaluate(SuppressNonMaxima(detections), scenes[s], scores[std::string("floodcanny") + (ratio ? " + delta 0.8" : "") + " + NMS"]);
     }
   }
+  // How many objects have at least one proposed window overlapping them by eq. 5.3 at all: the
+  // recall ceiling of the proposals, whatever the classifier does.
+  struct FloodVariant {
+    const char* name;
+    double blur, low, high;
+  };
+  std::printf("\n### 3b. floodcanny proposals: objects with a window of overlap >= 0.5 (recall ceiling)\n\n");
+  std::printf("| blur sigma | Canny low/high | regions/frame | ceiling |\n|---|---|---|---|\n");
+  for (const FloodVariant v : {FloodVariant{"default", flood.blur_sigma_px, flood.canny_low, flood.canny_high},
+                               FloodVariant{"smoother", 2.0, 80, 200}, FloodVariant{"smoothest", 3.0, 100, 250}}) {
+    FloodCannyOptions o = flood;
+    o.blur_sigma_px = v.blur;
+    o.canny_low = v.low;
+    o.canny_high = v.high;
+    int covered = 0, total = 0;
+    size_t region_count = 0;
+    for (const Scene& scene : scenes) {
+      const auto segmentation = SegmentFloodCanny(scene.image, o);
+      region_count += segmentation.regions.size();
+      const auto proposed = FloodCannyWindows(segmentation, scene.image.size(), o);
+      for (const auto& t : scene.truth) {
+        ++total;
+        covered += std::any_of(proposed.begin(), proposed.end(), [&](const cv::Rect& w) { return BoxOverlap(w, t.second) >= 0.5; });
+      }
+    }
+    std::printf("| %.1f | %.0f/%.0f | %.1f | %d/%d |\n", v.blur, v.low, v.high,
+                static_cast<double>(region_count) / scenes.size(), covered, total);
+  }
   std::printf("\n### 3b. floodcanny (Canny + edge-bounded flood fill, regions >= 900 px, 5 windows each)\n\n");
   std::printf("| segmentation + windows ms/frame | regions/frame | windows/frame | whole detector ms/frame |\n|---|---|---|---|\n");
   std::printf("| %.2f | %.1f | %.1f | %.1f |\n", flood_ms / frames_timed, regions / frames_timed, flood_windows / frames_timed,
@@ -465,6 +499,11 @@ void SceneTables(int scene_count) {
 int main(int argc, char** argv) {
   const bool quick = argc > 1 && std::string(argv[1]) == "--quick";
   std::printf("# bench_vocabulary_tree%s\n", quick ? " --quick" : "");
+  std::ifstream loadavg("/proc/loadavg");
+  std::string load_1min;
+  loadavg >> load_1min;
+  std::printf("Machine: %u hardware threads, 1-minute load average %s at start (wall times scale with it).\n",
+              std::thread::hardware_concurrency(), load_1min.c_str());
   QueryTimeTable(quick ? 2000 : 10000);
   LoadTimeTable();
   SceneTables(quick ? 2 : 5);

@@ -29,9 +29,16 @@ void CheckShape(TreeShape shape) {
 
 }  // namespace
 
-VocabularyTree::VocabularyTree()
-    : first_child_(1, 0), child_count_(1, 0), center_storage_(kDescriptorLength, '\0') {
+VocabularyTree::VocabularyTree() : first_child_(1, 0), child_count_(1, 0) {
+  OwnCenters(std::string(kDescriptorLength, '\0'));
   Index();
+}
+
+void VocabularyTree::OwnCenters(std::string bytes) {
+  auto owner = std::make_shared<const std::string>(std::move(bytes));
+  center_data_ = owner->data();
+  center_bytes_ = owner->size();
+  center_owner_ = std::move(owner);
 }
 
 VocabularyTree VocabularyTree::FromNodes(TreeShape shape, std::vector<uint32_t> first_child,
@@ -42,7 +49,7 @@ VocabularyTree VocabularyTree::FromNodes(TreeShape shape, std::vector<uint32_t> 
   tree.center_type_ = CenterType::kUint8;
   tree.first_child_ = std::move(first_child);
   tree.child_count_ = std::move(child_count);
-  tree.center_storage_.assign(reinterpret_cast<const char*>(centers.data()), centers.size());
+  tree.OwnCenters(std::string(reinterpret_cast<const char*>(centers.data()), centers.size()));
   tree.Index();
   return tree;
 }
@@ -55,7 +62,7 @@ VocabularyTree VocabularyTree::FromNodes(TreeShape shape, std::vector<uint32_t> 
   tree.center_type_ = CenterType::kFloat32;
   tree.first_child_ = std::move(first_child);
   tree.child_count_ = std::move(child_count);
-  tree.center_storage_.assign(reinterpret_cast<const char*>(centers.data()), centers.size() * sizeof(float));
+  tree.OwnCenters(std::string(reinterpret_cast<const char*>(centers.data()), centers.size() * sizeof(float)));
   tree.Index();
   return tree;
 }
@@ -67,8 +74,8 @@ void VocabularyTree::Index(bool compute_fingerprint) {
   if (first_child_.size() != nodes) fail("first_child and child_count differ in length");
   if (nodes > std::numeric_limits<uint32_t>::max()) fail("more than 2^32 nodes");
   const size_t value_size = center_type_ == CenterType::kUint8 ? 1 : sizeof(float);
-  if (center_bytes() != nodes * kDescriptorLength * value_size) {
-    fail("centre array holds " + std::to_string(center_bytes() / value_size) + " values, expected " +
+  if (center_bytes_ != nodes * kDescriptorLength * value_size) {
+    fail("centre array holds " + std::to_string(center_bytes_ / value_size) + " values, expected " +
          std::to_string(nodes * kDescriptorLength));
   }
   parent_.assign(nodes, kRoot);
@@ -108,7 +115,7 @@ void VocabularyTree::Index(bool compute_fingerprint) {
   if (!compute_fingerprint) return;
   const std::string_view structure(reinterpret_cast<const char*>(child_count_.data()),
                                    child_count_.size() * sizeof(uint16_t));
-  const std::string_view centers = std::string_view(center_storage_).substr(center_offset_);
+  const std::string_view centers(center_data_, center_bytes_);
   fingerprint_ = (Crc32(structure) * 0x9E3779B1u) ^ Crc32(centers);
 }
 
@@ -171,7 +178,7 @@ std::vector<float> VocabularyTree::Center(uint32_t node) const {
 }
 
 size_t VocabularyTree::MemoryBytes() const {
-  return center_storage_.size() +
+  return center_bytes_ +
          node_count() * (sizeof(uint32_t) * 2 + sizeof(uint16_t) + sizeof(uint8_t));
 }
 
@@ -184,16 +191,18 @@ void VocabularyTree::Write(const std::filesystem::path& path) const {
   writer.PutVector(first_child_);
   writer.PutVector(child_count_);
   // Centres last, 64-byte aligned within the payload, so Read can use them in place.
-  writer.Put<uint64_t>(center_bytes());
+  writer.Put<uint64_t>(center_bytes_);
   const size_t padding = (kCenterAlignment - writer.bytes().size() % kCenterAlignment) % kCenterAlignment;
   const char zeros[kCenterAlignment] = {};
   writer.PutBytes(zeros, padding);
-  writer.PutBytes(center_storage_.data() + center_offset_, center_bytes());
+  writer.PutBytes(center_data_, center_bytes_);
   WriteContainer(path, std::string_view(kTreeMagic, 8), kTreeFormatVersion, writer.bytes());
 }
 
 VocabularyTree VocabularyTree::Read(const std::filesystem::path& path) {
-  std::string payload = ReadContainer(path, std::string_view(kTreeMagic, 8), {kTreeFormatVersion});
+  auto file = std::make_shared<const MappedContainer>(path, std::string_view(kTreeMagic, 8),
+                                                      std::vector<uint32_t>{kTreeFormatVersion});
+  const std::string_view payload = file->payload();
   BinaryReader reader(payload, path.string());
   TreeShape shape;
   shape.branch_factor = static_cast<int>(reader.Get<uint32_t>());
@@ -218,8 +227,9 @@ VocabularyTree VocabularyTree::Read(const std::filesystem::path& path) {
     tree.first_child_ = std::move(first_child);
     tree.child_count_ = std::move(child_count);
     tree.center_type_ = center_type;
-    tree.center_storage_ = std::move(payload);
-    tree.center_offset_ = offset + padding;
+    tree.center_data_ = payload.data() + offset + padding;
+    tree.center_bytes_ = center_bytes;
+    tree.center_owner_ = std::move(file);
     tree.Index(/*compute_fingerprint=*/false);
   } catch (const std::invalid_argument& error) {
     throw FileError(path.string() + ": inconsistent vocabulary tree: " + error.what());

@@ -9,6 +9,7 @@
 // tree serves object recognition and the re-ranking of map nodes alike.
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -85,14 +86,15 @@ class VocabularyTree {
   CenterType center_type_ = CenterType::kUint8;
   std::vector<uint32_t> first_child_;
   std::vector<uint16_t> child_count_;
-  // node_count x 128 centres (uint8 or float by center_type_) at center_offset_ in
-  // center_storage_. Read() keeps the whole file payload here, so a large tree is not copied
-  // again after loading; the offset is 64-byte aligned.
-  std::string center_storage_;
-  size_t center_offset_ = 0;
-  const uint8_t* centers_u8() const { return reinterpret_cast<const uint8_t*>(center_storage_.data() + center_offset_); }
-  const float* centers_f32() const { return reinterpret_cast<const float*>(center_storage_.data() + center_offset_); }
-  size_t center_bytes() const { return center_storage_.size() - center_offset_; }
+  // node_count x 128 centres (uint8 or float by center_type_), immutable and shared between
+  // copies. Owned by a string for a tree built in memory, by the file mapping for a tree that
+  // was read (so loading copies nothing; the block is 64-byte aligned within the payload).
+  std::shared_ptr<const void> center_owner_;
+  const char* center_data_ = nullptr;
+  size_t center_bytes_ = 0;
+  const uint8_t* centers_u8() const { return reinterpret_cast<const uint8_t*>(center_data_); }
+  const float* centers_f32() const { return reinterpret_cast<const float*>(center_data_); }
+  void OwnCenters(std::string bytes);
   std::vector<uint32_t> parent_;
   std::vector<uint8_t> level_;
   size_t leaf_count_ = 1;
