@@ -94,11 +94,13 @@ void Simulation::AdvanceTo(double t_s) {
     stalled_ = false;
     return;
   }
-  while (now_s_ < t_s) {
+  // Steps shorter than a nanosecond (rounding of the clock) would only blur the stall flag.
+  while (t_s - now_s_ > 1e-9) {
     const double dt = std::min(options_.base.step_s, t_s - now_s_);
     Step(dt);
     now_s_ += dt;
   }
+  now_s_ = std::max(now_s_, t_s);
 }
 
 void Simulation::SetBaseVelocity(double linear_mps, double angular_radps) {

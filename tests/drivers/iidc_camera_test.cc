@@ -93,6 +93,8 @@ TEST_F(IidcCameraTest, AnUnsupportedModeIsAnErrorListingTheSupportedOnes) {
   EXPECT_THAT(error, HasSubstr("320x240_yuv422, 640x480_yuv422, 640x480_mono8"));
   EXPECT_EQ(world_->CountCalls("video_mode"), 0);  // nothing was changed on the camera
   EXPECT_EQ(world_->CountCalls("capture_setup"), 0);
+  options.video_mode = IidcVideoMode::kFormat7_0;
+  EXPECT_THAT(ErrorOf([&] { MakeCamera(options)->Open(); }), HasSubstr("format7_0 cannot be converted"));
 }
 
 TEST_F(IidcCameraTest, AnUnsupportedRateIsAnErrorListingTheSupportedOnes) {
