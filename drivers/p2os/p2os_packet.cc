@@ -1,6 +1,7 @@
 #include "drivers/p2os/p2os_packet.h"
 
 #include <algorithm>
+#include <deque>
 #include <stdexcept>
 
 namespace robotd::drivers::p2os {
@@ -84,7 +85,18 @@ std::optional<DecodedCommand> DecodeCommand(std::span<const uint8_t> data) {
 
 std::vector<Bytes> PacketReceiver::Feed(std::span<const uint8_t> bytes) {
   std::vector<Bytes> packets;
-  for (const uint8_t byte : bytes) {
+  // Bytes of a rejected packet are scanned again from just after its header: line noise that
+  // happens to look like a header must not swallow the good packets behind it.
+  std::deque<uint8_t> rescan;
+  size_t next = 0;
+  while (!rescan.empty() || next < bytes.size()) {
+    uint8_t byte;
+    if (!rescan.empty()) {
+      byte = rescan.front();
+      rescan.pop_front();
+    } else {
+      byte = bytes[next++];
+    }
     switch (state_) {
       case State::kHeader0:
         if (byte == kHeader0) state_ = State::kHeader1;
@@ -112,6 +124,8 @@ std::vector<Bytes> PacketReceiver::Feed(std::span<const uint8_t> bytes) {
             packets.emplace_back(data.begin(), data.end());
           } else {
             ++rejected_;
+            rescan.insert(rescan.begin(), body_.begin(), body_.end());
+            rescan.push_front(static_cast<uint8_t>(count_));
           }
         }
         break;
