@@ -3,6 +3,8 @@
 #include "drivers/driver_set.h"
 #include "drivers/pattern/pattern_camera.h"
 #include "drivers/ptu46/ptu46_pan_tilt.h"
+#include "drivers/p2os/p2os_base.h"
+#include "drivers/odometry_heading.h"
 #include "drivers/file/file_camera.h"
 #include "drivers/iidc/iidc_camera.h"
 #include "drivers/v4l2/v4l2_camera.h"
@@ -24,11 +26,11 @@ const std::vector<std::string>& PanTiltDriverNames() {
   return names;
 }
 const std::vector<std::string>& BaseDriverNames() {
-  static const std::vector<std::string> names = {"none", "sim"};
+  static const std::vector<std::string> names = {"none", "sim", "p2os"};
   return names;
 }
 const std::vector<std::string>& HeadingDriverNames() {
-  static const std::vector<std::string> names = {"none", "sim"};
+  static const std::vector<std::string> names = {"none", "sim", "odometry"};
   return names;
 }
 
@@ -60,12 +62,17 @@ std::unique_ptr<PanTilt> MakePanTilt(const std::string& kind, ConfigSection sect
 std::unique_ptr<Base> MakeBase(const std::string& kind, ConfigSection section, const DriverSet& set) {
   if (kind == "none") return nullptr;
   if (kind == "sim") return std::make_unique<sim::SimBase>(set.simulation);  // options read with the world
+  if (kind == "p2os") return std::make_unique<P2osBase>(ReadP2osOptions(section), set.clock);
   section.Fail("driver", "no base driver named \"" + kind + "\"");
 }
 
 std::unique_ptr<Heading> MakeHeading(const std::string& kind, ConfigSection section, const DriverSet& set) {
   if (kind == "none") return nullptr;
   if (kind == "sim") return std::make_unique<sim::SimHeading>(set.simulation, sim::ReadSimHeadingOptions(section));
+  if (kind == "odometry") {
+    if (set.base == nullptr) section.Fail("driver", "\"odometry\" needs a base: set [base] driver");
+    return std::make_unique<OdometryHeading>(set.base.get(), ReadOdometryHeadingOptions(section), set.clock);
+  }
   section.Fail("driver", "no heading driver named \"" + kind + "\"");
 }
 
