@@ -4,7 +4,6 @@
 // the thesis' ALV homing needs some world-fixed reference (ch. 4), and over the short legs
 // between nodes odometric yaw serves. A magnetic compass would implement Heading directly.
 #include <atomic>
-#include <atomic>
 #include <memory>
 
 #include "core/clock.h"
