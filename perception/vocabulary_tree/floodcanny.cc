@@ -22,8 +22,12 @@ FloodCannySegmentation SegmentFloodCanny(const cv::Mat& image, const FloodCannyO
   } else {
     gray = image;
   }
-  cv::Mat smooth = gray;
-  if (options.blur_sigma_px > 0) cv::GaussianBlur(gray, smooth, cv::Size(0, 0), options.blur_sigma_px);
+  cv::Mat smooth;  // a new buffer: `gray` may share the caller's pixels
+  if (options.blur_sigma_px > 0) {
+    cv::GaussianBlur(gray, smooth, cv::Size(0, 0), options.blur_sigma_px);
+  } else {
+    smooth = gray;
+  }
   cv::Mat edges;
   cv::Canny(smooth, edges, options.canny_low, options.canny_high);
   if (options.edge_dilation_px > 0) {

@@ -59,6 +59,13 @@ TEST(FloodCanny, FiveWindowsPerRegionCentredAndClipped) {
   EXPECT_GE(unclipped, 6);
 }
 
+TEST(FloodCanny, LeavesInputPixelsUntouched) {
+  const cv::Mat image = Scene();
+  const cv::Mat copy = image.clone();
+  SegmentFloodCanny(image, {});
+  EXPECT_EQ(cv::norm(image, copy, cv::NORM_INF), 0.0);
+}
+
 TEST(FloodCanny, AcceptsColourAndRejectsOtherImages) {
   cv::Mat colour;
   cv::cvtColor(Scene(), colour, cv::COLOR_GRAY2BGR);
