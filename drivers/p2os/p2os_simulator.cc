@@ -116,15 +116,15 @@ void P2osSimulator::Send(const Bytes& data) {
 void P2osSimulator::Serve() {
   uint8_t buffer[512];
   while (!stop_) {
+    // Never wait while holding the lock: fault injection and observation from other threads
+    // must get it promptly (std::mutex is not fair).
+    std::this_thread::sleep_for(kPollInterval);
     std::unique_lock lock(mutex_);
     if (!pty_.IsOpen()) {
-      // The robot runs on while its cable is out (the watchdog will stop it).
-      robot_.Advance(clock_->Now());
-      lock.unlock();
-      std::this_thread::sleep_for(kPollInterval);
+      robot_.Advance(clock_->Now());  // the robot runs on while its cable is out (the watchdog stops it)
       continue;
     }
-    const size_t n = pty_.Read(buffer, kPollInterval);
+    const size_t n = pty_.Read(buffer, Seconds(0));
     const Seconds now = clock_->Now();
     for (const Bytes& packet : receiver_.Feed(std::span<const uint8_t>(buffer, n))) {
       if (auto command = DecodeCommand(packet)) received_.push_back(Received{now, *command, robot_.link()});

@@ -2,7 +2,7 @@
 
 namespace robotd::drivers::ptu46 {
 namespace {
-constexpr Seconds kPollInterval{0.002};  // how long the server waits for input per turn
+constexpr Seconds kPollInterval{0.002};  // between two looks at the pty: bounds the reply latency
 constexpr const char* kResetTokens[] = {"!T", "!T", "!P", "!P"};  // tilt both limits, then pan
 }  // namespace
 
@@ -134,15 +134,12 @@ void Ptu46Simulator::ProcessInput(Seconds now) {
 void Ptu46Simulator::Serve() {
   uint8_t buffer[256];
   while (!stop_) {
+    // Never wait while holding the lock: fault injection and observation from other threads
+    // must get it promptly (std::mutex is not fair).
+    std::this_thread::sleep_for(kPollInterval);
     std::unique_lock lock(mutex_);
-    size_t n = 0;
-    if (pty_.IsOpen()) {
-      n = pty_.Read(buffer, kPollInterval);
-    } else {
-      lock.unlock();
-      std::this_thread::sleep_for(kPollInterval);
-      continue;
-    }
+    if (!pty_.IsOpen()) continue;
+    const size_t n = pty_.Read(buffer, Seconds(0));
     input_.append(reinterpret_cast<const char*>(buffer), n);
     const Seconds now = clock_->Now();
     if (waiting_ == Waiting::kMotion && !unit_.Moving(now)) {
