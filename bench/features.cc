@@ -25,26 +25,11 @@ namespace {
 using robotd::perception::DetectFeatures;
 using robotd::perception::FeatureSet;
 
-const char* kPhotos[] = {"aero1.jpg",
-                         "aero3.jpg",
-                         "aloeL.jpg",
-                         "baboon.jpg",
-                         "building.jpg",
-                         "fruits.jpg",
-                         "home.jpg",
-                         "leuvenA.jpg",
-                         "leuvenB.jpg",
-                         "messi5.jpg",
-                         "starry_night.jpg",
-                         "stuff.jpg",
-                         "board.jpg",
-                         "basketball1.png",
-                         "squirrel_cls.jpg",
-                         "butterfly.jpg",
-                         "Blender_Suzanne1.jpg",
-                         "left.jpg",
-                         "orange.jpg",
-                         "box_in_scene.png"};
+// clang-format off
+const char* kPhotos[] = {"aero1.jpg", "aloeL.jpg", "baboon.jpg", "building.jpg", "fruits.jpg", "home.jpg",
+                         "leuvenA.jpg", "messi5.jpg", "starry_night.jpg", "stuff.jpg", "board.jpg",
+                         "squirrel_cls.jpg"};
+// clang-format on
 
 // Scales to cover 640x480 and crops the centre, so every image has the benchmark's frame size.
 cv::Mat To640x480(const cv::Mat& image) {
@@ -93,14 +78,20 @@ struct Measured {
   double ms = 0;
 };
 
-Measured MeasureOn(const std::vector<cv::Mat>& images, const std::string& combination, int repeat) {
+struct Variant {
+  std::string name;
+  std::string combination;
+  robotd::perception::FeatureOptions options;
+};
+
+Measured MeasureOn(const std::vector<cv::Mat>& images, const Variant& variant, int repeat) {
   std::vector<double> counts, times;
   for (const cv::Mat& image : images) {
     double best = 1e30;
     size_t count = 0;
     for (int r = 0; r < repeat; ++r) {
       const auto start = std::chrono::steady_clock::now();
-      const FeatureSet set = DetectFeatures(image, combination);
+      const FeatureSet set = DetectFeatures(image, variant.combination, variant.options);
       best = std::min(best, Milliseconds(std::chrono::steady_clock::now() - start));
       count = set.size();
     }
@@ -171,7 +162,7 @@ int main(int argc, char** argv) {
     }
     photos.push_back(To640x480(image));
   }
-  for (size_t i = 0; i < photos.size() && rendered.size() < 8; i += 2) {
+  for (size_t i = 0; i < photos.size() && rendered.size() < 6; i += 2) {
     rendered.push_back(RenderFrame(photos[i], static_cast<int>(i)));
   }
   if (photos.empty()) {
@@ -185,12 +176,21 @@ int main(int argc, char** argv) {
       photos.size(), rendered.size());
   std::printf("| detector | photos: features | photos: ms | rendered: features | rendered: ms |\n");
   std::printf("|---|---:|---:|---:|---:|\n");
-  const char* combinations[] = {"D", "M", "HA", "HE", "HL", "HEL", "M+HA+HE"};
-  for (const char* combination : combinations) {
-    const Measured on_photos = MeasureOn(photos, combination, repeat);
-    const Measured on_rendered = MeasureOn(rendered, combination, repeat);
-    std::printf("| %s | %.0f | %.1f | %.0f | %.1f |\n", combination, on_photos.features, on_photos.ms,
-                on_rendered.features, on_rendered.ms);
+  // Thesis defaults, then the covariant detectors (and MSER's description) on a doubled image.
+  std::vector<Variant> variants;
+  for (const char* combination : {"D", "M", "HA", "HE", "HL", "HEL", "M+HA+HE"}) {
+    variants.push_back({combination, combination, {}});
+  }
+  robotd::perception::FeatureOptions upscaled;
+  upscaled.covariant.first_octave = -1;
+  for (const char* combination : {"M", "HA", "HE", "M+HA+HE"}) {
+    variants.push_back({std::string(combination) + " (first octave -1)", combination, upscaled});
+  }
+  for (const Variant& variant : variants) {
+    const Measured on_photos = MeasureOn(photos, variant, repeat);
+    const Measured on_rendered = MeasureOn(rendered, variant, repeat);
+    std::printf("| %s | %.0f | %.1f | %.0f | %.1f |\n", variant.name.c_str(), on_photos.features,
+                on_photos.ms, on_rendered.features, on_rendered.ms);
     std::fflush(stdout);
   }
 
@@ -216,10 +216,10 @@ int main(int argc, char** argv) {
                 r.matches ? 100.0 * r.correct / r.matches : 0.0);
     std::fflush(stdout);
   };
-  for (const char* combination : combinations) {
-    const FeatureSet set1 = DetectFeatures(graf1, combination);
-    const FeatureSet set3 = DetectFeatures(graf3, combination);
-    print_row(combination, set1.size(), set3.size(),
+  for (const Variant& variant : variants) {
+    const FeatureSet set1 = DetectFeatures(graf1, variant.combination, variant.options);
+    const FeatureSet set3 = DetectFeatures(graf3, variant.combination, variant.options);
+    print_row(variant.name, set1.size(), set3.size(),
               Evaluate(Positions(set1), set1.descriptors, Positions(set3), set3.descriptors, h13,
                        graf3.size(), kTolerancePx));
   }

@@ -147,7 +147,7 @@ int main() {
     std::printf("| exact (ours, Eigen GEMM) | 0 | %.1f | 1.0x | 100.0%% | 100.0%% |\n", 1e3 * exact_s);
     std::printf("| exact (OpenCV BFMatcher) | 0 | %.1f | %.2fx | - | - |\n", 1e3 * opencv_s,
                 exact_s / opencv_s);
-    for (int trees : {4, 8}) {
+    for (int trees : {1, 2, 4, 8}) {
       for (int checks : {16, 32, 64, 128, 256, 512}) {
         NeighborSearchOptions options;
         options.kind = NeighborSearchKind::kKdForest;

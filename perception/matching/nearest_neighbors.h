@@ -27,8 +27,10 @@ enum class NeighborSearchKind {
 
 struct NeighborSearchOptions {
   NeighborSearchKind kind = NeighborSearchKind::kExact;
-  int kd_trees = 4;   // randomized kd-trees in the forest (FLANN default, Muja & Lowe 2009)
-  int checks = 64;    // leaves visited per query; more = slower and closer to exact (see docs/features.md)
+  int kd_trees = 4;  // randomized kd-trees in the forest (FLANN default, Muja & Lowe 2009)
+  // Leaves visited per query; more = slower and closer to exact. 32 keeps ~96% of the exact
+  // ratio-test matches at ~10x the exact speed on 2,000 x 20,000 SIFT (docs/features.md).
+  int checks = 32;
   unsigned seed = 0;  // seeds the random split dimensions of the forest (repeatable builds)
 };
 
