@@ -260,6 +260,7 @@ void Validate(const IidcFeatureSetting& setting, const std::vector<IidcFeatureIn
 void IidcCamera::Configure() {
   const std::string model = device_->Model();
   const IidcModeDescription& mode = Describe(options_.video_mode);
+  if (!mode.layout) throw DriverError("iidc", "video mode " + mode.name + " cannot be converted to BGR/gray");
   const std::vector<IidcVideoMode> modes = device_->SupportedModes();
   if (std::find(modes.begin(), modes.end(), options_.video_mode) == modes.end()) {
     throw DriverError("iidc", "video mode " + mode.name + " is not supported by " + model + "; supported: " +
