@@ -57,6 +57,11 @@ void Ptu46Simulator::EmitLimitHit(Axis axis) {
   Emit(axis == Axis::kPan ? "!P" : "!T");
 }
 
+void Ptu46Simulator::Jam(Axis axis, bool jammed) {
+  std::lock_guard lock(mutex_);
+  unit_.SetJammed(axis, jammed, clock_->Now());
+}
+
 void Ptu46Simulator::RefuseNext(std::string message) {
   std::lock_guard lock(mutex_);
   refusal_ = std::move(message);

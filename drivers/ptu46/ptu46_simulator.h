@@ -43,7 +43,8 @@ class Ptu46Simulator {
   void Unplug();                     // the pty goes away: the driver's port hangs up
   void Plug();                       // a new pty appears under the same link path
   void EmitLimitHit(Axis axis);      // an unsolicited "!P" / "!T" now
-  void RefuseNext(std::string message);  // the next command is answered "! <message>" (e.g. "Axis Error")
+  void RefuseNext(std::string message);
+  void Jam(Axis axis, bool jammed);  // the axis stops moving (a stalled motor) until freed  // the next command is answered "! <message>" (e.g. "Axis Error")
 
   // Observation, for tests.
   std::vector<std::string> ReceivedCommands() const;  // every command token, as received

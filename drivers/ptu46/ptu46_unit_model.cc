@@ -36,6 +36,10 @@ Ptu46UnitModel::Ptu46UnitModel(Ptu46UnitOptions options)
 }
 
 void Ptu46UnitModel::Step(AxisState& axis, double dt) {
+  if (axis.jammed) {
+    axis.velocity = 0;
+    return;
+  }
   const double a = std::max(1.0, static_cast<double>(axis.registers.acceleration));
   const double speed = static_cast<double>(axis.registers.speed);
   const double distance = axis.target - axis.position;
@@ -71,6 +75,11 @@ bool Ptu46UnitModel::Moving(Seconds now) {
 long Ptu46UnitModel::Position(Axis axis, Seconds now) {
   Advance(now);
   return std::lround(State(axis).position);
+}
+
+void Ptu46UnitModel::SetJammed(Axis axis, bool jammed, Seconds now) {
+  Advance(now);
+  State(axis).jammed = jammed;
 }
 
 void Ptu46UnitModel::FinishReset(Seconds now) {

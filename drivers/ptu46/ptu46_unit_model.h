@@ -65,6 +65,8 @@ class Ptu46UnitModel {
   long Position(Axis axis, Seconds now);
   // Ends a reset started by "R": axes at 0, calibrated.
   void FinishReset(Seconds now);
+  // Fault: a jammed axis stops where it is and does not move until freed.
+  void SetJammed(Axis axis, bool jammed, Seconds now);
 
   bool echo() const { return echo_; }
   const Ptu46UnitOptions& options() const { return options_; }
@@ -76,6 +78,7 @@ class Ptu46UnitModel {
     double velocity = 0;  // positions/s
     double target = 0;
     bool pending = false;  // slaved mode: a target waiting for "A"
+    bool jammed = false;
     double pending_target = 0;
   };
   AxisState& State(Axis axis) { return axis == Axis::kPan ? pan_ : tilt_; }

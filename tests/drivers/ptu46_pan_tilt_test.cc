@@ -145,6 +145,28 @@ TEST_F(Ptu46PanTiltTest, AwaitReturnsFalseWhenTheCallersTimeoutIsShort) {
   EXPECT_TRUE(ptu_->AwaitCompletion(Seconds(10)));
 }
 
+TEST_F(Ptu46PanTiltTest, AStuckAxisFailsTheAwaitAfterItsExpectedTime) {
+  Ptu46SimulatorOptions sim = FastSimulator();
+  driver_options_ = FastDriver(sim.link_path);
+  driver_options_->completion_time_slack = Seconds(0.2);
+  Start(sim);
+  sim_->Jam(Axis::kPan, true);
+  ptu_->MoveTo({20 * kDeg, 0});  // ~0.33 s at 60 deg/s plus ramps: expected < 1 s
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    ptu_->AwaitCompletion(Seconds(10));
+    FAIL() << "a jammed axis completed";
+  } catch (const DriverError& error) {
+    EXPECT_NE(std::string(error.what()).find("did not finish"), std::string::npos) << error.what();
+  }
+  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_GT(waited, 0.5);
+  EXPECT_LT(waited, 3.0);  // derived from distance and speed, not the caller's 10 s
+  sim_->Jam(Axis::kPan, false);
+  ptu_->MoveTo({20 * kDeg, 0});  // a new move gets a new allowance
+  EXPECT_TRUE(ptu_->AwaitCompletion(Seconds(5)));
+}
+
 TEST_F(Ptu46PanTiltTest, TargetsOutsideTheLimitsAreRefusedBeforeSending) {
   Start();
   const size_t before = sim_->ReceivedCommands().size();

@@ -83,6 +83,17 @@ TEST(Ptu46UnitModel, HaltDeceleratesToAStop) {
   EXPECT_LT(stopped, 1100);
 }
 
+TEST(Ptu46UnitModel, AJammedAxisStaysPut) {
+  Ptu46UnitModel unit(Terse());
+  unit.Execute("PP1000", Seconds(0));
+  unit.SetJammed(Axis::kPan, true, Seconds(0.2));
+  const long at = unit.Position(Axis::kPan, Seconds(0.2));
+  EXPECT_EQ(unit.Position(Axis::kPan, Seconds(5)), at);
+  EXPECT_TRUE(unit.Moving(Seconds(5)));
+  unit.SetJammed(Axis::kPan, false, Seconds(5));
+  EXPECT_EQ(unit.Position(Axis::kPan, Seconds(10)), 1000);
+}
+
 TEST(Ptu46UnitModel, UncalibratedUnitNeedsAReset) {
   Ptu46UnitOptions options = Terse();
   options.calibrated = false;
