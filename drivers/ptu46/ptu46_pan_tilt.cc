@@ -120,6 +120,8 @@ Ptu46PanTilt::Positions Ptu46PanTilt::QueryPositions(Link& link) {
   Positions now;
   now.pan = QueryInteger(link, "pp");
   now.tilt = QueryInteger(link, "tp");
+  std::lock_guard lock(state_mutex_);
+  last_known_ = now;
   return now;
 }
 
@@ -399,12 +401,16 @@ void Ptu46PanTilt::StartMove(Link& link, Positions target) {
   Command(link, FormatCommand("pp", target.pan), options_.reply_timeout);
   Command(link, FormatCommand("tp", target.tilt), options_.reply_timeout);
   std::lock_guard lock(state_mutex_);
-  const Seconds pan_time = TrapezoidTime(target.pan - target_.pan, info_->pan_speed, info_->pan_acceleration);
-  const Seconds tilt_time = TrapezoidTime(target.tilt - target_.tilt, info_->tilt_speed, info_->tilt_acceleration);
-  // A move that replaces one still running may first have to finish that one's remaining way.
+  auto time_from = [&](const Positions& from) {
+    return std::max(TrapezoidTime(target.pan - from.pan, info_->pan_speed, info_->pan_acceleration),
+                    TrapezoidTime(target.tilt - from.tilt, info_->tilt_speed, info_->tilt_acceleration));
+  };
+  // From where the unit last said it was, or from the previous target plus what was left of
+  // that move (a move that replaces one still running may first have to finish its way).
   const auto now = Steady::now();
   const auto leftover = std::max(Steady::duration::zero(), move_nominal_end_ - now);
-  const Seconds nominal = std::max(pan_time, tilt_time) + std::chrono::duration_cast<Seconds>(leftover);
+  const Seconds nominal =
+      std::max(time_from(last_known_), time_from(target_) + std::chrono::duration_cast<Seconds>(leftover));
   move_nominal_end_ = now + ToDuration(nominal);
   move_deadline_ = now + ToDuration(nominal * options_.completion_time_factor + options_.completion_time_slack);
   target_ = target;

@@ -136,6 +136,7 @@ class Ptu46PanTilt final : public PanTilt {
   DeviceHealth health_;
   std::optional<Ptu46UnitInfo> info_;
   Positions target_;              // last commanded target (unit positions)
+  Positions last_known_;          // the positions the unit last reported
   Steady::time_point move_nominal_end_{};  // when the last move should be done at the set speeds
   Steady::time_point move_deadline_{};     // after which it counts as stuck
   bool halted_ = false;
