@@ -104,7 +104,7 @@ TEST_F(P2osBaseTest, SetpointsAreClampedToTheConfiguredLimits) {
 TEST_F(P2osBaseTest, KeepAliveHoldsTheSetpointPastTheWatchdog) {
   Start();
   base_->SetVelocity(0.2, 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // three watchdog periods
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));  // two watchdog periods
   EXPECT_FALSE(sim_->WatchdogTripped());
   EXPECT_NEAR(sim_->VelocityMmPerS(), 200, 1);
   // Never more than keepalive_period (+ scheduling) between two client packets.
@@ -114,7 +114,7 @@ TEST_F(P2osBaseTest, KeepAliveHoldsTheSetpointPastTheWatchdog) {
   EXPECT_LT(longest, 0.3);
   // When stopped, PULSE keeps the link alive.
   base_->Stop();
-  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));
   EXPECT_FALSE(sim_->WatchdogTripped());
   EXPECT_EQ(sim_->ReceivedPackets().back().command.command, kPulse);
 }

@@ -27,6 +27,8 @@ Ptu46SimulatorOptions FastSimulator() {
   Ptu46SimulatorOptions options;
   options.link_path = UniqueLinkPath("ptu");
   options.unit.reset_duration = Seconds(0.2);
+  // Ten times the D46's 2000 pos/s^2, so that moves in tests take tenths of a second.
+  options.unit.pan.acceleration = options.unit.tilt.acceleration = 20000;
   return options;
 }
 
@@ -151,7 +153,7 @@ TEST_F(Ptu46PanTiltTest, AStuckAxisFailsTheAwaitAfterItsExpectedTime) {
   driver_options_->completion_time_slack = Seconds(0.2);
   Start(sim);
   sim_->Jam(Axis::kPan, true);
-  ptu_->MoveTo({20 * kDeg, 0});  // ~0.33 s at 60 deg/s plus ramps: expected < 1 s
+  ptu_->MoveTo({20 * kDeg, 0});  // ~0.39 s at 60 deg/s with the ramps: counts as stuck after ~0.8 s
   const auto start = std::chrono::steady_clock::now();
   try {
     ptu_->AwaitCompletion(Seconds(10));
@@ -161,7 +163,7 @@ TEST_F(Ptu46PanTiltTest, AStuckAxisFailsTheAwaitAfterItsExpectedTime) {
   }
   const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_GT(waited, 0.5);
-  EXPECT_LT(waited, 3.0);  // derived from distance and speed, not the caller's 10 s
+  EXPECT_LT(waited, 2.0);  // derived from distance and speed, not the caller's 10 s
   sim_->Jam(Axis::kPan, false);
   ptu_->MoveTo({20 * kDeg, 0});  // a new move gets a new allowance
   EXPECT_TRUE(ptu_->AwaitCompletion(Seconds(5)));
