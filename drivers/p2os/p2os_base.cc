@@ -63,7 +63,8 @@ void P2osBase::Open() {
   }
   stop_requested_ = false;
   Connect();
-  thread_ = std::thread([this] { Run(); });
+  std::lock_guard lock(state_mutex_);
+  if (!stopping_) thread_ = std::thread([this] { Run(); });  // Close() may have run meanwhile
 }
 
 void P2osBase::Close() {
