@@ -45,6 +45,11 @@ using Clock = std::chrono::steady_clock;
 double MillisecondsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
+// Process CPU time: for the single-threaded parts it is what the wall time would be on an idle
+// machine (the bench machine is often shared).
+double CpuMillisecondsSince(std::clock_t start) {
+  return 1000.0 * static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC;
+}
 
 // ---------------------------------------------------------------- 1. query time vs documents
 cv::Mat RandomCenters(int count, std::mt19937_64& rng) {
@@ -82,8 +87,9 @@ void QueryTimeTable(int documents) {
   auto tree = std::make_shared<VocabularyTree>(TrainVocabularyTree(Draw(centers, all, 20, 10.0, rng), training));
   const double train_ms = MillisecondsSince(start);
 
-  // Each document mixes 25 clusters x 4 descriptors (100 features); a query redraws the same
-  // clusters with fresh noise, so its own document is the right answer.
+  // Each document mixes 25 clusters x 4 descriptors (100 features). A query is a harder view of
+  // one document: 15 of its clusters redrawn with more noise plus 10 clusters of clutter, so
+  // recall@1 shows what the signature storage and the norm cost.
   std::vector<std::vector<int>> mixtures(documents);
   for (auto& mixture : mixtures) {
     for (int i = 0; i < 25; ++i) mixture.push_back(static_cast<int>(rng() % kClusters));
@@ -100,7 +106,9 @@ void QueryTimeTable(int documents) {
   for (int q = 0; q < kQueries; ++q) {
     const uint32_t d = static_cast<uint32_t>(rng() % documents);
     truth.push_back(d);
-    queries.push_back(words_only.CountWords(Draw(centers, mixtures[d], 4, 14.0, rng)));
+    std::vector<int> view(mixtures[d].begin(), mixtures[d].begin() + 15);
+    for (int i = 0; i < 10; ++i) view.push_back(static_cast<int>(rng() % kClusters));
+    queries.push_back(words_only.CountWords(Draw(centers, view, 4, 18.0, rng)));
   }
   const double query_quantize_ms = MillisecondsSince(start) / kQueries;
 
@@ -108,8 +116,8 @@ void QueryTimeTable(int documents) {
               "documents quantized in %.1f s)\n",
               documents, tree->node_count(), train_ms / 1000, quantize_ms / 1000);
   std::printf("Quantizing one query (100 descriptors) takes %.3f ms and is not included below.\n\n", query_quantize_ms);
-  std::printf("| signatures | norm | scoring | ms/query | recall@1 | signature MB | inverted files MB |\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
+  std::printf("| signatures | norm | scoring | ms/query (wall) | ms/query (CPU) | recall@1 | signature MB | inverted files MB |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
   struct Variant {
     SignatureStorage storage;
     SignatureNorm norm;
@@ -125,16 +133,18 @@ void QueryTimeTable(int documents) {
       const int count = method == ScoringMethod::kBruteForce ? kQueries / 4 : kQueries;
       int correct = 0;
       start = Clock::now();
+      const std::clock_t cpu_start = std::clock();
       for (int q = 0; q < count; ++q) {
         const auto results = database.Query(queries[q], 5, method);
         correct += !results.empty() && results[0].document == truth[q];
       }
       const double ms = MillisecondsSince(start) / count;
+      const double cpu_ms = CpuMillisecondsSince(cpu_start) / count;
       const DatabaseMemory memory = database.memory();
-      std::printf("| %s | %s | %s | %.3f | %.3f | %.2f | %.2f |\n",
+      std::printf("| %s | %s | %s | %.3f | %.3f | %.3f | %.2f | %.2f |\n",
                   variant.storage == SignatureStorage::kUint8 ? "uint8" : "float32",
                   variant.norm == SignatureNorm::kL1 ? "L1" : "L2",
-                  method == ScoringMethod::kInvertedFiles ? "inverted files" : "brute force", ms,
+                  method == ScoringMethod::kInvertedFiles ? "inverted files" : "brute force", ms, cpu_ms,
                   static_cast<double>(correct) / count, memory.signatures_bytes / 1e6, memory.inverted_files_bytes / 1e6);
     }
   }
@@ -373,7 +383,7 @@ void SceneTables(int scene_count) {
   VocabularyTreeDetectorOptions sliding;
   sliding.windows = WindowSource::kSlidingWindows;
   const std::vector<cv::Rect> windows = SlidingWindows({640, 480}, sliding.sliding);
-  double integral_ms = 0, direct_ms = 0, build_ms = 0;
+  double integral_ms = 0, direct_ms = 0, build_ms = 0, integral_cpu = 0, direct_cpu = 0;
   size_t histogram_windows = 0;
   for (const FrameFeatures& frame : frames) {
     const FrameWords words = QuantizeFrame(*database, frame.positions, frame.descriptors);
@@ -382,15 +392,19 @@ void SceneTables(int scene_count) {
     build_ms += MillisecondsSince(start);
     size_t checksum = 0;
     start = Clock::now();
+    std::clock_t cpu_start = std::clock();
     for (const cv::Rect& w : windows) checksum += integral.Count(w).size();
     integral_ms += MillisecondsSince(start);
+    integral_cpu += CpuMillisecondsSince(cpu_start);
     start = Clock::now();
+    cpu_start = std::clock();
     for (const cv::Rect& w : windows) checksum -= CountWordsInWindow(words, w).size();
     direct_ms += MillisecondsSince(start);
+    direct_cpu += CpuMillisecondsSince(cpu_start);
     if (checksum != 0) std::printf("integral and direct histograms differ!\n");
     histogram_windows += windows.size();
   }
-  std::map<std::string, double> detect_ms;
+  std::map<std::string, double> detect_ms, detect_cpu;
   std::map<std::string, size_t> evaluated;
   std::map<std::string, Score> scores;
   for (const bool use_integral : {true, false}) {
@@ -404,8 +418,10 @@ void SceneTables(int scene_count) {
       for (size_t s = 0; s < scenes.size(); ++s) {
         DetectionStatistics stats;
         start = Clock::now();
+        const std::clock_t cpu_start = std::clock();
         const auto detections = detector.Detect(scenes[s].image, frames[s].positions, frames[s].descriptors, s, &stats);
         detect_ms[key] += MillisecondsSince(start);
+        detect_cpu[key] += CpuMillisecondsSince(cpu_start);
         evaluated[key] += stats.windows_evaluated;
         if (use_integral) {
           Evaluate(detections, scenes[s], scores[std::string("sliding") + (ratio ? " + delta 0.8" : "")]);
@@ -416,25 +432,31 @@ void SceneTables(int scene_count) {
     }
   }
   std::printf("\n### 3a. Sliding windows (%zu windows per frame, step 20 px, sides 140-220 px)\n\n", windows.size());
-  std::printf("| counting | histograms only: windows/s | integral image build ms/frame | whole detector: windows "
-              "evaluated/s | detector ms/frame |\n|---|---|---|---|---|\n");
-  std::printf("| integral images (eq. 6.6) | %.0f | %.2f | %.0f | %.0f |\n", histogram_windows / (integral_ms / 1000),
-              build_ms / scenes.size(), evaluated["integral+delta"] / (detect_ms["integral+delta"] / 1000),
-              detect_ms["integral+delta"] / scenes.size());
-  std::printf("| direct counting | %.0f | - | %.0f | %.0f |\n", histogram_windows / (direct_ms / 1000),
-              evaluated["direct+delta"] / (detect_ms["direct+delta"] / 1000), detect_ms["direct+delta"] / scenes.size());
+  std::printf("| counting | histograms only: windows/s, wall (CPU) | integral image build ms/frame | whole detector: "
+              "windows evaluated/s, wall (CPU) | detector ms/frame, wall (CPU) |\n|---|---|---|---|---|\n");
+  std::printf("| integral images (eq. 6.6) | %.0f (%.0f) | %.2f | %.0f (%.0f) | %.0f (%.0f) |\n",
+              histogram_windows / (integral_ms / 1000), histogram_windows / (integral_cpu / 1000), build_ms / scenes.size(),
+              evaluated["integral+delta"] / (detect_ms["integral+delta"] / 1000),
+              evaluated["integral+delta"] / (detect_cpu["integral+delta"] / 1000), detect_ms["integral+delta"] / scenes.size(),
+              detect_cpu["integral+delta"] / scenes.size());
+  std::printf("| direct counting | %.0f (%.0f) | - | %.0f (%.0f) | %.0f (%.0f) |\n", histogram_windows / (direct_ms / 1000),
+              histogram_windows / (direct_cpu / 1000), evaluated["direct+delta"] / (detect_ms["direct+delta"] / 1000),
+              evaluated["direct+delta"] / (detect_cpu["direct+delta"] / 1000), detect_ms["direct+delta"] / scenes.size(),
+              detect_cpu["direct+delta"] / scenes.size());
 
   // 3b. floodcanny time per frame (segmentation + windows), then its detections.
   FloodCannyOptions flood;
-  double flood_ms = 0;
+  double flood_ms = 0, flood_cpu = 0;
   size_t regions = 0, flood_windows = 0;
   constexpr int kRepeats = 10;
   for (int r = 0; r < kRepeats; ++r) {
     for (const Scene& scene : scenes) {
       start = Clock::now();
+      const std::clock_t cpu_start = std::clock();
       const FloodCannySegmentation segmentation = SegmentFloodCanny(scene.image, flood);
       const auto proposed = FloodCannyWindows(segmentation, scene.image.size(), flood);
       flood_ms += MillisecondsSince(start);
+      flood_cpu += CpuMillisecondsSince(cpu_start);
       regions += segmentation.regions.size();
       flood_windows += proposed.size();
     }
@@ -482,8 +504,8 @@ void SceneTables(int scene_count) {
                 static_cast<double>(region_count) / scenes.size(), covered, total);
   }
   std::printf("\n### 3b. floodcanny (Canny + edge-bounded flood fill, regions >= 900 px, 5 windows each)\n\n");
-  std::printf("| segmentation + windows ms/frame | regions/frame | windows/frame | whole detector ms/frame |\n|---|---|---|---|\n");
-  std::printf("| %.2f | %.1f | %.1f | %.1f |\n", flood_ms / frames_timed, regions / frames_timed, flood_windows / frames_timed,
+  std::printf("| segmentation + windows ms/frame, wall (CPU) | regions/frame | windows/frame | whole detector ms/frame (wall) |\n|---|---|---|---|\n");
+  std::printf("| %.2f (%.2f) | %.1f | %.1f | %.1f |\n", flood_ms / frames_timed, flood_cpu / frames_timed, regions / frames_timed, flood_windows / frames_timed,
               detect_ms["flood+delta"] / scenes.size());
 
   std::printf("\n### 3c. Recall and false positives per image (k = 5 NN, min 10 features per window, eq. 5.3 overlap >= 0.5)\n\n");
