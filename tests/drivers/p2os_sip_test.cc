@@ -102,7 +102,8 @@ TEST(P2osSip, OptionalTrailingFieldsOnlyWhenPresent) {
 TEST(P2osSip, TooShortOrWrongTypeIsRejected) {
   const RobotParams params = *ParamsForSubclass("p2at");
   Bytes data = Sip(0, 0, 0, 0, 0, false, false);
-  data.resize(data.size() - 2);  // the last sonar reading cut off
+  data.pop_back();  // the last sonar reading cut off
+  data.pop_back();
   EXPECT_FALSE(ParseStandardSip(data, params).has_value());
   EXPECT_FALSE(ParseStandardSip(Bytes{0x32, 0, 0}, params).has_value());
   Bytes config = Sip(0, 0, 0, 0, 0, false, false);
