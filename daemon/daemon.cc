@@ -46,7 +46,8 @@ Daemon::Daemon(LoadedConfig loaded, ConfigOverrides overrides)
                                              cv::Scalar mean, stddev;
                                              cv::meanStdDev(frame.image, mean, stddev);
                                            });
-  navigator_ = std::make_unique<Navigator>(NavigatorOptions{config_.data_dir / "map.rbtmap"}, events_);
+  navigator_ = std::make_unique<Navigator>(NavigatorOptions{config_.data_dir / "map.rbtmap"}, events_, ownership_);
+  device_commands_ = std::make_unique<DeviceCommands>(drivers_, ownership_);
   RegisterCommands();
 }
 
@@ -136,6 +137,7 @@ void Daemon::Tick() {
       Logger("daemon")->warn("a loop made no progress for 2 s; withholding the watchdog");
     }
   }
+  device_commands_->Tick();
   if (now - last_stats_ >= std::chrono::duration<double>(config_.stats_period_s)) {
     last_stats_ = now;
     events_.Publish("stats", StatsJson());
@@ -204,6 +206,7 @@ Json Daemon::Status() const {
 }
 
 void Daemon::RegisterCommands() {
+  device_commands_->Register(commands_);
   commands_.Register("help", "list the commands and their arguments", {},
                      [this](const CommandContext&, const Json&) { return commands_.Describe(); });
   commands_.Register("status", "version, uptime, configuration, drivers, thread health and stats", {},

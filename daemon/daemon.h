@@ -8,6 +8,8 @@
 
 #include "daemon/command_registry.h"
 #include "daemon/daemon_config.h"
+#include "daemon/device_commands.h"
+#include "daemon/device_ownership.h"
 #include "daemon/event_hub.h"
 #include "daemon/navigator.h"
 #include "daemon/scheduler.h"
@@ -53,6 +55,8 @@ class Daemon {
   ConfigOverrides overrides_;
   drivers::DriverSet drivers_;
   EventHub events_;
+  DeviceOwnership ownership_;
+  std::unique_ptr<DeviceCommands> device_commands_;
   CommandRegistry commands_;
   std::unique_ptr<Server> server_;
   std::unique_ptr<Scheduler> scheduler_;

@@ -24,7 +24,8 @@ nlohmann::json ToJson(const GoalRecord& goal) {
 }
 }  // namespace
 
-Navigator::Navigator(NavigatorOptions options, EventHub& events) : options_(std::move(options)), events_(events) {}
+Navigator::Navigator(NavigatorOptions options, EventHub& events, DeviceOwnership& ownership)
+    : options_(std::move(options)), events_(events), ownership_(ownership) {}
 
 Navigator::~Navigator() { Stop(); }
 
@@ -123,6 +124,10 @@ void Navigator::Loop() {
 
 void Navigator::Run(GoalRecord& goal) {
   Publish(goal);  // accepted
+  // The goal owns the motors: manual commands are refused until it ends.
+  const std::string owner = "navigator (goal " + std::to_string(goal.id) + ")";
+  DeviceClaim ptu(ownership_, "ptu", owner);
+  DeviceClaim base(ownership_, "base", owner);
   goal.state = GoalState::kActive;
   {
     std::lock_guard lock(mutex_);

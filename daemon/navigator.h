@@ -13,6 +13,7 @@
 #include <string>
 #include <thread>
 
+#include "daemon/device_ownership.h"
 #include "daemon/event_hub.h"
 #include "daemon/heartbeat.h"
 
@@ -36,7 +37,7 @@ struct GoalRecord {
 
 class Navigator {
  public:
-  Navigator(NavigatorOptions options, EventHub& events);
+  Navigator(NavigatorOptions options, EventHub& events, DeviceOwnership& ownership);
   ~Navigator();
   void Start();
   void Stop();
@@ -55,6 +56,7 @@ class Navigator {
 
   NavigatorOptions options_;
   EventHub& events_;
+  DeviceOwnership& ownership_;
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::optional<GoalRecord> pending_;

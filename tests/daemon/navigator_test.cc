@@ -28,7 +28,8 @@ std::vector<Event> EventsUntilEnd(EventHub& hub, double timeout_s = 5) {
 TEST(Navigator, GoalWithoutMapFailsWithNoMap) {
   testing::TempDir dir;
   EventHub hub;
-  Navigator navigator(NavigatorOptions{dir / "map.rbtmap"}, hub);
+  DeviceOwnership ownership;
+  Navigator navigator(NavigatorOptions{dir / "map.rbtmap"}, hub, ownership);
   navigator.Start();
   const uint64_t goal = navigator.Submit("kitchen", 42);
   std::vector<Event> events = EventsUntilEnd(hub);
@@ -58,7 +59,8 @@ TEST(Navigator, UnloadableMapIsReportedNotCrashed) {
   testing::TempDir dir;
   std::ofstream(dir / "map.rbtmap") << "garbage";
   EventHub hub;
-  Navigator navigator(NavigatorOptions{dir / "map.rbtmap"}, hub);
+  DeviceOwnership ownership;
+  Navigator navigator(NavigatorOptions{dir / "map.rbtmap"}, hub, ownership);
   navigator.Start();
   navigator.Submit("kitchen", 1);
   std::vector<Event> events = EventsUntilEnd(hub);
@@ -69,7 +71,8 @@ TEST(Navigator, UnloadableMapIsReportedNotCrashed) {
 
 TEST(Navigator, StopIsPromptWhileIdle) {
   EventHub hub;
-  Navigator navigator(NavigatorOptions{"/nonexistent/map"}, hub);
+  DeviceOwnership ownership;
+  Navigator navigator(NavigatorOptions{"/nonexistent/map"}, hub, ownership);
   navigator.Start();
   const auto start = std::chrono::steady_clock::now();
   navigator.Stop();

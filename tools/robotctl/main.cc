@@ -1,7 +1,9 @@
 // robotctl: the command-line client of robotd. Human-readable output by default, --json for
 // scripts. Exit status: 0 success, 1 the daemon refused or the goal failed, 2 usage error,
 // 3 the daemon could not be reached.
+#include <cmath>
 #include <cstdlib>
+#include <thread>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -69,6 +71,24 @@ int WaitForGoal(robotd::Client& client, uint64_t goal_id, const Options& options
   return kRefused;
 }
 
+// Polls ptu.status until the unit is within half a degree of `target` (or 30 s pass).
+int WaitForPtu(robotd::Client& client, const json& target, const Options& options) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (std::chrono::steady_clock::now() < deadline) {
+    const json reply = client.Call("ptu.status", json::object(), Timeout(options.timeout_s));
+    if (!reply.value("ok", false)) return Report(reply, options, robotctl::PtuText);
+    const json& status = reply["result"];
+    if (status.contains("pan_deg") && std::abs(status["pan_deg"].get<double>() - target["pan_deg"].get<double>()) < 0.5 &&
+        std::abs(status["tilt_deg"].get<double>() - target["tilt_deg"].get<double>()) < 0.5) {
+      if (!options.json_output) std::cout << "reached\n";
+      return 0;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  std::cerr << "robotctl: the pan-tilt unit did not reach its target within 30 s\n";
+  return kRefused;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -108,6 +128,27 @@ int main(int argc, char** argv) {
   std::string call_cmd, call_args = "{}";
   call->add_option("cmd", call_cmd, "command name")->required();
   call->add_option("args", call_args, "arguments as a JSON object");
+
+  auto* ptu = app.add_subcommand("ptu", "manual pan-tilt control (refused while the navigator owns the unit)");
+  ptu->require_subcommand(1);
+  auto* ptu_status = ptu->add_subcommand("status", "position, limits and health");
+  auto* ptu_move = ptu->add_subcommand("move", "move to absolute angles in degrees");
+  std::optional<double> pan_deg, tilt_deg;
+  bool ptu_wait = false;
+  ptu_move->add_option("--pan", pan_deg, "pan in degrees, left positive");
+  ptu_move->add_option("--tilt", tilt_deg, "tilt in degrees, up positive");
+  ptu_move->add_flag("--wait", ptu_wait, "wait until the unit reaches the target");
+  auto* ptu_halt = ptu->add_subcommand("halt", "stop where it is");
+
+  auto* base = app.add_subcommand("base", "manual base control");
+  base->require_subcommand(1);
+  auto* base_status = base->add_subcommand("status", "odometry, speeds, stall, battery and health");
+  auto* base_drive = base->add_subcommand("drive", "drive for a while, then stop (refused while the navigator owns the base)");
+  double linear_mps = 0, angular_dps = 0, drive_s = 1;
+  base_drive->add_option("--linear", linear_mps, "forward speed, m/s");
+  base_drive->add_option("--angular", angular_dps, "turn rate, deg/s, counter-clockwise positive");
+  base_drive->add_option("--duration", drive_s, "seconds before the base stops by itself (max 10)")->capture_default_str();
+  auto* base_stop = base->add_subcommand("stop", "stop now (always allowed)");
 
   CLI11_PARSE(app, argc, argv);
 
@@ -159,6 +200,30 @@ int main(int argc, char** argv) {
       return Report(client.Call("shutdown", json::object(), timeout), options,
                     [](const json&) { return std::string("robotd is shutting down"); });
     }
+    if (*ptu_status) return Report(client.Call("ptu.status", json::object(), timeout), options, robotctl::PtuText);
+    if (*ptu_move) {
+      json args = json::object();
+      if (pan_deg) args["pan_deg"] = *pan_deg;
+      if (tilt_deg) args["tilt_deg"] = *tilt_deg;
+      const json reply = client.Call("ptu.move", args, timeout);
+      const int rc = Report(reply, options, [](const json& result) {
+        return "moving to pan " + result["target"]["pan_deg"].dump() + " deg, tilt " + result["target"]["tilt_deg"].dump() +
+               " deg";
+      });
+      if (rc != 0 || !ptu_wait) return rc;
+      return WaitForPtu(client, reply["result"]["target"], options);
+    }
+    if (*ptu_halt) return Report(client.Call("ptu.halt", json::object(), timeout), options, [](const json&) { return std::string("halted"); });
+    if (*base_status) return Report(client.Call("base.status", json::object(), timeout), options, robotctl::BaseText);
+    if (*base_drive) {
+      return Report(client.Call("base.drive", {{"linear_mps", linear_mps}, {"angular_dps", angular_dps}, {"duration_s", drive_s}},
+                                timeout),
+                    options, [](const json& r) {
+                      return "driving at " + r["linear_mps"].dump() + " m/s, " + r["angular_dps"].dump() + " deg/s for " +
+                             r["duration_s"].dump() + " s";
+                    });
+    }
+    if (*base_stop) return Report(client.Call("base.stop", json::object(), timeout), options, [](const json&) { return std::string("stopped"); });
     if (*call) {
       json args = json::parse(call_args, nullptr, false);
       if (args.is_discarded() || !args.is_object()) {

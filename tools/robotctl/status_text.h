@@ -8,5 +8,7 @@ namespace robotctl {
 
 std::string StatusText(const nlohmann::json& status);
 std::string EventText(const nlohmann::json& event);
+std::string PtuText(const nlohmann::json& status);
+std::string BaseText(const nlohmann::json& status);
 
 }  // namespace robotctl
