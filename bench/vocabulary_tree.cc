@@ -7,31 +7,32 @@
 //      positives per image for sliding windows and floodcanny, with and without the delta filter
 //      and NMS.
 // Usage: bench_vocabulary_tree [--quick]   (--quick: 2,000 documents, 2 scenes)
+#include "perception/vocabulary_tree/vocabulary_tree.h"
+
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
-#include <fstream>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <numeric>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-#include <unistd.h>
 
 #include "perception/features/detect_features.h"
 #include "perception/vocabulary_tree/descriptor_encoding.h"
 #include "perception/vocabulary_tree/floodcanny.h"
 #include "perception/vocabulary_tree/non_maxima_suppression.h"
 #include "perception/vocabulary_tree/vocabulary_database.h"
-#include "perception/vocabulary_tree/vocabulary_tree.h"
 #include "perception/vocabulary_tree/vocabulary_tree_detector.h"
 #include "perception/vocabulary_tree/vocabulary_tree_training.h"
 #include "perception/vocabulary_tree/word_integral_images.h"
@@ -68,7 +69,8 @@ cv::Mat Draw(const cv::Mat& centers, const std::vector<int>& clusters, int per_c
   int row = 0;
   for (int c : clusters) {
     for (int i = 0; i < per_cluster; ++i, ++row) {
-      for (int j = 0; j < 128; ++j) out.at<uint8_t>(row, j) = cv::saturate_cast<uint8_t>(centers.at<float>(c, j) + gaussian(rng));
+      for (int j = 0; j < 128; ++j)
+        out.at<uint8_t>(row, j) = cv::saturate_cast<uint8_t>(centers.at<float>(c, j) + gaussian(rng));
     }
   }
   return out;
@@ -84,7 +86,8 @@ void QueryTimeTable(int documents) {
   training.shape = {10, 4};
   training.num_threads = 2;
   auto start = Clock::now();
-  auto tree = std::make_shared<VocabularyTree>(TrainVocabularyTree(Draw(centers, all, 20, 10.0, rng), training));
+  auto tree =
+      std::make_shared<VocabularyTree>(TrainVocabularyTree(Draw(centers, all, 20, 10.0, rng), training));
   const double train_ms = MillisecondsSince(start);
 
   // Each document mixes 25 clusters x 4 descriptors (100 features). A query is a harder view of
@@ -97,7 +100,8 @@ void QueryTimeTable(int documents) {
   start = Clock::now();
   std::vector<WordHistogram> histograms;
   VocabularyDatabase words_only(tree);
-  for (const auto& mixture : mixtures) histograms.push_back(words_only.CountWords(Draw(centers, mixture, 4, 10.0, rng)));
+  for (const auto& mixture : mixtures)
+    histograms.push_back(words_only.CountWords(Draw(centers, mixture, 4, 10.0, rng)));
   const double quantize_ms = MillisecondsSince(start);
   constexpr int kQueries = 200;
   std::vector<WordHistogram> queries;
@@ -112,11 +116,15 @@ void QueryTimeTable(int documents) {
   }
   const double query_quantize_ms = MillisecondsSince(start) / kQueries;
 
-  std::printf("\n## 1. Query time against %d documents (tree 10 x 4 = %zu nodes, trained in %.1f s; "
-              "documents quantized in %.1f s)\n",
-              documents, tree->node_count(), train_ms / 1000, quantize_ms / 1000);
-  std::printf("Quantizing one query (100 descriptors) takes %.3f ms and is not included below.\n\n", query_quantize_ms);
-  std::printf("| signatures | norm | scoring | ms/query (wall) | ms/query (CPU) | recall@1 | signature MB | inverted files MB |\n");
+  std::printf(
+      "\n## 1. Query time against %d documents (tree 10 x 4 = %zu nodes, trained in %.1f s; "
+      "documents quantized in %.1f s)\n",
+      documents, tree->node_count(), train_ms / 1000, quantize_ms / 1000);
+  std::printf("Quantizing one query (100 descriptors) takes %.3f ms and is not included below.\n\n",
+              query_quantize_ms);
+  std::printf(
+      "| signatures | norm | scoring | ms/query (wall) | ms/query (CPU) | recall@1 | signature MB | inverted "
+      "files MB |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
   struct Variant {
     SignatureStorage storage;
@@ -127,7 +135,8 @@ void QueryTimeTable(int documents) {
                                 Variant{SignatureStorage::kFloat32, SignatureNorm::kL2},
                                 Variant{SignatureStorage::kUint8, SignatureNorm::kL2}}) {
     VocabularyDatabase database(tree, {SignatureWords::kAllNodes, variant.norm, variant.storage});
-    for (uint32_t d = 0; d < histograms.size(); ++d) database.AddDocument(histograms[d], "d" + std::to_string(d % 100));
+    for (uint32_t d = 0; d < histograms.size(); ++d)
+      database.AddDocument(histograms[d], "d" + std::to_string(d % 100));
     database.Build();
     for (const ScoringMethod method : {ScoringMethod::kInvertedFiles, ScoringMethod::kBruteForce}) {
       const int count = method == ScoringMethod::kBruteForce ? kQueries / 4 : kQueries;
@@ -145,7 +154,8 @@ void QueryTimeTable(int documents) {
                   variant.storage == SignatureStorage::kUint8 ? "uint8" : "float32",
                   variant.norm == SignatureNorm::kL1 ? "L1" : "L2",
                   method == ScoringMethod::kInvertedFiles ? "inverted files" : "brute force", ms, cpu_ms,
-                  static_cast<double>(correct) / count, memory.signatures_bytes / 1e6, memory.inverted_files_bytes / 1e6);
+                  static_cast<double>(correct) / count, memory.signatures_bytes / 1e6,
+                  memory.inverted_files_bytes / 1e6);
     }
   }
 }
@@ -171,9 +181,11 @@ void LoadTimeTable() {
     std::memcpy(&centers[i], &bits, 8);
   }
   auto start = Clock::now();
-  const VocabularyTree tree = VocabularyTree::FromNodes({k, depth}, first_child, child_count, std::move(centers));
+  const VocabularyTree tree =
+      VocabularyTree::FromNodes({k, depth}, first_child, child_count, std::move(centers));
   const double build_ms = MillisecondsSince(start);
-  const fs::path path = fs::temp_directory_path() / ("robotd-bench-vtree-" + std::to_string(::getpid()) + ".bin");
+  const fs::path path =
+      fs::temp_directory_path() / ("robotd-bench-vtree-" + std::to_string(::getpid()) + ".bin");
   start = Clock::now();
   tree.Write(path);
   const double write_ms = MillisecondsSince(start);
@@ -193,13 +205,15 @@ void LoadTimeTable() {
   start = Clock::now();
   const auto words = tree.QuantizeToLeaves(queries);
   const double quantize_us = MillisecondsSince(start) * 1000 / queries.rows;
-  std::printf("\n## 2. Tree persistence (complete 10 x 6 tree, %zu leaves, %zu nodes, uint8 centres)\n\n", leaves,
-              tree.node_count());
-  std::printf("| file MB | memory MB | write ms (with fsync) | load ms, wall (3 runs, warm page cache) | load ms, CPU | "
-              "in-memory build ms | quantize us/descriptor |\n|---|---|---|---|---|---|---|\n");
-  std::printf("| %.1f | %.1f | %.0f | %.0f / %.0f / %.0f | %.0f / %.0f / %.0f | %.0f | %.2f |\n", fs::file_size(path) / 1e6,
-              tree.MemoryBytes() / 1e6, write_ms, loads[0], loads[1], loads[2], load_cpu[0], load_cpu[1], load_cpu[2],
-              build_ms, quantize_us);
+  std::printf("\n## 2. Tree persistence (complete 10 x 6 tree, %zu leaves, %zu nodes, uint8 centres)\n\n",
+              leaves, tree.node_count());
+  std::printf(
+      "| file MB | memory MB | write ms (with fsync) | load ms, wall (3 runs, warm page cache) | load ms, "
+      "CPU | "
+      "in-memory build ms | quantize us/descriptor |\n|---|---|---|---|---|---|---|\n");
+  std::printf("| %.1f | %.1f | %.0f | %.0f / %.0f / %.0f | %.0f / %.0f / %.0f | %.0f | %.2f |\n",
+              fs::file_size(path) / 1e6, tree.MemoryBytes() / 1e6, write_ms, loads[0], loads[1], loads[2],
+              load_cpu[0], load_cpu[1], load_cpu[2], build_ms, quantize_us);
   fs::remove(path);
   (void)words;
 }
@@ -233,11 +247,12 @@ cv::Mat View(const cv::Mat& object, double side, double angle_deg, cv::Mat* mask
   const cv::Point2f centre(object.cols / 2.0f, object.rows / 2.0f);
   cv::Matx23d m = cv::getRotationMatrix2D(centre, angle_deg, scale);
   double min_x = 1e9, min_y = 1e9, max_x = -1e9, max_y = -1e9;
-  for (const cv::Point2d corner : {cv::Point2d(0, 0), cv::Point2d(object.cols, 0), cv::Point2d(object.cols, object.rows),
-                                   cv::Point2d(0, object.rows)}) {
+  for (const cv::Point2d corner : {cv::Point2d(0, 0), cv::Point2d(object.cols, 0),
+                                   cv::Point2d(object.cols, object.rows), cv::Point2d(0, object.rows)}) {
     const double x = m(0, 0) * corner.x + m(0, 1) * corner.y + m(0, 2);
     const double y = m(1, 0) * corner.x + m(1, 1) * corner.y + m(1, 2);
-    min_x = std::min(min_x, x), max_x = std::max(max_x, x), min_y = std::min(min_y, y), max_y = std::max(max_y, y);
+    min_x = std::min(min_x, x), max_x = std::max(max_x, x), min_y = std::min(min_y, y),
+    max_y = std::max(max_y, y);
   }
   m(0, 2) -= min_x;
   m(1, 2) -= min_y;
@@ -251,9 +266,11 @@ cv::Mat View(const cv::Mat& object, double side, double angle_deg, cv::Mat* mask
 }
 
 cv::Mat CropResized(const cv::Mat& image, cv::Size size, std::mt19937_64& rng) {
-  const double scale = std::max(static_cast<double>(size.width) / image.cols, static_cast<double>(size.height) / image.rows);
+  const double scale =
+      std::max(static_cast<double>(size.width) / image.cols, static_cast<double>(size.height) / image.rows);
   cv::Mat resized;
-  cv::resize(image, resized, cv::Size(), std::max(1.0, scale) * 1.05, std::max(1.0, scale) * 1.05, cv::INTER_AREA);
+  cv::resize(image, resized, cv::Size(), std::max(1.0, scale) * 1.05, std::max(1.0, scale) * 1.05,
+             cv::INTER_AREA);
   const int x = static_cast<int>(rng() % (resized.cols - size.width + 1));
   const int y = static_cast<int>(rng() % (resized.rows - size.height + 1));
   return resized(cv::Rect(x, y, size.width, size.height)).clone();
@@ -271,8 +288,8 @@ Scene MakeScene(const cv::Mat& background, const std::vector<SceneObject>& objec
     cv::Mat view = View(objects[order[i]].image, side(rng), angle(rng), &mask);
     view.convertTo(view, -1, gain(rng), 0);
     for (int attempt = 0; attempt < 50; ++attempt) {
-      const cv::Rect box(static_cast<int>(rng() % (640 - view.cols)), static_cast<int>(rng() % (480 - view.rows)), view.cols,
-                         view.rows);
+      const cv::Rect box(static_cast<int>(rng() % (640 - view.cols)),
+                         static_cast<int>(rng() % (480 - view.rows)), view.cols, view.rows);
       const bool free = std::none_of(scene.truth.begin(), scene.truth.end(),
                                      [&](const auto& t) { return (t.second & box).area() > 0; });
       if (!free) continue;
@@ -307,10 +324,11 @@ void Evaluate(const std::vector<Detection>& detections, const Scene& scene, Scor
 
 void SceneTables(int scene_count) {
   const fs::path data = ROBOTD_OPENCV_DATA_DIR;
-  const std::vector<std::string> object_files{"box.png", "graf1.png", "butterfly.jpg", "starry_night.jpg", "baboon.jpg",
-                                              "orange.jpg"};
+  const std::vector<std::string> object_files{"box.png",          "graf1.png",  "butterfly.jpg",
+                                              "starry_night.jpg", "baboon.jpg", "orange.jpg"};
   const std::vector<std::string> clutter_train{"building.jpg", "home.jpg", "fruits.jpg", "board.jpg"};
-  const std::vector<std::string> clutter_test{"aero1.jpg", "messi5.jpg", "stuff.jpg", "leuvenA.jpg", "squirrel_cls.jpg"};
+  const std::vector<std::string> clutter_test{"aero1.jpg", "messi5.jpg", "stuff.jpg", "leuvenA.jpg",
+                                              "squirrel_cls.jpg"};
   std::vector<SceneObject> objects;
   for (const auto& file : object_files) {
     cv::Mat image = cv::imread((data / file).string(), cv::IMREAD_GRAYSCALE);
@@ -341,7 +359,8 @@ void SceneTables(int scene_count) {
   auto start = Clock::now();
   for (const SceneObject& object : objects) {
     for (double side : {150.0, 190.0, 240.0, 300.0}) {
-      for (double angle : {-8.0, 8.0}) documents.push_back({Features(View(object.image, side, angle, nullptr)).descriptors, object.name});
+      for (double angle : {-8.0, 8.0})
+        documents.push_back({Features(View(object.image, side, angle, nullptr)).descriptors, object.name});
     }
   }
   for (int i = 0; i < 24; ++i) {
@@ -373,11 +392,14 @@ void SceneTables(int scene_count) {
   size_t frame_features = 0;
   for (const auto& f : frames) frame_features += f.positions.size();
   std::printf("\n## 3. Detection on %d synthetic cluttered 640 x 480 scenes\n", scene_count);
-  std::printf("%zu objects from opencv-doc photos (%zu training views each), %d clutter documents; %zu training "
-              "descriptors (DoG + SIFT, %.1f s); tree 9 x 4 with %zu leaves trained in %.1f s; %.0f features per "
-              "scene. Each scene: a held-out photo with 3 pasted objects, 140-210 px, rotated up to 15 deg, gain 0.8-1.2.\n",
-              objects.size(), documents.size() / objects.size() > 0 ? size_t{8} : size_t{0}, 24, static_cast<size_t>(training.rows),
-              features_ms / 1000, tree->leaf_count(), train_ms / 1000, static_cast<double>(frame_features) / scene_count);
+  std::printf(
+      "%zu objects from opencv-doc photos (%zu training views each), %d clutter documents; %zu training "
+      "descriptors (DoG + SIFT, %.1f s); tree 9 x 4 with %zu leaves trained in %.1f s; %.0f features per "
+      "scene. Each scene: a held-out photo with 3 pasted objects, 140-210 px, rotated up to 15 deg, gain "
+      "0.8-1.2.\n",
+      objects.size(), documents.size() / objects.size() > 0 ? size_t{8} : size_t{0}, 24,
+      static_cast<size_t>(training.rows), features_ms / 1000, tree->leaf_count(), train_ms / 1000,
+      static_cast<double>(frame_features) / scene_count);
 
   // 3a. Window histograms: integral images (eq. 6.6) vs direct counting, and the whole detector.
   VocabularyTreeDetectorOptions sliding;
@@ -419,7 +441,8 @@ void SceneTables(int scene_count) {
         DetectionStatistics stats;
         start = Clock::now();
         const std::clock_t cpu_start = std::clock();
-        const auto detections = detector.Detect(scenes[s].image, frames[s].positions, frames[s].descriptors, s, &stats);
+        const auto detections =
+            detector.Detect(scenes[s].image, frames[s].positions, frames[s].descriptors, s, &stats);
         detect_ms[key] += MillisecondsSince(start);
         detect_cpu[key] += CpuMillisecondsSince(cpu_start);
         evaluated[key] += stats.windows_evaluated;
@@ -431,18 +454,21 @@ void SceneTables(int scene_count) {
       }
     }
   }
-  std::printf("\n### 3a. Sliding windows (%zu windows per frame, step 20 px, sides 140-220 px)\n\n", windows.size());
-  std::printf("| counting | histograms only: windows/s, wall (CPU) | integral image build ms/frame | whole detector: "
-              "windows evaluated/s, wall (CPU) | detector ms/frame, wall (CPU) |\n|---|---|---|---|---|\n");
+  std::printf("\n### 3a. Sliding windows (%zu windows per frame, step 20 px, sides 140-220 px)\n\n",
+              windows.size());
+  std::printf(
+      "| counting | histograms only: windows/s, wall (CPU) | integral image build ms/frame | whole detector: "
+      "windows evaluated/s, wall (CPU) | detector ms/frame, wall (CPU) |\n|---|---|---|---|---|\n");
   std::printf("| integral images (eq. 6.6) | %.0f (%.0f) | %.2f | %.0f (%.0f) | %.0f (%.0f) |\n",
-              histogram_windows / (integral_ms / 1000), histogram_windows / (integral_cpu / 1000), build_ms / scenes.size(),
-              evaluated["integral+delta"] / (detect_ms["integral+delta"] / 1000),
-              evaluated["integral+delta"] / (detect_cpu["integral+delta"] / 1000), detect_ms["integral+delta"] / scenes.size(),
-              detect_cpu["integral+delta"] / scenes.size());
-  std::printf("| direct counting | %.0f (%.0f) | - | %.0f (%.0f) | %.0f (%.0f) |\n", histogram_windows / (direct_ms / 1000),
-              histogram_windows / (direct_cpu / 1000), evaluated["direct+delta"] / (detect_ms["direct+delta"] / 1000),
-              evaluated["direct+delta"] / (detect_cpu["direct+delta"] / 1000), detect_ms["direct+delta"] / scenes.size(),
-              detect_cpu["direct+delta"] / scenes.size());
+              histogram_windows / (integral_ms / 1000), histogram_windows / (integral_cpu / 1000),
+              build_ms / scenes.size(), evaluated["integral+delta"] / (detect_ms["integral+delta"] / 1000),
+              evaluated["integral+delta"] / (detect_cpu["integral+delta"] / 1000),
+              detect_ms["integral+delta"] / scenes.size(), detect_cpu["integral+delta"] / scenes.size());
+  std::printf("| direct counting | %.0f (%.0f) | - | %.0f (%.0f) | %.0f (%.0f) |\n",
+              histogram_windows / (direct_ms / 1000), histogram_windows / (direct_cpu / 1000),
+              evaluated["direct+delta"] / (detect_ms["direct+delta"] / 1000),
+              evaluated["direct+delta"] / (detect_cpu["direct+delta"] / 1000),
+              detect_ms["direct+delta"] / scenes.size(), detect_cpu["direct+delta"] / scenes.size());
 
   // 3b. floodcanny time per frame (segmentation + windows), then its detections.
   FloodCannyOptions flood;
@@ -472,7 +498,8 @@ void SceneTables(int scene_count) {
       const auto detections = detector.Detect(scenes[s].image, frames[s].positions, frames[s].descriptors, s);
       detect_ms[ratio ? "flood+delta" : "flood"] += MillisecondsSince(start);
       Evaluate(detections, scenes[s], scores[std::string("floodcanny") + (ratio ? " + delta 0.8" : "")]);
-      Evaluate(SuppressNonMaxima(detections), scenes[s], scores[std::string("floodcanny") + (ratio ? " + delta 0.8" : "") + " + NMS"]);
+      Evaluate(SuppressNonMaxima(detections), scenes[s],
+               scores[std::string("floodcanny") + (ratio ? " + delta 0.8" : "") + " + NMS"]);
     }
   }
   // How many objects have at least one proposed window overlapping them by eq. 5.3 at all: the
@@ -483,8 +510,9 @@ void SceneTables(int scene_count) {
   };
   std::printf("\n### 3b. floodcanny proposals: objects with a window of overlap >= 0.5 (recall ceiling)\n\n");
   std::printf("| blur sigma | Canny low/high | regions/frame | ceiling |\n|---|---|---|---|\n");
-  for (const FloodVariant v : {FloodVariant{"default", flood.blur_sigma_px, flood.canny_low, flood.canny_high},
-                               FloodVariant{"smoother", 2.0, 80, 200}, FloodVariant{"smoothest", 3.0, 100, 250}}) {
+  for (const FloodVariant v :
+       {FloodVariant{"default", flood.blur_sigma_px, flood.canny_low, flood.canny_high},
+        FloodVariant{"smoother", 2.0, 80, 200}, FloodVariant{"smoothest", 3.0, 100, 250}}) {
     FloodCannyOptions o = flood;
     o.blur_sigma_px = v.blur;
     o.canny_low = v.low;
@@ -497,22 +525,29 @@ void SceneTables(int scene_count) {
       const auto proposed = FloodCannyWindows(segmentation, scene.image.size(), o);
       for (const auto& t : scene.truth) {
         ++total;
-        covered += std::any_of(proposed.begin(), proposed.end(), [&](const cv::Rect& w) { return BoxOverlap(w, t.second) >= 0.5; });
+        covered += std::any_of(proposed.begin(), proposed.end(),
+                               [&](const cv::Rect& w) { return BoxOverlap(w, t.second) >= 0.5; });
       }
     }
     std::printf("| %.1f | %.0f/%.0f | %.1f | %d/%d |\n", v.blur, v.low, v.high,
                 static_cast<double>(region_count) / scenes.size(), covered, total);
   }
-  std::printf("\n### 3b. floodcanny (Canny + edge-bounded flood fill, regions >= 900 px, 5 windows each)\n\n");
-  std::printf("| segmentation + windows ms/frame, wall (CPU) | regions/frame | windows/frame | whole detector ms/frame (wall) |\n|---|---|---|---|\n");
-  std::printf("| %.2f (%.2f) | %.1f | %.1f | %.1f |\n", flood_ms / frames_timed, flood_cpu / frames_timed, regions / frames_timed, flood_windows / frames_timed,
-              detect_ms["flood+delta"] / scenes.size());
+  std::printf(
+      "\n### 3b. floodcanny (Canny + edge-bounded flood fill, regions >= 900 px, 5 windows each)\n\n");
+  std::printf(
+      "| segmentation + windows ms/frame, wall (CPU) | regions/frame | windows/frame | whole detector "
+      "ms/frame (wall) |\n|---|---|---|---|\n");
+  std::printf("| %.2f (%.2f) | %.1f | %.1f | %.1f |\n", flood_ms / frames_timed, flood_cpu / frames_timed,
+              regions / frames_timed, flood_windows / frames_timed, detect_ms["flood+delta"] / scenes.size());
 
-  std::printf("\n### 3c. Recall and false positives per image (k = 5 NN, min 10 features per window, eq. 5.3 overlap >= 0.5)\n\n");
+  std::printf(
+      "\n### 3c. Recall and false positives per image (k = 5 NN, min 10 features per window, eq. 5.3 overlap "
+      ">= 0.5)\n\n");
   std::printf("| windows | recall | false positives / image |\n|---|---|---|\n");
   for (const auto& [name, score] : scores) {
-    std::printf("| %s | %.2f (%d/%d) | %.1f |\n", name.c_str(), static_cast<double>(score.found) / std::max(1, score.objects),
-                score.found, score.objects, static_cast<double>(score.false_positives) / std::max(1, score.images));
+    std::printf("| %s | %.2f (%d/%d) | %.1f |\n", name.c_str(),
+                static_cast<double>(score.found) / std::max(1, score.objects), score.found, score.objects,
+                static_cast<double>(score.false_positives) / std::max(1, score.images));
   }
 }
 

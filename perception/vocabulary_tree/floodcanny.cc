@@ -1,9 +1,8 @@
 #include "perception/vocabulary_tree/floodcanny.h"
 
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
-
-#include <opencv2/imgproc.hpp>
 
 namespace robotd::perception {
 
@@ -12,9 +11,11 @@ FloodCannySegmentation SegmentFloodCanny(const cv::Mat& image, const FloodCannyO
     throw std::invalid_argument("SegmentFloodCanny: image must be 8-bit grey or BGR (got type " +
                                 std::to_string(image.type()) + ")");
   }
-  if (options.min_region_area_px < 1 || options.edge_dilation_px < 0 || options.canny_low > options.canny_high) {
-    throw std::invalid_argument("SegmentFloodCanny: need min_region_area_px >= 1, edge_dilation_px >= 0 and "
-                                "canny_low <= canny_high");
+  if (options.min_region_area_px < 1 || options.edge_dilation_px < 0 ||
+      options.canny_low > options.canny_high) {
+    throw std::invalid_argument(
+        "SegmentFloodCanny: need min_region_area_px >= 1, edge_dilation_px >= 0 and "
+        "canny_low <= canny_high");
   }
   cv::Mat gray;
   if (image.channels() == 3) {
@@ -44,8 +45,9 @@ FloodCannySegmentation SegmentFloodCanny(const cv::Mat& image, const FloodCannyO
     const int area = stats.at<int>(label, cv::CC_STAT_AREA);
     if (area < options.min_region_area_px || area > max_area) continue;
     FloodCannyRegion region;
-    region.bounding_box = cv::Rect(stats.at<int>(label, cv::CC_STAT_LEFT), stats.at<int>(label, cv::CC_STAT_TOP),
-                                   stats.at<int>(label, cv::CC_STAT_WIDTH), stats.at<int>(label, cv::CC_STAT_HEIGHT));
+    region.bounding_box =
+        cv::Rect(stats.at<int>(label, cv::CC_STAT_LEFT), stats.at<int>(label, cv::CC_STAT_TOP),
+                 stats.at<int>(label, cv::CC_STAT_WIDTH), stats.at<int>(label, cv::CC_STAT_HEIGHT));
     region.area_px = area;
     region.centroid = {centroids.at<double>(label, 0), centroids.at<double>(label, 1)};
     result.regions.push_back(region);
@@ -61,9 +63,10 @@ std::vector<cv::Rect> FloodCannyWindows(const FloodCannySegmentation& segmentati
     for (double scale : options.window_scales) {
       const double width = region.bounding_box.width * scale;
       const double height = region.bounding_box.height * scale;
-      const cv::Rect window = cv::Rect(cvRound(region.centroid.x - width / 2), cvRound(region.centroid.y - height / 2),
-                                       cvRound(width), cvRound(height)) &
-                              image;
+      const cv::Rect window =
+          cv::Rect(cvRound(region.centroid.x - width / 2), cvRound(region.centroid.y - height / 2),
+                   cvRound(width), cvRound(height)) &
+          image;
       if (window.area() > 0) windows.push_back(window);
     }
   }

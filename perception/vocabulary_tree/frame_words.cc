@@ -9,7 +9,8 @@ namespace robotd::perception {
 namespace {
 
 bool Inside(const cv::Point2f& p, const cv::Rect& window) {
-  return p.x >= window.x && p.x < window.x + window.width && p.y >= window.y && p.y < window.y + window.height;
+  return p.x >= window.x && p.x < window.x + window.width && p.y >= window.y &&
+         p.y < window.y + window.height;
 }
 
 }  // namespace
@@ -40,7 +41,8 @@ WordHistogram CountWordsInWindow(const FrameWords& frame, const cv::Rect& window
   std::vector<uint32_t> words;
   for (size_t i = 0; i < frame.size(); ++i) {
     if (!Inside(frame.positions[i], window)) continue;
-    words.insert(words.end(), frame.words.begin() + frame.word_offsets[i], frame.words.begin() + frame.word_offsets[i + 1]);
+    words.insert(words.end(), frame.words.begin() + frame.word_offsets[i],
+                 frame.words.begin() + frame.word_offsets[i + 1]);
   }
   std::sort(words.begin(), words.end());
   WordHistogram histogram;

@@ -3,19 +3,18 @@
 // and which visual words it contributes. Direct counting of the words inside a window lives here;
 // WordIntegralImages (eq. 6.6) computes the same counts in time independent of the features.
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <span>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "perception/vocabulary_tree/vocabulary_database.h"
 
 namespace robotd::perception {
 
 struct FrameWords {
-  std::vector<cv::Point2f> positions;       // pixels
-  std::vector<uint32_t> word_offsets{0};    // words of feature i: words[word_offsets[i] .. word_offsets[i+1])
-  std::vector<uint32_t> words;              // node ids under the database's word set
+  std::vector<cv::Point2f> positions;     // pixels
+  std::vector<uint32_t> word_offsets{0};  // words of feature i: words[word_offsets[i] .. word_offsets[i+1])
+  std::vector<uint32_t> words;            // node ids under the database's word set
   size_t size() const { return positions.size(); }
 };
 

@@ -29,7 +29,8 @@ NearestNeighborClassification ClassifyNearestNeighbors(std::span<const ScoredDoc
   const double closest = ranked[0].distance;
   for (size_t rank = 0; rank < count; ++rank) {
     const uint32_t class_index = database.class_of(ranked[rank].document);
-    const double vote = options.weight_by_distance ? (closest + kEpsilon) / (ranked[rank].distance + kEpsilon) : 1.0;
+    const double vote =
+        options.weight_by_distance ? (closest + kEpsilon) / (ranked[rank].distance + kEpsilon) : 1.0;
     auto tally = std::find_if(tallies.begin(), tallies.end(),
                               [&](const ClassTally& t) { return t.class_index == class_index; });
     if (tally == tallies.end()) {
@@ -52,7 +53,8 @@ NearestNeighborClassification ClassifyNearestNeighbors(std::span<const ScoredDoc
 
 bool PassesRatioFilter(const NearestNeighborClassification& classification, double delta) {
   if (!(delta >= 0.0 && delta <= 1.0)) {
-    throw std::invalid_argument("PassesRatioFilter: delta must be in [0, 1] (got " + std::to_string(delta) + ")");
+    throw std::invalid_argument("PassesRatioFilter: delta must be in [0, 1] (got " + std::to_string(delta) +
+                                ")");
   }
   return classification.has_class && classification.second_votes < delta * classification.first_votes;
 }

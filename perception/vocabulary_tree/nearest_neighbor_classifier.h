@@ -17,10 +17,10 @@ struct NearestNeighborOptions {
 };
 
 struct NearestNeighborClassification {
-  bool has_class = false;        // false when the ranking was empty
-  uint32_t class_index = 0;      // into VocabularyDatabase::classes()
-  double first_votes = 0;        // V_1 of eq. 6.7
-  double second_votes = 0;       // V_2 of eq. 6.7 (0 when only one class was voted)
+  bool has_class = false;         // false when the ranking was empty
+  uint32_t class_index = 0;       // into VocabularyDatabase::classes()
+  double first_votes = 0;         // V_1 of eq. 6.7
+  double second_votes = 0;        // V_2 of eq. 6.7 (0 when only one class was voted)
   uint32_t nearest_document = 0;  // the closest neighbour of the winning class
   double nearest_distance = 0;    // its distance (eq. 6.3)
 };

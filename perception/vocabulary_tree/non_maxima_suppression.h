@@ -2,9 +2,8 @@
 // Non-maxima suppression of overlapping detections of the same object (the thesis' future-work
 // item for sliding windows, whose many overlapping windows fire on one object). Kept apart from
 // the detector so results can be reported with and without it.
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "perception/detection.h"
 

@@ -11,7 +11,8 @@ void ValidateSlidingWindowOptions(const SlidingWindowOptions& options) {
   if (options.min_side_px < options.step_px) fail("min_side_px must be >= step_px");
   if (options.max_side_px < options.min_side_px) fail("max_side_px must be >= min_side_px");
   if (options.min_side_px % options.step_px != 0 || options.max_side_px % options.step_px != 0) {
-    fail("min_side_px and max_side_px must be multiples of step_px (" + std::to_string(options.step_px) + ")");
+    fail("min_side_px and max_side_px must be multiples of step_px (" + std::to_string(options.step_px) +
+         ")");
   }
 }
 

@@ -7,9 +7,8 @@
 // Windows may touch the right and bottom image borders: 9600 windows on 640 x 480. The thesis
 // counts 8625 = 115 x 75 for the same settings, i.e. it left out the windows that end on the
 // last grid line.
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 namespace robotd::perception {
 

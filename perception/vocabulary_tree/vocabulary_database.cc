@@ -30,7 +30,8 @@ std::vector<ScoredDocument> Best(std::vector<ScoredDocument> scored, size_t max_
     return a.distance < b.distance || (a.distance == b.distance && a.document < b.document);
   };
   if (scored.size() > max_results) {
-    std::partial_sort(scored.begin(), scored.begin() + static_cast<std::ptrdiff_t>(max_results), scored.end(), closer);
+    std::partial_sort(scored.begin(), scored.begin() + static_cast<std::ptrdiff_t>(max_results), scored.end(),
+                      closer);
     scored.resize(max_results);
   } else {
     std::sort(scored.begin(), scored.end(), closer);
@@ -53,7 +54,8 @@ WordHistogram HistogramOfWords(std::vector<uint32_t>& words) {
 
 }  // namespace
 
-VocabularyDatabase::VocabularyDatabase(std::shared_ptr<const VocabularyTree> tree, VocabularyDatabaseOptions options)
+VocabularyDatabase::VocabularyDatabase(std::shared_ptr<const VocabularyTree> tree,
+                                       VocabularyDatabaseOptions options)
     : tree_(std::move(tree)), options_(options) {
   if (tree_ == nullptr) throw std::invalid_argument("VocabularyDatabase: no vocabulary tree");
 }
@@ -81,12 +83,15 @@ WordHistogram VocabularyDatabase::CountWords(const cv::Mat& descriptors) const {
 uint32_t VocabularyDatabase::AddDocument(WordHistogram histogram, const std::string& label) {
   for (size_t i = 0; i < histogram.size(); ++i) {
     if (histogram[i].word >= tree_->node_count()) {
-      throw std::invalid_argument("VocabularyDatabase::AddDocument: word " + std::to_string(histogram[i].word) +
-                                  " is not a node of the tree (" + std::to_string(tree_->node_count()) + " nodes)");
+      throw std::invalid_argument("VocabularyDatabase::AddDocument: word " +
+                                  std::to_string(histogram[i].word) + " is not a node of the tree (" +
+                                  std::to_string(tree_->node_count()) + " nodes)");
     }
     if (histogram[i].count == 0 || (i > 0 && histogram[i].word <= histogram[i - 1].word)) {
-      throw std::invalid_argument("VocabularyDatabase::AddDocument: histogram must be sorted by word with "
-                                  "non-zero counts (entry " + std::to_string(i) + ")");
+      throw std::invalid_argument(
+          "VocabularyDatabase::AddDocument: histogram must be sorted by word with "
+          "non-zero counts (entry " +
+          std::to_string(i) + ")");
     }
   }
   auto found = std::find(class_names_.begin(), class_names_.end(), label);
@@ -147,8 +152,9 @@ void VocabularyDatabase::Build() {
   document_norm_p_.assign(documents, 0.0);
   std::vector<uint32_t> entries_per_word(nodes, 0);
   for (size_t d = 0; d < documents; ++d) {
-    const WordHistogram histogram(histogram_entries_.begin() + static_cast<std::ptrdiff_t>(histogram_offsets_[d]),
-                                  histogram_entries_.begin() + static_cast<std::ptrdiff_t>(histogram_offsets_[d + 1]));
+    const WordHistogram histogram(
+        histogram_entries_.begin() + static_cast<std::ptrdiff_t>(histogram_offsets_[d]),
+        histogram_entries_.begin() + static_cast<std::ptrdiff_t>(histogram_offsets_[d + 1]));
     const Signature signature = MakeSignature(histogram);
     signature_words_.insert(signature_words_.end(), signature.words.begin(), signature.words.end());
     for (uint32_t word : signature.words) ++entries_per_word[word];
@@ -166,14 +172,16 @@ void VocabularyDatabase::Build() {
       }
       document_norm_p_[d] = norm_p;
     } else {
-      signature_values_f32_.insert(signature_values_f32_.end(), signature.values.begin(), signature.values.end());
+      signature_values_f32_.insert(signature_values_f32_.end(), signature.values.begin(),
+                                   signature.values.end());
       document_norm_p_[d] = signature.norm_p;
     }
     signature_offsets_.push_back(signature_words_.size());
   }
 
   inverted_offsets_.assign(nodes + 1, 0);
-  for (size_t word = 0; word < nodes; ++word) inverted_offsets_[word + 1] = inverted_offsets_[word] + entries_per_word[word];
+  for (size_t word = 0; word < nodes; ++word)
+    inverted_offsets_[word + 1] = inverted_offsets_[word] + entries_per_word[word];
   inverted_documents_.assign(signature_words_.size(), 0);
   inverted_values_f32_.assign(bytes ? 0 : signature_words_.size(), 0.0f);
   inverted_values_u8_.assign(bytes ? signature_words_.size() : 0, 0);
@@ -218,7 +226,8 @@ std::vector<ScoredDocument> VocabularyDatabase::Query(const cv::Mat& descriptors
   return Query(CountWords(descriptors), max_results, method);
 }
 
-std::vector<ScoredDocument> VocabularyDatabase::QueryInvertedFiles(const Signature& query, size_t max_results) const {
+std::vector<ScoredDocument> VocabularyDatabase::QueryInvertedFiles(const Signature& query,
+                                                                   size_t max_results) const {
   // eq. 6.4: |q - d|_p^p = |q|_p^p + |d|_p^p + sum over shared words (|q_i - d_i|^p - |q_i|^p - |d_i|^p);
   // for L2 the bracket is -2 q_i d_i (eq. 6.5). Only documents in the query words' lists are touched.
   const size_t documents = document_count();
@@ -250,7 +259,8 @@ std::vector<ScoredDocument> VocabularyDatabase::QueryInvertedFiles(const Signatu
   return Best(std::move(scored), max_results);
 }
 
-std::vector<ScoredDocument> VocabularyDatabase::QueryBruteForce(const Signature& query, size_t max_results) const {
+std::vector<ScoredDocument> VocabularyDatabase::QueryBruteForce(const Signature& query,
+                                                                size_t max_results) const {
   // eq. 6.3 directly: merge the query with every document signature over the union of words.
   std::vector<ScoredDocument> scored;
   for (uint32_t d = 0; d < document_count(); ++d) {
@@ -276,7 +286,8 @@ std::vector<ScoredDocument> VocabularyDatabase::QueryBruteForce(const Signature&
 
 DatabaseMemory VocabularyDatabase::memory() const {
   DatabaseMemory memory;
-  memory.signatures_bytes = signature_offsets_.size() * sizeof(uint64_t) + signature_words_.size() * sizeof(uint32_t) +
+  memory.signatures_bytes = signature_offsets_.size() * sizeof(uint64_t) +
+                            signature_words_.size() * sizeof(uint32_t) +
                             signature_values_f32_.size() * sizeof(float) + signature_values_u8_.size() +
                             document_scale_.size() * sizeof(float) + document_norm_p_.size() * sizeof(double);
   memory.inverted_files_bytes = inverted_offsets_.size() * sizeof(uint64_t) +
@@ -304,7 +315,8 @@ void VocabularyDatabase::Write(const std::filesystem::path& path) const {
 
 VocabularyDatabase VocabularyDatabase::Read(const std::filesystem::path& path,
                                             std::shared_ptr<const VocabularyTree> tree) {
-  const std::string payload = ReadContainer(path, std::string_view(kDatabaseMagic, 8), {kDatabaseFormatVersion});
+  const std::string payload =
+      ReadContainer(path, std::string_view(kDatabaseMagic, 8), {kDatabaseFormatVersion});
   BinaryReader reader(payload, path.string());
   const uint32_t fingerprint = reader.Get<uint32_t>();
   const uint64_t nodes = reader.Get<uint64_t>();
@@ -334,7 +346,8 @@ VocabularyDatabase VocabularyDatabase::Read(const std::filesystem::path& path,
     reader.Fail("document offsets do not match the word counts");
   }
   for (size_t d = 0; d < database.document_class_.size(); ++d) {
-    if (database.document_class_[d] >= classes) reader.Fail("document " + std::to_string(d) + " has no class");
+    if (database.document_class_[d] >= classes)
+      reader.Fail("document " + std::to_string(d) + " has no class");
     if (offsets[d] > offsets[d + 1]) reader.Fail("document offsets are not monotone");
     for (uint64_t e = offsets[d]; e < offsets[d + 1]; ++e) {
       const WordCount& entry = database.histogram_entries_[e];

@@ -5,11 +5,10 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <span>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "perception/vocabulary_tree/vocabulary_tree.h"
 
@@ -100,7 +99,8 @@ class VocabularyDatabase {
   // Persistence in the robotd container, magic "RBDVTDBS": the documents' word counts and labels
   // plus the fingerprint of the tree; Read rebuilds the index and refuses another tree.
   void Write(const std::filesystem::path& path) const;
-  static VocabularyDatabase Read(const std::filesystem::path& path, std::shared_ptr<const VocabularyTree> tree);
+  static VocabularyDatabase Read(const std::filesystem::path& path,
+                                 std::shared_ptr<const VocabularyTree> tree);
 
  private:
   struct Signature {
@@ -128,7 +128,7 @@ class VocabularyDatabase {
   std::vector<uint32_t> signature_words_;
   std::vector<float> signature_values_f32_;
   std::vector<uint8_t> signature_values_u8_;
-  std::vector<float> document_scale_;   // uint8 storage: value = byte * scale
+  std::vector<float> document_scale_;    // uint8 storage: value = byte * scale
   std::vector<double> document_norm_p_;  // sum |d_i|^p of the stored (dequantized) values
   // Inverted files (CSR by word): the documents with a non-zero entry and that entry, stored a
   // second time so that scoring reads memory in sequence.

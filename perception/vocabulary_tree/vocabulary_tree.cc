@@ -104,7 +104,8 @@ void VocabularyTree::Index(bool compute_fingerprint) {
       parent_[next + c] = static_cast<uint32_t>(n);
       level_[next + c] = static_cast<uint8_t>(level_[n] + 1);
       if (level_[next + c] > shape_.depth) {
-        fail("node " + std::to_string(next + c) + " is deeper than the tree depth " + std::to_string(shape_.depth));
+        fail("node " + std::to_string(next + c) + " is deeper than the tree depth " +
+             std::to_string(shape_.depth));
       }
     }
     next += count;
@@ -149,13 +150,15 @@ std::vector<uint32_t> VocabularyTree::QuantizeToLeaves(const cv::Mat& descriptor
   if (descriptors.empty()) return {};
   if (descriptors.cols != kDescriptorLength || descriptors.channels() != 1 ||
       (descriptors.depth() != CV_8U && descriptors.depth() != CV_32F)) {
-    throw std::invalid_argument("VocabularyTree::QuantizeToLeaves: descriptors must be N x 128 CV_8U or CV_32F (got " +
-                                std::to_string(descriptors.rows) + " x " + std::to_string(descriptors.cols) +
-                                ", type " + std::to_string(descriptors.type()) + ")");
+    throw std::invalid_argument(
+        "VocabularyTree::QuantizeToLeaves: descriptors must be N x 128 CV_8U or CV_32F (got " +
+        std::to_string(descriptors.rows) + " x " + std::to_string(descriptors.cols) + ", type " +
+        std::to_string(descriptors.type()) + ")");
   }
   std::vector<uint32_t> leaves(descriptors.rows);
   for (int r = 0; r < descriptors.rows; ++r) {
-    leaves[r] = descriptors.depth() == CV_8U ? Descend(descriptors.ptr<uint8_t>(r)) : Descend(descriptors.ptr<float>(r));
+    leaves[r] = descriptors.depth() == CV_8U ? Descend(descriptors.ptr<uint8_t>(r))
+                                             : Descend(descriptors.ptr<float>(r));
   }
   return leaves;
 }
@@ -178,8 +181,7 @@ std::vector<float> VocabularyTree::Center(uint32_t node) const {
 }
 
 size_t VocabularyTree::MemoryBytes() const {
-  return center_bytes_ +
-         node_count() * (sizeof(uint32_t) * 2 + sizeof(uint16_t) + sizeof(uint8_t));
+  return center_bytes_ + node_count() * (sizeof(uint32_t) * 2 + sizeof(uint16_t) + sizeof(uint8_t));
 }
 
 void VocabularyTree::Write(const std::filesystem::path& path) const {
@@ -215,7 +217,8 @@ VocabularyTree VocabularyTree::Read(const std::filesystem::path& path) {
   const size_t offset = payload.size() - reader.remaining();
   const size_t padding = (kCenterAlignment - offset % kCenterAlignment) % kCenterAlignment;
   if (reader.remaining() < padding || reader.remaining() - padding != center_bytes) {
-    reader.Fail("centre block of " + std::to_string(center_bytes) + " bytes does not fill the rest of the file");
+    reader.Fail("centre block of " + std::to_string(center_bytes) +
+                " bytes does not fill the rest of the file");
   }
   if (center_type != CenterType::kUint8 && center_type != CenterType::kFloat32) {
     reader.Fail("unknown centre type " + std::to_string(static_cast<int>(center_type)));

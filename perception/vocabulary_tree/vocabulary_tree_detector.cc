@@ -14,7 +14,8 @@ VocabularyTreeDetector::VocabularyTreeDetector(std::shared_ptr<const VocabularyD
   if (database_ == nullptr || !database_->built()) {
     throw std::invalid_argument("VocabularyTreeDetector: the database must exist and be built");
   }
-  if (options_.knn.neighbors < 1) throw std::invalid_argument("VocabularyTreeDetector: knn.neighbors must be >= 1");
+  if (options_.knn.neighbors < 1)
+    throw std::invalid_argument("VocabularyTreeDetector: knn.neighbors must be >= 1");
   if (!(options_.ratio_delta >= 0 && options_.ratio_delta <= 1)) {
     throw std::invalid_argument("VocabularyTreeDetector: ratio_delta must be in [0, 1]");
   }
@@ -24,21 +25,25 @@ VocabularyTreeDetector::VocabularyTreeDetector(std::shared_ptr<const VocabularyD
   if (options_.windows == WindowSource::kSlidingWindows) ValidateSlidingWindowOptions(options_.sliding);
   const auto& classes = database_->classes();
   for (size_t c = 0; c < classes.size(); ++c) {
-    if (!options_.background_label.empty() && classes[c] == options_.background_label) background_class_ = static_cast<int>(c);
+    if (!options_.background_label.empty() && classes[c] == options_.background_label)
+      background_class_ = static_cast<int>(c);
   }
 }
 
 std::vector<cv::Rect> VocabularyTreeDetector::ProposeWindows(const cv::Mat& image) const {
-  if (options_.windows == WindowSource::kSlidingWindows) return SlidingWindows(image.size(), options_.sliding);
+  if (options_.windows == WindowSource::kSlidingWindows)
+    return SlidingWindows(image.size(), options_.sliding);
   return FloodCannyWindows(SegmentFloodCanny(image, options_.floodcanny), image.size(), options_.floodcanny);
 }
 
-NearestNeighborClassification VocabularyTreeDetector::ClassifyHistogram(const WordHistogram& histogram) const {
+NearestNeighborClassification VocabularyTreeDetector::ClassifyHistogram(
+    const WordHistogram& histogram) const {
   const auto ranked = database_->Query(histogram, static_cast<size_t>(options_.knn.neighbors));
   return ClassifyNearestNeighbors(ranked, *database_, options_.knn);
 }
 
-std::vector<Detection> VocabularyTreeDetector::Detect(const cv::Mat& image, std::span<const cv::Point2f> positions,
+std::vector<Detection> VocabularyTreeDetector::Detect(const cv::Mat& image,
+                                                      std::span<const cv::Point2f> positions,
                                                       const cv::Mat& descriptors, uint64_t frame_sequence,
                                                       DetectionStatistics* statistics) const {
   if (image.empty()) throw std::invalid_argument("VocabularyTreeDetector::Detect: empty image");
@@ -86,7 +91,8 @@ std::vector<Detection> VocabularyTreeDetector::Detect(const cv::Mat& image, std:
 }
 
 std::vector<Detection> VocabularyTreeDetector::Detect(const cv::Mat& image, const FeatureSet& features,
-                                                      uint64_t frame_sequence, DetectionStatistics* statistics) const {
+                                                      uint64_t frame_sequence,
+                                                      DetectionStatistics* statistics) const {
   std::vector<cv::Point2f> positions;
   positions.reserve(features.size());
   for (const Feature& feature : features.features) positions.push_back(feature.position);

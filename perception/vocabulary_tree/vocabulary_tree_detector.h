@@ -5,11 +5,10 @@
 // the ratio test of eq. 6.7, and reported as a Detection. Overlapping detections of one object
 // are all reported; SuppressNonMaxima (non_maxima_suppression.h) reduces them to one.
 #include <memory>
+#include <opencv2/core.hpp>
 #include <span>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "perception/detection.h"
 #include "perception/features/feature.h"
@@ -42,17 +41,18 @@ struct VocabularyTreeDetectorOptions {
 
 // What happened to the windows of one frame.
 struct DetectionStatistics {
-  size_t windows = 0;           // proposed
-  size_t windows_evaluated = 0; // with enough features, classified
-  size_t rejected_by_ratio = 0; // eq. 6.7
-  size_t background = 0;        // won by the background class
+  size_t windows = 0;            // proposed
+  size_t windows_evaluated = 0;  // with enough features, classified
+  size_t rejected_by_ratio = 0;  // eq. 6.7
+  size_t background = 0;         // won by the background class
   size_t reported = 0;
 };
 
 class VocabularyTreeDetector {
  public:
   // Throws std::invalid_argument for an unbuilt database or a bad option (named).
-  VocabularyTreeDetector(std::shared_ptr<const VocabularyDatabase> database, VocabularyTreeDetectorOptions options = {});
+  VocabularyTreeDetector(std::shared_ptr<const VocabularyDatabase> database,
+                         VocabularyTreeDetectorOptions options = {});
 
   // `image` (8-bit grey or BGR) gives the frame size and, for floodcanny, the pixels;
   // positions[i] is the location of descriptor row i.

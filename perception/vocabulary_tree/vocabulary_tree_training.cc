@@ -58,8 +58,8 @@ class NodeClustering {
   // k-means++ seeding then Lloyd iterations; partitions points_ by child and returns the centres
   // (children x 128) and each child's descriptor count. Fewer than k children when the data
   // hold fewer than k distinct values or a cluster ends empty.
-  void Run(int k, int candidates, int max_iterations, uint64_t seed, bool round_to_uint8, std::vector<float>& centers,
-           std::vector<size_t>& child_sizes) {
+  void Run(int k, int candidates, int max_iterations, uint64_t seed, bool round_to_uint8,
+           std::vector<float>& centers, std::vector<size_t>& child_sizes) {
     std::mt19937_64 rng(seed);
     SeedPlusPlus(k, candidates, rng, centers);
     std::vector<uint16_t> labels(count_, 0);
@@ -121,7 +121,8 @@ class NodeClustering {
         }
         const T* candidate = Row(pick);
         ParallelFor(threads_, count_, [&](size_t begin, size_t end) {
-          for (size_t i = begin; i < end; ++i) trial[i] = std::min(nearest[i], SquaredDistance128(Row(i), candidate));
+          for (size_t i = begin; i < end; ++i)
+            trial[i] = std::min(nearest[i], SquaredDistance128(Row(i), candidate));
         });
         double potential = 0;
         for (float value : trial) potential += value;
@@ -260,8 +261,9 @@ void Validate(const cv::Mat& descriptors, const VocabularyTrainingOptions& optio
     double low = 0, high = 0;
     cv::minMaxLoc(descriptors, &low, &high);
     if (low < 0 || high > 255) {
-      throw std::invalid_argument("TrainVocabularyTree: uint8 centres need descriptor values in [0, 255] (got [" +
-                                  std::to_string(low) + ", " + std::to_string(high) + "])");
+      throw std::invalid_argument(
+          "TrainVocabularyTree: uint8 centres need descriptor values in [0, 255] (got [" +
+          std::to_string(low) + ", " + std::to_string(high) + "])");
     }
   }
 }
@@ -272,8 +274,9 @@ VocabularyTree Train(const cv::Mat& descriptors, const VocabularyTrainingOptions
   const size_t total = static_cast<size_t>(descriptors.rows);
   const int k = options.shape.branch_factor;
   const int depth = options.shape.depth;
-  const int threads = options.num_threads > 0 ? options.num_threads
-                                              : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int threads = options.num_threads > 0
+                          ? options.num_threads
+                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   // scikit-learn's choice for greedy k-means++: 2 + ln k candidates per seed.
   const int seeding_candidates = options.seeding_candidates > 0
                                      ? options.seeding_candidates
@@ -300,8 +303,9 @@ VocabularyTree Train(const cv::Mat& descriptors, const VocabularyTrainingOptions
       const size_t count = node.end - node.begin;
       if (count < static_cast<size_t>(k)) return;  // too few descriptors: stays a leaf
       NodeClustering<T> clustering(descriptors, order.data() + node.begin, count, node_threads);
-      clustering.Run(k, seeding_candidates, options.max_iterations, SplitMix64(options.seed ^ SplitMix64(node.node)), uint8_centers,
-                     results[index].centers, results[index].child_sizes);
+      clustering.Run(k, seeding_candidates, options.max_iterations,
+                     SplitMix64(options.seed ^ SplitMix64(node.node)), uint8_centers, results[index].centers,
+                     results[index].child_sizes);
     };
 
     std::vector<size_t> small;
@@ -337,7 +341,8 @@ VocabularyTree Train(const cv::Mat& descriptors, const VocabularyTrainingOptions
       const int count = static_cast<int>(std::min<size_t>(threads, small.size()));
       for (int t = 0; t < count; ++t) workers.emplace_back(worker);
       std::unique_lock lock(mutex);
-      while (!all_finished.wait_for(lock, std::chrono::milliseconds(200), [&] { return finished == count; })) {
+      while (
+          !all_finished.wait_for(lock, std::chrono::milliseconds(200), [&] { return finished == count; })) {
         lock.unlock();
         report(level, points_done);
         lock.lock();
@@ -359,7 +364,8 @@ VocabularyTree Train(const cv::Mat& descriptors, const VocabularyTrainingOptions
         const auto id = static_cast<uint32_t>(child_count.size());
         first_child.push_back(0);
         child_count.push_back(0);
-        centers.insert(centers.end(), result.centers.begin() + static_cast<std::ptrdiff_t>(c * kDescriptorLength),
+        centers.insert(centers.end(),
+                       result.centers.begin() + static_cast<std::ptrdiff_t>(c * kDescriptorLength),
                        result.centers.begin() + static_cast<std::ptrdiff_t>((c + 1) * kDescriptorLength));
         next_level.push_back({id, begin, begin + result.child_sizes[c]});
         begin += result.child_sizes[c];
@@ -374,9 +380,11 @@ VocabularyTree Train(const cv::Mat& descriptors, const VocabularyTrainingOptions
     for (size_t i = 0; i < centers.size(); ++i) {
       rounded[i] = static_cast<uint8_t>(std::clamp(std::lround(centers[i]), 0L, 255L));
     }
-    return VocabularyTree::FromNodes(options.shape, std::move(first_child), std::move(child_count), std::move(rounded));
+    return VocabularyTree::FromNodes(options.shape, std::move(first_child), std::move(child_count),
+                                     std::move(rounded));
   }
-  return VocabularyTree::FromNodes(options.shape, std::move(first_child), std::move(child_count), std::move(centers));
+  return VocabularyTree::FromNodes(options.shape, std::move(first_child), std::move(child_count),
+                                   std::move(centers));
 }
 
 }  // namespace

@@ -8,7 +8,6 @@
 // in descriptor order.
 #include <cstdint>
 #include <functional>
-
 #include <opencv2/core.hpp>
 
 #include "perception/vocabulary_tree/vocabulary_tree.h"
@@ -23,21 +22,21 @@ enum class CenterStorage {
 };
 
 struct VocabularyTrainingOptions {
-  TreeShape shape;                 // k and L; thesis 6.2: 10 x 4 for tuning, 9 x 4 selected
-  int max_iterations = 10;         // Lloyd iterations per node at most, so training always ends
-  uint64_t seed = 1;               // k-means++ seeding; same seed, same data -> same tree
-  int seeding_candidates = 0;      // D^2 draws per seed, the best kept (greedy k-means++);
-                                   // 0 = 2 + ln k (Arthur & Vassilvitskii 2007), 1 = plain k-means++
-  int num_threads = 0;             // assignment threads; 0 = std::thread::hardware_concurrency()
+  TreeShape shape;             // k and L; thesis 6.2: 10 x 4 for tuning, 9 x 4 selected
+  int max_iterations = 10;     // Lloyd iterations per node at most, so training always ends
+  uint64_t seed = 1;           // k-means++ seeding; same seed, same data -> same tree
+  int seeding_candidates = 0;  // D^2 draws per seed, the best kept (greedy k-means++);
+                               // 0 = 2 + ln k (Arthur & Vassilvitskii 2007), 1 = plain k-means++
+  int num_threads = 0;         // assignment threads; 0 = std::thread::hardware_concurrency()
   CenterStorage centers = CenterStorage::kSameAsInput;
   size_t parallel_node_size = 20000;  // nodes with at least this many descriptors split their own
                                       // assignment across threads; smaller nodes run side by side
 };
 
 struct TrainingProgress {
-  int level = 0;          // level being clustered, 0 = the root's split
-  int depth = 0;          // levels in total
-  double fraction = 0;    // estimate of the work done, 0..1
+  int level = 0;        // level being clustered, 0 = the root's split
+  int depth = 0;        // levels in total
+  double fraction = 0;  // estimate of the work done, 0..1
 };
 // Called from the thread that called TrainVocabularyTree, a few times per second at most.
 using TrainingProgressCallback = std::function<void(const TrainingProgress&)>;

@@ -10,9 +10,12 @@ namespace robotd::perception {
 
 WordIntegralImages::WordIntegralImages(const FrameWords& frame, cv::Size image_size, int cell_px)
     : cell_px_(cell_px) {
-  if (cell_px < 1) throw std::invalid_argument("WordIntegralImages: cell_px must be >= 1 (got " + std::to_string(cell_px) + ")");
+  if (cell_px < 1)
+    throw std::invalid_argument("WordIntegralImages: cell_px must be >= 1 (got " + std::to_string(cell_px) +
+                                ")");
   if (frame.size() > std::numeric_limits<uint16_t>::max()) {
-    throw std::invalid_argument("WordIntegralImages: more than 65535 features (" + std::to_string(frame.size()) + ")");
+    throw std::invalid_argument("WordIntegralImages: more than 65535 features (" +
+                                std::to_string(frame.size()) + ")");
   }
   columns_ = (image_size.width + cell_px - 1) / cell_px;
   rows_ = (image_size.height + cell_px - 1) / cell_px;
@@ -43,7 +46,8 @@ WordIntegralImages::WordIntegralImages(const FrameWords& frame, cv::Size image_s
       const uint16_t* left = here - stride_;
       const uint16_t* up = here - (columns_ + 1) * stride_;
       const uint16_t* up_left = up - stride_;
-      for (size_t c = 0; c < stride_; ++c) here[c] = static_cast<uint16_t>(here[c] + left[c] + up[c] - up_left[c]);
+      for (size_t c = 0; c < stride_; ++c)
+        here[c] = static_cast<uint16_t>(here[c] + left[c] + up[c] - up_left[c]);
     }
   }
 }

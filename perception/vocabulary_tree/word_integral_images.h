@@ -6,9 +6,8 @@
 // The cost per window is O(words in the frame), independent of the features in the window; the
 // thesis notes this pays only when features outnumber the vocabulary in play.
 #include <cstdint>
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "perception/vocabulary_tree/frame_words.h"
 

@@ -1,12 +1,11 @@
 #include "perception/vocabulary_tree/vocabulary_tree.h"
 
+#include <gtest/gtest.h>
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
-
-#include <unistd.h>
-
-#include <gtest/gtest.h>
 
 #include "core/atomic_file.h"
 #include "perception/support/vt_synthetic_descriptors.h"
@@ -73,11 +72,14 @@ TEST(VocabularyTree, QuantizesByteAndFloatMatricesAlike) {
 TEST(VocabularyTree, RejectsInconsistentNodeArrays) {
   std::vector<uint8_t> centers(5 * 128, 0);
   // Children of node 1 listed before those of the root.
-  EXPECT_THROW(VocabularyTree::FromNodes({2, 2}, {3, 1, 0, 0, 0}, {2, 2, 0, 0, 0}, centers), std::invalid_argument);
+  EXPECT_THROW(VocabularyTree::FromNodes({2, 2}, {3, 1, 0, 0, 0}, {2, 2, 0, 0, 0}, centers),
+               std::invalid_argument);
   // More children than the branch factor.
-  EXPECT_THROW(VocabularyTree::FromNodes({2, 2}, {1, 0, 0, 0, 0}, {4, 0, 0, 0, 0}, centers), std::invalid_argument);
+  EXPECT_THROW(VocabularyTree::FromNodes({2, 2}, {1, 0, 0, 0, 0}, {4, 0, 0, 0, 0}, centers),
+               std::invalid_argument);
   // Deeper than the declared depth.
-  EXPECT_THROW(VocabularyTree::FromNodes({2, 1}, {1, 3, 0, 0, 0}, {2, 2, 0, 0, 0}, centers), std::invalid_argument);
+  EXPECT_THROW(VocabularyTree::FromNodes({2, 1}, {1, 3, 0, 0, 0}, {2, 2, 0, 0, 0}, centers),
+               std::invalid_argument);
   // Centre array of the wrong size.
   EXPECT_THROW(VocabularyTree::FromNodes({2, 2}, {1, 3, 0, 0, 0}, {2, 2, 0, 0, 0}, std::vector<uint8_t>(128)),
                std::invalid_argument);
@@ -101,7 +103,8 @@ TEST_F(VocabularyTreeFileTest, RoundTripsTrainedTree) {
     EXPECT_EQ(loaded.shape().branch_factor, 4);
     EXPECT_EQ(loaded.shape().depth, 3);
     EXPECT_EQ(loaded.QuantizeToLeaves(data.descriptors), tree.QuantizeToLeaves(data.descriptors));
-    for (uint32_t node = 0; node < tree.node_count(); node += 7) EXPECT_EQ(loaded.Center(node), tree.Center(node));
+    for (uint32_t node = 0; node < tree.node_count(); node += 7)
+      EXPECT_EQ(loaded.Center(node), tree.Center(node));
   }
 }
 

@@ -1,10 +1,10 @@
 #include "perception/vocabulary_tree/vocabulary_tree_training.h"
 
+#include <gtest/gtest.h>
+
 #include <map>
 #include <set>
 #include <stdexcept>
-
-#include <gtest/gtest.h>
 
 #include "perception/support/vt_synthetic_descriptors.h"
 
@@ -15,7 +15,8 @@ using testing::MakeHierarchicalCenters;
 using testing::SampleAllClusters;
 
 // Every cluster lands in exactly one leaf and no two clusters share one.
-void ExpectClustersRecovered(const VocabularyTree& tree, const testing::LabelledDescriptors& data, int clusters) {
+void ExpectClustersRecovered(const VocabularyTree& tree, const testing::LabelledDescriptors& data,
+                             int clusters) {
   const std::vector<uint32_t> leaves = tree.QuantizeToLeaves(data.descriptors);
   std::map<int, std::set<uint32_t>> leaves_of_cluster;
   std::map<uint32_t, std::set<int>> clusters_of_leaf;
@@ -24,8 +25,10 @@ void ExpectClustersRecovered(const VocabularyTree& tree, const testing::Labelled
     clusters_of_leaf[leaves[i]].insert(data.cluster[i]);
   }
   ASSERT_EQ(leaves_of_cluster.size(), static_cast<size_t>(clusters));
-  for (const auto& [cluster, leaf_set] : leaves_of_cluster) EXPECT_EQ(leaf_set.size(), 1u) << "cluster " << cluster;
-  for (const auto& [leaf, cluster_set] : clusters_of_leaf) EXPECT_EQ(cluster_set.size(), 1u) << "leaf " << leaf;
+  for (const auto& [cluster, leaf_set] : leaves_of_cluster)
+    EXPECT_EQ(leaf_set.size(), 1u) << "cluster " << cluster;
+  for (const auto& [leaf, cluster_set] : clusters_of_leaf)
+    EXPECT_EQ(cluster_set.size(), 1u) << "leaf " << leaf;
 }
 
 TEST(VocabularyTreeTraining, FlatTreeRecoversClusters) {

@@ -1,9 +1,9 @@
-#include "perception/vocabulary_tree/floodcanny.h"
+#include <gtest/gtest.h>
 
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
-#include <gtest/gtest.h>
-#include <opencv2/imgproc.hpp>
+#include "perception/vocabulary_tree/floodcanny.h"
 
 namespace robotd::perception {
 namespace {
@@ -50,7 +50,8 @@ TEST(FloodCanny, FiveWindowsPerRegionCentredAndClipped) {
     for (size_t w = 0; w < 5; ++w) {
       const cv::Rect& window = windows[r * 5 + w];
       EXPECT_TRUE((window & cv::Rect(0, 0, 320, 240)) == window);
-      if (window.x == 0 || window.y == 0 || window.br().x == 320 || window.br().y == 240) continue;  // clipped
+      if (window.x == 0 || window.y == 0 || window.br().x == 320 || window.br().y == 240)
+        continue;  // clipped
       EXPECT_NEAR(window.x + window.width / 2.0, region.centroid.x, 1.5);
       EXPECT_NEAR(window.width, region.bounding_box.width * options.window_scales[w], 1.0);
       ++unclipped;

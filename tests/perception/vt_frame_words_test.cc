@@ -1,8 +1,8 @@
-#include "perception/vocabulary_tree/frame_words.h"
+#include <gtest/gtest.h>
 
 #include <stdexcept>
 
-#include <gtest/gtest.h>
+#include "perception/vocabulary_tree/frame_words.h"
 
 namespace robotd::perception {
 namespace {
@@ -12,15 +12,16 @@ std::shared_ptr<const VocabularyTree> SmallTree() {
   constexpr uint8_t kValues[] = {0, 10, 100, 0, 20};
   std::vector<uint8_t> centers(5 * 128);
   for (int n = 0; n < 5; ++n) std::fill_n(centers.begin() + n * 128, 128, kValues[n]);
-  return std::make_shared<VocabularyTree>(VocabularyTree::FromNodes({2, 2}, {1, 3, 0, 0, 0}, {2, 2, 0, 0, 0}, centers));
+  return std::make_shared<VocabularyTree>(
+      VocabularyTree::FromNodes({2, 2}, {1, 3, 0, 0, 0}, {2, 2, 0, 0, 0}, centers));
 }
 
 TEST(FrameWords, QuantizesEveryFeatureIntoItsPathWords) {
   const VocabularyDatabase database(SmallTree());  // all-node words
   cv::Mat descriptors(3, 128, CV_8U);
-  descriptors.row(0).setTo(2);    // leaf 3, path 1 3
-  descriptors.row(1).setTo(18);   // leaf 4, path 1 4
-  descriptors.row(2).setTo(90);   // leaf 2, path 2
+  descriptors.row(0).setTo(2);   // leaf 3, path 1 3
+  descriptors.row(1).setTo(18);  // leaf 4, path 1 4
+  descriptors.row(2).setTo(90);  // leaf 2, path 2
   const std::vector<cv::Point2f> positions{{5, 5}, {50, 5}, {5, 50}};
   const FrameWords frame = QuantizeFrame(database, positions, descriptors);
   EXPECT_EQ(frame.size(), 3u);

@@ -1,8 +1,8 @@
-#include "perception/vocabulary_tree/nearest_neighbor_classifier.h"
+#include <gtest/gtest.h>
 
 #include <stdexcept>
 
-#include <gtest/gtest.h>
+#include "perception/vocabulary_tree/nearest_neighbor_classifier.h"
 
 namespace robotd::perception {
 namespace {
@@ -10,7 +10,8 @@ namespace {
 // Documents 0..5 with classes a a b b b c.
 VocabularyDatabase SixDocuments() {
   std::vector<uint8_t> centers(3 * 128, 0);
-  auto tree = std::make_shared<VocabularyTree>(VocabularyTree::FromNodes({2, 1}, {1, 0, 0}, {2, 0, 0}, centers));
+  auto tree =
+      std::make_shared<VocabularyTree>(VocabularyTree::FromNodes({2, 1}, {1, 0, 0}, {2, 0, 0}, centers));
   VocabularyDatabase database(tree);
   for (const char* label : {"a", "a", "b", "b", "b", "c"}) database.AddDocument(WordHistogram{{1, 1}}, label);
   return database;

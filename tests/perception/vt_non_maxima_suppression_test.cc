@@ -1,6 +1,6 @@
-#include "perception/vocabulary_tree/non_maxima_suppression.h"
-
 #include <gtest/gtest.h>
+
+#include "perception/vocabulary_tree/non_maxima_suppression.h"
 
 namespace robotd::perception {
 namespace {

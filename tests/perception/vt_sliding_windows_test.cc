@@ -1,8 +1,8 @@
-#include "perception/vocabulary_tree/sliding_windows.h"
+#include <gtest/gtest.h>
 
 #include <stdexcept>
 
-#include <gtest/gtest.h>
+#include "perception/vocabulary_tree/sliding_windows.h"
 
 namespace robotd::perception {
 namespace {

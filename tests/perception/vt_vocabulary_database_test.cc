@@ -1,16 +1,14 @@
-#include "perception/vocabulary_tree/vocabulary_database.h"
+#include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <random>
 #include <stdexcept>
 
-#include <unistd.h>
-
-#include <gtest/gtest.h>
-
 #include "core/atomic_file.h"
 #include "perception/support/vt_synthetic_descriptors.h"
+#include "perception/vocabulary_tree/vocabulary_database.h"
 #include "perception/vocabulary_tree/vocabulary_tree_training.h"
 
 namespace robotd::perception {
@@ -48,7 +46,8 @@ class VocabularyDatabaseTest : public ::testing::TestWithParam<VocabularyDatabas
 
   VocabularyDatabase MakeDatabase(int documents) const {
     VocabularyDatabase database(*tree_, GetParam());
-    for (int d = 0; d < documents; ++d) database.AddDocument(DocumentDescriptors(d), "class" + std::to_string(d % 5));
+    for (int d = 0; d < documents; ++d)
+      database.AddDocument(DocumentDescriptors(d), "class" + std::to_string(d % 5));
     database.Build();
     return database;
   }
@@ -114,7 +113,8 @@ TEST_P(VocabularyDatabaseTest, RoundTripsThroughFileAndRefusesOtherTree) {
   }
   // Another tree (different centres) is refused by name.
   std::vector<uint8_t> centers(3 * 128, 7);
-  auto other = std::make_shared<VocabularyTree>(VocabularyTree::FromNodes({2, 1}, {1, 0, 0}, {2, 0, 0}, centers));
+  auto other =
+      std::make_shared<VocabularyTree>(VocabularyTree::FromNodes({2, 1}, {1, 0, 0}, {2, 0, 0}, centers));
   try {
     VocabularyDatabase::Read(dir / "db.bin", other);
     FAIL() << "foreign tree accepted";
@@ -130,29 +130,32 @@ TEST_P(VocabularyDatabaseTest, RoundTripsThroughFileAndRefusesOtherTree) {
 
 INSTANTIATE_TEST_SUITE_P(
     SignatureVariants, VocabularyDatabaseTest,
-    ::testing::Values(VocabularyDatabaseOptions{SignatureWords::kAllNodes, SignatureNorm::kL1, SignatureStorage::kFloat32},
-                      VocabularyDatabaseOptions{SignatureWords::kAllNodes, SignatureNorm::kL2, SignatureStorage::kFloat32},
-                      VocabularyDatabaseOptions{SignatureWords::kLeaves, SignatureNorm::kL1, SignatureStorage::kFloat32},
-                      VocabularyDatabaseOptions{SignatureWords::kLeaves, SignatureNorm::kL2, SignatureStorage::kFloat32},
-                      VocabularyDatabaseOptions{SignatureWords::kAllNodes, SignatureNorm::kL1, SignatureStorage::kUint8},
-                      VocabularyDatabaseOptions{SignatureWords::kAllNodes, SignatureNorm::kL2, SignatureStorage::kUint8}));
+    ::testing::Values(
+        VocabularyDatabaseOptions{SignatureWords::kAllNodes, SignatureNorm::kL1, SignatureStorage::kFloat32},
+        VocabularyDatabaseOptions{SignatureWords::kAllNodes, SignatureNorm::kL2, SignatureStorage::kFloat32},
+        VocabularyDatabaseOptions{SignatureWords::kLeaves, SignatureNorm::kL1, SignatureStorage::kFloat32},
+        VocabularyDatabaseOptions{SignatureWords::kLeaves, SignatureNorm::kL2, SignatureStorage::kFloat32},
+        VocabularyDatabaseOptions{SignatureWords::kAllNodes, SignatureNorm::kL1, SignatureStorage::kUint8},
+        VocabularyDatabaseOptions{SignatureWords::kAllNodes, SignatureNorm::kL2, SignatureStorage::kUint8}));
 
 // Root with leaves 1, 2, 3.
 std::shared_ptr<const VocabularyTree> ThreeLeafTree() {
   std::vector<uint8_t> centers(4 * 128, 0);
-  return std::make_shared<VocabularyTree>(VocabularyTree::FromNodes({3, 1}, {1, 0, 0, 0}, {3, 0, 0, 0}, centers));
+  return std::make_shared<VocabularyTree>(
+      VocabularyTree::FromNodes({3, 1}, {1, 0, 0, 0}, {3, 0, 0, 0}, centers));
 }
 
 TEST(VocabularyDatabaseWeights, FollowEntropyOfDocumentFrequency) {
-  VocabularyDatabase database(ThreeLeafTree(), {SignatureWords::kLeaves, SignatureNorm::kL1, SignatureStorage::kFloat32});
+  VocabularyDatabase database(ThreeLeafTree(),
+                              {SignatureWords::kLeaves, SignatureNorm::kL1, SignatureStorage::kFloat32});
   database.AddDocument(WordHistogram{{1, 2}, {2, 1}}, "a");
   database.AddDocument(WordHistogram{{1, 1}}, "b");
   database.AddDocument(WordHistogram{{1, 5}}, "b");
   database.AddDocument(WordHistogram{{1, 1}, {2, 3}}, "c");
   database.Build();
-  EXPECT_DOUBLE_EQ(database.weight(1), 0.0);             // in every document: no information
+  EXPECT_DOUBLE_EQ(database.weight(1), 0.0);            // in every document: no information
   EXPECT_DOUBLE_EQ(database.weight(2), std::log(2.0));  // eq. 6.2: ln(4 / 2)
-  EXPECT_DOUBLE_EQ(database.weight(3), 0.0);             // in none
+  EXPECT_DOUBLE_EQ(database.weight(3), 0.0);            // in none
   EXPECT_EQ(database.classes(), (std::vector<std::string>{"a", "b", "c"}));
   EXPECT_EQ(database.label_of(2), "b");
   // Only word 2 is informative, so a query with it matches documents 0 and 3 at distance 0.
@@ -167,11 +170,14 @@ TEST(VocabularyDatabaseWeights, FollowEntropyOfDocumentFrequency) {
 
 TEST(VocabularyDatabaseWeights, AllNodeWordsIncludeEveryPathNode) {
   std::vector<uint8_t> centers(5 * 128, 0);
-  auto tree = std::make_shared<VocabularyTree>(VocabularyTree::FromNodes({2, 2}, {1, 3, 0, 0, 0}, {2, 2, 0, 0, 0}, centers));
-  VocabularyDatabase all_nodes(tree, {SignatureWords::kAllNodes, SignatureNorm::kL1, SignatureStorage::kFloat32});
+  auto tree = std::make_shared<VocabularyTree>(
+      VocabularyTree::FromNodes({2, 2}, {1, 3, 0, 0, 0}, {2, 2, 0, 0, 0}, centers));
+  VocabularyDatabase all_nodes(tree,
+                               {SignatureWords::kAllNodes, SignatureNorm::kL1, SignatureStorage::kFloat32});
   const std::vector<uint32_t> leaves{3, 4, 4, 2};
   EXPECT_EQ(all_nodes.CountWordsOfLeaves(leaves), (WordHistogram{{1, 3}, {2, 1}, {3, 1}, {4, 2}}));
-  VocabularyDatabase leaves_only(tree, {SignatureWords::kLeaves, SignatureNorm::kL1, SignatureStorage::kFloat32});
+  VocabularyDatabase leaves_only(tree,
+                                 {SignatureWords::kLeaves, SignatureNorm::kL1, SignatureStorage::kFloat32});
   EXPECT_EQ(leaves_only.CountWordsOfLeaves(leaves), (WordHistogram{{2, 1}, {3, 1}, {4, 2}}));
 }
 

@@ -1,13 +1,12 @@
-#include "perception/vocabulary_tree/vocabulary_tree_detector.h"
+#include <gtest/gtest.h>
 
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <stdexcept>
 
-#include <gtest/gtest.h>
-#include <opencv2/imgproc.hpp>
-
 #include "perception/support/vt_synthetic_descriptors.h"
 #include "perception/vocabulary_tree/non_maxima_suppression.h"
+#include "perception/vocabulary_tree/vocabulary_tree_detector.h"
 #include "perception/vocabulary_tree/vocabulary_tree_training.h"
 
 namespace robotd::perception {
@@ -126,7 +125,8 @@ TEST_F(VocabularyTreeDetectorTest, FloodCannyWindowsOnSegmentedObject) {
   const auto detections = detector.Detect(image, positions_, descriptors_, 7, &stats);
   EXPECT_EQ(stats.windows, 5u);  // one region, five windows
   bool found = false;
-  for (const Detection& d : detections) found = found || (d.object == "box" && BoxOverlap(d.box, box_area) >= 0.5);
+  for (const Detection& d : detections)
+    found = found || (d.object == "box" && BoxOverlap(d.box, box_area) >= 0.5);
   EXPECT_TRUE(found);
 }
 

@@ -1,11 +1,10 @@
-#include "perception/vocabulary_tree/word_integral_images.h"
+#include <gtest/gtest.h>
 
 #include <random>
 #include <stdexcept>
 
-#include <gtest/gtest.h>
-
 #include "perception/vocabulary_tree/sliding_windows.h"
+#include "perception/vocabulary_tree/word_integral_images.h"
 
 namespace robotd::perception {
 namespace {
@@ -46,8 +45,8 @@ TEST(WordIntegralImages, EqualDirectCountingOnEveryGridWindow) {
 TEST(WordIntegralImages, HandlesImageNotMultipleOfCellAndFeaturesOnBorders) {
   const cv::Size size(130, 95);  // 7 x 5 cells, the last ones partial
   FrameWords frame;
-  for (const cv::Point2f p : {cv::Point2f(0, 0), cv::Point2f(129.9f, 94.9f), cv::Point2f(20, 20), cv::Point2f(-1, 3),
-                              cv::Point2f(200, 3)}) {
+  for (const cv::Point2f p : {cv::Point2f(0, 0), cv::Point2f(129.9f, 94.9f), cv::Point2f(20, 20),
+                              cv::Point2f(-1, 3), cv::Point2f(200, 3)}) {
     frame.positions.push_back(p);
     frame.words.push_back(5);
     frame.word_offsets.push_back(static_cast<uint32_t>(frame.words.size()));

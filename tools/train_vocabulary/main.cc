@@ -10,6 +10,7 @@
 // Float descriptors with values <= 1 are taken as unit-norm SIFT and stored as 512 x value.
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -17,13 +18,11 @@
 #include <fstream>
 #include <memory>
 #include <numeric>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "core/atomic_file.h"
 #include "perception/features/detect_features.h"
@@ -80,9 +79,11 @@ bool IsImage(const fs::path& path) {
 
 bool IsDescriptorFile(const fs::path& path) {
   std::string name = path.filename().string();
-  for (const char* known : {".yml", ".yaml", ".xml", ".json", ".yml.gz", ".yaml.gz", ".xml.gz", ".json.gz", ".u8"}) {
+  for (const char* known :
+       {".yml", ".yaml", ".xml", ".json", ".yml.gz", ".yaml.gz", ".xml.gz", ".json.gz", ".u8"}) {
     const std::string suffix = known;
-    if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) return true;
+    if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0)
+      return true;
   }
   return false;
 }
@@ -106,7 +107,8 @@ cv::Mat ToBytes(const cv::Mat& descriptors, const fs::path& source) {
 cv::Mat ReadDescriptorFile(const fs::path& path) {
   if (path.extension() == ".u8") {
     const std::string bytes = robotd::ReadWholeFile(path);
-    if (bytes.size() % 128 != 0) throw std::runtime_error(path.string() + ": size is not a multiple of 128 bytes");
+    if (bytes.size() % 128 != 0)
+      throw std::runtime_error(path.string() + ": size is not a multiple of 128 bytes");
     cv::Mat descriptors(static_cast<int>(bytes.size() / 128), 128, CV_8U);
     std::copy(bytes.begin(), bytes.end(), descriptors.ptr<char>());
     return descriptors;
@@ -141,7 +143,8 @@ std::vector<Input> CollectInputs(const std::vector<std::string>& arguments) {
       std::sort(files.begin(), files.end());  // the same tree for the same folder, always
       for (const fs::path& file : files) add(file);
     } else if (fs::is_regular_file(path)) {
-      if (!IsImage(path) && !IsDescriptorFile(path)) throw std::runtime_error(argument + ": neither an image nor a descriptor file");
+      if (!IsImage(path) && !IsDescriptorFile(path))
+        throw std::runtime_error(argument + ": neither an image nor a descriptor file");
       add(path);
     } else {
       throw std::runtime_error(argument + ": no such file or directory");
@@ -153,7 +156,8 @@ std::vector<Input> CollectInputs(const std::vector<std::string>& arguments) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Trains a vocabulary tree (hierarchical k-means, thesis ch. 6) from images or descriptor files"};
+  CLI::App app{
+      "Trains a vocabulary tree (hierarchical k-means, thesis ch. 6) from images or descriptor files"};
   std::vector<std::string> input_arguments;
   std::string output;
   std::string database_output;
@@ -165,18 +169,26 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", output, "tree file to write")->required();
   app.add_option("--database", database_output, "also write a database, one document per input");
   app.add_option("-k,--branch", options.shape.branch_factor, "branch factor k (thesis: 9 or 10)")
-      ->capture_default_str()->check(CLI::Range(2, 65535));
-  app.add_option("-L,--depth", options.shape.depth, "depth L (thesis: 4)")->capture_default_str()->check(CLI::Range(1, 64));
+      ->capture_default_str()
+      ->check(CLI::Range(2, 65535));
+  app.add_option("-L,--depth", options.shape.depth, "depth L (thesis: 4)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
   app.add_option("--iterations", options.max_iterations, "k-means iterations per node at most")
-      ->capture_default_str()->check(CLI::PositiveNumber);
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--seed", options.seed, "random seed of k-means++")->capture_default_str();
   app.add_option("-j,--threads", options.num_threads, "training threads, 0 = all cores")
-      ->capture_default_str()->check(CLI::NonNegativeNumber);
-  app.add_option("--detectors", detectors, "feature detectors for images, thesis labels joined by + (D, M, HA, HE, ...)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--detectors", detectors,
+                 "feature detectors for images, thesis labels joined by + (D, M, HA, HE, ...)")
       ->capture_default_str();
   app.add_option("--max-descriptors", max_descriptors, "train on a random subset of this many (0 = all)")
       ->capture_default_str();
-  app.add_option("--centers", centers, "centre storage")->capture_default_str()->check(CLI::IsMember({"uint8", "float"}));
+  app.add_option("--centers", centers, "centre storage")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"uint8", "float"}));
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -220,14 +232,16 @@ int main(int argc, char** argv) {
 
     const auto start = std::chrono::steady_clock::now();
     const VocabularyTree tree = TrainVocabularyTree(all, options, [&](const TrainingProgress& p) {
-      progress.Show("training", p.fraction, "level " + std::to_string(std::min(p.level + 1, p.depth)) + "/" +
-                                                std::to_string(p.depth));
+      progress.Show(
+          "training", p.fraction,
+          "level " + std::to_string(std::min(p.level + 1, p.depth)) + "/" + std::to_string(p.depth));
     });
     progress.Done();
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     tree.Write(output);
-    std::printf("%s: %d x %d tree, %zu nodes, %zu leaves, trained on %d descriptors in %.1f s\n", output.c_str(),
-                options.shape.branch_factor, options.shape.depth, tree.node_count(), tree.leaf_count(), all.rows, seconds);
+    std::printf("%s: %d x %d tree, %zu nodes, %zu leaves, trained on %d descriptors in %.1f s\n",
+                output.c_str(), options.shape.branch_factor, options.shape.depth, tree.node_count(),
+                tree.leaf_count(), all.rows, seconds);
 
     if (!database_output.empty()) {
       auto shared_tree = std::make_shared<const VocabularyTree>(tree);

@@ -14,7 +14,8 @@ cv::Mat MakeHierarchicalCenters(int groups, int per_group, double sub_spread, ui
     for (double& value : group) value = uniform(rng);
     for (int s = 0; s < per_group; ++s) {
       float* row = centers.ptr<float>(g * per_group + s);
-      for (int j = 0; j < 128; ++j) row[j] = static_cast<float>(std::clamp(group[j] + (sub_spread > 0 ? spread(rng) : 0.0), 0.0, 255.0));
+      for (int j = 0; j < 128; ++j)
+        row[j] = static_cast<float>(std::clamp(group[j] + (sub_spread > 0 ? spread(rng) : 0.0), 0.0, 255.0));
     }
   }
   return centers;

@@ -2,10 +2,9 @@
 // Synthetic SIFT-like descriptors for the vocabulary-tree tests: uint8 vectors drawn around known
 // cluster centres, so a test can check what the tree and the database should recover.
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <random>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 namespace robotd::perception::testing {
 
