@@ -1,7 +1,6 @@
 #include "drivers/image_conversion.h"
 
 #include <algorithm>
-
 #include <opencv2/imgproc.hpp>
 
 namespace robotd::drivers {
@@ -45,18 +44,23 @@ inline Chroma ChromaTerms(int u, int v, const YuvCoefficients& c) {
 
 // Byte offsets of the samples in one group of a YUV layout.
 struct YuvGroup {
-  int bytes;          // bytes per group
-  int pixels;         // pixels per group
-  int u, v;           // offsets of U and V
-  int y[4];           // offsets of the Y samples, `pixels` of them
+  int bytes;   // bytes per group
+  int pixels;  // pixels per group
+  int u, v;    // offsets of U and V
+  int y[4];    // offsets of the Y samples, `pixels` of them
 };
 YuvGroup GroupOf(PixelLayout layout) {
   switch (layout) {
-    case PixelLayout::kUyvy: return YuvGroup{4, 2, 0, 2, {1, 3, 0, 0}};
-    case PixelLayout::kYuyv: return YuvGroup{4, 2, 1, 3, {0, 2, 0, 0}};
-    case PixelLayout::kYuv411Uyyvyy: return YuvGroup{6, 4, 0, 3, {1, 2, 4, 5}};
-    case PixelLayout::kYuv444Uyv: return YuvGroup{3, 1, 0, 2, {1, 0, 0, 0}};
-    default: break;
+    case PixelLayout::kUyvy:
+      return YuvGroup{4, 2, 0, 2, {1, 3, 0, 0}};
+    case PixelLayout::kYuyv:
+      return YuvGroup{4, 2, 1, 3, {0, 2, 0, 0}};
+    case PixelLayout::kYuv411Uyyvyy:
+      return YuvGroup{6, 4, 0, 3, {1, 2, 4, 5}};
+    case PixelLayout::kYuv444Uyv:
+      return YuvGroup{3, 1, 0, 2, {1, 0, 0, 0}};
+    default:
+      break;
   }
   throw ImageConversionError("not a YUV layout: " + PixelLayoutName(layout));
 }
@@ -66,10 +70,12 @@ bool IsYuv(PixelLayout layout) {
          layout == PixelLayout::kYuv411Uyyvyy || layout == PixelLayout::kYuv444Uyv;
 }
 
-void YuvLineToBgr(const uint8_t* in, uint8_t* out, int width_px, const YuvGroup& g, const YuvCoefficients& c) {
+void YuvLineToBgr(const uint8_t* in, uint8_t* out, int width_px, const YuvGroup& g,
+                  const YuvCoefficients& c) {
   for (int x = 0; x < width_px; x += g.pixels, in += g.bytes) {
     const Chroma chroma = ChromaTerms(in[g.u], in[g.v], c);
-    for (int k = 0; k < g.pixels; ++k, out += 3) PutBgr(out, in[g.y[k]], chroma.ruv, chroma.guv, chroma.buv, c);
+    for (int k = 0; k < g.pixels; ++k, out += 3)
+      PutBgr(out, in[g.y[k]], chroma.ruv, chroma.guv, chroma.buv, c);
   }
 }
 
@@ -85,12 +91,16 @@ size_t PackedLineBytes(PixelLayout layout, int width_px) {
   const auto w = static_cast<size_t>(std::max(width_px, 0));
   switch (layout) {
     case PixelLayout::kUyvy:
-    case PixelLayout::kYuyv: return w * 2;
-    case PixelLayout::kYuv411Uyyvyy: return w * 3 / 2;
+    case PixelLayout::kYuyv:
+      return w * 2;
+    case PixelLayout::kYuv411Uyyvyy:
+      return w * 3 / 2;
     case PixelLayout::kYuv444Uyv:
     case PixelLayout::kRgb24:
-    case PixelLayout::kBgr24: return w * 3;
-    case PixelLayout::kGray8: return w;
+    case PixelLayout::kBgr24:
+      return w * 3;
+    case PixelLayout::kGray8:
+      return w;
   }
   return 0;
 }
@@ -98,38 +108,49 @@ size_t PackedLineBytes(PixelLayout layout, int width_px) {
 int WidthMultiple(PixelLayout layout) {
   switch (layout) {
     case PixelLayout::kUyvy:
-    case PixelLayout::kYuyv: return 2;
-    case PixelLayout::kYuv411Uyyvyy: return 4;
-    default: return 1;
+    case PixelLayout::kYuyv:
+      return 2;
+    case PixelLayout::kYuv411Uyyvyy:
+      return 4;
+    default:
+      return 1;
   }
 }
 
 std::string PixelLayoutName(PixelLayout layout) {
   switch (layout) {
-    case PixelLayout::kUyvy: return "UYVY";
-    case PixelLayout::kYuyv: return "YUYV";
-    case PixelLayout::kYuv411Uyyvyy: return "YUV411 (UYYVYY)";
-    case PixelLayout::kYuv444Uyv: return "YUV444 (UYV)";
-    case PixelLayout::kRgb24: return "RGB24";
-    case PixelLayout::kBgr24: return "BGR24";
-    case PixelLayout::kGray8: return "GRAY8";
+    case PixelLayout::kUyvy:
+      return "UYVY";
+    case PixelLayout::kYuyv:
+      return "YUYV";
+    case PixelLayout::kYuv411Uyyvyy:
+      return "YUV411 (UYYVYY)";
+    case PixelLayout::kYuv444Uyv:
+      return "YUV444 (UYV)";
+    case PixelLayout::kRgb24:
+      return "RGB24";
+    case PixelLayout::kBgr24:
+      return "BGR24";
+    case PixelLayout::kGray8:
+      return "GRAY8";
   }
   return "unknown";
 }
 
 cv::Mat ConvertToImage(const RawImage& raw, OutputColor color, YuvRange range) {
-  const std::string what = PixelLayoutName(raw.layout) + " " + std::to_string(raw.width_px) + "x" +
-                           std::to_string(raw.height_px);
+  const std::string what =
+      PixelLayoutName(raw.layout) + " " + std::to_string(raw.width_px) + "x" + std::to_string(raw.height_px);
   if (raw.width_px <= 0 || raw.height_px <= 0) throw ImageConversionError(what + ": empty image size");
   if (raw.data == nullptr) throw ImageConversionError(what + ": no data");
   if (raw.width_px % WidthMultiple(raw.layout) != 0) {
-    throw ImageConversionError(what + ": width must be a multiple of " + std::to_string(WidthMultiple(raw.layout)));
+    throw ImageConversionError(what + ": width must be a multiple of " +
+                               std::to_string(WidthMultiple(raw.layout)));
   }
   const size_t line_bytes = PackedLineBytes(raw.layout, raw.width_px);
   const size_t stride = raw.stride_bytes == 0 ? line_bytes : raw.stride_bytes;
   if (stride < line_bytes) {
-    throw ImageConversionError(what + ": stride " + std::to_string(stride) + " bytes is shorter than a line (" +
-                               std::to_string(line_bytes) + " bytes)");
+    throw ImageConversionError(what + ": stride " + std::to_string(stride) +
+                               " bytes is shorter than a line (" + std::to_string(line_bytes) + " bytes)");
   }
   const size_t needed = stride * static_cast<size_t>(raw.height_px - 1) + line_bytes;
   if (raw.size_bytes < needed) {
@@ -157,7 +178,8 @@ cv::Mat ConvertToImage(const RawImage& raw, OutputColor color, YuvRange range) {
   const cv::Mat in(raw.height_px, raw.width_px, in_type, const_cast<uint8_t*>(raw.data), stride);
   int code = -1;
   if (raw.layout == PixelLayout::kGray8) code = color == OutputColor::kBgr ? cv::COLOR_GRAY2BGR : -1;
-  if (raw.layout == PixelLayout::kRgb24) code = color == OutputColor::kBgr ? cv::COLOR_RGB2BGR : cv::COLOR_RGB2GRAY;
+  if (raw.layout == PixelLayout::kRgb24)
+    code = color == OutputColor::kBgr ? cv::COLOR_RGB2BGR : cv::COLOR_RGB2GRAY;
   if (raw.layout == PixelLayout::kBgr24) code = color == OutputColor::kBgr ? -1 : cv::COLOR_BGR2GRAY;
   if (code < 0) {
     in.copyTo(out);

@@ -4,10 +4,9 @@
 // 160x120 YUV444 (UYV) and 640x480 YUV411 (UYYVYY) modes.
 #include <cstddef>
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <stdexcept>
 #include <string>
-
-#include <opencv2/core.hpp>
 
 namespace robotd::drivers {
 
@@ -37,7 +36,7 @@ class ImageConversionError : public std::invalid_argument {
 // A camera buffer as the driver hands it over; not owned.
 struct RawImage {
   const uint8_t* data = nullptr;
-  size_t size_bytes = 0;    // bytes valid at `data`
+  size_t size_bytes = 0;  // bytes valid at `data`
   int width_px = 0;
   int height_px = 0;
   size_t stride_bytes = 0;  // bytes per line (V4L2 bytesperline); 0 means tightly packed

@@ -3,10 +3,9 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <set>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <set>
 
 #include "core/logging.h"
 
@@ -20,18 +19,20 @@ FileCameraOptions ReadFileCameraOptions(ConfigSection section) {
   options.path = path;
   options.rate_hz = section.Number("rate_hz", options.rate_hz, 0, 1000);
   options.loop = section.Bool("loop", options.loop);
-  options.color = section.Choice("color", "bgr", {"bgr", "gray"}) == "gray" ? OutputColor::kGray : OutputColor::kBgr;
+  options.color =
+      section.Choice("color", "bgr", {"bgr", "gray"}) == "gray" ? OutputColor::kGray : OutputColor::kBgr;
   options.width_px = static_cast<int>(section.Integer("width_px", 0, 0, 8192));
   options.height_px = static_cast<int>(section.Integer("height_px", 0, 0, 8192));
   if ((options.width_px == 0) != (options.height_px == 0)) {
-    section.Fail(options.width_px == 0 ? "width_px" : "height_px", "set both width_px and height_px, or neither");
+    section.Fail(options.width_px == 0 ? "width_px" : "height_px",
+                 "set both width_px and height_px, or neither");
   }
   return options;
 }
 
 std::vector<fs::path> ListImageFiles(const fs::path& directory) {
-  static const std::set<std::string> kExtensions = {".png", ".jpg", ".jpeg", ".bmp", ".tif",
-                                                    ".tiff", ".pgm", ".ppm", ".pnm", ".webp"};
+  static const std::set<std::string> kExtensions = {".png",  ".jpg", ".jpeg", ".bmp", ".tif",
+                                                    ".tiff", ".pgm", ".ppm",  ".pnm", ".webp"};
   std::vector<fs::path> files;
   for (const fs::directory_entry& entry : fs::directory_iterator(directory)) {
     if (!entry.is_regular_file()) continue;
@@ -40,18 +41,22 @@ std::vector<fs::path> ListImageFiles(const fs::path& directory) {
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     if (kExtensions.count(extension) != 0) files.push_back(entry.path());
   }
-  std::sort(files.begin(), files.end(),
-            [](const fs::path& a, const fs::path& b) { return a.filename().string() < b.filename().string(); });
+  std::sort(files.begin(), files.end(), [](const fs::path& a, const fs::path& b) {
+    return a.filename().string() < b.filename().string();
+  });
   return files;
 }
 
 FileCamera::FileCamera(FileCameraOptions options, std::shared_ptr<Clock> clock)
-    : options_(std::move(options)), clock_(std::move(clock)), name_("file camera " + options_.path.string()) {}
+    : options_(std::move(options)),
+      clock_(std::move(clock)),
+      name_("file camera " + options_.path.string()) {}
 
 void FileCamera::OpenVideo() {
   video_.release();
   // FFmpeg only: the other back-ends guess (CAP_IMAGES takes "x_%02d.png" for an image series).
-  if (!video_.open(options_.path.string(), cv::CAP_FFMPEG)) throw DriverError(name_, "OpenCV cannot open it as a video");
+  if (!video_.open(options_.path.string(), cv::CAP_FFMPEG))
+    throw DriverError(name_, "OpenCV cannot open it as a video");
 }
 
 void FileCamera::Open() {
@@ -86,9 +91,10 @@ void FileCamera::Open() {
   open_ = true;
   health_.connected = true;
   health_.last_error.clear();
-  Logger("camera")->info("{}: replaying {} at {}", name_,
-                         is_video_ ? std::string("a video") : std::to_string(files_.size()) + " images",
-                         options_.rate_hz > 0 ? fmt::format("{} Hz", options_.rate_hz) : "the consumer's pace");
+  Logger("camera")->info(
+      "{}: replaying {} at {}", name_,
+      is_video_ ? std::string("a video") : std::to_string(files_.size()) + " images",
+      options_.rate_hz > 0 ? fmt::format("{} Hz", options_.rate_hz) : "the consumer's pace");
 }
 
 void FileCamera::Close() {

@@ -7,10 +7,9 @@
 #include <filesystem>
 #include <memory>
 #include <mutex>
+#include <opencv2/videoio.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/videoio.hpp>
 
 #include "core/config_reader.h"
 #include "drivers/camera.h"
@@ -19,11 +18,11 @@
 namespace robotd::drivers {
 
 struct FileCameraOptions {
-  std::filesystem::path path;               // image directory or video file (required)
-  double rate_hz = 30;                      // replay rate in frames/s; 0 = as fast as consumed
-  bool loop = false;                        // start again after the last frame
-  OutputColor color = OutputColor::kBgr;    // "bgr" or "gray"
-  int width_px = 0;                         // resize every frame to this size; 0 = keep the file's size
+  std::filesystem::path path;             // image directory or video file (required)
+  double rate_hz = 30;                    // replay rate in frames/s; 0 = as fast as consumed
+  bool loop = false;                      // start again after the last frame
+  OutputColor color = OutputColor::kBgr;  // "bgr" or "gray"
+  int width_px = 0;                       // resize every frame to this size; 0 = keep the file's size
   int height_px = 0;
 };
 
@@ -64,8 +63,8 @@ class FileCamera final : public Camera {
   bool reported_end_ = false;
   std::vector<std::filesystem::path> files_;
   cv::VideoCapture video_;
-  uint64_t video_next_ = 0;   // replay index the video's next read() returns
-  uint64_t next_index_ = 0;   // replay index of the next frame Grab may return
+  uint64_t video_next_ = 0;  // replay index the video's next read() returns
+  uint64_t next_index_ = 0;  // replay index of the next frame Grab may return
   Seconds start_{0};
   CameraInfo info_;
   DeviceHealth health_;

@@ -23,20 +23,21 @@ class IidcDevice {
   virtual std::string Model() const = 0;
   virtual bool BModeCapable() const = 0;  // 1394b operation possible
 
-  virtual std::vector<IidcVideoMode> SupportedModes() = 0;                       // dc1394_video_get_supported_modes
-  virtual std::vector<IidcFramerate> SupportedFramerates(IidcVideoMode mode) = 0;  // ..._get_supported_framerates
-  virtual std::vector<IidcFeatureInfo> Features() = 0;                           // dc1394_feature_get_all
+  virtual std::vector<IidcVideoMode> SupportedModes() = 0;  // dc1394_video_get_supported_modes
+  virtual std::vector<IidcFramerate> SupportedFramerates(
+      IidcVideoMode mode) = 0;                          // ..._get_supported_framerates
+  virtual std::vector<IidcFeatureInfo> Features() = 0;  // dc1394_feature_get_all
 
-  virtual void ResetCamera() = 0;                     // dc1394_camera_reset
+  virtual void ResetCamera() = 0;                       // dc1394_camera_reset
   virtual void SetOperationMode1394b(bool b_mode) = 0;  // dc1394_video_set_operation_mode
-  virtual void SetIsoSpeed(int mbps) = 0;             // dc1394_video_set_iso_speed (100 ... 3200)
-  virtual void SetVideoMode(IidcVideoMode mode) = 0;  // dc1394_video_set_mode
-  virtual void SetFramerate(IidcFramerate rate) = 0;  // dc1394_video_set_framerate
+  virtual void SetIsoSpeed(int mbps) = 0;               // dc1394_video_set_iso_speed (100 ... 3200)
+  virtual void SetVideoMode(IidcVideoMode mode) = 0;    // dc1394_video_set_mode
+  virtual void SetFramerate(IidcFramerate rate) = 0;    // dc1394_video_set_framerate
 
-  virtual void SetFeaturePower(IidcFeature feature, bool on) = 0;                 // dc1394_feature_set_power
-  virtual void SetFeatureMode(IidcFeature feature, IidcFeatureMode mode) = 0;     // dc1394_feature_set_mode
-  virtual void SetFeatureValue(IidcFeature feature, uint32_t value) = 0;          // dc1394_feature_set_value
-  virtual void SetWhiteBalance(uint32_t bu, uint32_t rv) = 0;  // dc1394_feature_whitebalance_set_value
+  virtual void SetFeaturePower(IidcFeature feature, bool on) = 0;              // dc1394_feature_set_power
+  virtual void SetFeatureMode(IidcFeature feature, IidcFeatureMode mode) = 0;  // dc1394_feature_set_mode
+  virtual void SetFeatureValue(IidcFeature feature, uint32_t value) = 0;       // dc1394_feature_set_value
+  virtual void SetWhiteBalance(uint32_t bu, uint32_t rv) = 0;         // dc1394_feature_whitebalance_set_value
   virtual void SetAbsoluteControl(IidcFeature feature, bool on) = 0;  // dc1394_feature_set_absolute_control
   virtual void SetAbsoluteValue(IidcFeature feature, double value) = 0;  // dc1394_feature_set_absolute_value
 
@@ -63,8 +64,8 @@ class IidcDevice {
 // The 1394 bus (dc1394_t).
 class IidcBus {
  public:
-  virtual ~IidcBus() = default;  // dc1394_free
-  virtual std::vector<IidcCameraId> Enumerate() = 0;                   // dc1394_camera_enumerate
+  virtual ~IidcBus() = default;                                          // dc1394_free
+  virtual std::vector<IidcCameraId> Enumerate() = 0;                     // dc1394_camera_enumerate
   virtual std::unique_ptr<IidcDevice> Open(const IidcCameraId& id) = 0;  // dc1394_camera_new_unit
 };
 

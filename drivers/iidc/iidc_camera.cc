@@ -4,117 +4,12 @@
 #include <cmath>
 
 #include "core/logging.h"
+#include "drivers/iidc/internal/text.h"
 
 namespace robotd::drivers {
-namespace {
 
-constexpr uint32_t kMaxFeatureValue = 0xFFF;  // IIDC feature value fields are 12 bits
-
-template <typename T, typename Name>
-std::string JoinNames(const std::vector<T>& items, Name name) {
-  std::string text;
-  for (const T& item : items) text += (text.empty() ? "" : ", ") + name(item);
-  return text.empty() ? "none" : text;
-}
-
-std::string ControlName(IidcControl control) {
-  switch (control) {
-    case IidcControl::kManual: return "manual";
-    case IidcControl::kAuto: return "auto";
-    case IidcControl::kOnePush: return "one_push";
-    case IidcControl::kOff: return "off";
-  }
-  return "unknown";
-}
-
-std::optional<uint64_t> ParseGuid(std::string text) {
-  if (text.rfind("0x", 0) == 0 || text.rfind("0X", 0) == 0) text = text.substr(2);
-  if (text.empty() || text.size() > 16) return std::nullopt;
-  uint64_t guid = 0;
-  for (char c : text) {
-    int digit = -1;
-    if (c >= '0' && c <= '9') digit = c - '0';
-    if (c >= 'a' && c <= 'f') digit = c - 'a' + 10;
-    if (c >= 'A' && c <= 'F') digit = c - 'A' + 10;
-    if (digit < 0) return std::nullopt;
-    guid = guid << 4 | static_cast<uint64_t>(digit);
-  }
-  return guid;
-}
-
-std::string FormatNumber(double value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%g", value);
-  return text;
-}
-
-}  // namespace
-
-IidcCameraOptions ReadIidcCameraOptions(ConfigSection section) {
-  IidcCameraOptions options;
-  if (section.Has("guid")) {
-    options.guid = ParseGuid(section.String("guid", ""));
-    if (!options.guid) section.Fail("guid", "must be up to 16 hex digits, e.g. \"0800460200060121\"");
-  }
-  std::vector<std::string> convertible;
-  for (const auto& d : IidcModes()) {
-    if (d.layout) convertible.push_back(d.name);
-  }
-  options.video_mode = *IidcModeByName(section.Choice("video_mode", Describe(options.video_mode).name, convertible));
-  const double rate_hz = section.Number("rate_hz", FramerateHz(options.framerate), 1.875, 240);
-  const auto rate = FramerateFromHz(rate_hz);
-  if (!rate) {
-    section.Fail("rate_hz", "IIDC rates are " + JoinNames(AllFramerates(), FramerateName) + " frames/s");
-  }
-  options.framerate = *rate;
-  options.iso_speed_mbps = static_cast<int>(section.Integer("iso_speed", options.iso_speed_mbps, 100, 3200));
-  static const std::vector<int> kIsoSpeeds = {100, 200, 400, 800, 1600, 3200};
-  if (std::find(kIsoSpeeds.begin(), kIsoSpeeds.end(), options.iso_speed_mbps) == kIsoSpeeds.end()) {
-    section.Fail("iso_speed", "must be 100, 200, 400, 800, 1600 or 3200 (Mbit/s)");
-  }
-  options.dma_buffers = static_cast<int>(section.Integer("dma_buffers", options.dma_buffers, 2, 64));
-  options.color = section.Choice("color", "bgr", {"bgr", "gray"}) == "gray" ? OutputColor::kGray : OutputColor::kBgr;
-  options.yuv_range = section.Choice("yuv_range", "full", {"full", "video"}) == "video" ? YuvRange::kVideo : YuvRange::kFull;
-  options.reset_camera_on_open = section.Bool("reset_camera_on_open", options.reset_camera_on_open);
-  options.allow_bus_reset = section.Bool("allow_bus_reset", options.allow_bus_reset);
-  options.stall_timeout = Seconds(section.Number("stall_timeout_s", options.stall_timeout.count(), 0.1, 60));
-  options.reconnect_interval =
-      Seconds(section.Number("reconnect_interval_s", options.reconnect_interval.count(), 0.1, 60));
-  options.timestamp_offset = Seconds(section.Number("timestamp_offset_s", options.timestamp_offset.count(), -1, 1));
-
-  ConfigSection features = section.Section("features");
-  for (IidcFeature feature : AllFeatures()) {
-    const std::string name = FeatureName(feature);
-    if (!features.Has(name)) continue;
-    ConfigSection table = features.Section(name);
-    IidcFeatureSetting setting;
-    setting.feature = feature;
-    const std::string control = table.Choice("control", "manual", {"manual", "auto", "one_push", "off"});
-    setting.control = control == "auto"       ? IidcControl::kAuto
-                      : control == "one_push" ? IidcControl::kOnePush
-                      : control == "off"      ? IidcControl::kOff
-                                              : IidcControl::kManual;
-    if (table.Has("value")) setting.value = static_cast<uint32_t>(table.Integer("value", 0, 0, kMaxFeatureValue));
-    if (table.Has("absolute")) setting.absolute = table.Number("absolute", 0, -1e9, 1e9);
-    if (table.Has("bu")) setting.bu = static_cast<uint32_t>(table.Integer("bu", 0, 0, kMaxFeatureValue));
-    if (table.Has("rv")) setting.rv = static_cast<uint32_t>(table.Integer("rv", 0, 0, kMaxFeatureValue));
-    const bool any_value = setting.value || setting.absolute || setting.bu || setting.rv;
-    if (setting.control != IidcControl::kManual) {
-      if (any_value) table.Fail("control", "a value is only used with control = \"manual\"");
-    } else if (feature == IidcFeature::kWhiteBalance) {
-      if (!setting.bu || !setting.rv || setting.value || setting.absolute) {
-        table.Fail(setting.bu ? "rv" : "bu", "manual white balance takes `bu` and `rv` (and nothing else)");
-      }
-    } else {
-      if (setting.bu || setting.rv) table.Fail(setting.bu ? "bu" : "rv", "only white_balance takes bu/rv");
-      if (setting.value.has_value() == setting.absolute.has_value()) {
-        table.Fail("value", "manual control takes exactly one of `value` (raw) or `absolute`");
-      }
-    }
-    options.features.push_back(setting);
-  }
-  return options;
-}
+using iidc_internal::FormatNumber;
+using iidc_internal::JoinNames;
 
 IidcCamera::IidcCamera(IidcCameraOptions options, BusFactory bus_factory, std::shared_ptr<Clock> clock)
     : options_(std::move(options)),
@@ -163,10 +58,12 @@ void IidcCamera::Connect() {
     if (ids.empty()) throw DriverError("iidc", "no IIDC camera on the IEEE-1394 bus");
     auto chosen = ids.begin();
     if (options_.guid) {
-      chosen = std::find_if(ids.begin(), ids.end(), [&](const IidcCameraId& id) { return id.guid == *options_.guid; });
+      chosen = std::find_if(ids.begin(), ids.end(),
+                            [&](const IidcCameraId& id) { return id.guid == *options_.guid; });
       if (chosen == ids.end()) {
-        throw DriverError("iidc", "no camera with GUID " + GuidText(*options_.guid) + "; found " +
-                                      JoinNames(ids, [](const IidcCameraId& id) { return GuidText(id.guid); }));
+        throw DriverError("iidc",
+                          "no camera with GUID " + GuidText(*options_.guid) + "; found " +
+                              JoinNames(ids, [](const IidcCameraId& id) { return GuidText(id.guid); }));
       }
     }
     device_ = bus_->Open(*chosen);
@@ -189,74 +86,6 @@ void IidcCamera::Connect() {
   health_.last_error.clear();
 }
 
-namespace {
-
-const IidcFeatureInfo* FindAvailable(const std::vector<IidcFeatureInfo>& features, IidcFeature id) {
-  for (const IidcFeatureInfo& f : features) {
-    if (f.id == id && f.available) return &f;
-  }
-  return nullptr;
-}
-
-// Throws unless the camera offers what `setting` asks, so that nothing is half applied.
-void Validate(const IidcFeatureSetting& setting, const std::vector<IidcFeatureInfo>& features,
-              const std::string& model) {
-  const std::string name = FeatureName(setting.feature);
-  const IidcFeatureInfo* info = FindAvailable(features, setting.feature);
-  if (info == nullptr) {
-    std::vector<IidcFeature> available;
-    for (const auto& f : features) {
-      if (f.available) available.push_back(f.id);
-    }
-    throw DriverError("iidc", "feature " + name + " is not available on " + model +
-                                  "; available: " + JoinNames(available, FeatureName));
-  }
-  auto offers = [&](IidcFeatureMode mode) {
-    return std::find(info->modes.begin(), info->modes.end(), mode) != info->modes.end();
-  };
-  const std::string modes = JoinNames(info->modes, FeatureModeName);
-  switch (setting.control) {
-    case IidcControl::kOff:
-      if (!info->on_off_capable) throw DriverError("iidc", "feature " + name + " cannot be switched off");
-      return;
-    case IidcControl::kAuto:
-      if (!offers(IidcFeatureMode::kAuto)) throw DriverError("iidc", name + " has no auto mode; modes: " + modes);
-      return;
-    case IidcControl::kOnePush:
-      if (!offers(IidcFeatureMode::kOnePushAuto)) {
-        throw DriverError("iidc", name + " has no one_push mode; modes: " + modes);
-      }
-      return;
-    case IidcControl::kManual: break;
-  }
-  // Cameras that list no modes still take values.
-  if (!info->modes.empty() && !offers(IidcFeatureMode::kManual)) {
-    throw DriverError("iidc", name + " has no manual mode; modes: " + modes);
-  }
-  const std::string range = "[" + std::to_string(info->min) + ", " + std::to_string(info->max) + "]";
-  auto check = [&](const char* what, uint32_t value) {
-    if (value < info->min || value > info->max) {
-      throw DriverError("iidc", name + " " + what + " " + std::to_string(value) + " is outside the camera's range " + range);
-    }
-  };
-  if (setting.feature == IidcFeature::kWhiteBalance && setting.bu && setting.rv) {
-    check("bu", *setting.bu);
-    check("rv", *setting.rv);
-  } else if (setting.absolute) {
-    if (!info->absolute_capable) throw DriverError("iidc", name + " has no absolute control; give a raw `value`");
-    if (*setting.absolute < info->absolute_min || *setting.absolute > info->absolute_max) {
-      throw DriverError("iidc", name + " absolute " + FormatNumber(*setting.absolute) + " is outside the camera's range [" +
-                                    FormatNumber(info->absolute_min) + ", " + FormatNumber(info->absolute_max) + "]");
-    }
-  } else if (setting.value) {
-    check("value", *setting.value);
-  } else {
-    throw DriverError("iidc", name + ": manual control needs a value");
-  }
-}
-
-}  // namespace
-
 void IidcCamera::Configure() {
   const std::string model = device_->Model();
   const IidcModeDescription& mode = Describe(options_.video_mode);
@@ -268,15 +97,15 @@ void IidcCamera::Configure() {
   }
   const std::vector<IidcFramerate> rates = device_->SupportedFramerates(options_.video_mode);
   if (std::find(rates.begin(), rates.end(), options_.framerate) == rates.end()) {
-    throw DriverError("iidc", FramerateName(options_.framerate) + " frames/s is not supported by " + model + " in " +
-                                  mode.name + "; supported: " + JoinNames(rates, FramerateName));
+    throw DriverError("iidc", FramerateName(options_.framerate) + " frames/s is not supported by " + model +
+                                  " in " + mode.name + "; supported: " + JoinNames(rates, FramerateName));
   }
   if (options_.iso_speed_mbps > 400 && !device_->BModeCapable()) {
     throw DriverError("iidc", "S" + std::to_string(options_.iso_speed_mbps) + " needs 1394b, which " + model +
                                   " does not offer; use iso_speed = 400");
   }
   const std::vector<IidcFeatureInfo> features = device_->Features();
-  for (const IidcFeatureSetting& setting : features_) Validate(setting, features, model);
+  for (const IidcFeatureSetting& setting : features_) ValidateFeatureSetting(setting, features, model);
   {
     std::lock_guard status(status_mutex_);
     feature_info_ = features;
@@ -302,7 +131,7 @@ void IidcCamera::ApplyFeature(const IidcFeatureSetting& setting) {
     std::lock_guard status(status_mutex_);
     features = feature_info_;
   }
-  const IidcFeatureInfo* info = FindAvailable(features, setting.feature);
+  const IidcFeatureInfo* info = FindAvailableFeature(features, setting.feature);
   if (info == nullptr) return;  // Validate ran first
   if (setting.control == IidcControl::kOff) {
     device_->SetFeaturePower(setting.feature, false);
@@ -310,9 +139,14 @@ void IidcCamera::ApplyFeature(const IidcFeatureSetting& setting) {
   }
   if (info->on_off_capable) device_->SetFeaturePower(setting.feature, true);
   switch (setting.control) {
-    case IidcControl::kAuto: device_->SetFeatureMode(setting.feature, IidcFeatureMode::kAuto); return;
-    case IidcControl::kOnePush: device_->SetFeatureMode(setting.feature, IidcFeatureMode::kOnePushAuto); return;
-    default: break;
+    case IidcControl::kAuto:
+      device_->SetFeatureMode(setting.feature, IidcFeatureMode::kAuto);
+      return;
+    case IidcControl::kOnePush:
+      device_->SetFeatureMode(setting.feature, IidcFeatureMode::kOnePushAuto);
+      return;
+    default:
+      break;
   }
   if (!info->modes.empty()) device_->SetFeatureMode(setting.feature, IidcFeatureMode::kManual);
   if (setting.absolute) {
@@ -350,8 +184,8 @@ void IidcCamera::StartCapture() {
       device_->CaptureSetup(options_.dma_buffers);
     } catch (const IidcError& second) {
       if (!options_.allow_bus_reset) {
-        throw DriverError("iidc", std::string("capture setup failed after releasing ISO resources (") + second.what() +
-                                      "); allow_bus_reset is off");
+        throw DriverError("iidc", std::string("capture setup failed after releasing ISO resources (") +
+                                      second.what() + "); allow_bus_reset is off");
       }
       log->warn("capture setup failed again ({}); resetting the IEEE-1394 bus", second.what());
       device_->ResetBus();
@@ -360,8 +194,9 @@ void IidcCamera::StartCapture() {
       try {
         device_->CaptureSetup(options_.dma_buffers);
       } catch (const IidcError& third) {
-        throw DriverError("iidc", std::string("capture setup failed after releasing ISO resources and a bus reset: ") +
-                                      third.what());
+        throw DriverError(
+            "iidc", std::string("capture setup failed after releasing ISO resources and a bus reset: ") +
+                        third.what());
       }
     }
   }
@@ -398,7 +233,8 @@ void IidcCamera::Fail(const std::string& what) {
   Disconnect();
   bus_.reset();
   last_attempt_ = clock_->Now();
-  Logger("iidc")->error("camera lost: {}; reconnecting every {} s", what, options_.reconnect_interval.count());
+  Logger("iidc")->error("camera lost: {}; reconnecting every {} s", what,
+                        options_.reconnect_interval.count());
   {
     std::lock_guard status(status_mutex_);
     health_.connected = false;
@@ -490,13 +326,14 @@ Frame IidcCamera::ToFrame(const IidcRawFrame& raw, uint32_t drained) {
   // The driver stamps the frame (Unix µs) when it lands in the ring; carry its age over to our clock.
   const Seconds now = clock_->Now();
   const uint64_t unix_now = device_->UnixTimeMicros();
-  const double age_s = unix_now > raw.timestamp_us ? static_cast<double>(unix_now - raw.timestamp_us) * 1e-6 : 0.0;
+  const double age_s =
+      unix_now > raw.timestamp_us ? static_cast<double>(unix_now - raw.timestamp_us) * 1e-6 : 0.0;
   frame.timestamp = now - Seconds(age_s) + options_.timestamp_offset;
   // Frames the ring overwrote while nobody grabbed show as a gap in the driver's timestamps.
   uint64_t produced = drained + 1;
   if (!first_frame_ && raw.timestamp_us > last_timestamp_us_) {
-    const double periods = static_cast<double>(raw.timestamp_us - last_timestamp_us_) * 1e-6 *
-                           FramerateHz(options_.framerate);
+    const double periods =
+        static_cast<double>(raw.timestamp_us - last_timestamp_us_) * 1e-6 * FramerateHz(options_.framerate);
     produced = std::max<uint64_t>(produced, static_cast<uint64_t>(std::llround(periods)));
   }
   sequence_ += produced;
@@ -517,7 +354,7 @@ void IidcCamera::SetFeature(const IidcFeatureSetting& setting) {
       std::lock_guard status(status_mutex_);
       features = feature_info_;
     }
-    Validate(setting, features, device_->Model());
+    ValidateFeatureSetting(setting, features, device_->Model());
     try {
       ApplyFeature(setting);
     } catch (const IidcError& e) {

@@ -17,34 +17,24 @@
 #include "core/config_reader.h"
 #include "drivers/camera.h"
 #include "drivers/iidc/iidc_bus.h"
+#include "drivers/iidc/iidc_features.h"
 
 namespace robotd::drivers {
 
-enum class IidcControl { kManual, kAuto, kOnePush, kOff };
-
-// What the configuration asks of one camera feature.
-struct IidcFeatureSetting {
-  IidcFeature feature = IidcFeature::kShutter;
-  IidcControl control = IidcControl::kManual;
-  std::optional<uint32_t> value;     // manual: the raw register value, within the camera's min..max
-  std::optional<double> absolute;    // manual: absolute units (s for shutter, dB for gain), if supported
-  std::optional<uint32_t> bu, rv;    // manual white balance: the B/U and R/V values
-};
-
 struct IidcCameraOptions {
-  std::optional<uint64_t> guid;            // the camera to use; nullopt = the first one found
+  std::optional<uint64_t> guid;  // the camera to use; nullopt = the first one found
   IidcVideoMode video_mode = IidcVideoMode::k640x480Yuv422;  // DFW-VL500: 640x480 YUV422 (UYVY)
   IidcFramerate framerate = IidcFramerate::k30;              // DFW-VL500 at its full 30 frames/s
-  int iso_speed_mbps = 400;                // S400; above 400 needs 1394b, which a DFW-VL500 (1394a) lacks
-  int dma_buffers = 4;                     // DMA ring size (libdc1394's example uses 4)
-  OutputColor color = OutputColor::kBgr;   // what Frame::image holds
-  YuvRange yuv_range = YuvRange::kFull;    // IIDC YUV is full range, as libdc1394's conversions take it
-  bool reset_camera_on_open = false;       // dc1394_camera_reset at open (camera1394: off by default)
-  bool allow_bus_reset = true;             // last resort when ISO resources cannot be had
-  Seconds bus_reset_settle{1.0};           // wait after a bus reset (ICL's DCDevice waits 1 s)
-  Seconds stall_timeout{2.0};              // no frame for this long while streaming: the camera is lost
-  Seconds reconnect_interval{1.0};         // reopen attempts at 1 Hz (camera1394)
-  Seconds timestamp_offset{0};             // added to the driver's timestamps (camera1394 time_offset)
+  int iso_speed_mbps = 400;                  // S400; above 400 needs 1394b, which a DFW-VL500 (1394a) lacks
+  int dma_buffers = 4;                       // DMA ring size (libdc1394's example uses 4)
+  OutputColor color = OutputColor::kBgr;     // what Frame::image holds
+  YuvRange yuv_range = YuvRange::kFull;      // IIDC YUV is full range, as libdc1394's conversions take it
+  bool reset_camera_on_open = false;         // dc1394_camera_reset at open (camera1394: off by default)
+  bool allow_bus_reset = true;               // last resort when ISO resources cannot be had
+  Seconds bus_reset_settle{1.0};             // wait after a bus reset (ICL's DCDevice waits 1 s)
+  Seconds stall_timeout{2.0};                // no frame for this long while streaming: the camera is lost
+  Seconds reconnect_interval{1.0};           // reopen attempts at 1 Hz (camera1394)
+  Seconds timestamp_offset{0};               // added to the driver's timestamps (camera1394 time_offset)
   std::vector<IidcFeatureSetting> features;  // applied in order at every (re)open
 };
 
@@ -94,9 +84,9 @@ class IidcCamera final : public Camera {
   std::mutex device_mutex_;
   std::unique_ptr<IidcBus> bus_;
   std::unique_ptr<IidcDevice> device_;
-  bool wanted_open_ = false;      // between Open and Close
-  Seconds last_attempt_{-1e9};    // last (re)connect attempt
-  Seconds last_frame_time_{0};    // clock time of the last frame (or of the connect)
+  bool wanted_open_ = false;    // between Open and Close
+  Seconds last_attempt_{-1e9};  // last (re)connect attempt
+  Seconds last_frame_time_{0};  // clock time of the last frame (or of the connect)
   uint64_t last_timestamp_us_ = 0;
   bool first_frame_ = true;
   uint64_t sequence_ = 0;

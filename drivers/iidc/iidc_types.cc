@@ -94,15 +94,16 @@ std::string FramerateName(IidcFramerate rate) {
 
 namespace {
 const char* const kFeatureNames[] = {
-    "brightness", "exposure", "sharpness",    "white_balance", "hue",         "saturation",
-    "gamma",      "shutter",  "gain",         "iris",          "focus",       "temperature",
-    "trigger",    "trigger_delay", "white_shading", "frame_rate", "zoom",     "pan",
-    "tilt",       "optical_filter", "capture_size", "capture_quality"};
+    "brightness", "exposure",       "sharpness",     "white_balance",  "hue",   "saturation",
+    "gamma",      "shutter",        "gain",          "iris",           "focus", "temperature",
+    "trigger",    "trigger_delay",  "white_shading", "frame_rate",     "zoom",  "pan",
+    "tilt",       "optical_filter", "capture_size",  "capture_quality"};
 }  // namespace
 
 std::vector<IidcFeature> AllFeatures() {
   std::vector<IidcFeature> features;
-  for (int f = static_cast<int>(IidcFeature::kBrightness); f <= static_cast<int>(IidcFeature::kCaptureQuality); ++f) {
+  for (int f = static_cast<int>(IidcFeature::kBrightness);
+       f <= static_cast<int>(IidcFeature::kCaptureQuality); ++f) {
     features.push_back(static_cast<IidcFeature>(f));
   }
   return features;
@@ -121,9 +122,12 @@ std::optional<IidcFeature> FeatureByName(const std::string& name) {
 
 std::string FeatureModeName(IidcFeatureMode mode) {
   switch (mode) {
-    case IidcFeatureMode::kManual: return "manual";
-    case IidcFeatureMode::kAuto: return "auto";
-    case IidcFeatureMode::kOnePushAuto: return "one_push";
+    case IidcFeatureMode::kManual:
+      return "manual";
+    case IidcFeatureMode::kAuto:
+      return "auto";
+    case IidcFeatureMode::kOnePushAuto:
+      return "one_push";
   }
   return "unknown";
 }

@@ -79,8 +79,8 @@ enum class IidcFeatureMode : int { kManual = 736, kAuto, kOnePushAuto };
 
 struct IidcModeDescription {
   IidcVideoMode mode;
-  std::string name;                   // config name, e.g. "640x480_yuv422"
-  int width_px = 0;                   // 0 for Format_7 / EXIF (size set elsewhere)
+  std::string name;  // config name, e.g. "640x480_yuv422"
+  int width_px = 0;  // 0 for Format_7 / EXIF (size set elsewhere)
   int height_px = 0;
   std::optional<PixelLayout> layout;  // nullopt when the driver cannot convert it
 };
@@ -94,12 +94,12 @@ std::vector<std::string> IidcModeNames();
 double FramerateHz(IidcFramerate rate);
 std::optional<IidcFramerate> FramerateFromHz(double hz);  // exact IIDC rates only
 std::vector<IidcFramerate> AllFramerates();
-std::string FramerateName(IidcFramerate rate);            // "30", "7.5", "1.875"
+std::string FramerateName(IidcFramerate rate);  // "30", "7.5", "1.875"
 
-std::string FeatureName(IidcFeature feature);             // config name, e.g. "white_balance"
+std::string FeatureName(IidcFeature feature);  // config name, e.g. "white_balance"
 std::optional<IidcFeature> FeatureByName(const std::string& name);
 std::vector<IidcFeature> AllFeatures();
-std::string FeatureModeName(IidcFeatureMode mode);        // "manual", "auto", "one_push"
+std::string FeatureModeName(IidcFeatureMode mode);  // "manual", "auto", "one_push"
 
 // The camera's description of one feature (dc1394feature_info_t, the fields we use).
 struct IidcFeatureInfo {

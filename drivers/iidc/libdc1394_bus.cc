@@ -1,6 +1,7 @@
 // The real IIDC seam: each method forwards to one libdc1394 v2 call and turns its error code into
 // an IidcError. Sequence and API facts: libdc1394's grab_color_image.c example, capture.h, iso.h,
 // video.h.
+#include <dc1394/dc1394.h>
 #include <poll.h>
 
 #include <algorithm>
@@ -8,8 +9,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
-
-#include <dc1394/dc1394.h>
 
 #include "core/logging.h"
 #include "drivers/iidc/iidc_bus.h"
@@ -37,13 +36,20 @@ dc1394switch_t Switch(bool on) { return on ? DC1394_ON : DC1394_OFF; }
 
 dc1394speed_t IsoSpeed(int mbps) {
   switch (mbps) {
-    case 100: return DC1394_ISO_SPEED_100;
-    case 200: return DC1394_ISO_SPEED_200;
-    case 400: return DC1394_ISO_SPEED_400;
-    case 800: return DC1394_ISO_SPEED_800;
-    case 1600: return DC1394_ISO_SPEED_1600;
-    case 3200: return DC1394_ISO_SPEED_3200;
-    default: break;
+    case 100:
+      return DC1394_ISO_SPEED_100;
+    case 200:
+      return DC1394_ISO_SPEED_200;
+    case 400:
+      return DC1394_ISO_SPEED_400;
+    case 800:
+      return DC1394_ISO_SPEED_800;
+    case 1600:
+      return DC1394_ISO_SPEED_1600;
+    case 3200:
+      return DC1394_ISO_SPEED_3200;
+    default:
+      break;
   }
   throw IidcError("dc1394_video_set_iso_speed", DC1394_INVALID_ISO_SPEED,
                   "no IIDC speed of " + std::to_string(mbps) + " Mbit/s");
@@ -84,7 +90,8 @@ class Libdc1394Device final : public IidcDevice {
     Check(dc1394_video_get_supported_framerates(camera_, static_cast<dc1394video_mode_t>(mode), &rates),
           "dc1394_video_get_supported_framerates");
     std::vector<IidcFramerate> result;
-    for (uint32_t i = 0; i < rates.num; ++i) result.push_back(static_cast<IidcFramerate>(rates.framerates[i]));
+    for (uint32_t i = 0; i < rates.num; ++i)
+      result.push_back(static_cast<IidcFramerate>(rates.framerates[i]));
     return result;
   }
 
@@ -98,7 +105,8 @@ class Libdc1394Device final : public IidcDevice {
       info.available = f.available == DC1394_TRUE;
       info.on_off_capable = f.on_off_capable == DC1394_TRUE;
       info.is_on = f.is_on == DC1394_ON;
-      for (uint32_t m = 0; m < f.modes.num; ++m) info.modes.push_back(static_cast<IidcFeatureMode>(f.modes.modes[m]));
+      for (uint32_t m = 0; m < f.modes.num; ++m)
+        info.modes.push_back(static_cast<IidcFeatureMode>(f.modes.modes[m]));
       info.current_mode = static_cast<IidcFeatureMode>(f.current_mode);
       info.min = f.min;
       info.max = f.max;
@@ -117,7 +125,8 @@ class Libdc1394Device final : public IidcDevice {
 
   void ResetCamera() override { Check(dc1394_camera_reset(camera_), "dc1394_camera_reset"); }
   void SetOperationMode1394b(bool b_mode) override {
-    Check(dc1394_video_set_operation_mode(camera_, b_mode ? DC1394_OPERATION_MODE_1394B : DC1394_OPERATION_MODE_LEGACY),
+    Check(dc1394_video_set_operation_mode(
+              camera_, b_mode ? DC1394_OPERATION_MODE_1394B : DC1394_OPERATION_MODE_LEGACY),
           "dc1394_video_set_operation_mode");
   }
   void SetIsoSpeed(int mbps) override {
@@ -127,18 +136,21 @@ class Libdc1394Device final : public IidcDevice {
     Check(dc1394_video_set_mode(camera_, static_cast<dc1394video_mode_t>(mode)), "dc1394_video_set_mode");
   }
   void SetFramerate(IidcFramerate rate) override {
-    Check(dc1394_video_set_framerate(camera_, static_cast<dc1394framerate_t>(rate)), "dc1394_video_set_framerate");
+    Check(dc1394_video_set_framerate(camera_, static_cast<dc1394framerate_t>(rate)),
+          "dc1394_video_set_framerate");
   }
   void SetFeaturePower(IidcFeature feature, bool on) override {
     Check(dc1394_feature_set_power(camera_, static_cast<dc1394feature_t>(feature), Switch(on)),
           "dc1394_feature_set_power");
   }
   void SetFeatureMode(IidcFeature feature, IidcFeatureMode mode) override {
-    Check(dc1394_feature_set_mode(camera_, static_cast<dc1394feature_t>(feature), static_cast<dc1394feature_mode_t>(mode)),
+    Check(dc1394_feature_set_mode(camera_, static_cast<dc1394feature_t>(feature),
+                                  static_cast<dc1394feature_mode_t>(mode)),
           "dc1394_feature_set_mode");
   }
   void SetFeatureValue(IidcFeature feature, uint32_t value) override {
-    Check(dc1394_feature_set_value(camera_, static_cast<dc1394feature_t>(feature), value), "dc1394_feature_set_value");
+    Check(dc1394_feature_set_value(camera_, static_cast<dc1394feature_t>(feature), value),
+          "dc1394_feature_set_value");
   }
   void SetWhiteBalance(uint32_t bu, uint32_t rv) override {
     Check(dc1394_feature_whitebalance_set_value(camera_, bu, rv), "dc1394_feature_whitebalance_set_value");
@@ -148,7 +160,8 @@ class Libdc1394Device final : public IidcDevice {
           "dc1394_feature_set_absolute_control");
   }
   void SetAbsoluteValue(IidcFeature feature, double value) override {
-    Check(dc1394_feature_set_absolute_value(camera_, static_cast<dc1394feature_t>(feature), static_cast<float>(value)),
+    Check(dc1394_feature_set_absolute_value(camera_, static_cast<dc1394feature_t>(feature),
+                                            static_cast<float>(value)),
           "dc1394_feature_set_absolute_value");
   }
 
@@ -182,7 +195,8 @@ class Libdc1394Device final : public IidcDevice {
   bool WaitForFrame(Seconds timeout) override {
     pollfd descriptor{};
     descriptor.fd = dc1394_capture_get_fileno(camera_);
-    if (descriptor.fd < 0) throw IidcError("dc1394_capture_get_fileno", DC1394_CAPTURE_IS_NOT_SET, "no capture descriptor");
+    if (descriptor.fd < 0)
+      throw IidcError("dc1394_capture_get_fileno", DC1394_CAPTURE_IS_NOT_SET, "no capture descriptor");
     descriptor.events = POLLIN;
     const int timeout_ms = std::max(0, static_cast<int>(std::ceil(timeout.count() * 1000)));
     const int ready = poll(&descriptor, 1, timeout_ms);
@@ -214,13 +228,14 @@ class Libdc1394Device final : public IidcDevice {
   }
 
   void Enqueue(const IidcRawFrame& frame) override {
-    Check(dc1394_capture_enqueue(camera_, static_cast<dc1394video_frame_t*>(frame.handle)), "dc1394_capture_enqueue");
+    Check(dc1394_capture_enqueue(camera_, static_cast<dc1394video_frame_t*>(frame.handle)),
+          "dc1394_capture_enqueue");
   }
 
   uint64_t UnixTimeMicros() const override {
-    return static_cast<uint64_t>(
-        std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
-            .count());
+    return static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
+                                     std::chrono::system_clock::now().time_since_epoch())
+                                     .count());
   }
 
  private:
@@ -236,7 +251,8 @@ class Libdc1394Bus final : public IidcBus {
     }
     context_ = dc1394_new();
     if (context_ == nullptr) {
-      throw DriverError("iidc", "dc1394_new failed: no IEEE-1394 stack, or no permission on /dev/fw* (or /dev/raw1394)");
+      throw DriverError(
+          "iidc", "dc1394_new failed: no IEEE-1394 stack, or no permission on /dev/fw* (or /dev/raw1394)");
     }
   }
   ~Libdc1394Bus() override { dc1394_free(context_); }
@@ -245,7 +261,8 @@ class Libdc1394Bus final : public IidcBus {
     dc1394camera_list_t* list = nullptr;
     Check(dc1394_camera_enumerate(context_, &list), "dc1394_camera_enumerate");
     std::vector<IidcCameraId> ids;
-    for (uint32_t i = 0; i < list->num; ++i) ids.push_back(IidcCameraId{list->ids[i].guid, list->ids[i].unit});
+    for (uint32_t i = 0; i < list->num; ++i)
+      ids.push_back(IidcCameraId{list->ids[i].guid, list->ids[i].unit});
     dc1394_camera_free_list(list);
     return ids;
   }

@@ -8,7 +8,6 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -26,12 +25,18 @@ const std::vector<V4l2PixelFormat>& AllPixelFormats() {
 
 std::optional<PixelLayout> LayoutOf(V4l2PixelFormat format) {
   switch (format) {
-    case V4l2PixelFormat::kYuyv: return PixelLayout::kYuyv;
-    case V4l2PixelFormat::kUyvy: return PixelLayout::kUyvy;
-    case V4l2PixelFormat::kGrey: return PixelLayout::kGray8;
-    case V4l2PixelFormat::kRgb24: return PixelLayout::kRgb24;
-    case V4l2PixelFormat::kBgr24: return PixelLayout::kBgr24;
-    case V4l2PixelFormat::kMjpeg: return std::nullopt;  // compressed: decoded with OpenCV
+    case V4l2PixelFormat::kYuyv:
+      return PixelLayout::kYuyv;
+    case V4l2PixelFormat::kUyvy:
+      return PixelLayout::kUyvy;
+    case V4l2PixelFormat::kGrey:
+      return PixelLayout::kGray8;
+    case V4l2PixelFormat::kRgb24:
+      return PixelLayout::kRgb24;
+    case V4l2PixelFormat::kBgr24:
+      return PixelLayout::kBgr24;
+    case V4l2PixelFormat::kMjpeg:
+      return std::nullopt;  // compressed: decoded with OpenCV
   }
   return std::nullopt;
 }
@@ -42,24 +47,36 @@ std::string ErrnoText(int error) { return std::strerror(error); }
 
 uint32_t FourCc(V4l2PixelFormat format) {
   switch (format) {
-    case V4l2PixelFormat::kYuyv: return V4L2_PIX_FMT_YUYV;
-    case V4l2PixelFormat::kUyvy: return V4L2_PIX_FMT_UYVY;
-    case V4l2PixelFormat::kGrey: return V4L2_PIX_FMT_GREY;
-    case V4l2PixelFormat::kRgb24: return V4L2_PIX_FMT_RGB24;
-    case V4l2PixelFormat::kBgr24: return V4L2_PIX_FMT_BGR24;
-    case V4l2PixelFormat::kMjpeg: return V4L2_PIX_FMT_MJPEG;
+    case V4l2PixelFormat::kYuyv:
+      return V4L2_PIX_FMT_YUYV;
+    case V4l2PixelFormat::kUyvy:
+      return V4L2_PIX_FMT_UYVY;
+    case V4l2PixelFormat::kGrey:
+      return V4L2_PIX_FMT_GREY;
+    case V4l2PixelFormat::kRgb24:
+      return V4L2_PIX_FMT_RGB24;
+    case V4l2PixelFormat::kBgr24:
+      return V4L2_PIX_FMT_BGR24;
+    case V4l2PixelFormat::kMjpeg:
+      return V4L2_PIX_FMT_MJPEG;
   }
   return 0;
 }
 
 std::string PixelFormatName(V4l2PixelFormat format) {
   switch (format) {
-    case V4l2PixelFormat::kYuyv: return "yuyv";
-    case V4l2PixelFormat::kUyvy: return "uyvy";
-    case V4l2PixelFormat::kGrey: return "grey";
-    case V4l2PixelFormat::kRgb24: return "rgb24";
-    case V4l2PixelFormat::kBgr24: return "bgr24";
-    case V4l2PixelFormat::kMjpeg: return "mjpeg";
+    case V4l2PixelFormat::kYuyv:
+      return "yuyv";
+    case V4l2PixelFormat::kUyvy:
+      return "uyvy";
+    case V4l2PixelFormat::kGrey:
+      return "grey";
+    case V4l2PixelFormat::kRgb24:
+      return "rgb24";
+    case V4l2PixelFormat::kBgr24:
+      return "bgr24";
+    case V4l2PixelFormat::kMjpeg:
+      return "mjpeg";
   }
   return "unknown";
 }
@@ -86,15 +103,17 @@ V4l2CameraOptions ReadV4l2CameraOptions(ConfigSection section) {
   for (V4l2PixelFormat f : AllPixelFormats()) {
     if (PixelFormatName(f) == format) options.pixel_format = f;
   }
-  if (options.width_px % 2 != 0 && (options.pixel_format == V4l2PixelFormat::kYuyv ||
-                                    options.pixel_format == V4l2PixelFormat::kUyvy)) {
+  if (options.width_px % 2 != 0 &&
+      (options.pixel_format == V4l2PixelFormat::kYuyv || options.pixel_format == V4l2PixelFormat::kUyvy)) {
     section.Fail("width_px", "4:2:2 formats need an even width");
   }
   options.rate_hz = section.Number("rate_hz", options.rate_hz, 0, 1000);
   options.buffers = static_cast<int>(section.Integer("buffers", options.buffers, 2, 32));
   options.exact_size = section.Bool("exact_size", options.exact_size);
-  options.color = section.Choice("color", "bgr", {"bgr", "gray"}) == "gray" ? OutputColor::kGray : OutputColor::kBgr;
-  options.yuv_range = section.Choice("yuv_range", "video", {"video", "full"}) == "full" ? YuvRange::kFull : YuvRange::kVideo;
+  options.color =
+      section.Choice("color", "bgr", {"bgr", "gray"}) == "gray" ? OutputColor::kGray : OutputColor::kBgr;
+  options.yuv_range =
+      section.Choice("yuv_range", "video", {"video", "full"}) == "full" ? YuvRange::kFull : YuvRange::kVideo;
   options.use_libv4l2 = section.Bool("libv4l2", options.use_libv4l2);
   options.stall_timeout = Seconds(section.Number("stall_timeout_s", options.stall_timeout.count(), 0.1, 60));
   options.reconnect_interval =
@@ -102,7 +121,8 @@ V4l2CameraOptions ReadV4l2CameraOptions(ConfigSection section) {
   return options;
 }
 
-V4l2Camera::V4l2Camera(V4l2CameraOptions options, std::shared_ptr<V4l2Syscalls> syscalls, std::shared_ptr<Clock> clock)
+V4l2Camera::V4l2Camera(V4l2CameraOptions options, std::shared_ptr<V4l2Syscalls> syscalls,
+                       std::shared_ptr<Clock> clock)
     : options_(std::move(options)),
       sys_(std::move(syscalls)),
       clock_(std::move(clock)),
@@ -149,10 +169,12 @@ void V4l2Camera::Connect() {
   last_attempt_ = clock_->Now();
   try {
     fd_ = sys_->Open(options_.device, O_RDWR | O_NONBLOCK);
-    if (fd_ < 0) Throw(errno == ENOTTY ? "not a V4L2 device" : "cannot open: " + ErrnoText(errno));  // ENOTTY: libv4l2
+    if (fd_ < 0)
+      Throw(errno == ENOTTY ? "not a V4L2 device" : "cannot open: " + ErrnoText(errno));  // ENOTTY: libv4l2
     v4l2_capability capability{};
     if (Xioctl(VIDIOC_QUERYCAP, &capability) == -1) {
-      Throw(errno == EINVAL || errno == ENOTTY ? "not a V4L2 device" : "VIDIOC_QUERYCAP: " + ErrnoText(errno));
+      Throw(errno == EINVAL || errno == ENOTTY ? "not a V4L2 device"
+                                               : "VIDIOC_QUERYCAP: " + ErrnoText(errno));
     }
     const uint32_t caps = (capability.capabilities & V4L2_CAP_DEVICE_CAPS) != 0 ? capability.device_caps
                                                                                 : capability.capabilities;
@@ -211,13 +233,14 @@ void V4l2Camera::Negotiate() {
   height_px_ = static_cast<int>(format.fmt.pix.height);
   if (width_px_ != options_.width_px || height_px_ != options_.height_px) {
     const std::string message = "the driver adjusted " + std::to_string(options_.width_px) + "x" +
-                                std::to_string(options_.height_px) + " to " + std::to_string(width_px_) + "x" +
-                                std::to_string(height_px_);
+                                std::to_string(options_.height_px) + " to " + std::to_string(width_px_) +
+                                "x" + std::to_string(height_px_);
     if (options_.exact_size) Throw(message + " (exact_size is set)");
     Logger("v4l2")->warn("{}: {}", name_, message);
   }
   const auto layout = LayoutOf(options_.pixel_format);
-  if (layout && width_px_ % WidthMultiple(*layout) != 0) Throw("the driver chose an odd width for a 4:2:2 format");
+  if (layout && width_px_ % WidthMultiple(*layout) != 0)
+    Throw("the driver chose an odd width for a 4:2:2 format");
   bytes_per_line_ = format.fmt.pix.bytesperline;
   if (layout && bytes_per_line_ < PackedLineBytes(*layout, width_px_)) {
     bytes_per_line_ = static_cast<uint32_t>(PackedLineBytes(*layout, width_px_));  // buggy drivers report 0
@@ -226,20 +249,23 @@ void V4l2Camera::Negotiate() {
   rate_hz_ = options_.rate_hz;
   v4l2_streamparm parameters{};
   parameters.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-  if (Xioctl(VIDIOC_G_PARM, &parameters) == -1 || (parameters.parm.capture.capability & V4L2_CAP_TIMEPERFRAME) == 0) {
+  if (Xioctl(VIDIOC_G_PARM, &parameters) == -1 ||
+      (parameters.parm.capture.capability & V4L2_CAP_TIMEPERFRAME) == 0) {
     if (options_.rate_hz > 0) Logger("v4l2")->warn("{}: the driver cannot set the frame rate", name_);
     return;
   }
   if (options_.rate_hz > 0) {
     parameters.parm.capture.timeperframe.numerator = 1000;
-    parameters.parm.capture.timeperframe.denominator = static_cast<uint32_t>(std::lround(options_.rate_hz * 1000));
+    parameters.parm.capture.timeperframe.denominator =
+        static_cast<uint32_t>(std::lround(options_.rate_hz * 1000));
     if (Xioctl(VIDIOC_S_PARM, &parameters) == -1) Throw("VIDIOC_S_PARM: " + ErrnoText(errno));
   }
   const v4l2_fract period = parameters.parm.capture.timeperframe;
   if (period.numerator != 0 && period.denominator != 0) {
     rate_hz_ = static_cast<double>(period.denominator) / period.numerator;
     if (options_.rate_hz > 0 && std::abs(rate_hz_ - options_.rate_hz) > 0.01 * options_.rate_hz) {
-      Logger("v4l2")->warn("{}: asked for {} frames/s, the driver gives {}", name_, options_.rate_hz, rate_hz_);
+      Logger("v4l2")->warn("{}: asked for {} frames/s, the driver gives {}", name_, options_.rate_hz,
+                           rate_hz_);
     }
   }
 }
@@ -250,10 +276,12 @@ void V4l2Camera::MapBuffers() {
   request.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   request.memory = V4L2_MEMORY_MMAP;
   if (Xioctl(VIDIOC_REQBUFS, &request) == -1) {
-    Throw(errno == EINVAL ? "the driver does not support mmap streaming" : "VIDIOC_REQBUFS: " + ErrnoText(errno));
+    Throw(errno == EINVAL ? "the driver does not support mmap streaming"
+                          : "VIDIOC_REQBUFS: " + ErrnoText(errno));
   }
   // The driver may grant fewer or more than asked: use its count.
-  if (request.count < 2) Throw("the driver granted " + std::to_string(request.count) + " buffers; 2 are needed");
+  if (request.count < 2)
+    Throw("the driver granted " + std::to_string(request.count) + " buffers; 2 are needed");
   for (uint32_t index = 0; index < request.count; ++index) {
     v4l2_buffer buffer{};
     buffer.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
@@ -297,7 +325,8 @@ void V4l2Camera::Disconnect() {
 void V4l2Camera::Fail(const std::string& what) {
   Disconnect();
   last_attempt_ = clock_->Now();
-  Logger("v4l2")->error("{}: camera lost: {}; reconnecting every {} s", name_, what, options_.reconnect_interval.count());
+  Logger("v4l2")->error("{}: camera lost: {}; reconnecting every {} s", name_, what,
+                        options_.reconnect_interval.count());
   {
     std::lock_guard status(status_mutex_);
     health_.connected = false;
@@ -338,7 +367,8 @@ bool V4l2Camera::Dequeue(v4l2_buffer* buffer) {
   buffer->type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   buffer->memory = V4L2_MEMORY_MMAP;
   if (Xioctl(VIDIOC_DQBUF, buffer) == 0) {
-    if (buffer->index >= buffers_.size()) Fail("the driver returned buffer index " + std::to_string(buffer->index));
+    if (buffer->index >= buffers_.size())
+      Fail("the driver returned buffer index " + std::to_string(buffer->index));
     return true;
   }
   // EAGAIN: nothing ready yet. EIO: a transient capture error the kernel example ignores.
@@ -352,20 +382,23 @@ void V4l2Camera::Requeue(v4l2_buffer* buffer) {
 
 cv::Mat V4l2Camera::Decode(const v4l2_buffer& buffer) const {
   const auto* data = static_cast<const uint8_t*>(buffers_[buffer.index].start);
-  const size_t used = buffer.bytesused != 0 ? std::min<size_t>(buffer.bytesused, buffers_[buffer.index].length)
-                                            : buffers_[buffer.index].length;
+  const size_t used = buffer.bytesused != 0
+                          ? std::min<size_t>(buffer.bytesused, buffers_[buffer.index].length)
+                          : buffers_[buffer.index].length;
   if (options_.pixel_format == V4l2PixelFormat::kMjpeg) {
     const cv::Mat encoded(1, static_cast<int>(used), CV_8UC1, const_cast<uint8_t*>(data));
     try {
-      return cv::imdecode(encoded, options_.color == OutputColor::kGray ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR);
+      return cv::imdecode(encoded,
+                          options_.color == OutputColor::kGray ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR);
     } catch (const cv::Exception& e) {
       Logger("v4l2")->debug("{}: dropping an undecodable MJPEG frame: {}", name_, e.what());
       return cv::Mat();
     }
   }
   try {
-    return ConvertToImage(RawImage{data, used, width_px_, height_px_, bytes_per_line_, *LayoutOf(options_.pixel_format)},
-                          options_.color, options_.yuv_range);
+    return ConvertToImage(
+        RawImage{data, used, width_px_, height_px_, bytes_per_line_, *LayoutOf(options_.pixel_format)},
+        options_.color, options_.yuv_range);
   } catch (const ImageConversionError& e) {
     Logger("v4l2")->debug("{}: dropping a short frame: {}", name_, e.what());
     return cv::Mat();
@@ -407,8 +440,8 @@ std::optional<Frame> V4l2Camera::GrabStreaming(Seconds timeout) {
         Fail("no frame for " + std::to_string((now - last_frame_time_).count()) + " s");
       }
       if (now >= deadline) return std::nullopt;
-      const int ready = sys_->WaitReadable(fd_, std::min(deadline, last_frame_time_ + options_.stall_timeout) - now +
-                                                    Seconds(1e-3));
+      const int ready = sys_->WaitReadable(
+          fd_, std::min(deadline, last_frame_time_ + options_.stall_timeout) - now + Seconds(1e-3));
       if (ready == -1 && errno != EINTR) Fail("select: " + ErrnoText(errno));
       continue;
     }

@@ -20,23 +20,23 @@ struct v4l2_buffer;  // <linux/videodev2.h>
 namespace robotd::drivers {
 
 enum class V4l2PixelFormat { kYuyv, kUyvy, kGrey, kRgb24, kBgr24, kMjpeg };
-uint32_t FourCc(V4l2PixelFormat format);          // V4L2_PIX_FMT_*
+uint32_t FourCc(V4l2PixelFormat format);              // V4L2_PIX_FMT_*
 std::string PixelFormatName(V4l2PixelFormat format);  // config name: "yuyv", "mjpeg", ...
-std::string FourCcText(uint32_t fourcc);          // "YUYV"
+std::string FourCcText(uint32_t fourcc);              // "YUYV"
 
 struct V4l2CameraOptions {
   std::string device = "/dev/video0";
-  int width_px = 640;                              // thesis setup: 640x480
+  int width_px = 640;  // thesis setup: 640x480
   int height_px = 480;
   V4l2PixelFormat pixel_format = V4l2PixelFormat::kYuyv;  // what nearly every UVC camera offers
-  double rate_hz = 30;                             // requested with VIDIOC_S_PARM; 0 = the driver's choice
-  int buffers = 4;                                 // requested; the driver may grant more or fewer
-  bool exact_size = false;                         // fail (rather than warn) when the driver adjusts the size
+  double rate_hz = 30;      // requested with VIDIOC_S_PARM; 0 = the driver's choice
+  int buffers = 4;          // requested; the driver may grant more or fewer
+  bool exact_size = false;  // fail (rather than warn) when the driver adjusts the size
   OutputColor color = OutputColor::kBgr;
-  YuvRange yuv_range = YuvRange::kVideo;           // V4L2's default YCbCr quantization is limited range
-  bool use_libv4l2 = false;                        // go through libv4l2 (user-space format conversion)
-  Seconds stall_timeout{2.0};                      // no frame for this long while streaming: the camera is lost
-  Seconds reconnect_interval{1.0};                 // reopen attempts at 1 Hz
+  YuvRange yuv_range = YuvRange::kVideo;  // V4L2's default YCbCr quantization is limited range
+  bool use_libv4l2 = false;               // go through libv4l2 (user-space format conversion)
+  Seconds stall_timeout{2.0};             // no frame for this long while streaming: the camera is lost
+  Seconds reconnect_interval{1.0};        // reopen attempts at 1 Hz
 };
 
 // Keys: device, width_px, height_px, pixel_format ("yuyv"|"uyvy"|"grey"|"rgb24"|"bgr24"|"mjpeg"),

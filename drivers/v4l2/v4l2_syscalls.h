@@ -13,8 +13,8 @@ namespace robotd::drivers {
 class V4l2Syscalls {
  public:
   virtual ~V4l2Syscalls() = default;
-  virtual int Open(const std::string& path, int flags) = 0;            // open(2): fd or -1
-  virtual int Close(int fd) = 0;                                        // close(2)
+  virtual int Open(const std::string& path, int flags) = 0;              // open(2): fd or -1
+  virtual int Close(int fd) = 0;                                         // close(2)
   virtual int Ioctl(int fd, unsigned long request, void* argument) = 0;  // ioctl(2): -1 and errno
   // mmap(2) of a capture buffer (PROT_READ | PROT_WRITE, MAP_SHARED): MAP_FAILED and errno.
   virtual void* Mmap(size_t length, int fd, int64_t offset) = 0;

@@ -4,10 +4,9 @@
 
 #include <atomic>
 #include <fstream>
-#include <thread>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
+#include <thread>
 
 #include "drivers/driver_set.h"
 
@@ -292,9 +291,11 @@ namespace {
 
 TEST(CameraFactoryTest, BuildsTheCameraDriversFromConfigWithoutTouchingDevices) {
   for (const std::string name : {"iidc", "v4l2", "file"}) {
-    EXPECT_NE(std::find(CameraDriverNames().begin(), CameraDriverNames().end(), name), CameraDriverNames().end());
+    EXPECT_NE(std::find(CameraDriverNames().begin(), CameraDriverNames().end(), name),
+              CameraDriverNames().end());
   }
-  auto file = ConfigDocument::Parse("[camera]\ndriver = \"file\"\npath = \"/no/such/dataset\"\n", "robotd.toml");
+  auto file =
+      ConfigDocument::Parse("[camera]\ndriver = \"file\"\npath = \"/no/such/dataset\"\n", "robotd.toml");
   EXPECT_EQ(MakeDrivers(file.Root()).camera->Kind(), "file");
   auto iidc = ConfigDocument::Parse("[camera]\ndriver = \"iidc\"\nrate_hz = 15\n", "robotd.toml");
   EXPECT_EQ(MakeDrivers(iidc.Root()).camera->Kind(), "iidc");

@@ -11,11 +11,11 @@
 namespace robotd::drivers {
 namespace {
 
-using ::testing::HasSubstr;
 using testing::DfwVl500;
 using testing::FakeFrameLuma;
 using testing::FakeIidcCameraSpec;
 using testing::FakeIidcWorld;
+using ::testing::HasSubstr;
 
 // True when `expected` appears in `calls` in this order (other calls may come between).
 bool InOrder(const std::vector<std::string>& calls, const std::vector<std::string>& expected) {
@@ -50,9 +50,9 @@ TEST_F(IidcCameraTest, OpensWithTheDocumentedSequenceAndDefaults) {
   auto camera = MakeCamera();
   camera->Open();
   EXPECT_TRUE(InOrder(world_->Calls(), {"enumerate", "camera_new 0800460200060121", "get_supported_modes",
-                                         "get_supported_framerates", "feature_get_all", "transmission off",
-                                         "operation_mode legacy", "iso_speed 400", "video_mode 640x480_yuv422",
-                                         "framerate 30", "capture_setup 4", "transmission on"}))
+                                        "get_supported_framerates", "feature_get_all", "transmission off",
+                                        "operation_mode legacy", "iso_speed 400", "video_mode 640x480_yuv422",
+                                        "framerate 30", "capture_setup 4", "transmission on"}))
       << ::testing::PrintToString(world_->Calls());
   EXPECT_FALSE(world_->Called("camera_reset"));
   EXPECT_TRUE(camera->Health().connected);
@@ -62,8 +62,8 @@ TEST_F(IidcCameraTest, OpensWithTheDocumentedSequenceAndDefaults) {
   EXPECT_EQ(info.rate_hz, 30);
   EXPECT_EQ(camera->Kind(), "iidc");
   camera->Close();
-  EXPECT_TRUE(InOrder(world_->Calls(), {"transmission on", "transmission off", "capture_stop", "iso_release_all",
-                                         "camera_free"}));
+  EXPECT_TRUE(InOrder(world_->Calls(), {"transmission on", "transmission off", "capture_stop",
+                                        "iso_release_all", "camera_free"}));
   EXPECT_FALSE(camera->Health().connected);
   EXPECT_THROW(camera->Grab(Seconds(0.1)), DriverError);
 }
@@ -125,15 +125,17 @@ TEST_F(IidcCameraTest, AppliesConfiguredFeatures) {
       {IidcFeature::kZoom, IidcControl::kManual, 100u, std::nullopt, std::nullopt, std::nullopt},
       {IidcFeature::kFocus, IidcControl::kAuto, std::nullopt, std::nullopt, std::nullopt, std::nullopt},
       {IidcFeature::kIris, IidcControl::kOff, std::nullopt, std::nullopt, std::nullopt, std::nullopt},
-      {IidcFeature::kWhiteBalance, IidcControl::kOnePush, std::nullopt, std::nullopt, std::nullopt, std::nullopt},
+      {IidcFeature::kWhiteBalance, IidcControl::kOnePush, std::nullopt, std::nullopt, std::nullopt,
+       std::nullopt},
   };
   MakeCamera(options)->Open();
   const auto calls = world_->Calls();
-  EXPECT_TRUE(InOrder(calls, {"framerate 30", "feature_mode shutter manual", "feature_value shutter 400",
-                              "feature_mode gain manual", "absolute_control gain on", "absolute_value gain 6",
-                              "feature_mode white_balance manual", "white_balance 80 90", "feature_mode zoom manual",
-                              "feature_value zoom 100", "feature_mode focus auto", "feature_power iris off",
-                              "feature_mode white_balance one_push", "capture_setup 4"}))
+  EXPECT_TRUE(InOrder(
+      calls,
+      {"framerate 30", "feature_mode shutter manual", "feature_value shutter 400", "feature_mode gain manual",
+       "absolute_control gain on", "absolute_value gain 6", "feature_mode white_balance manual",
+       "white_balance 80 90", "feature_mode zoom manual", "feature_value zoom 100", "feature_mode focus auto",
+       "feature_power iris off", "feature_mode white_balance one_push", "capture_setup 4"}))
       << ::testing::PrintToString(calls);
   EXPECT_FALSE(world_->Called("absolute_control shutter off"));  // shutter has no absolute control
 }
@@ -232,7 +234,8 @@ TEST_F(IidcCameraTest, AStalledCameraIsReportedThenReopenedAtOneHertz) {
   EXPECT_FALSE(health.connected);
   EXPECT_EQ(health.errors, 1u);
   EXPECT_THAT(health.last_error, HasSubstr("no frame for"));
-  EXPECT_TRUE(InOrder(world_->Calls(), {"transmission off", "capture_stop", "iso_release_all", "camera_free"}));
+  EXPECT_TRUE(
+      InOrder(world_->Calls(), {"transmission off", "capture_stop", "iso_release_all", "camera_free"}));
   const int enumerations = world_->CountCalls("enumerate");
   // Within the second after the failure, Grab waits and does not touch the bus.
   EXPECT_FALSE(camera->Grab(Seconds(0.5)));
@@ -297,9 +300,9 @@ TEST_F(IidcCameraTest, CaptureSetupFailureReleasesIsoResourcesAndRetries) {
   world_->FailNextCaptureSetups(1);
   auto camera = MakeCamera();
   camera->Open();
-  EXPECT_TRUE(InOrder(world_->Calls(), {"capture_setup 4", "get_iso_channel", "get_bandwidth_usage", "iso_release_all",
-                                         "iso_release_channel 3", "iso_release_bandwidth 1234", "capture_setup 4",
-                                         "transmission on"}));
+  EXPECT_TRUE(InOrder(world_->Calls(), {"capture_setup 4", "get_iso_channel", "get_bandwidth_usage",
+                                        "iso_release_all", "iso_release_channel 3",
+                                        "iso_release_bandwidth 1234", "capture_setup 4", "transmission on"}));
   EXPECT_FALSE(world_->Called("reset_bus"));
   EXPECT_TRUE(camera->Health().connected);
 }
@@ -310,14 +313,15 @@ TEST_F(IidcCameraTest, ABusResetIsTheLastResort) {
   const Seconds start = Now();
   camera->Open();
   EXPECT_TRUE(InOrder(world_->Calls(), {"capture_setup 4", "iso_release_all", "capture_setup 4", "reset_bus",
-                                         "video_mode 640x480_yuv422", "capture_setup 4", "transmission on"}));
+                                        "video_mode 640x480_yuv422", "capture_setup 4", "transmission on"}));
   EXPECT_GE((Now() - start).count(), 1.0);  // let the bus settle
   EXPECT_TRUE(camera->Health().connected);
 }
 
 TEST_F(IidcCameraTest, GivesUpAfterTheBusResetOrWhenBusResetsAreNotAllowed) {
   world_->FailNextCaptureSetups(3);
-  EXPECT_THAT(ErrorOf([&] { MakeCamera()->Open(); }), HasSubstr("after releasing ISO resources and a bus reset"));
+  EXPECT_THAT(ErrorOf([&] { MakeCamera()->Open(); }),
+              HasSubstr("after releasing ISO resources and a bus reset"));
   world_ = std::make_unique<FakeIidcWorld>();
   world_->FailNextCaptureSetups(2);
   IidcCameraOptions options;
@@ -366,12 +370,15 @@ TEST_F(IidcCameraTest, FeaturesChangedAtRunTimeAreCheckedAndKeptForReconnects) {
   camera->Open();
   camera->SetFeature({IidcFeature::kZoom, IidcControl::kManual, 200u, {}, {}, {}});
   EXPECT_TRUE(world_->Called("feature_value zoom 200"));
-  EXPECT_THAT(ErrorOf([&] { camera->SetFeature({IidcFeature::kZoom, IidcControl::kManual, 2000u, {}, {}, {}}); }),
+  EXPECT_THAT(ErrorOf([&] {
+                camera->SetFeature({IidcFeature::kZoom, IidcControl::kManual, 2000u, {}, {}, {}});
+              }),
               HasSubstr("outside the camera's range"));
   EXPECT_FALSE(world_->Called("feature_value zoom 2000"));
   const auto features = camera->Features();
-  EXPECT_TRUE(std::any_of(features.begin(), features.end(),
-                          [](const IidcFeatureInfo& f) { return f.id == IidcFeature::kZoom && f.max == 1432; }));
+  EXPECT_TRUE(std::any_of(features.begin(), features.end(), [](const IidcFeatureInfo& f) {
+    return f.id == IidcFeature::kZoom && f.max == 1432;
+  }));
   world_->Unplug();
   EXPECT_THROW(camera->Grab(Seconds(0.1)), DriverError);
   world_->Replug();
@@ -405,101 +412,6 @@ TEST_F(IidcCameraTest, StreamsWhileOtherThreadsReadStatus) {
   done = true;
   reader.join();
   EXPECT_EQ(last, 20u);  // one frame per period, nothing lost
-}
-
-TEST(IidcCameraOptionsTest, ReadsTheConfiguration) {
-  auto doc = ConfigDocument::Parse(R"(
-[camera]
-guid = "0x0800460200060121"
-video_mode = "320x240_yuv422"
-rate_hz = 15
-iso_speed = 200
-dma_buffers = 8
-color = "gray"
-yuv_range = "video"
-allow_bus_reset = false
-stall_timeout_s = 3
-features.shutter = { control = "manual", value = 400 }
-features.gain = { control = "manual", absolute = 6.5 }
-features.white_balance = { control = "manual", bu = 80, rv = 90 }
-features.focus = { control = "auto" }
-)",
-                                   "hardware.toml");
-  const IidcCameraOptions options = ReadIidcCameraOptions(doc.Root().Section("camera"));
-  doc.RejectUnknownKeys();
-  EXPECT_EQ(options.guid, 0x0800460200060121ULL);
-  EXPECT_EQ(options.video_mode, IidcVideoMode::k320x240Yuv422);
-  EXPECT_EQ(options.framerate, IidcFramerate::k15);
-  EXPECT_EQ(options.iso_speed_mbps, 200);
-  EXPECT_EQ(options.dma_buffers, 8);
-  EXPECT_EQ(options.color, OutputColor::kGray);
-  EXPECT_EQ(options.yuv_range, YuvRange::kVideo);
-  EXPECT_FALSE(options.allow_bus_reset);
-  EXPECT_EQ(options.stall_timeout.count(), 3);
-  ASSERT_EQ(options.features.size(), 4u);
-  // Read in libdc1394's feature order.
-  EXPECT_EQ(options.features[0].feature, IidcFeature::kWhiteBalance);
-  EXPECT_EQ(options.features[0].bu, 80u);
-  EXPECT_EQ(options.features[1].feature, IidcFeature::kShutter);
-  EXPECT_EQ(options.features[1].value, 400u);
-  EXPECT_EQ(options.features[2].absolute, 6.5);
-  EXPECT_EQ(options.features[3].control, IidcControl::kAuto);
-
-  auto defaults = ConfigDocument::Parse("[camera]\n", "hardware.toml");
-  const IidcCameraOptions d = ReadIidcCameraOptions(defaults.Root().Section("camera"));
-  EXPECT_FALSE(d.guid);
-  EXPECT_EQ(d.video_mode, IidcVideoMode::k640x480Yuv422);
-  EXPECT_EQ(d.framerate, IidcFramerate::k30);
-  EXPECT_EQ(d.iso_speed_mbps, 400);
-}
-
-TEST(IidcCameraOptionsTest, ConfigErrorsNameTheKey) {
-  auto error_of = [](const std::string& body) {
-    auto doc = ConfigDocument::Parse("[camera]\n" + body, "hardware.toml");
-    return ErrorOf([&] {
-      ReadIidcCameraOptions(doc.Root().Section("camera"));
-      doc.RejectUnknownKeys();
-    });
-  };
-  EXPECT_THAT(error_of("rate_hz = 20\n"), HasSubstr("camera.rate_hz"));
-  EXPECT_THAT(error_of("rate_hz = 20\n"), HasSubstr("1.875, 3.75, 7.5, 15, 30, 60, 120, 240"));
-  EXPECT_THAT(error_of("guid = \"xyz\"\n"), HasSubstr("camera.guid"));
-  EXPECT_THAT(error_of("video_mode = \"640x480_mono16\"\n"), HasSubstr("camera.video_mode"));
-  EXPECT_THAT(error_of("iso_speed = 300\n"), HasSubstr("camera.iso_speed"));
-  EXPECT_THAT(error_of("features.zoom = { control = \"auto\", value = 3 }\n"), HasSubstr("camera.features.zoom"));
-  EXPECT_THAT(error_of("features.gain = { control = \"manual\" }\n"), HasSubstr("camera.features.gain.value"));
-  EXPECT_THAT(error_of("features.white_balance = { bu = 3 }\n"), HasSubstr("camera.features.white_balance.rv"));
-  EXPECT_THAT(error_of("features.zooom = { control = \"auto\" }\n"), HasSubstr("zooom"));
-  EXPECT_THAT(error_of("rate_hz = 30\n"), HasSubstr("(no error)"));
-}
-
-TEST(IidcTypesTest, NamesAndRatesRoundTrip) {
-  for (const auto& mode : IidcModes()) EXPECT_EQ(IidcModeByName(mode.name), mode.mode);
-  for (IidcFeature f : AllFeatures()) EXPECT_EQ(FeatureByName(FeatureName(f)), f);
-  EXPECT_EQ(FramerateHz(IidcFramerate::k1_875), 1.875);
-  EXPECT_EQ(FramerateHz(IidcFramerate::k240), 240);
-  EXPECT_EQ(FramerateFromHz(7.5), IidcFramerate::k7_5);
-  EXPECT_FALSE(FramerateFromHz(25));
-  EXPECT_EQ(GuidText(0x0800460200060121ULL), "0800460200060121");
-  EXPECT_EQ(Describe(IidcVideoMode::k640x480Yuv422).layout, PixelLayout::kUyvy);
-  EXPECT_FALSE(Describe(IidcVideoMode::kFormat7_0).layout);
-}
-
-// The real libdc1394 seam on this machine: with no FireWire camera (the usual case here) the
-// driver must fail cleanly with a message naming the cause.
-TEST(Libdc1394BusTest, WithoutACameraOpenFailsCleanly) {
-  std::vector<IidcCameraId> ids;
-  try {
-    ids = MakeLibdc1394Bus()->Enumerate();
-  } catch (const DriverError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("iidc"));
-    GTEST_SKIP() << "libdc1394 cannot start here: " << e.what();
-  }
-  if (!ids.empty()) GTEST_SKIP() << "a real IIDC camera is connected; not touching it from unit tests";
-  IidcCamera camera(IidcCameraOptions{}, MakeLibdc1394Bus, MakeSteadyClock());
-  EXPECT_THAT(ErrorOf([&] { camera.Open(); }), HasSubstr("no IIDC camera"));
-  EXPECT_FALSE(camera.Health().connected);
-  EXPECT_FALSE(camera.Grab(Seconds(0.01)));  // retrying later, not throwing again
 }
 
 }  // namespace

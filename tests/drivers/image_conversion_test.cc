@@ -2,14 +2,14 @@
 
 #include <gtest/gtest.h>
 
-#include <vector>
-
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 namespace robotd::drivers {
 namespace {
 
-RawImage Raw(const std::vector<uint8_t>& bytes, int width, int height, PixelLayout layout, size_t stride = 0) {
+RawImage Raw(const std::vector<uint8_t>& bytes, int width, int height, PixelLayout layout,
+             size_t stride = 0) {
   return RawImage{bytes.data(), bytes.size(), width, height, stride, layout};
 }
 
@@ -18,7 +18,8 @@ cv::Vec3b BgrAt(const cv::Mat& image, int x) { return image.at<cv::Vec3b>(0, x);
 TEST(ImageConversionTest, UyvyKnownValuesInVideoRange) {
   // Black (Y=16), white (Y=235), and BT.601 red (Y=81, U=90, V=240) as two pixel pairs each.
   const std::vector<uint8_t> uyvy = {128, 16, 128, 235, 90, 81, 240, 81};
-  const cv::Mat bgr = ConvertToImage(Raw(uyvy, 4, 1, PixelLayout::kUyvy), OutputColor::kBgr, YuvRange::kVideo);
+  const cv::Mat bgr =
+      ConvertToImage(Raw(uyvy, 4, 1, PixelLayout::kUyvy), OutputColor::kBgr, YuvRange::kVideo);
   ASSERT_EQ(bgr.type(), CV_8UC3);
   EXPECT_EQ(BgrAt(bgr, 0), cv::Vec3b(0, 0, 0));
   EXPECT_EQ(BgrAt(bgr, 1), cv::Vec3b(255, 255, 255));
@@ -62,14 +63,16 @@ TEST(ImageConversionTest, UyvyAndYuyvMatchOpenCvOnRandomImages) {
 
 TEST(ImageConversionTest, GrayIsTheLumaPlane) {
   const std::vector<uint8_t> uyvy = {10, 20, 30, 40, 50, 60, 70, 80};
-  const cv::Mat gray = ConvertToImage(Raw(uyvy, 4, 1, PixelLayout::kUyvy), OutputColor::kGray, YuvRange::kFull);
+  const cv::Mat gray =
+      ConvertToImage(Raw(uyvy, 4, 1, PixelLayout::kUyvy), OutputColor::kGray, YuvRange::kFull);
   ASSERT_EQ(gray.type(), CV_8UC1);
   EXPECT_EQ(gray.at<uint8_t>(0, 0), 20);
   EXPECT_EQ(gray.at<uint8_t>(0, 1), 40);
   EXPECT_EQ(gray.at<uint8_t>(0, 2), 60);
   EXPECT_EQ(gray.at<uint8_t>(0, 3), 80);
   const std::vector<uint8_t> yuyv = {20, 10, 40, 30};
-  const cv::Mat gray2 = ConvertToImage(Raw(yuyv, 2, 1, PixelLayout::kYuyv), OutputColor::kGray, YuvRange::kFull);
+  const cv::Mat gray2 =
+      ConvertToImage(Raw(yuyv, 2, 1, PixelLayout::kYuyv), OutputColor::kGray, YuvRange::kFull);
   EXPECT_EQ(gray2.at<uint8_t>(0, 0), 20);
   EXPECT_EQ(gray2.at<uint8_t>(0, 1), 40);
 }
@@ -77,10 +80,12 @@ TEST(ImageConversionTest, GrayIsTheLumaPlane) {
 TEST(ImageConversionTest, Yuv411AndYuv444ShareTheChromaOfTheirGroup) {
   // One 4:1:1 group (U Y0 Y1 V Y2 Y3) of JFIF red luma/chroma, and the same as 4:4:4 pixels.
   const std::vector<uint8_t> yuv411 = {85, 76, 76, 255, 76, 76};
-  const cv::Mat a = ConvertToImage(Raw(yuv411, 4, 1, PixelLayout::kYuv411Uyyvyy), OutputColor::kBgr, YuvRange::kFull);
+  const cv::Mat a =
+      ConvertToImage(Raw(yuv411, 4, 1, PixelLayout::kYuv411Uyyvyy), OutputColor::kBgr, YuvRange::kFull);
   for (int x = 0; x < 4; ++x) EXPECT_EQ(BgrAt(a, x), cv::Vec3b(0, 0, 254)) << x;
   const std::vector<uint8_t> yuv444 = {85, 76, 255, 128, 200, 128};
-  const cv::Mat b = ConvertToImage(Raw(yuv444, 2, 1, PixelLayout::kYuv444Uyv), OutputColor::kBgr, YuvRange::kFull);
+  const cv::Mat b =
+      ConvertToImage(Raw(yuv444, 2, 1, PixelLayout::kYuv444Uyv), OutputColor::kBgr, YuvRange::kFull);
   EXPECT_EQ(BgrAt(b, 0), cv::Vec3b(0, 0, 254));
   EXPECT_EQ(BgrAt(b, 1), cv::Vec3b(200, 200, 200));
 }
@@ -88,25 +93,31 @@ TEST(ImageConversionTest, Yuv411AndYuv444ShareTheChromaOfTheirGroup) {
 TEST(ImageConversionTest, HonoursLineStride) {
   // Two lines of 2 pixels with 4 padding bytes after each line.
   const std::vector<uint8_t> padded = {128, 50, 128, 60, 9, 9, 9, 9, 128, 70, 128, 80, 9, 9, 9, 9};
-  const cv::Mat gray = ConvertToImage(Raw(padded, 2, 2, PixelLayout::kUyvy, 8), OutputColor::kGray, YuvRange::kFull);
+  const cv::Mat gray =
+      ConvertToImage(Raw(padded, 2, 2, PixelLayout::kUyvy, 8), OutputColor::kGray, YuvRange::kFull);
   EXPECT_EQ(gray.at<uint8_t>(1, 0), 70);
   EXPECT_EQ(gray.at<uint8_t>(1, 1), 80);
   // The last line needs no padding after it.
   const std::vector<uint8_t> trimmed(padded.begin(), padded.begin() + 12);
-  EXPECT_NO_THROW(ConvertToImage(Raw(trimmed, 2, 2, PixelLayout::kUyvy, 8), OutputColor::kBgr, YuvRange::kFull));
+  EXPECT_NO_THROW(
+      ConvertToImage(Raw(trimmed, 2, 2, PixelLayout::kUyvy, 8), OutputColor::kBgr, YuvRange::kFull));
 }
 
 TEST(ImageConversionTest, PackedRgbBgrAndGray) {
   const std::vector<uint8_t> rgb = {255, 0, 0, 0, 0, 255};
-  const cv::Mat from_rgb = ConvertToImage(Raw(rgb, 2, 1, PixelLayout::kRgb24), OutputColor::kBgr, YuvRange::kFull);
+  const cv::Mat from_rgb =
+      ConvertToImage(Raw(rgb, 2, 1, PixelLayout::kRgb24), OutputColor::kBgr, YuvRange::kFull);
   EXPECT_EQ(BgrAt(from_rgb, 0), cv::Vec3b(0, 0, 255));
   EXPECT_EQ(BgrAt(from_rgb, 1), cv::Vec3b(255, 0, 0));
-  const cv::Mat from_bgr = ConvertToImage(Raw(rgb, 2, 1, PixelLayout::kBgr24), OutputColor::kBgr, YuvRange::kFull);
+  const cv::Mat from_bgr =
+      ConvertToImage(Raw(rgb, 2, 1, PixelLayout::kBgr24), OutputColor::kBgr, YuvRange::kFull);
   EXPECT_EQ(BgrAt(from_bgr, 0), cv::Vec3b(255, 0, 0));
   const std::vector<uint8_t> gray = {7, 9};
-  const cv::Mat expanded = ConvertToImage(Raw(gray, 2, 1, PixelLayout::kGray8), OutputColor::kBgr, YuvRange::kFull);
+  const cv::Mat expanded =
+      ConvertToImage(Raw(gray, 2, 1, PixelLayout::kGray8), OutputColor::kBgr, YuvRange::kFull);
   EXPECT_EQ(BgrAt(expanded, 1), cv::Vec3b(9, 9, 9));
-  const cv::Mat copy = ConvertToImage(Raw(gray, 2, 1, PixelLayout::kGray8), OutputColor::kGray, YuvRange::kFull);
+  const cv::Mat copy =
+      ConvertToImage(Raw(gray, 2, 1, PixelLayout::kGray8), OutputColor::kGray, YuvRange::kFull);
   EXPECT_EQ(copy.at<uint8_t>(0, 0), 7);
   EXPECT_NE(copy.data, gray.data());  // a copy: the driver's buffer goes back to the ring
 }

@@ -1,9 +1,9 @@
 #include "tests/drivers/support/iidc_fake_bus.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <gtest/gtest.h>
 
 namespace robotd::drivers::testing {
 
@@ -40,7 +40,7 @@ FakeIidcCameraSpec DfwVl500() {
       feature(IidcFeature::kZoom, 40, 1432, {M::kManual}),
       feature(IidcFeature::kPan, 0, 0, {}),
   };
-  spec.features.back().available = false;  // listed by the camera but absent
+  spec.features.back().available = false;    // listed by the camera but absent
   spec.features[3].absolute_capable = true;  // gain in dB
   spec.features[3].absolute_min = 0;
   spec.features[3].absolute_max = 18;
@@ -61,7 +61,8 @@ void FakeIidcWorld::SetAutoRate(double hz) {
 void FakeIidcWorld::Deliver(int count, double period_s) {
   std::lock_guard lock(mutex_);
   const uint64_t now_us = kUnixEpochUs + static_cast<uint64_t>(std::llround(clock_->Now().count() * 1e6));
-  for (int i = count - 1; i >= 0; --i) PushFrameLocked(now_us - static_cast<uint64_t>(std::llround(i * period_s * 1e6)));
+  for (int i = count - 1; i >= 0; --i)
+    PushFrameLocked(now_us - static_cast<uint64_t>(std::llround(i * period_s * 1e6)));
 }
 
 void FakeIidcWorld::PushFrameLocked(uint64_t timestamp_us) {
@@ -120,8 +121,8 @@ bool FakeIidcWorld::Called(const std::string& call) const {
 }
 int FakeIidcWorld::CountCalls(const std::string& prefix) const {
   std::lock_guard lock(mutex_);
-  return static_cast<int>(
-      std::count_if(calls_.begin(), calls_.end(), [&](const std::string& c) { return c.rfind(prefix, 0) == 0; }));
+  return static_cast<int>(std::count_if(calls_.begin(), calls_.end(),
+                                        [&](const std::string& c) { return c.rfind(prefix, 0) == 0; }));
 }
 int FakeIidcWorld::LentFrames() const {
   std::lock_guard lock(mutex_);
@@ -177,7 +178,9 @@ class FakeIidcDevice final : public IidcDevice {
     return Spec().features;
   }
   void ResetCamera() override { auto lock = Enter("camera_reset"); }
-  void SetOperationMode1394b(bool b) override { auto lock = Enter(b ? "operation_mode 1394b" : "operation_mode legacy"); }
+  void SetOperationMode1394b(bool b) override {
+    auto lock = Enter(b ? "operation_mode 1394b" : "operation_mode legacy");
+  }
   void SetIsoSpeed(int mbps) override { auto lock = Enter("iso_speed " + std::to_string(mbps)); }
   void SetVideoMode(IidcVideoMode mode) override {
     auto lock = Enter("video_mode " + Describe(mode).name);
@@ -225,7 +228,9 @@ class FakeIidcDevice final : public IidcDevice {
   void SetTransmission(bool on) override {
     auto lock = Enter(on ? "transmission on" : "transmission off");
     world_->transmitting_ = on;
-    if (on) world_->next_auto_frame_ = world_->clock()->Now() + Seconds(world_->auto_rate_hz_ > 0 ? 1.0 / world_->auto_rate_hz_ : 0);
+    if (on)
+      world_->next_auto_frame_ =
+          world_->clock()->Now() + Seconds(world_->auto_rate_hz_ > 0 ? 1.0 / world_->auto_rate_hz_ : 0);
   }
   uint32_t IsoChannel() override {
     auto lock = Enter("get_iso_channel");
@@ -236,7 +241,9 @@ class FakeIidcDevice final : public IidcDevice {
     return 1234;
   }
   void ReleaseAllIso() override { auto lock = Enter("iso_release_all"); }
-  void ReleaseIsoChannel(uint32_t channel) override { auto lock = Enter("iso_release_channel " + std::to_string(channel)); }
+  void ReleaseIsoChannel(uint32_t channel) override {
+    auto lock = Enter("iso_release_channel " + std::to_string(channel));
+  }
   void ReleaseIsoBandwidth(uint32_t units) override {
     auto lock = Enter("iso_release_bandwidth " + std::to_string(units));
   }
@@ -289,7 +296,8 @@ class FakeIidcDevice final : public IidcDevice {
   }
 
   uint64_t UnixTimeMicros() const override {
-    return FakeIidcWorld::kUnixEpochUs + static_cast<uint64_t>(std::llround(world_->clock()->Now().count() * 1e6));
+    return FakeIidcWorld::kUnixEpochUs +
+           static_cast<uint64_t>(std::llround(world_->clock()->Now().count() * 1e6));
   }
 
  private:

@@ -33,7 +33,8 @@ struct FakeIidcCameraSpec {
   std::string model = "DFW-VL500 2.30";
   bool b_mode = false;
   std::map<IidcVideoMode, std::vector<IidcFramerate>> modes = {
-      {IidcVideoMode::k640x480Yuv422, {IidcFramerate::k3_75, IidcFramerate::k7_5, IidcFramerate::k15, IidcFramerate::k30}},
+      {IidcVideoMode::k640x480Yuv422,
+       {IidcFramerate::k3_75, IidcFramerate::k7_5, IidcFramerate::k15, IidcFramerate::k30}},
       {IidcVideoMode::k320x240Yuv422, {IidcFramerate::k15, IidcFramerate::k30}},
       {IidcVideoMode::k640x480Mono8, {IidcFramerate::k15, IidcFramerate::k30}},
   };
@@ -55,17 +56,17 @@ class FakeIidcWorld {
   // Puts `count` frames in the ring, the last one stamped now and earlier ones one period apart.
   void Deliver(int count, double period_s = 1.0 / 30);
   // Faults.
-  void FailNextCaptureSetups(int count);   // DC1394_NO_BANDWIDTH
-  void Unplug();                           // camera vanishes: calls fail, enumeration is empty
+  void FailNextCaptureSetups(int count);  // DC1394_NO_BANDWIDTH
+  void Unplug();                          // camera vanishes: calls fail, enumeration is empty
   void Replug();
   void MarkNextFrameCorrupt();
-  void FailBusCreation(bool fail);         // dc1394_new fails
-  void SetWrongFrameSize(bool wrong);      // frames shorter than the mode says
+  void FailBusCreation(bool fail);     // dc1394_new fails
+  void SetWrongFrameSize(bool wrong);  // frames shorter than the mode says
 
   std::vector<std::string> Calls() const;
   bool Called(const std::string& call) const;
   int CountCalls(const std::string& prefix) const;
-  int LentFrames() const;   // dequeued and not yet enqueued
+  int LentFrames() const;  // dequeued and not yet enqueued
   int QueuedFrames() const;
   bool Transmitting() const;
   bool CaptureRunning() const;

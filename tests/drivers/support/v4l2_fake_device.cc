@@ -1,14 +1,13 @@
 #include "tests/drivers/support/v4l2_fake_device.h"
 
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <sys/mman.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-
-#include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
 namespace robotd::drivers::testing {
@@ -114,7 +113,8 @@ int FakeV4l2Device::IoctlLocked(unsigned long request, void* argument) {
       }
       auto nearest = *std::min_element(spec_.sizes.begin(), spec_.sizes.end(), [&](auto a, auto b) {
         auto distance = [&](std::pair<int, int> s) {
-          return std::abs(s.first - static_cast<int>(pix.width)) + std::abs(s.second - static_cast<int>(pix.height));
+          return std::abs(s.first - static_cast<int>(pix.width)) +
+                 std::abs(s.second - static_cast<int>(pix.height));
         };
         return distance(a) < distance(b);
       });
@@ -140,8 +140,9 @@ int FakeV4l2Device::IoctlLocked(unsigned long request, void* argument) {
       if (set) {
         const v4l2_fract asked = p->parm.capture.timeperframe;
         const double hz = static_cast<double>(asked.denominator) / std::max(1u, asked.numerator);
-        const double best = *std::min_element(spec_.rates.begin(), spec_.rates.end(),
-                                              [&](double a, double b) { return std::abs(a - hz) < std::abs(b - hz); });
+        const double best =
+            *std::min_element(spec_.rates.begin(), spec_.rates.end(),
+                              [&](double a, double b) { return std::abs(a - hz) < std::abs(b - hz); });
         period_ = v4l2_fract{1, static_cast<uint32_t>(best)};
       }
       p->parm.capture.capability = V4L2_CAP_TIMEPERFRAME;
@@ -213,7 +214,9 @@ int FakeV4l2Device::IoctlLocked(unsigned long request, void* argument) {
       done_.clear();
       for (Buffer& b : buffers_) b.state = State::kUser;
       return 0;
-    default: calls_.push_back("unknown ioctl"); return Fail(ENOTTY);
+    default:
+      calls_.push_back("unknown ioctl");
+      return Fail(ENOTTY);
   }
 }
 
@@ -246,14 +249,16 @@ int FakeV4l2Device::Munmap(void* address, size_t) {
 void FakeV4l2Device::FillLocked() {
   const uint32_t n = driver_sequence_++;
   if (!streaming_) return;
-  auto free = std::find_if(buffers_.begin(), buffers_.end(), [](const Buffer& b) { return b.state == State::kQueued; });
+  auto free = std::find_if(buffers_.begin(), buffers_.end(),
+                           [](const Buffer& b) { return b.state == State::kQueued; });
   if (free == buffers_.end()) return;  // no free buffer: the frame is lost, the sequence moves on
   Buffer& buffer = *free;
   const uint8_t luma = FakeV4l2Luma(n);
   if (format_.pixelformat == V4L2_PIX_FMT_MJPEG) {
     std::vector<uint8_t> jpeg;
-    cv::imencode(".jpg", cv::Mat(static_cast<int>(format_.height), static_cast<int>(format_.width), CV_8UC3,
-                                 cv::Scalar::all(luma)),
+    cv::imencode(".jpg",
+                 cv::Mat(static_cast<int>(format_.height), static_cast<int>(format_.width), CV_8UC3,
+                         cv::Scalar::all(luma)),
                  jpeg);
     std::copy(jpeg.begin(), jpeg.end(), buffer.memory.begin());
     buffer.bytesused = static_cast<uint32_t>(jpeg.size());
@@ -269,7 +274,8 @@ void FakeV4l2Device::FillLocked() {
   }
   if (short_next_) buffer.bytesused /= 2;
   short_next_ = false;
-  buffer.flags = spec_.monotonic_timestamps ? V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC : V4L2_BUF_FLAG_TIMESTAMP_UNKNOWN;
+  buffer.flags =
+      spec_.monotonic_timestamps ? V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC : V4L2_BUF_FLAG_TIMESTAMP_UNKNOWN;
   if (broken_next_) buffer.flags |= V4L2_BUF_FLAG_ERROR;
   broken_next_ = false;
   buffer.sequence = n;
@@ -348,12 +354,13 @@ int FakeV4l2Device::CountCalls(const std::string& name) const {
 }
 int FakeV4l2Device::QueuedBuffers() const {
   std::lock_guard lock(mutex_);
-  return static_cast<int>(
-      std::count_if(buffers_.begin(), buffers_.end(), [](const Buffer& b) { return b.state == State::kQueued; }));
+  return static_cast<int>(std::count_if(buffers_.begin(), buffers_.end(),
+                                        [](const Buffer& b) { return b.state == State::kQueued; }));
 }
 int FakeV4l2Device::MappedBuffers() const {
   std::lock_guard lock(mutex_);
-  return static_cast<int>(std::count_if(buffers_.begin(), buffers_.end(), [](const Buffer& b) { return b.mapped; }));
+  return static_cast<int>(
+      std::count_if(buffers_.begin(), buffers_.end(), [](const Buffer& b) { return b.mapped; }));
 }
 int FakeV4l2Device::OpenDescriptors() const {
   std::lock_guard lock(mutex_);

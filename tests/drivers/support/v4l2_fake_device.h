@@ -34,7 +34,7 @@ struct FakeV4l2Spec {
   uint32_t device_caps = V4L2_CAP_VIDEO_CAPTURE | V4L2_CAP_STREAMING;
   std::vector<uint32_t> formats = {V4L2_PIX_FMT_YUYV, V4L2_PIX_FMT_MJPEG};
   std::vector<std::pair<int, int>> sizes = {{640, 480}, {320, 240}};  // S_FMT picks the nearest
-  uint32_t line_padding = 0;       // bytes after each line (bytesperline > width * 2)
+  uint32_t line_padding = 0;  // bytes after each line (bytesperline > width * 2)
   uint32_t min_buffers = 2;
   uint32_t max_buffers = 8;
   bool timeperframe = true;
@@ -64,14 +64,14 @@ class FakeV4l2Device final : public V4l2Syscalls {
   void FailNextIoctlsWithEintr(int count);
   void FailNextSelectWithEintr();
   void FailNextDequeueWithEio();
-  void MarkNextFrameBroken();   // V4L2_BUF_FLAG_ERROR
-  void MakeNextFrameShort();    // bytesused smaller than the image
+  void MarkNextFrameBroken();  // V4L2_BUF_FLAG_ERROR
+  void MakeNextFrameShort();   // bytesused smaller than the image
   void Unplug();
   void Replug();
 
   std::vector<std::string> Calls() const;
   int CountCalls(const std::string& name) const;
-  int QueuedBuffers() const;    // owned by the driver, waiting to be filled
+  int QueuedBuffers() const;  // owned by the driver, waiting to be filled
   int MappedBuffers() const;
   int OpenDescriptors() const;
   bool Streaming() const;
