@@ -540,6 +540,47 @@ void SceneTables(int scene_count) {
   std::printf("| %.2f (%.2f) | %.1f | %.1f | %.1f |\n", flood_ms / frames_timed, flood_cpu / frames_timed,
               regions / frames_timed, flood_windows / frames_timed, detect_ms["flood+delta"] / scenes.size());
 
+  // 3d. Segmented recognition (thesis Tables 6.1, 6.2): the ground-truth box of every object in
+  // these and more scenes is classified directly (1-NN, as the thesis found best on segmented
+  // images), for float / uint8 signatures and L1 / L2 norms on the same tree.
+  {
+    std::vector<Scene> extra = scenes;
+    std::vector<FrameFeatures> extra_frames = frames;
+    for (int s = 0; s < 15; ++s) {
+      extra.push_back(MakeScene(test_backgrounds[(s + 1) % test_backgrounds.size()], objects, rng));
+      extra_frames.push_back(Features(extra.back().image));
+    }
+    size_t object_count = 0;
+    for (const Scene& scene : extra) object_count += scene.truth.size();
+    std::printf("\n### 3d. Segmented recognition: each object's true box classified (1-NN), %zu objects\n\n",
+                object_count);
+    std::printf("| signatures | norm | accuracy | ms/query (CPU) | signature + inverted files KB |\n|---|---|---|---|---|\n");
+    for (const SignatureStorage storage : {SignatureStorage::kFloat32, SignatureStorage::kUint8}) {
+      for (const SignatureNorm norm : {SignatureNorm::kL1, SignatureNorm::kL2}) {
+        VocabularyDatabase variant(tree, VocabularyDatabaseOptions{SignatureWords::kAllNodes, norm, storage});
+        for (const Document& d : documents) variant.AddDocument(d.descriptors, d.label);
+        variant.Build();
+        int correct = 0, total = 0;
+        double cpu_ms = 0;
+        for (size_t s = 0; s < extra.size(); ++s) {
+          const FrameWords words = QuantizeFrame(variant, extra_frames[s].positions, extra_frames[s].descriptors);
+          for (const auto& [name, box] : extra[s].truth) {
+            const WordHistogram histogram = CountWordsInWindow(words, box);
+            const std::clock_t cpu_start = std::clock();
+            const auto ranked = variant.Query(histogram, 1);
+            cpu_ms += CpuMillisecondsSince(cpu_start);
+            ++total;
+            correct += !ranked.empty() && variant.label_of(ranked[0].document) == name;
+          }
+        }
+        const DatabaseMemory memory = variant.memory();
+        std::printf("| %s | %s | %.2f (%d/%d) | %.3f | %.0f |\n", storage == SignatureStorage::kUint8 ? "uint8" : "float32",
+                    norm == SignatureNorm::kL1 ? "L1" : "L2", static_cast<double>(correct) / std::max(1, total), correct,
+                    total, cpu_ms / std::max(1, total), (memory.signatures_bytes + memory.inverted_files_bytes) / 1e3);
+      }
+    }
+  }
+
   std::printf(
       "\n### 3c. Recall and false positives per image (k = 5 NN, min 10 features per window, eq. 5.3 overlap "
       ">= 0.5)\n\n");
