@@ -4,11 +4,14 @@
 #include "drivers/sim/sim_camera.h"
 
 #include <chrono>
+#include <thread>
 #include <numbers>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "drivers/sim/sim_base.h"
+#include "drivers/sim/sim_heading.h"
 #include "drivers/sim/sim_pan_tilt.h"
 #include "drivers/sim/world_file.h"
 #include "tests/drivers/support/sim_test_support.h"
@@ -165,6 +168,47 @@ TEST(SimCamera, ScaledClockRunsSimulatedTimeFaster) {
   const double simulated_s = (last->timestamp - first->timestamp).count();
   EXPECT_GE(simulated_s, 1.0 - 1e-9);  // ten frames at 10 Hz
   EXPECT_LT(real_s, simulated_s / 20 + 0.5);
+}
+
+TEST(SimCamera, DriversOfOneWorldWorkFromSeveralThreads) {
+  // The daemon's camera thread grabs while the navigator drives and pans and others read state.
+  auto sim = MakeSim(MakeScaledClock(20));
+  SimCameraOptions options = Small();
+  options.rate_hz = 30;
+  SimCamera camera(sim, options, true);
+  SimPanTilt ptu(sim);
+  SimBase base(sim);
+  SimHeading heading(sim, {});
+  camera.Open();
+  ptu.Open();
+  base.Open();
+  heading.Open();
+  std::thread grabber([&] {
+    uint64_t last = 0;
+    for (int i = 0; i < 15; ++i) {
+      const std::optional<Frame> frame = camera.Grab(Seconds(2));
+      ASSERT_TRUE(frame.has_value());
+      EXPECT_GT(frame->sequence, last);
+      last = frame->sequence;
+    }
+  });
+  std::thread reader([&] {
+    for (int i = 0; i < 200; ++i) {
+      (void)base.State();
+      (void)heading.YawRad();
+      (void)ptu.Position();
+      (void)camera.Health();
+    }
+  });
+  for (int i = 0; i < 5; ++i) {
+    ptu.MoveTo({(i % 2 ? 20 : -20) * kDeg, 0});
+    base.SetVelocity(0.1, i % 2 ? 0.2 : -0.2);
+    ptu.AwaitCompletion(Seconds(0.2));
+  }
+  base.Stop();
+  grabber.join();
+  reader.join();
+  EXPECT_TRUE(ptu.AwaitCompletion(Seconds(5)));
 }
 
 }  // namespace

@@ -215,6 +215,47 @@ TEST_F(EndToEnd, SecondDaemonOnSameSocketRefusesToStart) {
   EXPECT_EQ(Ctl({"status"}).exit_code, 0);  // the first one is unharmed
 }
 
+TEST_F(EndToEnd, ShippedDefaultConfigRunsTheSimulatedRobot) {
+  config_ = std::filesystem::path(ROBOTD_SOURCE_DIR) / "config" / "robotd.toml";
+  StartDaemon();
+  json status = json::parse(Ctl({"--json", "status"}).out)["result"];
+  for (const char* device : {"camera", "ptu", "base", "heading"}) {
+    EXPECT_EQ(status["drivers"][device]["driver"], "sim") << device;
+    EXPECT_TRUE(status["drivers"][device]["connected"].get<bool>()) << device;
+  }
+  EXPECT_EQ(status["drivers"]["camera"]["width_px"], 640);
+}
+
+TEST_F(EndToEnd, ManualPtuAndBaseControl) {
+  WriteConfig("info", true,
+              "[ptu]\ndriver = \"sim\"\n[base]\ndriver = \"sim\"\n[sim]\nworld = \"" +
+                  std::string(ROBOTD_SOURCE_DIR) + "/config/worlds/square_room.toml\"\ntime_scale = 4.0\n");
+  StartDaemon();
+  auto move = Ctl({"ptu", "move", "--pan", "30", "--tilt", "-10", "--wait"});
+  EXPECT_EQ(move.exit_code, 0) << move.err;
+  EXPECT_NE(move.out.find("reached"), std::string::npos) << move.out;
+  auto ptu = Ctl({"ptu", "status"});
+  EXPECT_EQ(ptu.exit_code, 0) << ptu.err;
+  EXPECT_NE(ptu.out.find("pan  29.98 deg"), std::string::npos) << ptu.out;  // nearest motor step to 30
+  json ptu_json = json::parse(Ctl({"--json", "ptu", "status"}).out)["result"];
+  const double step = ptu_json["limits"]["pan_resolution_deg"].get<double>();
+  EXPECT_NEAR(ptu_json["pan_deg"].get<double>(), 30, step);
+  EXPECT_NEAR(ptu_json["tilt_deg"].get<double>(), -10, step);
+  auto too_far = Ctl({"ptu", "move", "--pan", "300"});
+  EXPECT_EQ(too_far.exit_code, 1);
+  EXPECT_NE(too_far.err.find("outside"), std::string::npos) << too_far.err;
+  EXPECT_EQ(Ctl({"base", "drive", "--linear", "0.2", "--duration", "0.3"}).exit_code, 0);
+  std::this_thread::sleep_for(milliseconds(500));
+  auto base = Ctl({"--json", "base", "status"});
+  ASSERT_EQ(base.exit_code, 0) << base.err;
+  json result = json::parse(base.out)["result"];
+  EXPECT_GT(result["odometry"]["x_m"].get<double>() * result["odometry"]["x_m"].get<double>() +
+                result["odometry"]["y_m"].get<double>() * result["odometry"]["y_m"].get<double>(),
+            0.01);
+  EXPECT_FALSE(result["manual_drive"].get<bool>());  // the timed drive ended by itself
+  EXPECT_EQ(Ctl({"base", "stop"}).exit_code, 0);
+}
+
 TEST_F(EndToEnd, RobotctlWithoutDaemonSaysSo) {
   auto result = Ctl({"status"});
   EXPECT_EQ(result.exit_code, 3);
