@@ -160,6 +160,11 @@ std::string Describe(const Ptu46UnitInfo& info) {
 }  // namespace
 
 void Ptu46PanTilt::ResetUnit(Link& link) {
+  resetting_ = true;
+  struct Done {
+    std::atomic<bool>& flag;
+    ~Done() { flag = false; }
+  } done{resetting_};
   Logger("ptu")->info("resetting the unit (axes run to their limits; up to {:.0f} s)", options_.reset_timeout.count());
   // The reset reply "!T!T!P!P*" is made of limit tokens that, here, mean success.
   link.Command(FormatCommand("r"), options_.reset_timeout, /*limit_tokens_expected=*/true);
@@ -277,11 +282,8 @@ void Ptu46PanTilt::OnLimitHit(Axis axis) {
 
 template <typename Action>
 auto Ptu46PanTilt::WithLink(const std::string& what, Action action) {
-  std::unique_lock io(io_mutex_, std::defer_lock);
-  // Long enough to wait out a command or two, short enough that a caller does not hang behind a reset.
-  if (!io.try_lock_for(ToDuration(options_.reply_timeout * 3))) {
-    throw DriverError("ptu46", "busy: cannot " + what + " while another command (e.g. a reset) runs");
-  }
+  if (resetting_) throw DriverError("ptu46", "busy: cannot " + what + " while the unit resets");
+  std::unique_lock io(io_mutex_);
   if (!link_) {
     std::lock_guard lock(state_mutex_);
     throw DriverError("ptu46", "cannot " + what + ": not connected (" + health_.last_error + ")");

@@ -16,6 +16,7 @@
 //
 // Thread-safe. Angles are radians in the PanTiltPose frame (pan positive to the left, tilt
 // positive up); the unit's own sign convention is not documented, hence invert_pan/invert_tilt.
+#include <atomic>
 #include <condition_variable>
 #include <chrono>
 #include <memory>
@@ -122,9 +123,11 @@ class Ptu46PanTilt final : public PanTilt {
 
   const Ptu46Options options_;
 
-  // I/O: one command at a time. Timed so that status queries during a long reset fail fast.
-  std::timed_mutex io_mutex_;
+  // I/O: one command at a time. While a reset runs (up to a minute) other callers fail fast
+  // instead of queueing behind it.
+  std::mutex io_mutex_;
   std::unique_ptr<Link> link_;  // guarded by io_mutex_
+  std::atomic<bool> resetting_{false};
 
   // State: short critical sections, never held during I/O.
   mutable std::mutex state_mutex_;
