@@ -69,6 +69,24 @@ TEST_F(BinaryFormatTest, AtomicWriteLeavesNoTemporaryFiles) {
   EXPECT_THROW(WriteFileAtomically(dir_ / "missing-dir" / "a.txt", "x"), FileError);
 }
 
+TEST_F(BinaryFormatTest, MappedContainerChecksLikeReadContainer) {
+  WriteContainer(dir_ / "m.bin", "RBTDTEST", 2, "payload bytes");
+  {
+    MappedContainer mapped(dir_ / "m.bin", "RBTDTEST", {2});
+    EXPECT_EQ(mapped.payload(), "payload bytes");
+    EXPECT_EQ(mapped.version(), 2u);
+  }
+  std::string bytes = ReadWholeFile(dir_ / "m.bin");
+  bytes.back() ^= 0x40;
+  std::ofstream(dir_ / "bad.bin", std::ios::binary) << bytes;
+  EXPECT_THROW(MappedContainer(dir_ / "bad.bin", "RBTDTEST", {2}), FileError);
+  std::ofstream(dir_ / "cut.bin", std::ios::binary) << bytes.substr(0, 30);
+  EXPECT_THROW(MappedContainer(dir_ / "cut.bin", "RBTDTEST", {2}), FileError);
+  EXPECT_THROW(MappedContainer(dir_ / "m.bin", "RBTDOTHR", {2}), FileError);
+  EXPECT_THROW(MappedContainer(dir_ / "m.bin", "RBTDTEST", {1}), FileError);
+  EXPECT_THROW(MappedContainer(dir_ / "absent.bin", "RBTDTEST", {2}), FileError);
+}
+
 TEST(Crc32, KnownVector) { EXPECT_EQ(Crc32("123456789"), 0xCBF43926u); }
 
 }  // namespace
