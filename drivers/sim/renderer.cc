@@ -10,6 +10,10 @@
 #include <string>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace robotd::drivers::sim {
 namespace {
 
@@ -104,9 +108,34 @@ template <bool kRepeat, bool kBilinear>
     texel = Texel(level, x0, y0);
   } else {
     const uint32_t fx = static_cast<uint32_t>(fx_fixed & 255), fy = static_cast<uint32_t>(fy_fixed & 255);
-    const int x1 = kRepeat ? (x0 + 1) & (w - 1) : std::min(x0 + 1, w - 1);
     const int y1 = kRepeat ? (y0 + 1) & (h - 1) : std::min(y0 + 1, h - 1);
+#if defined(__SSE2__)
+    if (x0 + 1 < w) {
+      // Both texels of a row in one 8-byte load; weights in 7 bits so products fit 16-bit lanes.
+      const uint8_t* row0 = level.data + static_cast<size_t>(y0) * level.step + static_cast<size_t>(x0) * 4;
+      const uint8_t* row1 = level.data + static_cast<size_t>(y1) * level.step + static_cast<size_t>(x0) * 4;
+      const __m128i zero = _mm_setzero_si128();
+      const __m128i top = _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(row0)), zero);
+      const __m128i bottom = _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(row1)), zero);
+      const int wx = static_cast<int>(fx >> 1), wy = static_cast<int>(fy >> 1);  // 0..127
+      const short w00 = static_cast<short>((128 - wx) * (128 - wy)), w01 = static_cast<short>(wx * (128 - wy));
+      const short w10 = static_cast<short>((128 - wx) * wy), w11 = static_cast<short>(wx * wy);
+      // Pair each top texel channel with the one below it; madd sums the weighted pair per channel.
+      const __m128i left = _mm_unpacklo_epi16(top, bottom);   // texel x0: (top, bottom) per channel
+      const __m128i right = _mm_unpackhi_epi16(top, bottom);  // texel x0 + 1
+      const __m128i sum = _mm_add_epi32(_mm_madd_epi16(left, _mm_setr_epi16(w00, w10, w00, w10, w00, w10, w00, w10)),
+                                        _mm_madd_epi16(right, _mm_setr_epi16(w01, w11, w01, w11, w01, w11, w01, w11)));
+      const __m128i channels = _mm_srli_epi32(sum, 14);
+      const __m128i packed = _mm_packs_epi32(channels, channels);
+      texel = static_cast<uint32_t>(_mm_cvtsi128_si32(_mm_packus_epi16(packed, packed)));
+    } else {
+      const int x1 = kRepeat ? (x0 + 1) & (w - 1) : std::min(x0 + 1, w - 1);
+      texel = Lerp(Lerp(Texel(level, x0, y0), Texel(level, x1, y0), fx), Lerp(Texel(level, x0, y1), Texel(level, x1, y1), fx), fy);
+    }
+#else
+    const int x1 = kRepeat ? (x0 + 1) & (w - 1) : std::min(x0 + 1, w - 1);
     texel = Lerp(Lerp(Texel(level, x0, y0), Texel(level, x1, y0), fx), Lerp(Texel(level, x0, y1), Texel(level, x1, y1), fx), fy);
+#endif
   }
   out[0] = static_cast<uint8_t>(std::min<uint32_t>(255, ((texel & 0xff) * shade) >> 8));
   out[1] = static_cast<uint8_t>(std::min<uint32_t>(255, (((texel >> 8) & 0xff) * shade) >> 8));
@@ -147,7 +176,24 @@ struct PanelInView {
   double s_low, s_high;      // azimuth interval it covers
   double min_distance;       // nearest horizontal distance to the camera
   bool full_height;          // floor to ceiling: hides everything behind it
+  cv::Point2d start, extent; // from and (to - from) in camera (forward, left) coordinates
 };
+
+// Lower bound of the horizontal distance from the camera to the part of a panel that rays with
+// azimuth tangents in [s0, s1] can hit.
+double PanelDistanceInWedge(const PanelInView& panel, double s0, double s1) {
+  const cv::Point2d a = panel.start, e = panel.extent;
+  auto crossing = [&](double s) {  // where the ray (1, s) crosses the panel's line, as t
+    const double den = e.y - s * e.x;
+    return std::abs(den) < 1e-12 ? std::numeric_limits<double>::quiet_NaN() : (s * a.x - a.y) / den;
+  };
+  const double t0 = crossing(s0), t1 = crossing(s1);
+  if (std::isnan(t0) || std::isnan(t1)) return panel.min_distance;
+  const double low = std::clamp(std::min(t0, t1), 0.0, 1.0), high = std::clamp(std::max(t0, t1), 0.0, 1.0);
+  const cv::Point2d p = a + e * low, q = a + e * high;
+  if (p.x <= 0 || q.x <= 0) return panel.min_distance;  // the part behind the camera: no tighter bound
+  return PointSegmentDistance({0, 0}, p, q);
+}
 
 struct SlabInView {
   float center_x, center_y, axis_x, axis_y;  // length axis (unit)
@@ -195,42 +241,49 @@ bool AzimuthInterval(const std::vector<cv::Point2d>& forward_left, bool closed, 
   return true;
 }
 
-// Candidate lists per azimuth bin (compressed rows): offsets has bins + 1 entries.
-struct BinLists {
-  std::vector<int> offsets;
-  std::vector<int> items;
+// Candidate lists per azimuth bin (compressed rows): offsets has bins + 1 entries; the entries
+// of a bin are sorted by the nearest distance the item can have within that bin, so a pixel's
+// search can stop at the first entry farther than its best hit.
+struct BinEntry {
+  float distance;  // lower bound of the horizontal distance to the item within the bin, metres
+  int item;
 };
 
-template <typename Item>
-BinLists BuildBins(const std::vector<Item>& items, const FrameSetup& setup, const std::vector<double>& occluder_distance) {
+struct BinLists {
+  std::vector<int> offsets;
+  std::vector<BinEntry> entries;
+};
+
+template <typename Item, typename DistanceInBin>
+BinLists BuildBins(const std::vector<Item>& items, const FrameSetup& setup, const std::vector<double>& occluder_distance,
+                   DistanceInBin&& distance_in_bin) {
   BinLists lists;
   lists.offsets.assign(setup.bins + 1, 0);
-  auto bin_range = [&](const Item& item, int* first, int* last) {
-    if (item.s_high < setup.s_min || item.s_low > setup.s_max) return false;
-    *first = std::clamp(static_cast<int>(std::floor((item.s_low - setup.s_min) * setup.bin_scale)), 0, setup.bins - 1);
-    *last = std::clamp(static_cast<int>(std::floor((item.s_high - setup.s_min) * setup.bin_scale)), 0, setup.bins - 1);
-    return true;
+  struct Pair {
+    int bin;
+    BinEntry entry;
   };
-  // Two passes: count, then fill, dropping what a floor-to-ceiling wall in the same bin hides.
-  for (int pass = 0; pass < 2; ++pass) {
-    std::vector<int> cursor;
-    if (pass == 1) {
-      for (int b = 0; b < setup.bins; ++b) lists.offsets[b + 1] += lists.offsets[b];
-      lists.items.resize(lists.offsets[setup.bins]);
-      cursor.assign(lists.offsets.begin(), lists.offsets.end() - 1);
+  std::vector<Pair> pairs;
+  for (size_t i = 0; i < items.size(); ++i) {
+    const Item& item = items[i];
+    if (item.s_high < setup.s_min || item.s_low > setup.s_max) continue;
+    const int first = std::clamp(static_cast<int>(std::floor((item.s_low - setup.s_min) * setup.bin_scale)), 0, setup.bins - 1);
+    const int last = std::clamp(static_cast<int>(std::floor((item.s_high - setup.s_min) * setup.bin_scale)), 0, setup.bins - 1);
+    for (int b = first; b <= last; ++b) {
+      // Dropped when a floor-to-ceiling wall of the same bin hides it.
+      const double distance = distance_in_bin(item, b);
+      if (distance > occluder_distance[b]) continue;
+      pairs.push_back({b, {static_cast<float>(distance), static_cast<int>(i)}});
+      ++lists.offsets[b + 1];
     }
-    for (size_t i = 0; i < items.size(); ++i) {
-      int first = 0, last = 0;
-      if (!bin_range(items[i], &first, &last)) continue;
-      for (int b = first; b <= last; ++b) {
-        if (items[i].min_distance > occluder_distance[b]) continue;
-        if (pass == 0) {
-          ++lists.offsets[b + 1];
-        } else {
-          lists.items[cursor[b]++] = static_cast<int>(i);
-        }
-      }
-    }
+  }
+  for (int b = 0; b < setup.bins; ++b) lists.offsets[b + 1] += lists.offsets[b];
+  lists.entries.resize(pairs.size());
+  std::vector<int> cursor(lists.offsets.begin(), lists.offsets.end() - 1);
+  for (const Pair& pair : pairs) lists.entries[cursor[pair.bin]++] = pair.entry;
+  for (int b = 0; b < setup.bins; ++b) {
+    std::sort(lists.entries.begin() + lists.offsets[b], lists.entries.begin() + lists.offsets[b + 1],
+              [](const BinEntry& x, const BinEntry& y) { return x.distance < y.distance; });
   }
   return lists;
 }
@@ -368,6 +421,8 @@ cv::Mat RenderView(const World& world, const CameraPose& pose, const RenderOptio
     view.shade = ShadeFixed((view.back ? 0.45 : panel.look.shade) * lit * options.brightness);
     view.min_distance = PointSegmentDistance(camera, panel.from, panel.to);
     view.full_height = panel.bottom_m <= 1e-6 && panel.top_m >= world.ceiling_height_m - 1e-6;
+    view.start = to_camera(panel.from);
+    view.extent = to_camera(panel.to) - view.start;
     panels.push_back(view);
   }
 
@@ -431,17 +486,18 @@ cv::Mat RenderView(const World& world, const CameraPose& pose, const RenderOptio
       occluder[b] = std::min(occluder[b], farthest * (1 + 1e-4) + 1e-4);
     }
   }
-  // Nearest first, so that the per-pixel search can stop at the first panel farther than its hit.
-  std::sort(panels.begin(), panels.end(),
-            [](const PanelInView& p, const PanelInView& q) { return p.min_distance < q.min_distance; });
-  const BinLists panel_bins = BuildBins(panels, setup, occluder);
+  const BinLists panel_bins = BuildBins(panels, setup, occluder, [&](const PanelInView& panel, int b) {
+    // Widened by a little so that float rounding of a pixel's bin can never break the bound.
+    const double margin = 0.02 / setup.bin_scale;
+    return PanelDistanceInWedge(panel, bin_edge(b) - margin, bin_edge(b + 1) + margin);
+  });
   std::vector<PanelTest> tests;
   tests.reserve(panels.size());
   for (const PanelInView& p : panels) {
     tests.push_back({p.k1, p.k2, p.k3, p.k4, p.k5, static_cast<float>(p.bottom - cz), static_cast<float>(p.top - cz),
                      static_cast<float>(p.min_distance)});
   }
-  const BinLists slab_bins = BuildBins(slabs, setup, occluder);
+  const BinLists slab_bins = BuildBins(slabs, setup, occluder, [](const SlabInView& slab, int) { return slab.min_distance; });
 
   const TextureView& floor_tex = texture_view(world.floor, "floor");
   const TextureView& ceiling_tex = texture_view(world.ceiling, "ceiling");
@@ -502,9 +558,10 @@ cv::Mat RenderView(const World& world, const CameraPose& pose, const RenderOptio
       const float ray_length = std::sqrt(1 + s * s);  // horizontal metres per unit of lambda
       float best_m = best * ray_length;
       for (int i = panel_bins.offsets[bin]; i < panel_bins.offsets[bin + 1]; ++i) {
-        const int item = panel_bins.items[i];
+        const BinEntry& entry = panel_bins.entries[i];
+        if (entry.distance > best_m) break;  // sorted: all the rest are farther
+        const int item = entry.item;
         const PanelTest& p = tests[item];
-        if (p.min_distance > best_m) break;  // sorted: all the rest are farther
         const float den = p.k2 + p.k3 * s;
         if (!(den > 0) || p.k1 >= best * den) continue;
         const float t_den = p.k4 + p.k5 * s;
@@ -521,14 +578,16 @@ cv::Mat RenderView(const World& world, const CameraPose& pose, const RenderOptio
       }
       if (kf != 0) {
         for (int i = slab_bins.offsets[bin]; i < slab_bins.offsets[bin + 1]; ++i) {
-          const SlabInView& q = slabs[slab_bins.items[i]];
+          const BinEntry& entry = slab_bins.entries[i];
+          if (entry.distance > best * ray_length) break;
+          const SlabInView& q = slabs[entry.item];
           const float lambda = (q.height - cam_z) / kf;
           if (!(lambda > 0) || lambda >= best) continue;
           const float dx = cam_x + lambda * (fwd_x + s * left_x) - q.center_x;
           const float dy = cam_y + lambda * (fwd_y + s * left_y) - q.center_y;
           const float along = dx * q.axis_x + dy * q.axis_y, across = dy * q.axis_x - dx * q.axis_y;
           if (std::abs(along) > q.half_length || std::abs(across) > q.half_width) continue;
-          best = lambda, hit_slab = slab_bins.items[i], hit_panel = -1, hit_t = along, hit_z = across;
+          best = lambda, hit_slab = entry.item, hit_panel = -1, hit_t = along, hit_z = across;
         }
       }
       if (hit_slab >= 0) {
