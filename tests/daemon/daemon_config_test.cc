@@ -34,6 +34,19 @@ TEST_F(DaemonConfigTest, ShippedDefaultConfigLoads) {
   EXPECT_FALSE(loaded.config.data_dir.empty());
 }
 
+TEST_F(DaemonConfigTest, HardwareExampleSelectsTheRealDrivers) {
+  // Constructing drivers touches no device, so the example validates on any machine.
+  LoadedConfig loaded = LoadConfig(std::filesystem::path(ROBOTD_SOURCE_DIR) / "config" / "hardware.toml", {});
+  EXPECT_EQ(loaded.drivers.camera->Kind(), "iidc");
+  ASSERT_NE(loaded.drivers.pan_tilt, nullptr);
+  EXPECT_EQ(loaded.drivers.pan_tilt->Kind(), "ptu46");
+  ASSERT_NE(loaded.drivers.base, nullptr);
+  EXPECT_EQ(loaded.drivers.base->Kind(), "p2os");
+  ASSERT_NE(loaded.drivers.heading, nullptr);
+  EXPECT_EQ(loaded.drivers.heading->Kind(), "odometry");
+  EXPECT_FALSE(loaded.config.allow_shutdown);
+}
+
 TEST_F(DaemonConfigTest, EmptyFileGivesDefaults) {
   LoadedConfig loaded = LoadConfig(Write(""), {});
   EXPECT_EQ(loaded.config.log_level, "info");
