@@ -29,7 +29,11 @@ robotd_test_area(navigation DEPS robotd_navigation)
 robotd_test_area(daemon DEPS robotd_daemon_lib LABELS threads)
 robotd_test_area(integration DEPS robotd_daemon_lib LABELS threads)
 if(TARGET robotd_integration_tests)
-  add_dependencies(robotd_integration_tests robotd robotctl)
+  add_dependencies(robotd_integration_tests robotd robotctl robotd-device-sim)
+  # The recognition tests drive the sequence generator of tools/make_sequence.
+  if(TARGET robotd_sequence_generator)
+    target_link_libraries(robotd_integration_tests PRIVATE robotd_sequence_generator)
+  endif()
 endif()
 
 # The shipped unit file must pass systemd's own checks.

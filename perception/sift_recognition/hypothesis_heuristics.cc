@@ -1,0 +1,90 @@
+#include "perception/sift_recognition/hypothesis_heuristics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include <opencv2/imgproc.hpp>
+
+namespace robotd::perception {
+namespace {
+
+cv::Point2d Centroid(const std::vector<cv::Point2d>& polygon) {
+  cv::Point2d sum(0, 0);
+  for (const cv::Point2d& p : polygon) sum += p;
+  return polygon.empty() ? sum : sum * (1.0 / polygon.size());
+}
+
+double Diagonal(const std::vector<cv::Point2d>& polygon) {
+  if (polygon.empty()) return 0;
+  double min_x = polygon[0].x, max_x = min_x, min_y = polygon[0].y, max_y = min_y;
+  for (const cv::Point2d& p : polygon) {
+    min_x = std::min(min_x, p.x), max_x = std::max(max_x, p.x);
+    min_y = std::min(min_y, p.y), max_y = std::max(max_y, p.y);
+  }
+  return std::hypot(max_x - min_x, max_y - min_y);
+}
+
+}  // namespace
+
+std::string_view HeuristicVerdictName(HeuristicVerdict verdict) {
+  switch (verdict) {
+    case HeuristicVerdict::kPlausible: return "plausible";
+    case HeuristicVerdict::kMirrored: return "mirrored";
+    case HeuristicVerdict::kScaleRatio: return "x/y scale ratio";
+    case HeuristicVerdict::kScaleRange: return "scale range";
+    case HeuristicVerdict::kTooSmall: return "too small";
+    case HeuristicVerdict::kTooLarge: return "too large";
+    case HeuristicVerdict::kSelfCrossing: return "self-crossing outline";
+    case HeuristicVerdict::kRepeated: return "repeated object";
+  }
+  return "unknown";
+}
+
+HeuristicVerdict CheckPosePlausibility(const cv::Matx23d& a, std::span<const cv::Point2f> outline, cv::Size frame_size,
+                                       const HeuristicOptions& options) {
+  const double det = a(0, 0) * a(1, 1) - a(0, 1) * a(1, 0);
+  if (!(det > 0)) return HeuristicVerdict::kMirrored;
+  const double scale_x = std::hypot(a(0, 0), a(1, 0)), scale_y = std::hypot(a(0, 1), a(1, 1));
+  if (std::min(scale_x, scale_y) < options.min_axis_scale_ratio * std::max(scale_x, scale_y))
+    return HeuristicVerdict::kScaleRatio;
+  const double scale = std::sqrt(det);
+  if (scale < options.min_scale || scale > options.max_scale) return HeuristicVerdict::kScaleRange;
+  std::vector<cv::Point2f> projected;
+  for (const cv::Point2f& p : outline)
+    projected.emplace_back(static_cast<float>(a(0, 0) * p.x + a(0, 1) * p.y + a(0, 2)),
+                           static_cast<float>(a(1, 0) * p.x + a(1, 1) * p.y + a(1, 2)));
+  const cv::Rect2f box = cv::boundingRect(projected);
+  if (box.width < options.min_box_side_px || box.height < options.min_box_side_px) return HeuristicVerdict::kTooSmall;
+  if (static_cast<double>(box.width) * box.height > options.max_box_area_fraction * frame_size.area())
+    return HeuristicVerdict::kTooLarge;
+  // An affine map keeps a convex outline convex; a non-convex result means a broken outline.
+  if (projected.size() >= 3 && !cv::isContourConvex(projected)) return HeuristicVerdict::kSelfCrossing;
+  return HeuristicVerdict::kPlausible;
+}
+
+std::vector<int> SuppressRepeatedObjects(std::span<const PlacedHypothesis> hypotheses, const HeuristicOptions& options) {
+  std::vector<int> order(hypotheses.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return hypotheses[a].strength > hypotheses[b].strength; });
+  std::vector<int> kept;
+  for (int candidate : order) {
+    const PlacedHypothesis& h = hypotheses[candidate];
+    const cv::Point2d center = Centroid(h.outline);
+    bool repeated = false;
+    for (int k : kept) {
+      const PlacedHypothesis& other = hypotheses[k];
+      if (other.object != h.object) continue;
+      const double limit = options.min_center_distance_fraction * std::min(Diagonal(h.outline), Diagonal(other.outline));
+      if (cv::norm(center - Centroid(other.outline)) < limit) {
+        repeated = true;
+        break;
+      }
+    }
+    if (!repeated) kept.push_back(candidate);
+  }
+  return kept;
+}
+
+}  // namespace robotd::perception

@@ -1,0 +1,231 @@
+#include "perception/sift_recognition/sift_recognizer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
+
+#include "perception/features/detect_features.h"
+
+namespace robotd::perception {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double MillisecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+std::vector<cv::Point2d> ProjectOutline(const cv::Matx23d& a, const std::vector<cv::Point2f>& outline) {
+  std::vector<cv::Point2d> projected;
+  for (const cv::Point2f& p : outline)
+    projected.emplace_back(a(0, 0) * p.x + a(0, 1) * p.y + a(0, 2), a(1, 0) * p.x + a(1, 1) * p.y + a(1, 2));
+  return projected;
+}
+
+// A fitted pose that passed its checks, before the repeated-object rule.
+struct Hypothesis {
+  uint32_t object = 0;
+  cv::Matx23d affine;
+  std::vector<cv::Point2d> outline;
+  int inliers = 0;
+  double rms_px = 0;
+};
+
+}  // namespace
+
+float DefaultDistanceRatio(DetectorKind detector) {
+  switch (detector) {
+    case DetectorKind::kDoG: return 0.7f;
+    case DetectorKind::kMser: return 0.7f;
+    case DetectorKind::kHarrisAffine:
+    case DetectorKind::kHessianAffine:
+    case DetectorKind::kHarrisLaplace:
+    case DetectorKind::kHessianLaplace: return 0.6f;
+  }
+  return 0.7f;
+}
+
+SiftRecognizer::SiftRecognizer(std::shared_ptr<const SiftObjectDatabase> database, SiftRecognizerOptions options)
+    : database_(std::move(database)), options_(std::move(options)) {
+  if (!database_) throw std::invalid_argument("SiftRecognizer: no database");
+  if (database_->objects().empty()) throw std::invalid_argument("SiftRecognizer: the database has no objects");
+  const std::string detectors = FormatDetectorCombination(ParseDetectorCombination(options_.detectors));
+  if (detectors != database_->detectors())
+    throw std::invalid_argument("SiftRecognizer: options.detectors \"" + detectors +
+                                "\" differ from the database's \"" + database_->detectors() + "\"");
+  if (options_.distance_ratio < 0 || options_.distance_ratio > 1)
+    throw std::invalid_argument("SiftRecognizer: distance_ratio must be in [0, 1] (0 = per-detector default)");
+  if (options_.neighbors < 2) throw std::invalid_argument("SiftRecognizer: neighbors must be at least 2");
+  if (options_.min_matches < 3) throw std::invalid_argument("SiftRecognizer: min_matches must be at least 3 (affine pose)");
+  if (!(options_.inlier_threshold_fraction >= 0) || !(options_.min_inlier_threshold_px > 0))
+    throw std::invalid_argument("SiftRecognizer: inlier thresholds must be positive");
+  options_.hough.min_votes = options_.min_matches;
+  options_.irls.min_inliers = options_.min_matches;
+  options_.ransac.min_inliers = options_.min_matches;
+
+  database_revision_ = database_->revision();
+  const auto& objects = database_->objects();
+  std::vector<cv::Mat> blocks;
+  for (uint32_t o = 0; o < objects.size(); ++o) {
+    for (const ObjectView& view : objects[o].views) {
+      const uint32_t view_index = static_cast<uint32_t>(views_.size());
+      views_.push_back({o, &view});
+      const cv::Rect2f bounds = cv::boundingRect(view.outline);
+      HoughViewGeometry geometry;
+      geometry.center = cv::Point2f(bounds.x + bounds.width / 2, bounds.y + bounds.height / 2);
+      geometry.size_px = std::max({bounds.width, bounds.height, 1.0f});
+      view_geometry_.push_back(geometry);
+      for (uint32_t f = 0; f < view.features.size(); ++f) rows_.push_back({o, view_index, f});
+      if (!view.features.empty()) blocks.push_back(view.features.descriptors);
+    }
+  }
+  cv::vconcat(blocks, descriptors_);
+  index_ = BuildNearestNeighborIndex(descriptors_, options_.search);
+}
+
+std::vector<Detection> SiftRecognizer::Recognize(const cv::Mat& frame, uint64_t frame_sequence,
+                                                 SiftRecognitionStatistics* statistics) const {
+  const Clock::time_point start = Clock::now();
+  const FeatureSet features = DetectFeatures(frame, database_->detectors(), database_->feature_options());
+  const double features_ms = MillisecondsSince(start);
+  std::vector<Detection> detections = RecognizeFeatures(features, frame.size(), frame_sequence, statistics);
+  if (statistics != nullptr) statistics->features_ms = features_ms;
+  return detections;
+}
+
+std::vector<Detection> SiftRecognizer::RecognizeFeatures(const FeatureSet& frame_features, cv::Size frame_size,
+                                                         uint64_t frame_sequence,
+                                                         SiftRecognitionStatistics* statistics) const {
+  if (database_->revision() != database_revision_)
+    throw std::logic_error("SiftRecognizer: the database changed after the recognizer was built");
+  SiftRecognitionStatistics stats;
+  stats.frame_features = frame_features.size();
+  std::vector<Detection> detections;
+  if (frame_features.empty()) {
+    if (statistics != nullptr) *statistics = stats;
+    return detections;
+  }
+
+  // Matching: k neighbours over all models; the second neighbour is the nearest of another object.
+  Clock::time_point stage = Clock::now();
+  const int k = std::min<int>(options_.neighbors, std::max(1, index_->size()));
+  const Neighbors neighbors = index_->Search(frame_features.descriptors, k);
+  std::vector<PoseVote> votes;
+  for (int q = 0; q < neighbors.indices.rows; ++q) {
+    const int* idx = neighbors.indices.ptr<int>(q);
+    const float* dist = neighbors.distances.ptr<float>(q);
+    if (idx[0] < 0) continue;
+    const ModelFeatureRef& nearest = rows_[idx[0]];
+    float second = std::numeric_limits<float>::infinity();
+    for (int j = 1; j < k; ++j) {
+      if (idx[j] < 0) break;
+      second = dist[j];
+      if (rows_[idx[j]].object != nearest.object) break;
+    }
+    const Feature& frame_feature = frame_features.features[q];
+    const float threshold =
+        options_.distance_ratio > 0 ? options_.distance_ratio : DefaultDistanceRatio(frame_feature.detector);
+    if (std::isfinite(second) && !(dist[0] < threshold * second)) continue;
+    const Feature& model_feature = views_[nearest.view].view->features.features[nearest.feature];
+    PoseVote vote;
+    vote.view = nearest.view;
+    vote.model_position = model_feature.position;
+    vote.model_scale = model_feature.scale;
+    vote.model_orientation_rad = model_feature.orientation_rad;
+    vote.frame_position = frame_feature.position;
+    vote.frame_scale = frame_feature.scale;
+    vote.frame_orientation_rad = frame_feature.orientation_rad;
+    votes.push_back(vote);
+  }
+  stats.matches = votes.size();
+  stats.matching_ms = MillisecondsSince(stage);
+
+  stage = Clock::now();
+  const std::vector<HoughCluster> clusters = ClusterPoseVotes(votes, view_geometry_, options_.hough);
+  stats.clusters = clusters.size();
+  stats.hough_ms = MillisecondsSince(stage);
+
+  std::vector<Hypothesis> hypotheses;
+  std::vector<PointCorrespondence> points;
+  for (size_t c = 0; c < clusters.size(); ++c) {
+    const HoughCluster& cluster = clusters[c];
+    points.clear();
+    for (int v : cluster.votes) points.push_back({cv::Point2d(votes[v].model_position), cv::Point2d(votes[v].frame_position)});
+    const double bin_scale = std::pow(options_.hough.scale_bin_factor, cluster.scale_bin + 0.5);
+    const double threshold_px = std::max(options_.min_inlier_threshold_px,
+                                         options_.inlier_threshold_fraction * bin_scale * view_geometry_[cluster.view].size_px);
+    std::optional<cv::Matx23d> initial;
+    if (options_.use_ransac) {
+      stage = Clock::now();
+      RansacOptions ransac = options_.ransac;
+      ransac.inlier_threshold_px = threshold_px;
+      ransac.seed = options_.ransac.seed + c;
+      const AffineFit fit = FitAffineRansac(points, ransac);
+      stats.ransac_ms += MillisecondsSince(stage);
+      if (!fit.valid) continue;
+      initial = fit.affine;
+    }
+    stage = Clock::now();
+    IrlsOptions irls = options_.irls;
+    irls.inlier_threshold_px = threshold_px;
+    const AffineFit fit = FitAffineIrls(points, irls, initial);
+    stats.irls_ms += MillisecondsSince(stage);
+    if (!fit.valid) continue;
+    ++stats.poses_fitted;
+
+    const ObjectView& view = *views_[cluster.view].view;
+    if (options_.use_heuristics) {
+      stage = Clock::now();
+      const HeuristicVerdict verdict = CheckPosePlausibility(fit.affine, view.outline, frame_size, options_.heuristics);
+      stats.heuristics_ms += MillisecondsSince(stage);
+      if (verdict != HeuristicVerdict::kPlausible) {
+        ++stats.rejected_by_heuristics;
+        continue;
+      }
+    }
+    hypotheses.push_back({views_[cluster.view].object, fit.affine, ProjectOutline(fit.affine, view.outline),
+                          static_cast<int>(fit.inliers.size()), fit.rms_error_px});
+  }
+
+  std::vector<int> kept(hypotheses.size());
+  for (size_t i = 0; i < kept.size(); ++i) kept[i] = static_cast<int>(i);
+  if (options_.use_heuristics) {
+    stage = Clock::now();
+    std::vector<PlacedHypothesis> placed;
+    for (const Hypothesis& h : hypotheses) placed.push_back({static_cast<int>(h.object), h.outline, double(h.inliers)});
+    kept = SuppressRepeatedObjects(placed, options_.heuristics);
+    stats.rejected_by_heuristics += hypotheses.size() - kept.size();
+    stats.heuristics_ms += MillisecondsSince(stage);
+  }
+
+  const cv::Rect2d frame_rect(0, 0, frame_size.width, frame_size.height);
+  for (int i : kept) {
+    const Hypothesis& h = hypotheses[i];
+    Detection detection;
+    detection.object = database_->objects()[h.object].name;
+    detection.outline = h.outline;
+    double min_x = h.outline[0].x, max_x = min_x, min_y = h.outline[0].y, max_y = min_y;
+    for (const cv::Point2d& p : h.outline) {
+      min_x = std::min(min_x, p.x), max_x = std::max(max_x, p.x);
+      min_y = std::min(min_y, p.y), max_y = std::max(max_y, p.y);
+    }
+    // The box is the outline's bounding box clipped to the frame (what an annotator can mark).
+    detection.box = cv::Rect2d(min_x, min_y, max_x - min_x, max_y - min_y) & frame_rect;
+    detection.affine = h.affine;
+    detection.has_affine = true;
+    detection.inliers = h.inliers;
+    detection.score = h.inliers;
+    detection.method = RecognitionMethod::kSift;
+    detection.frame_sequence = frame_sequence;
+    detections.push_back(std::move(detection));
+  }
+  stats.detections = detections.size();
+  if (statistics != nullptr) *statistics = stats;
+  return detections;
+}
+
+}  // namespace robotd::perception

@@ -1,0 +1,101 @@
+#pragma once
+// Lowe's SIFT object recognition with the thesis' modifications (ch. 5, Fig. 5.1.a): frame
+// features are matched to the whole object database at once (one nearest-neighbour index over
+// every model), filtered by the distance-ratio test, clustered by a generalized Hough transform
+// over the similarity pose, and each cluster's affine pose is estimated by IRLS (optionally after
+// RANSAC) and checked by the heuristics of ch. 5. Recognize() is const and keeps no state.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "perception/detection.h"
+#include "perception/features/feature.h"
+#include "perception/matching/nearest_neighbors.h"
+#include "perception/sift_recognition/affine_estimation.h"
+#include "perception/sift_recognition/hough_clustering.h"
+#include "perception/sift_recognition/hypothesis_heuristics.h"
+#include "perception/sift_recognition/object_database.h"
+
+namespace robotd::perception {
+
+// Thesis 5.2 ("Distance Ratio", Fig. 5.7.a): best f-measure at 0.6 for Harris/Hessian detectors,
+// 0.7 for DoG (0.8 for SURF, which we do not have). MSER is not in that figure: 0.7 (ours).
+float DefaultDistanceRatio(DetectorKind detector);
+
+struct SiftRecognizerOptions {
+  // Detector combination of the frames; must equal the database's (checked at construction).
+  std::string detectors = "D";
+  // Nearest / second-nearest distance ratio below which a match is kept; 0 = per-detector
+  // default (DefaultDistanceRatio). Lowe 2004 used 0.8; all Table 5.2 configurations use 0.8.
+  float distance_ratio = 0;
+  // The second neighbour is the nearest one of a different object (Lowe 2004 sec. 7.1), found
+  // among this many neighbours; with none there, the farthest of them is used.
+  int neighbors = 3;
+  // Approximate search (FLANN kd-forest, thesis "Matching Method": much faster, small loss).
+  NeighborSearchOptions search{.kind = NeighborSearchKind::kKdForest};
+  // Minimum matches per Hough bin and inliers per pose (thesis: 3 by default; Table 5.2: 3-10).
+  int min_matches = 3;
+  HoughOptions hough;         // min_votes is replaced by min_matches
+  bool use_ransac = false;    // RANSAC before IRLS (thesis Fig. 5.9, Table 5.2)
+  RansacOptions ransac;       // threshold and min_inliers are replaced (below, min_matches)
+  IrlsOptions irls;           // threshold and min_inliers are replaced (below, min_matches)
+  // Inlier threshold = max(min_inlier_threshold_px, fraction x projected model size).
+  double inlier_threshold_fraction = 0.02;
+  double min_inlier_threshold_px = 3;
+  bool use_heuristics = true;  // thesis ch. 5 heuristics (Table 5.2 "Heuristics")
+  HeuristicOptions heuristics;
+};
+
+// What one Recognize call did and how long each stage took (wall time, milliseconds).
+struct SiftRecognitionStatistics {
+  double features_ms = 0, matching_ms = 0, hough_ms = 0, ransac_ms = 0, irls_ms = 0, heuristics_ms = 0;
+  size_t frame_features = 0;
+  size_t matches = 0;          // after the ratio test
+  size_t clusters = 0;         // Hough bins accepted
+  size_t poses_fitted = 0;     // clusters that gave a valid pose
+  size_t rejected_by_heuristics = 0;
+  size_t detections = 0;
+  double TotalMs() const { return features_ms + matching_ms + hough_ms + ransac_ms + irls_ms + heuristics_ms; }
+};
+
+class SiftRecognizer {
+ public:
+  // Builds the one index over all models. Throws std::invalid_argument for a null or empty
+  // database, mismatched detectors or a bad option (named).
+  SiftRecognizer(std::shared_ptr<const SiftObjectDatabase> database, SiftRecognizerOptions options = {});
+
+  // Extracts the frame's features (database detectors and feature options), then recognizes.
+  std::vector<Detection> Recognize(const cv::Mat& frame, uint64_t frame_sequence = 0,
+                                   SiftRecognitionStatistics* statistics = nullptr) const;
+  // The same on features extracted by the caller.
+  std::vector<Detection> RecognizeFeatures(const FeatureSet& frame_features, cv::Size frame_size,
+                                           uint64_t frame_sequence = 0,
+                                           SiftRecognitionStatistics* statistics = nullptr) const;
+
+  const SiftRecognizerOptions& options() const { return options_; }
+  const SiftObjectDatabase& database() const { return *database_; }
+
+ private:
+  struct ModelFeatureRef {
+    uint32_t object = 0;
+    uint32_t view = 0;  // index into views_
+    uint32_t feature = 0;
+  };
+  struct IndexedView {
+    uint32_t object = 0;
+    const ObjectView* view = nullptr;
+  };
+  std::shared_ptr<const SiftObjectDatabase> database_;
+  SiftRecognizerOptions options_;
+  uint64_t database_revision_ = 0;
+  std::vector<IndexedView> views_;
+  std::vector<HoughViewGeometry> view_geometry_;
+  std::vector<ModelFeatureRef> rows_;
+  cv::Mat descriptors_;
+  std::unique_ptr<NearestNeighborIndex> index_;
+};
+
+}  // namespace robotd::perception

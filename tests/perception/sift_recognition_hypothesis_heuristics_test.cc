@@ -1,0 +1,43 @@
+#include "perception/sift_recognition/hypothesis_heuristics.h"
+
+#include <gtest/gtest.h>
+
+namespace robotd::perception {
+namespace {
+
+const std::vector<cv::Point2f> kOutline{{0, 0}, {199, 0}, {199, 149}, {0, 149}};
+const cv::Size kFrame(640, 480);
+
+TEST(HypothesisHeuristics, AcceptsAPlausiblePose) {
+  EXPECT_EQ(CheckPosePlausibility(cv::Matx23d(0.8, -0.2, 100, 0.2, 0.8, 50), kOutline, kFrame),
+            HeuristicVerdict::kPlausible);
+}
+
+TEST(HypothesisHeuristics, RejectsImplausiblePoses) {
+  EXPECT_EQ(CheckPosePlausibility(cv::Matx23d(-1, 0, 300, 0, 1, 0), kOutline, kFrame), HeuristicVerdict::kMirrored);
+  EXPECT_EQ(CheckPosePlausibility(cv::Matx23d(1, 0, 0, 0, 0.2, 0), kOutline, kFrame), HeuristicVerdict::kScaleRatio);
+  EXPECT_EQ(CheckPosePlausibility(cv::Matx23d(0.03, 0, 5, 0, 0.03, 5), kOutline, kFrame), HeuristicVerdict::kTooSmall);
+  EXPECT_EQ(CheckPosePlausibility(cv::Matx23d(12, 0, 0, 0, 12, 0), kOutline, kFrame), HeuristicVerdict::kTooLarge);
+  EXPECT_EQ(CheckPosePlausibility(cv::Matx23d(0.001, 0, 0, 0, 0.001, 0), kOutline, kFrame), HeuristicVerdict::kScaleRange);
+  HeuristicOptions strict;
+  strict.min_axis_scale_ratio = 0.9;
+  EXPECT_EQ(CheckPosePlausibility(cv::Matx23d(1, 0, 0, 0, 0.8, 0), kOutline, kFrame, strict), HeuristicVerdict::kScaleRatio);
+  EXPECT_EQ(HeuristicVerdictName(HeuristicVerdict::kMirrored), "mirrored");
+}
+
+std::vector<cv::Point2d> Square(double x, double y, double side) {
+  return {{x, y}, {x + side, y}, {x + side, y + side}, {x, y + side}};
+}
+
+TEST(HypothesisHeuristics, RepeatedObjectsWithTooCloseCentresKeepTheStrongest) {
+  const std::vector<PlacedHypothesis> hypotheses{
+      {0, Square(100, 100, 100), 12},  // weaker duplicate of the next one
+      {0, Square(110, 105, 100), 30},
+      {0, Square(300, 100, 100), 8},   // a second instance of object 0
+      {1, Square(105, 100, 100), 5},   // another object at the same place
+  };
+  EXPECT_EQ(SuppressRepeatedObjects(hypotheses), (std::vector<int>{1, 2, 3}));
+}
+
+}  // namespace
+}  // namespace robotd::perception

@@ -1,0 +1,90 @@
+#include "perception/sift_recognition/object_database.h"
+
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "common/temp_dir.h"
+#include "core/atomic_file.h"
+#include "perception/support/sift_recognition_scenes.h"
+
+namespace robotd::perception {
+namespace {
+
+TEST(SiftObjectDatabase, AddsListsAndRemovesObjects) {
+  const cv::Mat photo = testing::ModelPhoto("box.png", 200);
+  if (photo.empty()) GTEST_SKIP() << "opencv-doc photos missing";
+  SiftObjectDatabase database("DoG");
+  EXPECT_EQ(database.detectors(), "D");
+  const ObjectModel& added = database.AddObject("box", {ModelImage{photo, {}, {}}});
+  ASSERT_EQ(added.views.size(), 1u);
+  EXPECT_GT(added.views[0].features.size(), 20u);
+  EXPECT_EQ(added.views[0].image_size, photo.size());
+  database.AddObject("box_part", {ModelImage{photo, {}, cv::Rect(10, 10, 80, 60)}});
+  EXPECT_EQ(database.ObjectNames(), (std::vector<std::string>{"box", "box_part"}));
+  EXPECT_THROW(database.AddObject("box", {ModelImage{photo, {}, {}}}), std::invalid_argument);
+  EXPECT_THROW(database.AddObject("", {ModelImage{photo, {}, {}}}), std::invalid_argument);
+  EXPECT_THROW(database.AddObject("x", {ModelImage{photo, {}, cv::Rect(-5, 0, 10, 10)}}), std::invalid_argument);
+  const uint64_t revision = database.revision();
+  EXPECT_TRUE(database.RemoveObject("box"));
+  EXPECT_FALSE(database.RemoveObject("box"));
+  EXPECT_NE(database.revision(), revision);
+  EXPECT_EQ(database.ObjectNames(), (std::vector<std::string>{"box_part"}));
+}
+
+TEST(SiftObjectDatabase, KeepsOnlyFeaturesInsideTheBoxOrMask) {
+  const cv::Mat photo = testing::ModelPhoto("graf1.png", 200);
+  if (photo.empty()) GTEST_SKIP() << "opencv-doc photos missing";
+  const cv::Rect box(40, 30, 90, 70);
+  const ObjectView boxed = MakeObjectView(ModelImage{photo, {}, box}, "D", {});
+  ASSERT_FALSE(boxed.features.empty());
+  for (const Feature& f : boxed.features.features) EXPECT_TRUE(box.contains(cv::Point(cvRound(f.position.x), cvRound(f.position.y))));
+  EXPECT_EQ(boxed.outline.front(), cv::Point2f(40, 30));
+  cv::Mat mask = cv::Mat::zeros(photo.size(), CV_8U);
+  cv::circle(mask, {100, 70}, 40, 255, -1);
+  const ObjectView masked = MakeObjectView(ModelImage{photo, mask, {}}, "D", {});
+  ASSERT_FALSE(masked.features.empty());
+  for (const Feature& f : masked.features.features) EXPECT_LE(cv::norm(f.position - cv::Point2f(100, 70)), 41.5);
+  const ObjectView whole = MakeObjectView(ModelImage{photo, {}, {}}, "D", {});
+  EXPECT_GT(whole.features.size(), masked.features.size());
+  EXPECT_THROW(MakeObjectView(ModelImage{photo, cv::Mat::zeros(photo.size(), CV_8U), {}}, "D", {}), std::invalid_argument);
+}
+
+TEST(SiftObjectDatabase, RoundTripsThroughItsFileAndRejectsACorruptOne) {
+  const cv::Mat photo = testing::ModelPhoto("box.png", 160);
+  if (photo.empty()) GTEST_SKIP() << "opencv-doc photos missing";
+  SiftObjectDatabase database("D");
+  database.AddObject("box", {ModelImage{photo, {}, {}}, ModelImage{photo, {}, cv::Rect(0, 0, 100, 80)}});
+  robotd::testing::TempDir dir;
+  const auto file = dir / "objects.rdb";
+  database.Save(file);
+  const SiftObjectDatabase loaded = SiftObjectDatabase::Load(file);
+  EXPECT_EQ(loaded.detectors(), "D");
+  ASSERT_EQ(loaded.ObjectNames(), database.ObjectNames());
+  const ObjectModel& a = database.objects()[0];
+  const ObjectModel& b = loaded.objects()[0];
+  ASSERT_EQ(b.views.size(), 2u);
+  for (size_t v = 0; v < 2; ++v) {
+    EXPECT_EQ(b.views[v].image_size, a.views[v].image_size);
+    EXPECT_EQ(b.views[v].outline, a.views[v].outline);
+    ASSERT_EQ(b.views[v].features.size(), a.views[v].features.size());
+    EXPECT_EQ(cv::norm(b.views[v].features.descriptors, a.views[v].features.descriptors, cv::NORM_INF), 0);
+    for (size_t i = 0; i < a.views[v].features.size(); ++i) {
+      EXPECT_EQ(b.views[v].features.features[i].position, a.views[v].features.features[i].position);
+      EXPECT_EQ(b.views[v].features.features[i].scale, a.views[v].features.features[i].scale);
+      EXPECT_EQ(b.views[v].features.features[i].orientation_rad, a.views[v].features.features[i].orientation_rad);
+    }
+  }
+
+  std::string bytes = ReadWholeFile(file);
+  bytes[bytes.size() / 2] ^= 0x5a;
+  WriteFileAtomically(dir / "corrupt.rdb", bytes);
+  EXPECT_THROW(SiftObjectDatabase::Load(dir / "corrupt.rdb"), FileError);
+  WriteFileAtomically(dir / "truncated.rdb", ReadWholeFile(file).substr(0, 100));
+  EXPECT_THROW(SiftObjectDatabase::Load(dir / "truncated.rdb"), FileError);
+  EXPECT_THROW(SiftObjectDatabase::Load(dir / "missing.rdb"), FileError);
+}
+
+}  // namespace
+}  // namespace robotd::perception

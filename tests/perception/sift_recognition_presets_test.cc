@@ -1,0 +1,44 @@
+#include "perception/sift_recognition/sift_presets.h"
+
+#include <gtest/gtest.h>
+
+namespace robotd::perception {
+namespace {
+
+TEST(SiftPresets, Table52ConfigurationsByName) {
+  EXPECT_EQ(SiftRecognitionPresetNames().size(), 7u);
+  for (int i = 1; i <= 6; ++i) {
+    const SiftRecognizerOptions options = SiftRecognitionPreset("config" + std::to_string(i));
+    EXPECT_FLOAT_EQ(options.distance_ratio, 0.8f);
+    EXPECT_TRUE(options.hough.non_maxima_suppression);
+    EXPECT_EQ(options.search.kind, NeighborSearchKind::kKdForest);
+  }
+  const SiftRecognizerOptions config1 = SiftRecognitionPreset("config1");
+  EXPECT_EQ(config1.detectors, "D");  // SURF is not available: DoG in its place
+  EXPECT_EQ(config1.min_matches, 5);
+  EXPECT_FALSE(config1.use_ransac);
+  EXPECT_FALSE(config1.use_heuristics);
+  const SiftRecognizerOptions config2 = SiftRecognitionPreset("config2");
+  EXPECT_EQ(config2.min_matches, 3);
+  EXPECT_TRUE(config2.use_ransac);
+  EXPECT_TRUE(config2.use_heuristics);
+  EXPECT_EQ(SiftRecognitionPreset("config3").min_matches, 10);
+  EXPECT_TRUE(SiftRecognitionPreset("config4").use_ransac);
+  EXPECT_EQ(SiftRecognitionPreset("config5").min_matches, 5);
+  const SiftRecognizerOptions config6 = SiftRecognitionPreset("config6");
+  EXPECT_EQ(config6.detectors, "HEL");
+  EXPECT_EQ(config6.min_matches, 10);
+  EXPECT_NE(DescribeSiftPreset("config1").find("for SURF"), std::string::npos);
+}
+
+TEST(SiftPresets, UnknownNameListsTheKnownOnes) {
+  try {
+    SiftRecognitionPreset("config7");
+    FAIL();
+  } catch (const std::invalid_argument& error) {
+    EXPECT_NE(std::string(error.what()).find("config6"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace robotd::perception

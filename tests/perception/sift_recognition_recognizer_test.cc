@@ -1,0 +1,127 @@
+#include "perception/sift_recognition/sift_recognizer.h"
+
+#include <memory>
+
+#include <gtest/gtest.h>
+
+#include "perception/sift_recognition/sift_presets.h"
+#include "perception/support/sift_recognition_scenes.h"
+
+namespace robotd::perception {
+namespace {
+
+using testing::ClutterFrame;
+using testing::ModelPhoto;
+using testing::PasteAffine;
+using testing::SimilarityPose;
+
+// Three textured models; the test scenes use the first.
+std::shared_ptr<SiftObjectDatabase> MakeDatabase() {
+  auto database = std::make_shared<SiftObjectDatabase>("D");
+  for (const char* name : {"graf1.png", "box.png", "starry_night.jpg"}) {
+    const cv::Mat photo = ModelPhoto(name, 220);
+    if (photo.empty()) return nullptr;
+    database->AddObject(name, {ModelImage{photo, {}, {}}});
+  }
+  return database;
+}
+
+std::vector<cv::Point2d> Corners(const cv::Matx23d& a, cv::Size size) {
+  std::vector<cv::Point2d> corners;
+  for (const cv::Point2d p : {cv::Point2d(0, 0), cv::Point2d(size.width - 1, 0), cv::Point2d(size.width - 1, size.height - 1),
+                              cv::Point2d(0, size.height - 1)})
+    corners.emplace_back(a(0, 0) * p.x + a(0, 1) * p.y + a(0, 2), a(1, 0) * p.x + a(1, 1) * p.y + a(1, 2));
+  return corners;
+}
+
+class SiftRecognizerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    database_ = MakeDatabase();
+    if (!database_) GTEST_SKIP() << "opencv-doc photos missing";
+  }
+  std::shared_ptr<SiftObjectDatabase> database_;
+};
+
+TEST_F(SiftRecognizerTest, FindsAnAffinelyWarpedModelAndRecoversItsCorners) {
+  const cv::Mat model = ModelPhoto("graf1.png", 220);
+  cv::Mat frame = ClutterFrame("building.jpg", {400, 300});
+  // Rotation, scale and a shear: a full affine transform.
+  const cv::Matx23d pose(0.85, -0.30, 120, 0.18, 0.80, 60);
+  PasteAffine(frame, model, pose);
+  SiftRecognizer recognizer(database_);
+  SiftRecognitionStatistics statistics;
+  const std::vector<Detection> detections = recognizer.Recognize(frame, 7, &statistics);
+  ASSERT_EQ(detections.size(), 1u) << "matches " << statistics.matches << ", clusters " << statistics.clusters;
+  const Detection& found = detections[0];
+  EXPECT_EQ(found.object, "graf1.png");
+  EXPECT_EQ(found.frame_sequence, 7u);
+  EXPECT_TRUE(found.has_affine);
+  EXPECT_GE(found.inliers, 10);
+  const std::vector<cv::Point2d> expected = Corners(pose, model.size());
+  ASSERT_EQ(found.outline.size(), 4u);
+  for (size_t i = 0; i < 4; ++i) EXPECT_LT(cv::norm(found.outline[i] - expected[i]), 3.0) << "corner " << i;
+  EXPECT_GT(statistics.frame_features, 0u);
+  EXPECT_GT(statistics.matches, 10u);
+  EXPECT_GE(statistics.clusters, 1u);
+}
+
+TEST_F(SiftRecognizerTest, ReportsNoObjectThatIsNotInTheFrame) {
+  cv::Mat frame = ClutterFrame("building.jpg", {400, 300});
+  PasteAffine(frame, ModelPhoto("box.png", 220), SimilarityPose(0.9, 0.3, {150, 40}));
+  SiftRecognizer recognizer(database_);
+  for (const Detection& detection : recognizer.Recognize(frame)) EXPECT_EQ(detection.object, "box.png");
+  const cv::Mat clutter_only = ClutterFrame("building.jpg", {400, 300});
+  EXPECT_TRUE(recognizer.Recognize(clutter_only).empty());
+}
+
+TEST_F(SiftRecognizerTest, TwoInstancesOfOneObjectGiveTwoDetections) {
+  const cv::Mat model = ModelPhoto("graf1.png", 160);
+  cv::Mat frame = ClutterFrame("building.jpg", {420, 260});
+  PasteAffine(frame, model, SimilarityPose(1.0, 0.0, {20, 60}));
+  PasteAffine(frame, model, SimilarityPose(0.9, -0.4, {235, 90}));
+  SiftRecognizer recognizer(database_);
+  const std::vector<Detection> detections = recognizer.Recognize(frame);
+  ASSERT_EQ(detections.size(), 2u);
+  EXPECT_EQ(detections[0].object, "graf1.png");
+  EXPECT_EQ(detections[1].object, "graf1.png");
+  const double left = std::min(detections[0].box.x, detections[1].box.x);
+  const double right = std::max(detections[0].box.x, detections[1].box.x);
+  EXPECT_NEAR(left, 20, 4);
+  EXPECT_GT(right, 200);
+}
+
+TEST_F(SiftRecognizerTest, EveryTable52PresetFindsAClearObject) {
+  cv::Mat frame = ClutterFrame("building.jpg", {400, 300});
+  PasteAffine(frame, ModelPhoto("graf1.png", 220), SimilarityPose(0.9, 0.2, {110, 50}));
+  for (const char* preset : {"config1", "config2", "config3", "config4", "config5"}) {
+    SiftRecognizer recognizer(database_, SiftRecognitionPreset(preset));
+    const std::vector<Detection> detections = recognizer.Recognize(frame);
+    ASSERT_FALSE(detections.empty()) << preset;
+    EXPECT_EQ(detections[0].object, "graf1.png") << preset;
+  }
+}
+
+TEST_F(SiftRecognizerTest, RejectsADatabaseOfOtherDetectorsAndBadOptions) {
+  EXPECT_THROW(SiftRecognizer(database_, SiftRecognitionPreset("config6")), std::invalid_argument);
+  SiftRecognizerOptions options;
+  options.min_matches = 2;
+  EXPECT_THROW(SiftRecognizer(database_, options), std::invalid_argument);
+  EXPECT_THROW(SiftRecognizer(nullptr), std::invalid_argument);
+  EXPECT_THROW(SiftRecognizer(std::make_shared<SiftObjectDatabase>("D")), std::invalid_argument);
+}
+
+TEST_F(SiftRecognizerTest, RefusesToRunOnADatabaseChangedAfterConstruction) {
+  SiftRecognizer recognizer(database_);
+  database_->RemoveObject("box.png");
+  EXPECT_THROW(recognizer.Recognize(ClutterFrame("building.jpg", {200, 150})), std::logic_error);
+}
+
+TEST(SiftRecognizerDefaults, DistanceRatioFollowsTheThesisPerDetector) {
+  EXPECT_FLOAT_EQ(DefaultDistanceRatio(DetectorKind::kDoG), 0.7f);
+  EXPECT_FLOAT_EQ(DefaultDistanceRatio(DetectorKind::kHessianLaplace), 0.6f);
+  EXPECT_FLOAT_EQ(DefaultDistanceRatio(DetectorKind::kHarrisAffine), 0.6f);
+}
+
+}  // namespace
+}  // namespace robotd::perception

@@ -1,0 +1,116 @@
+// evaluate_recognition: runs an object recognizer over an annotated sequence (e.g. one written by
+// make_sequence) and prints the thesis' tables (recall / precision / F per object, category,
+// image condition and overall; time per frame by stage).
+//   evaluate_recognition --sequence out/seq1/sequence.json --preset config4
+// Recognizers are registered by name in MakeRecognizers(); the vocabulary-tree recognizer plugs
+// in there by implementing perception::FrameRecognizer. Exit: 0 done, 1 failure, 2 usage.
+#include <functional>
+#include <iostream>
+#include <map>
+#include <memory>
+
+#include <CLI/CLI.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "perception/evaluation/recognition_evaluation.h"
+#include "perception/sift_recognition/sift_frame_recognizer.h"
+#include "perception/sift_recognition/sift_presets.h"
+
+namespace {
+
+using namespace robotd::perception;
+
+struct ToolOptions {
+  std::string preset = "default";
+  std::string database_file;       // load instead of training from the sequence's model images
+  std::string save_database_file;  // write the trained database
+  bool exact_matching = false;
+};
+
+SiftObjectDatabase TrainFromSequence(const AnnotatedSequence& sequence, const std::string& detectors) {
+  SiftObjectDatabase database(detectors);
+  for (const SequenceObject& object : sequence.objects) {
+    std::vector<ModelImage> images;
+    for (const std::string& file : object.model_images) {
+      const cv::Mat image = cv::imread(sequence.Resolve(file).string(), cv::IMREAD_COLOR);
+      if (image.empty()) throw std::runtime_error(sequence.Resolve(file).string() + ": cannot read the model image");
+      images.push_back({image, {}, {}});
+    }
+    if (images.empty()) {
+      std::cerr << "evaluate_recognition: object \"" << object.name << "\" has no model image; skipped\n";
+      continue;
+    }
+    database.AddObject(object.name, images);
+  }
+  return database;
+}
+
+std::unique_ptr<FrameRecognizer> MakeSift(const AnnotatedSequence& sequence, const ToolOptions& tool) {
+  SiftRecognizerOptions options = SiftRecognitionPreset(tool.preset);
+  if (tool.exact_matching) options.search.kind = NeighborSearchKind::kExact;
+  auto database = std::make_shared<SiftObjectDatabase>(
+      tool.database_file.empty() ? TrainFromSequence(sequence, options.detectors) : SiftObjectDatabase::Load(tool.database_file));
+  if (!tool.save_database_file.empty()) database->Save(tool.save_database_file);
+  std::cerr << "database: " << database->objects().size() << " objects, " << database->FeatureCount() << " features ("
+            << database->detectors() << ")\n";
+  return std::make_unique<SiftFrameRecognizer>(SiftRecognizer(database, options), "sift:" + tool.preset);
+}
+
+using RecognizerFactory = std::function<std::unique_ptr<FrameRecognizer>(const AnnotatedSequence&, const ToolOptions&)>;
+
+std::map<std::string, RecognizerFactory> MakeRecognizers() { return {{"sift", MakeSift}}; }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::map<std::string, RecognizerFactory> recognizers = MakeRecognizers();
+  std::string sequence_file, method = "sift";
+  ToolOptions tool;
+  SequenceEvaluationOptions evaluation_options;
+  int threads = 1;
+  bool per_frame = false;
+  std::string preset_help = "SIFT preset:";
+  for (const std::string& name : SiftRecognitionPresetNames()) preset_help += "\n  " + DescribeSiftPreset(name);
+
+  CLI::App app{"Evaluate an object recognizer on an annotated sequence (thesis ch. 5 tables)"};
+  app.add_option("--sequence", sequence_file, "Annotated sequence (sequence.json)")->required()->check(CLI::ExistingFile);
+  std::vector<std::string> method_names;
+  for (const auto& [name, factory] : recognizers) method_names.push_back(name);
+  app.add_option("--method", method, "Recognizer")->check(CLI::IsMember(method_names));
+  app.add_option("--preset", tool.preset, preset_help)->check(CLI::IsMember(SiftRecognitionPresetNames()));
+  app.add_option("--database", tool.database_file, "Object database file (default: train from the sequence's models)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--save-database", tool.save_database_file, "Write the trained object database here");
+  app.add_flag("--exact", tool.exact_matching, "Exact nearest neighbours instead of the kd-forest");
+  app.add_option("--max-frames", evaluation_options.max_frames, "Evaluate only the first N frames (0 = all)");
+  app.add_option("--threads", threads, "OpenCV threads (1 = the one-core setting of the benchmarks)")->check(CLI::Range(0, 256));
+  app.add_flag("--per-frame", per_frame, "Print each frame's detections and outcome");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    cv::setNumThreads(threads);
+    const AnnotatedSequence sequence = ReadAnnotatedSequence(sequence_file);
+    std::unique_ptr<FrameRecognizer> recognizer = recognizers.at(method)(sequence, tool);
+    const RecognitionEvaluation evaluation = EvaluateSequence(
+        sequence, *recognizer, evaluation_options,
+        [&](const AnnotatedFrame& frame, const std::vector<Detection>& detections, const FrameScore& score) {
+          if (!per_frame) return;
+          std::cout << frame.image << ":";
+          for (size_t d = 0; d < detections.size(); ++d) {
+            const char* outcome = score.outcomes[d] == DetectionOutcome::kTruePositive    ? "TP"
+                                  : score.outcomes[d] == DetectionOutcome::kFalsePositive ? "FP"
+                                                                                          : "ignored";
+            std::cout << " " << detections[d].object << "(" << outcome << ", " << detections[d].inliers << ")";
+          }
+          for (size_t t = 0; t < frame.objects.size(); ++t)
+            if (!score.truth_found[t] && !frame.objects[t].ignore) std::cout << " missed:" << frame.objects[t].object;
+          std::cout << "\n";
+        });
+    std::cout << evaluation.FormatTables();
+  } catch (const std::exception& error) {
+    std::cerr << "evaluate_recognition: " << error.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
