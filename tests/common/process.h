@@ -1,6 +1,7 @@
 #pragma once
 // Runs the real binaries in end-to-end tests: a background process (the daemon) and a command
 // whose exit status and output are captured (robotctl).
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -28,9 +29,14 @@ class BackgroundProcess {
  public:
   // stdout and stderr go to `log_path`.
   BackgroundProcess(std::vector<std::string> argv, const std::filesystem::path& log_path,
-                    std::vector<std::string> env = {}) {
+                    std::vector<std::string> env = {}, const std::filesystem::path& stdin_path = {}) {
     pid_ = ::fork();
     if (pid_ == 0) {
+      if (!stdin_path.empty()) {
+        // Read-write so that opening a FIFO does not wait for a writer.
+        const int in = ::open(stdin_path.c_str(), O_RDWR);
+        if (in >= 0) ::dup2(in, 0);
+      }
       std::FILE* log = std::fopen(log_path.c_str(), "w");
       if (log != nullptr) {
         ::dup2(fileno(log), 1);

@@ -1,0 +1,151 @@
+// The real daemon with the real PTU-46 and P2OS serial drivers, talking to the byte-level device
+// simulators over pseudo-terminals (robotd-device-sim), while faults are injected: the daemon
+// keeps serving, reports each fault in `status`, and reconnects when the device comes back.
+#include <sys/stat.h>
+
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "common/process.h"
+#include "common/temp_dir.h"
+
+namespace robotd {
+namespace {
+
+using nlohmann::json;
+using std::chrono::milliseconds;
+
+const std::string kRobotd = std::string(ROBOTD_BINARY_DIR) + "/daemon/robotd";
+const std::string kRobotctl = std::string(ROBOTD_BINARY_DIR) + "/tools/robotctl";
+const std::string kDeviceSim = std::string(ROBOTD_BINARY_DIR) + "/tools/device_sim/robotd-device-sim";
+
+class DeviceFaults : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    socket_ = (dir_ / "robotd.sock").string();
+    for (const char* device : {"ptu", "p2os"}) {
+      const auto fifo = dir_ / (std::string(device) + ".in");
+      ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+      sims_.push_back(std::make_unique<testing::BackgroundProcess>(
+          std::vector<std::string>{kDeviceSim, device, "--link", (dir_ / device).string()},
+          dir_ / (std::string(device) + ".log"), std::vector<std::string>{}, fifo));
+      // Our end of the FIFO: the simulator's fault commands.
+      commands_[device] = ::open(fifo.c_str(), O_RDWR);  // RDWR: no wait for the reader (Linux)
+      ASSERT_GE(commands_[device], 0);
+    }
+    for (int i = 0; i < 500 && !(std::filesystem::exists(dir_ / "ptu") && std::filesystem::exists(dir_ / "p2os")); ++i) {
+      std::this_thread::sleep_for(milliseconds(10));
+    }
+    ASSERT_TRUE(std::filesystem::exists(dir_ / "ptu")) << testing::ReadFileText(dir_ / "ptu.log");
+    ASSERT_TRUE(std::filesystem::exists(dir_ / "p2os")) << testing::ReadFileText(dir_ / "p2os.log");
+    std::ofstream(dir_ / "robotd.toml")
+        << "[camera]\ndriver = \"pattern\"\nwidth_px = 160\nheight_px = 120\n"
+        << "[ptu]\ndriver = \"ptu46\"\nport = \"" << (dir_ / "ptu").string()
+        << "\"\nreply_timeout_s = 0.3\nreconnect_period_s = 0.2\nkeepalive_period_s = 0.2\n"
+        << "[base]\ndriver = \"p2os\"\nport = \"" << (dir_ / "p2os").string()
+        << "\"\nsip_timeout_s = 0.5\nreconnect_period_s = 0.2\nsync_step_timeout_s = 0.3\n";
+    daemon_ = std::make_unique<testing::BackgroundProcess>(
+        std::vector<std::string>{kRobotd, "--config", (dir_ / "robotd.toml").string(), "--socket", socket_,
+                                 "--data-dir", (dir_ / "data").string(), "--log-target", "stderr"},
+        dir_ / "robotd.log");
+    for (int i = 0; i < 1000; ++i) {
+      if (Ctl({"status"}).exit_code == 0) return;
+      ASSERT_FALSE(daemon_->Wait(milliseconds(10)).has_value()) << testing::ReadFileText(dir_ / "robotd.log");
+    }
+    FAIL() << "robotd did not come up: " << testing::ReadFileText(dir_ / "robotd.log");
+  }
+  void TearDown() override {
+    for (auto& [device, fd] : commands_) ::close(fd);
+  }
+
+  testing::CommandResult Ctl(std::vector<std::string> args) {
+    args.insert(args.begin(), {kRobotctl, "--socket", socket_});
+    return testing::RunCommand(args, dir_.path());
+  }
+  json Device(const std::string& name) {
+    auto result = Ctl({"--json", "status"});
+    EXPECT_EQ(result.exit_code, 0) << result.err;
+    return json::parse(result.out)["result"]["drivers"][name];
+  }
+  void Inject(const std::string& device, const std::string& command) {
+    const std::string line = command + "\n";
+    ASSERT_EQ(::write(commands_[device], line.data(), line.size()), static_cast<ssize_t>(line.size()));
+  }
+  // Polls `status` until the device's `connected` is `want` (the daemon answering throughout).
+  bool WaitConnected(const std::string& name, bool want, double seconds = 15) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (Device(name)["connected"].get<bool>() == want) return true;
+      std::this_thread::sleep_for(milliseconds(50));
+    }
+    return false;
+  }
+
+  testing::TempDir dir_;
+  std::string socket_;
+  std::vector<std::unique_ptr<testing::BackgroundProcess>> sims_;
+  std::map<std::string, int> commands_;
+  std::unique_ptr<testing::BackgroundProcess> daemon_;
+};
+
+TEST_F(DeviceFaults, PtuUnplugIsReportedAndRecovered) {
+  ASSERT_TRUE(WaitConnected("ptu", true)) << testing::ReadFileText(dir_ / "robotd.log");
+  auto move = Ctl({"ptu", "move", "--pan", "10", "--wait"});
+  EXPECT_EQ(move.exit_code, 0) << move.err;
+  Inject("ptu", "unplug");
+  ASSERT_TRUE(WaitConnected("ptu", false)) << testing::ReadFileText(dir_ / "robotd.log");
+  json down = Device("ptu");
+  EXPECT_FALSE(down["last_error"].get<std::string>().empty());
+  EXPECT_GT(down["errors"].get<int>(), 0);
+  auto refused = Ctl({"ptu", "move", "--pan", "0"});
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_NE(refused.err.find("device_error"), std::string::npos) << refused.err;
+  Inject("ptu", "plug");
+  ASSERT_TRUE(WaitConnected("ptu", true)) << testing::ReadFileText(dir_ / "robotd.log");
+  EXPECT_GE(Device("ptu")["reconnects"].get<int>(), 1);
+  EXPECT_EQ(Ctl({"ptu", "move", "--pan", "-10", "--wait"}).exit_code, 0);
+}
+
+TEST_F(DeviceFaults, PtuGarbageAndDroppedRepliesDoNotStopTheDaemon) {
+  ASSERT_TRUE(WaitConnected("ptu", true));
+  Inject("ptu", "garbage 64");
+  Inject("ptu", "drop 1");
+  Inject("ptu", "limit P");
+  // Whatever the driver makes of it, the daemon answers and the unit stays usable or recovers.
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(Ctl({"status"}).exit_code, 0);
+  ASSERT_TRUE(WaitConnected("ptu", true));
+  EXPECT_EQ(Ctl({"ptu", "status"}).exit_code, 0);
+}
+
+TEST_F(DeviceFaults, BaseUnplugIsReportedAndRecovered) {
+  ASSERT_TRUE(WaitConnected("base", true)) << testing::ReadFileText(dir_ / "robotd.log");
+  EXPECT_EQ(Ctl({"base", "drive", "--linear", "0.2", "--duration", "0.5"}).exit_code, 0);
+  Inject("p2os", "unplug");
+  ASSERT_TRUE(WaitConnected("base", false)) << testing::ReadFileText(dir_ / "robotd.log");
+  EXPECT_FALSE(Device("base")["last_error"].get<std::string>().empty());
+  Inject("p2os", "plug");
+  ASSERT_TRUE(WaitConnected("base", true)) << testing::ReadFileText(dir_ / "robotd.log");
+  auto status = Ctl({"--json", "base", "status"});
+  ASSERT_EQ(status.exit_code, 0) << status.err;
+  EXPECT_TRUE(json::parse(status.out)["result"]["connected"].get<bool>());
+  Inject("p2os", "stall 1 1");
+  for (int i = 0; i < 100 && !json::parse(Ctl({"--json", "base", "status"}).out)["result"].value("stalled", false); ++i) {
+    std::this_thread::sleep_for(milliseconds(50));
+  }
+  EXPECT_TRUE(json::parse(Ctl({"--json", "base", "status"}).out)["result"]["stalled"].get<bool>());
+}
+
+TEST_F(DeviceFaults, SigtermStopsTheBaseAndExitsPromptly) {
+  ASSERT_TRUE(WaitConnected("base", true));
+  const auto start = std::chrono::steady_clock::now();
+  daemon_->Signal(SIGTERM);
+  auto status = daemon_->Wait(milliseconds(5000));
+  ASSERT_TRUE(status.has_value());
+  EXPECT_EQ(*status, 0);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
+}
+
+}  // namespace
+}  // namespace robotd
