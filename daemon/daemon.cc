@@ -152,9 +152,13 @@ void Daemon::Reload() {
     for (const std::string& key : ChangedKeys(config_.flattened, fresh.config.flattened)) {
       if (key != "daemon.log_level") restart_keys.push_back(key);
     }
-    if (fresh.config.log_level != config_.log_level) {
+    if (fresh.config.log_level != [this] {
+          std::lock_guard lock(log_level_mutex_);
+          return config_.log_level;
+        }()) {
       SetLogLevel(*ParseLogLevel(fresh.config.log_level));
       log->info("log level is now {}", fresh.config.log_level);
+      std::lock_guard lock(log_level_mutex_);
       config_.log_level = fresh.config.log_level;
     }
     config_.flattened["daemon.log_level"] = fresh.config.flattened["daemon.log_level"];
@@ -194,7 +198,10 @@ Json Daemon::Status() const {
           {"config", config_.config_path.string()},
           {"socket", config_.server.socket_path.string()},
           {"data_dir", config_.data_dir.string()},
-          {"log_level", config_.log_level},
+          {"log_level", [this] {
+             std::lock_guard lock(log_level_mutex_);
+             return config_.log_level;
+           }()},
           {"drivers", DriversJson()},
           {"threads",
            {{"server", HeartbeatJson(server_->heartbeat())},

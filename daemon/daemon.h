@@ -52,6 +52,7 @@ class Daemon {
   nlohmann::json DriversJson() const;
 
   DaemonConfig config_;
+  mutable std::mutex log_level_mutex_;  // config_.log_level: written on SIGHUP, read by `status`
   ConfigOverrides overrides_;
   drivers::DriverSet drivers_;
   EventHub events_;
