@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <memory>
 #include <string>
 #include <vector>
@@ -32,6 +33,14 @@ using namespace robotd::perception;
 using Clock = std::chrono::steady_clock;
 
 double Ms(Clock::time_point start) { return std::chrono::duration<double, std::milli>(Clock::now() - start).count(); }
+
+// CPU time of this thread, milliseconds: on the shared, loaded machine wall time is inflated by
+// waiting for a core; CPU time is what one free core would need.
+double ThreadCpuMs() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return now.tv_sec * 1e3 + now.tv_nsec / 1e6;
+}
 
 // clang-format off
 const char* kObjects[30] = {
@@ -125,6 +134,7 @@ std::vector<BenchFrame> MakeFrames(const std::vector<cv::Mat>& models, int count
 struct Row {
   std::string name;
   double features_ms = 0, matching_ms = 0, hough_ms = 0, fitting_ms = 0, heuristics_ms = 0, total_ms = 0;
+  double features_cpu_ms = 0, rest_cpu_ms = 0;  // CPU time: features, everything after them
   double database_features = 0, frame_features = 0;
   DetectionCounts counts;
 };
@@ -151,10 +161,16 @@ Row RunOurs(const std::string& name, const std::vector<cv::Mat>& models, const s
   row.database_features = static_cast<double>(database->FeatureCount());
   for (const BenchFrame& frame : frames) {
     const Clock::time_point start = Clock::now();
+    const double cpu_start = ThreadCpuMs();
+    const FeatureSet features_of_frame = DetectFeatures(frame.image, database->detectors(), database->feature_options());
+    row.features_ms += Ms(start);
+    const double cpu_features = ThreadCpuMs();
+    row.features_cpu_ms += cpu_features - cpu_start;
     SiftRecognitionStatistics stats;
-    const std::vector<Detection> detections = recognizer.Recognize(frame.image, frame.truth.sequence, &stats);
+    const std::vector<Detection> detections =
+        recognizer.RecognizeFeatures(features_of_frame, frame.image.size(), frame.truth.sequence, &stats);
+    row.rest_cpu_ms += ThreadCpuMs() - cpu_features;
     row.total_ms += Ms(start);
-    row.features_ms += stats.features_ms;
     row.matching_ms += stats.matching_ms;
     row.hough_ms += stats.hough_ms;
     row.fitting_ms += stats.ransac_ms + stats.irls_ms;
@@ -182,11 +198,14 @@ Row RunOpenCvBaseline(const std::vector<cv::Mat>& models, const std::vector<Benc
   RecognitionEvaluation evaluation(sequence, row.name);
   for (const BenchFrame& frame : frames) {
     const Clock::time_point start = Clock::now();
+    const double cpu_start = ThreadCpuMs();
     std::vector<cv::KeyPoint> keypoints;
     cv::Mat descriptors;
     Clock::time_point stage = Clock::now();
     sift->detectAndCompute(frame.image, cv::noArray(), keypoints, descriptors);
     row.features_ms += Ms(stage);
+    const double cpu_features = ThreadCpuMs();
+    row.features_cpu_ms += cpu_features - cpu_start;
     row.frame_features += keypoints.size();
     std::vector<Detection> detections;
     for (size_t i = 0; i < models.size(); ++i) {
@@ -218,6 +237,7 @@ Row RunOpenCvBaseline(const std::vector<cv::Mat>& models, const std::vector<Benc
       detections.push_back(detection);
     }
     row.total_ms += Ms(start);
+    row.rest_cpu_ms += ThreadCpuMs() - cpu_features;
     evaluation.AddFrame(frame.truth, detections);
   }
   row.counts = evaluation.overall();
@@ -225,16 +245,22 @@ Row RunOpenCvBaseline(const std::vector<cv::Mat>& models, const std::vector<Benc
 }
 
 void PrintRows(const std::vector<Row>& rows, size_t frames) {
-  std::printf("\n| pipeline | DB features | frame features | features ms | matching ms | Hough ms | RANSAC+IRLS ms | heuristics ms | total excl. features ms | total ms | fps | recall | precision |\n");
+  const double n = static_cast<double>(frames);
+  std::printf("\n#### Wall time per frame (ms)\n\n| pipeline | DB features | frame features | features | matching | Hough | RANSAC+IRLS | heuristics | total excl. features | total | fps | recall | precision |\n");
   std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const Row& row : rows) {
-    const double n = static_cast<double>(frames);
     const double total = row.total_ms / n;
     std::printf("| %s | %.0f | %.0f | %.1f | %.1f | %.2f | %.2f | %.2f | %.1f | %.1f | %.1f | %.2f | %.2f |\n",
                 row.name.c_str(), row.database_features, row.frame_features / n, row.features_ms / n,
                 row.matching_ms / n, row.hough_ms / n, row.fitting_ms / n, row.heuristics_ms / n,
                 (row.total_ms - row.features_ms) / n, total, 1000.0 / total, row.counts.Recall(),
                 row.counts.Precision());
+  }
+  std::printf("\n#### CPU time per frame (ms; what one free core needs)\n\n| pipeline | features | total excl. features | total | fps |\n|---|---:|---:|---:|---:|\n");
+  for (const Row& row : rows) {
+    const double total = (row.features_cpu_ms + row.rest_cpu_ms) / n;
+    std::printf("| %s | %.1f | %.1f | %.1f | %.1f |\n", row.name.c_str(), row.features_cpu_ms / n, row.rest_cpu_ms / n,
+                total, 1000.0 / total);
   }
 }
 
@@ -275,13 +301,16 @@ int main(int argc, char** argv) {
   PrintRows(rows, frames.size());
   if (!skip_baseline) {
     const Row& baseline = rows.back();
-    std::printf("\nSpeed ratio baseline / ours (total per frame): ");
+    std::printf("\nSpeed ratio baseline / ours (wall, total per frame): ");
     for (size_t i = 0; i + 1 < rows.size(); ++i)
       std::printf("%s%.1fx", i ? ", " : "", baseline.total_ms / rows[i].total_ms);
-    std::printf("\nSpeed ratio baseline / ours (excluding features): ");
+    std::printf("\nSpeed ratio baseline / ours (wall, excluding features): ");
     for (size_t i = 0; i + 1 < rows.size(); ++i)
       std::printf("%s%.1fx", i ? ", " : "",
                   (baseline.total_ms - baseline.features_ms) / (rows[i].total_ms - rows[i].features_ms));
+    std::printf("\nSpeed ratio baseline / ours (CPU, excluding features): ");
+    for (size_t i = 0; i + 1 < rows.size(); ++i)
+      std::printf("%s%.1fx", i ? ", " : "", baseline.rest_cpu_ms / rows[i].rest_cpu_ms);
     std::printf("\n");
   }
   return 0;

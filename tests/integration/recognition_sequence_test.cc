@@ -19,7 +19,7 @@ using namespace perception;
 
 tools::SequenceGeneratorOptions SmallSequence() {
   tools::SequenceGeneratorOptions options;
-  options.frames = 8;
+  options.frames = 12;
   options.width_px = 320;
   options.height_px = 240;
   options.focal_length_px = 386;
@@ -41,7 +41,7 @@ TEST(RecognitionSequence, GeneratorWritesFramesModelsAndGroundTruth) {
   testing::TempDir dir;
   const AnnotatedSequence written = tools::GenerateSequence(SmallSequence(), dir.path());
   const AnnotatedSequence sequence = ReadAnnotatedSequence(dir / "sequence.json");
-  ASSERT_EQ(sequence.frames.size(), 8u);
+  ASSERT_EQ(sequence.frames.size(), 12u);
   ASSERT_EQ(sequence.objects.size(), 4u);
   for (const SequenceObject& object : sequence.objects) {
     ASSERT_EQ(object.model_images.size(), 1u);

@@ -4,6 +4,7 @@
 //   evaluate_recognition --sequence out/seq1/sequence.json --preset config4
 // Recognizers are registered by name in MakeRecognizers(); the vocabulary-tree recognizer plugs
 // in there by implementing perception::FrameRecognizer. Exit: 0 done, 1 failure, 2 usage.
+#include <filesystem>
 #include <functional>
 #include <iostream>
 #include <map>
@@ -12,6 +13,7 @@
 #include <CLI/CLI.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "perception/evaluation/recognition_evaluation.h"
 #include "perception/sift_recognition/sift_frame_recognizer.h"
@@ -57,6 +59,29 @@ std::unique_ptr<FrameRecognizer> MakeSift(const AnnotatedSequence& sequence, con
   return std::make_unique<SiftFrameRecognizer>(SiftRecognizer(database, options), "sift:" + tool.preset);
 }
 
+void DrawFrame(const AnnotatedSequence& sequence, const AnnotatedFrame& frame, const std::vector<Detection>& detections,
+               const FrameScore& score, const std::string& folder) {
+  cv::Mat image = cv::imread(sequence.Resolve(frame.image).string(), cv::IMREAD_COLOR);
+  for (const GroundTruthObject& truth : frame.objects) {
+    const cv::Scalar color = truth.ignore ? cv::Scalar(160, 160, 160)
+                             : truth.conditions.occluded ? cv::Scalar(0, 140, 255)
+                                                         : cv::Scalar(0, 200, 0);
+    cv::rectangle(image, cv::Rect(truth.box), color, 2);
+  }
+  for (size_t d = 0; d < detections.size(); ++d) {
+    const cv::Scalar color =
+        score.outcomes[d] == DetectionOutcome::kFalsePositive ? cv::Scalar(0, 0, 255) : cv::Scalar(255, 80, 0);
+    std::vector<cv::Point> outline;
+    for (const cv::Point2d& p : detections[d].outline) outline.emplace_back(cvRound(p.x), cvRound(p.y));
+    if (!outline.empty()) cv::polylines(image, outline, true, color, 1);
+    cv::rectangle(image, cv::Rect(detections[d].box), color, 1);
+    cv::putText(image, detections[d].object, cv::Point(cvRound(detections[d].box.x) + 3, cvRound(detections[d].box.y) + 14),
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, color, 1);
+  }
+  const std::string name = std::filesystem::path(frame.image).filename().string();
+  cv::imwrite((std::filesystem::path(folder) / name).string(), image);
+}
+
 using RecognizerFactory = std::function<std::unique_ptr<FrameRecognizer>(const AnnotatedSequence&, const ToolOptions&)>;
 
 std::map<std::string, RecognizerFactory> MakeRecognizers() { return {{"sift", MakeSift}}; }
@@ -70,6 +95,7 @@ int main(int argc, char** argv) {
   SequenceEvaluationOptions evaluation_options;
   int threads = 1;
   bool per_frame = false;
+  std::string draw_dir;
   std::string preset_help = "SIFT preset:";
   for (const std::string& name : SiftRecognitionPresetNames()) preset_help += "\n  " + DescribeSiftPreset(name);
 
@@ -86,6 +112,10 @@ int main(int argc, char** argv) {
   app.add_option("--max-frames", evaluation_options.max_frames, "Evaluate only the first N frames (0 = all)");
   app.add_option("--threads", threads, "OpenCV threads (1 = the one-core setting of the benchmarks)")->check(CLI::Range(0, 256));
   app.add_flag("--per-frame", per_frame, "Print each frame's detections and outcome");
+  app.add_option("--draw", draw_dir,
+                 "Write each frame here with ground truth (green; orange occluded; grey ignored) and detections "
+                 "(blue true positive, red false positive)")
+      ->check(CLI::ExistingDirectory);
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -95,6 +125,7 @@ int main(int argc, char** argv) {
     const RecognitionEvaluation evaluation = EvaluateSequence(
         sequence, *recognizer, evaluation_options,
         [&](const AnnotatedFrame& frame, const std::vector<Detection>& detections, const FrameScore& score) {
+          if (!draw_dir.empty()) DrawFrame(sequence, frame, detections, score, draw_dir);
           if (!per_frame) return;
           std::cout << frame.image << ":";
           for (size_t d = 0; d < detections.size(); ++d) {

@@ -103,8 +103,20 @@ PosterView ViewPoster(const sim::World& world, const PlacedPoster& poster, const
       const std::vector<cv::Point2f> rect{{0, 0}, {float(frame.width), 0}, {float(frame.width), float(frame.height)},
                                           {0, float(frame.height)}};
       std::vector<cv::Point2f> clipped;
-      if (cv::intersectConvexConvex(quad, rect, clipped) > 0) view.box = cv::boundingRect(clipped);
+      if (cv::intersectConvexConvex(quad, rect, clipped) > 0) {
+        double x0 = frame.width, y0 = frame.height, x1 = 0, y1 = 0;
+        for (const cv::Point2f& p : clipped) {
+          x0 = std::min(x0, double(p.x)), x1 = std::max(x1, double(p.x));
+          y0 = std::min(y0, double(p.y)), y1 = std::max(y1, double(p.y));
+        }
+        x0 = std::max(x0, 0.0), y0 = std::max(y0, 0.0), x1 = std::min(x1, frame.width), y1 = std::min(y1, frame.height);
+        view.box = cv::Rect2d(x0, y0, x1 - x0, y1 - y0);
+      }
     }
+  }
+  if (!(view.box.width > 0) || !(view.box.height > 0)) {  // a sliver at the frame edge
+    view.seen = false;
+    return view;
   }
   const double visible_share = static_cast<double>(visible) / (kColumns * kRows);
   view.ignore = view.box.area() < options.min_box_area_px || visible_share < options.min_visible_share ||
