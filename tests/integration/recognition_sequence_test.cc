@@ -26,6 +26,7 @@ tools::SequenceGeneratorOptions SmallSequence() {
   options.photo_dir = ROBOTD_OPENCV_DATA_DIR;
   options.objects = {"graf1.png", "box.png", "starry_night.jpg", "building.jpg"};
   options.distractors = {"smarties.png"};
+  options.procedural_objects = {};
   options.poster_spacing_m = 1.4;
   options.model_longer_side_px = 320;
   options.blur_share = 0.25;

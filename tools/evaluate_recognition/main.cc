@@ -43,7 +43,11 @@ SiftObjectDatabase TrainFromSequence(const AnnotatedSequence& sequence, const st
       std::cerr << "evaluate_recognition: object \"" << object.name << "\" has no model image; skipped\n";
       continue;
     }
-    database.AddObject(object.name, images);
+    try {
+      database.AddObject(object.name, images);
+    } catch (const std::invalid_argument& error) {  // e.g. an untextured model without features
+      std::cerr << "evaluate_recognition: object \"" << object.name << "\" not trained: " << error.what() << "\n";
+    }
   }
   return database;
 }

@@ -131,6 +131,10 @@ std::vector<std::string> DefaultObjectPhotos() {
           "leuvenA.jpg", "aero1.jpg", "butterfly.jpg",    "messi5.jpg",   "home.jpg",   "board.jpg"};
 }
 
+std::vector<ProceduralObject> DefaultProceduralObjects() {
+  return {{"plain_board", "plaster", {90, 120, 170}, "untextured"}, {"brick_panel", "bricks", {170, 90, 60}, "repetitive"}};
+}
+
 std::vector<std::string> DefaultDistractorPhotos() {
   return {"smarties.png", "HappyFish.jpg", "squirrel_cls.jpg", "ela_original.jpg"};
 }
@@ -138,13 +142,20 @@ std::vector<std::string> DefaultDistractorPhotos() {
 GeneratedWorld BuildSequenceWorld(const SequenceGeneratorOptions& options) {
   Validate(options);
   GeneratedWorld generated;
+  std::mt19937_64 random(options.seed);
   struct Entry {
     std::string photo;
     bool is_object;
+    int procedural = -1;  // index into options.procedural_objects
   };
   std::vector<Entry> entries;
   for (const std::string& photo : options.objects) entries.push_back({photo, true});
-  std::mt19937_64 random(options.seed);
+  for (size_t p = 0; p < options.procedural_objects.size(); ++p) {
+    const std::string& kind = options.procedural_objects[p].kind;
+    sim::ParseProceduralKind(kind);  // throws std::invalid_argument naming a bad kind
+    std::uniform_int_distribution<size_t> at(0, entries.size());
+    entries.insert(entries.begin() + static_cast<std::ptrdiff_t>(at(random)), Entry{"", true, static_cast<int>(p)});
+  }
   // Distractors go to random places among the objects.
   for (const std::string& photo : options.distractors) {
     std::uniform_int_distribution<size_t> at(0, entries.size());
@@ -162,16 +173,31 @@ GeneratedWorld BuildSequenceWorld(const SequenceGeneratorOptions& options) {
        << "[textures.floor]\nprocedural = \"tiles\"\ncolor = [150, 140, 130]\n\n"
        << "[textures.ceiling]\nprocedural = \"plaster\"\ncolor = [235, 235, 235]\n\n"
        << "[textures.crate]\nprocedural = \"plaster\"\ncolor = [120, 96, 70]\n\n";
+  std::vector<cv::Mat> images(entries.size());
   for (size_t i = 0; i < entries.size(); ++i) {
+    if (entries[i].procedural >= 0) {
+      const ProceduralObject& object = options.procedural_objects[entries[i].procedural];
+      sim::ProceduralSpec spec;
+      spec.kind = sim::ParseProceduralKind(object.kind);
+      spec.color_bgr = cv::Vec3b(object.color_rgb[2], object.color_rgb[1], object.color_rgb[0]);
+      spec.seed = 1000 + i;
+      spec.size_px = 256;
+      images[i] = sim::MakeProceduralImage(spec);
+      toml << "[textures.poster" << i << "]\nprocedural = \"" << object.kind << "\"\ncolor = [" << int(object.color_rgb[0])
+           << ", " << int(object.color_rgb[1]) << ", " << int(object.color_rgb[2]) << "]\nseed = " << spec.seed
+           << "\nsize_px = " << spec.size_px << "\n\n";
+      continue;
+    }
     const std::string path = (std::filesystem::path(options.photo_dir) / entries[i].photo).string();
+    images[i] = cv::imread(path, cv::IMREAD_COLOR);
+    if (images[i].empty()) throw std::invalid_argument("make_sequence: cannot read photo " + path);
     toml << "[textures.poster" << i << "]\nfile = \"" << path << "\"\n\n";
   }
   toml << "[floor]\ntexture = \"floor\"\n\n[ceiling]\ntexture = \"ceiling\"\n\n"
        << "[[walls]]\nname = \"corridor\"\npoints = [[0, 0], [" << length << ", 0], [" << length << ", " << width
        << "], [0, " << width << "]]\nclosed = true\ntexture = \"plaster\"\ntile_m = 1.5\n\n";
   for (size_t i = 0; i < entries.size(); ++i) {
-    const cv::Mat photo = cv::imread((std::filesystem::path(options.photo_dir) / entries[i].photo).string());
-    if (photo.empty()) throw std::invalid_argument("make_sequence: cannot read photo " + entries[i].photo);
+    const cv::Mat& photo = images[i];
     const double aspect = static_cast<double>(photo.cols) / photo.rows;
     double poster_width = options.poster_width_m, poster_height = poster_width / aspect;
     if (poster_height > options.poster_max_height_m) {
@@ -181,8 +207,15 @@ GeneratedWorld BuildSequenceWorld(const SequenceGeneratorOptions& options) {
     const bool north = i % 2 == 0;
     const double center_x = 1.0 + options.poster_spacing_m * (static_cast<double>(i / 2) + 0.5);
     PlacedPoster poster;
-    poster.name = entries[i].is_object ? Stem(entries[i].photo) : "distractor_" + Stem(entries[i].photo);
-    poster.photo = (std::filesystem::path(options.photo_dir) / entries[i].photo).string();
+    if (entries[i].procedural >= 0) {
+      const ProceduralObject& object = options.procedural_objects[entries[i].procedural];
+      poster.name = object.name;
+      poster.category = object.category;
+      poster.procedural_image = images[i];
+    } else {
+      poster.name = entries[i].is_object ? Stem(entries[i].photo) : "distractor_" + Stem(entries[i].photo);
+      poster.photo = (std::filesystem::path(options.photo_dir) / entries[i].photo).string();
+    }
     poster.is_object = entries[i].is_object;
     const cv::Point2d from = north ? cv::Point2d(center_x - poster_width / 2, width) : cv::Point2d(center_x + poster_width / 2, 0);
     const cv::Point2d to = north ? cv::Point2d(center_x + poster_width / 2, width) : cv::Point2d(center_x - poster_width / 2, 0);
@@ -219,12 +252,12 @@ perception::AnnotatedSequence GenerateSequence(const SequenceGeneratorOptions& o
   sequence.base_dir = output_dir;
   for (const PlacedPoster& poster : generated.posters) {
     if (!poster.is_object) continue;
-    cv::Mat photo = cv::imread(poster.photo, cv::IMREAD_COLOR);
+    cv::Mat photo = poster.photo.empty() ? poster.procedural_image : cv::imread(poster.photo, cv::IMREAD_COLOR);
     const double factor = std::min(1.0, static_cast<double>(options.model_longer_side_px) / std::max(photo.cols, photo.rows));
     if (factor < 1) cv::resize(photo, photo, cv::Size(), factor, factor, cv::INTER_AREA);
     const std::string model = "models/" + poster.name + ".png";
     if (!cv::imwrite((output_dir / model).string(), photo)) throw FileError("cannot write " + (output_dir / model).string());
-    sequence.objects.push_back({poster.name, {model}, "textured"});
+    sequence.objects.push_back({poster.name, {model}, poster.category});
   }
 
   sim::RenderOptions render;

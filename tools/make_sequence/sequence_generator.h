@@ -22,6 +22,17 @@ namespace robotd::tools {
 std::vector<std::string> DefaultObjectPhotos();
 std::vector<std::string> DefaultDistractorPhotos();
 
+// An object whose poster is a procedural pattern (drivers/sim/texture.h): the poorly textured
+// and repetitively textured object groups of thesis Table 5.6.
+struct ProceduralObject {
+  std::string name;
+  std::string kind;            // "plaster" (almost no texture), "bricks", "tiles" (repetitive), "solid"
+  cv::Vec3b color_rgb{160, 160, 160};
+  std::string category;        // "untextured" or "repetitive"
+};
+
+std::vector<ProceduralObject> DefaultProceduralObjects();
+
 struct SequenceGeneratorOptions {
   int frames = 120;                       // half driving east, half driving back west
   int width_px = 640, height_px = 480;    // thesis: 640x480 (ch. 5.1)
@@ -29,6 +40,7 @@ struct SequenceGeneratorOptions {
   std::string photo_dir = "/usr/share/doc/opencv-doc/examples/data";
   std::vector<std::string> objects = DefaultObjectPhotos();         // file names in photo_dir
   std::vector<std::string> distractors = DefaultDistractorPhotos();  // clutter, not in the database
+  std::vector<ProceduralObject> procedural_objects = DefaultProceduralObjects();
   double corridor_width_m = 4.0;          // the robot drives on the centre line, 2 m from each wall
   double poster_spacing_m = 1.6;          // centre to centre along a wall
   double poster_width_m = 0.9;            // tall photos get narrower posters (height <= max)
@@ -57,7 +69,9 @@ struct SequenceGeneratorOptions {
 // The poster of one object or distractor in the world.
 struct PlacedPoster {
   std::string name;
-  std::string photo;        // full path
+  std::string photo;        // full path; empty for a procedural object
+  cv::Mat procedural_image; // the pattern of a procedural object (its model image)
+  std::string category = "textured";
   bool is_object = true;    // false: distractor
   cv::Point2d from, to;     // front face (offset off the wall), floor plane
   double bottom_m = 0, top_m = 0;
