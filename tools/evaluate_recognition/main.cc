@@ -28,6 +28,13 @@ struct ToolOptions {
   std::string database_file;       // load instead of training from the sequence's model images
   std::string save_database_file;  // write the trained database
   bool exact_matching = false;
+  // Overrides of the preset, for parameter sweeps like thesis 5.2 (negative / unset = preset's).
+  float distance_ratio = -1;
+  int min_matches = -1;
+  bool no_nms = false;
+  bool ransac = false;
+  bool no_ransac = false;
+  bool no_heuristics = false;
 };
 
 SiftObjectDatabase TrainFromSequence(const AnnotatedSequence& sequence, const std::string& detectors) {
@@ -55,12 +62,25 @@ SiftObjectDatabase TrainFromSequence(const AnnotatedSequence& sequence, const st
 std::unique_ptr<FrameRecognizer> MakeSift(const AnnotatedSequence& sequence, const ToolOptions& tool) {
   SiftRecognizerOptions options = SiftRecognitionPreset(tool.preset);
   if (tool.exact_matching) options.search.kind = NeighborSearchKind::kExact;
+  if (tool.distance_ratio >= 0) options.distance_ratio = tool.distance_ratio;
+  if (tool.min_matches >= 0) options.min_matches = tool.min_matches;
+  if (tool.no_nms) options.hough.non_maxima_suppression = false;
+  if (tool.ransac) options.use_ransac = true;
+  if (tool.no_ransac) options.use_ransac = false;
+  if (tool.no_heuristics) options.use_heuristics = false;
   auto database = std::make_shared<SiftObjectDatabase>(
       tool.database_file.empty() ? TrainFromSequence(sequence, options.detectors) : SiftObjectDatabase::Load(tool.database_file));
   if (!tool.save_database_file.empty()) database->Save(tool.save_database_file);
   std::cerr << "database: " << database->objects().size() << " objects, " << database->FeatureCount() << " features ("
             << database->detectors() << ")\n";
-  return std::make_unique<SiftFrameRecognizer>(SiftRecognizer(database, options), "sift:" + tool.preset);
+  std::string name = "sift:" + tool.preset;
+  if (tool.distance_ratio >= 0) name += " ratio " + std::to_string(tool.distance_ratio).substr(0, 4);
+  if (tool.min_matches >= 0) name += " min " + std::to_string(tool.min_matches);
+  if (tool.no_nms) name += " no-NMS";
+  if (tool.ransac) name += " +RANSAC";
+  if (tool.no_ransac) name += " no-RANSAC";
+  if (tool.no_heuristics) name += " no-heuristics";
+  return std::make_unique<SiftFrameRecognizer>(SiftRecognizer(database, options), name);
 }
 
 void DrawFrame(const AnnotatedSequence& sequence, const AnnotatedFrame& frame, const std::vector<Detection>& detections,
@@ -113,6 +133,14 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--save-database", tool.save_database_file, "Write the trained object database here");
   app.add_flag("--exact", tool.exact_matching, "Exact nearest neighbours instead of the kd-forest");
+  app.add_option("--ratio", tool.distance_ratio, "Override: distance ratio (0 = per-detector default)")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--min-matches", tool.min_matches, "Override: minimum matches per Hough bin and pose")
+      ->check(CLI::Range(3, 1000));
+  app.add_flag("--no-nms", tool.no_nms, "Override: Hough transform without non-maxima suppression (Table 5.1)");
+  app.add_flag("--ransac", tool.ransac, "Override: RANSAC before IRLS");
+  app.add_flag("--no-ransac", tool.no_ransac, "Override: no RANSAC");
+  app.add_flag("--no-heuristics", tool.no_heuristics, "Override: no heuristics");
   app.add_option("--max-frames", evaluation_options.max_frames, "Evaluate only the first N frames (0 = all)");
   app.add_option("--threads", threads, "OpenCV threads (1 = the one-core setting of the benchmarks)")->check(CLI::Range(0, 256));
   app.add_flag("--per-frame", per_frame, "Print each frame's detections and outcome");
