@@ -6,7 +6,14 @@
 // baseline a user would write with plain OpenCV: cv::SIFT, a BFMatcher ratio test per object and
 // findHomography (RANSAC) per object; recall / precision of both from the evaluation harness.
 //
-//   bench_sift_recognition [--frames N] [--skip-baseline]
+//   bench_sift_recognition [--frames N] [--skip-baseline] [--default-malloc]
+//
+// By default glibc is told to keep large blocks (mmap threshold 64 MB, trim threshold 256 MB):
+// with its defaults, the image pyramids of DoG extraction (tens of MB per frame) are mmapped and
+// returned to the kernel on every frame, and faulting them back in costs up to 5x the DoG time on
+// this (virtualized) machine. --default-malloc measures glibc's defaults.
+#include <malloc.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -268,14 +275,19 @@ void PrintRows(const std::vector<Row>& rows, size_t frames) {
 
 int main(int argc, char** argv) {
   int frame_count = 12;
-  bool skip_baseline = false;
+  bool skip_baseline = false, default_malloc = false;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--frames") == 0 && i + 1 < argc) frame_count = std::max(1, std::atoi(argv[++i]));
     else if (std::strcmp(argv[i], "--skip-baseline") == 0) skip_baseline = true;
+    else if (std::strcmp(argv[i], "--default-malloc") == 0) default_malloc = true;
     else {
-      std::fprintf(stderr, "usage: bench_sift_recognition [--frames N] [--skip-baseline]\n");
+      std::fprintf(stderr, "usage: bench_sift_recognition [--frames N] [--skip-baseline] [--default-malloc]\n");
       return 2;
     }
+  }
+  if (!default_malloc) {
+    mallopt(M_MMAP_THRESHOLD, 64 << 20);
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
   }
   cv::setNumThreads(1);
   std::vector<cv::Mat> models;
@@ -285,14 +297,15 @@ int main(int argc, char** argv) {
   for (const BenchFrame& frame : frames) instances += frame.truth.objects.size();
   std::printf("### SIFT object recognition, 640x480, 30-object database, one core (%zu frames, %zu instances)\n",
               frames.size(), instances);
+  std::printf("\nglibc malloc: %s\n", default_malloc ? "defaults" : "mmap threshold 64 MB, trim threshold 256 MB");
 
   std::vector<Row> rows;
-  rows.push_back(RunOurs("ours: default (DoG, ratio 0.7, min 3, NMS, IRLS, heuristics)", models, frames, {}, 0));
-  rows.push_back(RunOurs("ours: config4 (DoG, ratio 0.8, min 10, NMS, RANSAC+IRLS, heuristics)", models, frames,
-                         SiftRecognitionPreset("config4"), 0));
   SiftRecognizerOptions exact;
   exact.search.kind = NeighborSearchKind::kExact;
   rows.push_back(RunOurs("ours: default, exact matching", models, frames, exact, 0));
+  rows.push_back(RunOurs("ours: default (DoG, ratio 0.7, min 3, NMS, IRLS, heuristics)", models, frames, {}, 0));
+  rows.push_back(RunOurs("ours: config4 (DoG, ratio 0.8, min 10, NMS, RANSAC+IRLS, heuristics)", models, frames,
+                         SiftRecognitionPreset("config4"), 0));
   SiftRecognizerOptions fast;
   fast.search.kd_trees = 2;
   fast.search.checks = 16;

@@ -4,6 +4,8 @@
 //   evaluate_recognition --sequence out/seq1/sequence.json --preset config4
 // Recognizers are registered by name in MakeRecognizers(); the vocabulary-tree recognizer plugs
 // in there by implementing perception::FrameRecognizer. Exit: 0 done, 1 failure, 2 usage.
+#include <malloc.h>
+
 #include <filesystem>
 #include <functional>
 #include <iostream>
@@ -118,7 +120,7 @@ int main(int argc, char** argv) {
   ToolOptions tool;
   SequenceEvaluationOptions evaluation_options;
   int threads = 1;
-  bool per_frame = false;
+  bool per_frame = false, default_malloc = false;
   std::string draw_dir;
   std::string preset_help = "SIFT preset:";
   for (const std::string& name : SiftRecognitionPresetNames()) preset_help += "\n  " + DescribeSiftPreset(name);
@@ -148,7 +150,14 @@ int main(int argc, char** argv) {
                  "Write each frame here with ground truth (green; orange occluded; grey ignored) and detections "
                  "(blue true positive, red false positive)")
       ->check(CLI::ExistingDirectory);
+  app.add_flag("--default-malloc", default_malloc,
+               "Keep glibc's malloc defaults (by default large blocks are kept: DoG pyramids are otherwise "
+               "mmapped and faulted in again every frame, up to 5x the DoG time; docs/sift_recognition.md)");
   CLI11_PARSE(app, argc, argv);
+  if (!default_malloc) {
+    mallopt(M_MMAP_THRESHOLD, 64 << 20);
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  }
 
   try {
     cv::setNumThreads(threads);
