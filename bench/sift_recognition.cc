@@ -20,14 +20,13 @@
 #include <cstring>
 #include <ctime>
 #include <memory>
-#include <string>
-#include <vector>
-
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
 
 #include "perception/evaluation/recognition_evaluation.h"
 #include "perception/features/detect_features.h"
@@ -39,7 +38,9 @@ namespace {
 using namespace robotd::perception;
 using Clock = std::chrono::steady_clock;
 
-double Ms(Clock::time_point start) { return std::chrono::duration<double, std::milli>(Clock::now() - start).count(); }
+double Ms(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
 
 // CPU time of this thread, milliseconds: on the shared, loaded machine wall time is inflated by
 // waiting for a core; CPU time is what one free core would need.
@@ -107,19 +108,24 @@ std::vector<BenchFrame> MakeFrames(const std::vector<cv::Mat>& models, int count
       const cv::Mat& model = models[index];
       const double side = rng.uniform(170.0, 280.0);
       const double scale = side / std::max(model.cols, model.rows);
-      const double angle = rng.uniform(-0.45, 0.45), shear = rng.uniform(-0.15, 0.15), stretch = rng.uniform(0.85, 1.15);
-      const cv::Matx22d linear = cv::Matx22d(std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle)) *
-                                 cv::Matx22d(scale * stretch, scale * shear, 0, scale / stretch);
+      const double angle = rng.uniform(-0.45, 0.45), shear = rng.uniform(-0.15, 0.15),
+                   stretch = rng.uniform(0.85, 1.15);
+      const cv::Matx22d linear =
+          cv::Matx22d(std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle)) *
+          cv::Matx22d(scale * stretch, scale * shear, 0, scale / stretch);
       const cv::Point2d model_center(model.cols / 2.0, model.rows / 2.0);
       const double half = objects == 1 ? 320 : 160;
-      const cv::Point2d target(objects == 1 ? 320 + rng.uniform(-120.0, 120.0) : half + k * 320 + rng.uniform(-30.0, 30.0),
-                               240 + rng.uniform(-90.0, 90.0));
+      const cv::Point2d target(
+          objects == 1 ? 320 + rng.uniform(-120.0, 120.0) : half + k * 320 + rng.uniform(-30.0, 30.0),
+          240 + rng.uniform(-90.0, 90.0));
       const cv::Point2d offset = target - cv::Point2d(linear * cv::Vec2d(model_center.x, model_center.y));
       const cv::Matx23d affine(linear(0, 0), linear(0, 1), offset.x, linear(1, 0), linear(1, 1), offset.y);
-      cv::warpAffine(model, frame.image, cv::Mat(affine), frame.image.size(), cv::INTER_LINEAR, cv::BORDER_TRANSPARENT);
+      cv::warpAffine(model, frame.image, cv::Mat(affine), frame.image.size(), cv::INTER_LINEAR,
+                     cv::BORDER_TRANSPARENT);
       std::vector<cv::Point2f> corners;
-      for (const cv::Point2d p : {cv::Point2d(0, 0), cv::Point2d(model.cols - 1, 0),
-                                  cv::Point2d(model.cols - 1, model.rows - 1), cv::Point2d(0, model.rows - 1)})
+      for (const cv::Point2d p :
+           {cv::Point2d(0, 0), cv::Point2d(model.cols - 1, 0), cv::Point2d(model.cols - 1, model.rows - 1),
+            cv::Point2d(0, model.rows - 1)})
         corners.emplace_back(static_cast<float>(affine(0, 0) * p.x + affine(0, 1) * p.y + affine(0, 2)),
                              static_cast<float>(affine(1, 0) * p.x + affine(1, 1) * p.y + affine(1, 2)));
       GroundTruthObject truth;
@@ -154,12 +160,13 @@ AnnotatedSequence SequenceOf(const std::vector<BenchFrame>& frames) {
   return sequence;
 }
 
-Row RunOurs(const std::string& name, const std::vector<cv::Mat>& models, const std::vector<BenchFrame>& frames,
-            SiftRecognizerOptions options, int max_features) {
+Row RunOurs(const std::string& name, const std::vector<cv::Mat>& models,
+            const std::vector<BenchFrame>& frames, SiftRecognizerOptions options, int max_features) {
   FeatureOptions features;
   features.max_features_per_detector = max_features;
   auto database = std::make_shared<SiftObjectDatabase>(options.detectors, features);
-  for (size_t i = 0; i < models.size(); ++i) database->AddObject(kObjects[i], {ModelImage{models[i], {}, {}}});
+  for (size_t i = 0; i < models.size(); ++i)
+    database->AddObject(kObjects[i], {ModelImage{models[i], {}, {}}});
   const SiftRecognizer recognizer(database, options);
   const AnnotatedSequence sequence = SequenceOf(frames);
   RecognitionEvaluation evaluation(sequence, name);
@@ -169,7 +176,8 @@ Row RunOurs(const std::string& name, const std::vector<cv::Mat>& models, const s
   for (const BenchFrame& frame : frames) {
     const Clock::time_point start = Clock::now();
     const double cpu_start = ThreadCpuMs();
-    const FeatureSet features_of_frame = DetectFeatures(frame.image, database->detectors(), database->feature_options());
+    const FeatureSet features_of_frame =
+        DetectFeatures(frame.image, database->detectors(), database->feature_options());
     row.features_ms += Ms(start);
     const double cpu_features = ThreadCpuMs();
     row.features_cpu_ms += cpu_features - cpu_start;
@@ -232,7 +240,9 @@ Row RunOpenCvBaseline(const std::vector<cv::Mat>& models, const std::vector<Benc
       const cv::Mat h = cv::findHomography(from, to, cv::RANSAC, 5.0, inlier_mask);
       row.fitting_ms += Ms(stage);
       if (h.empty() || cv::countNonZero(inlier_mask) < 10) continue;
-      std::vector<cv::Point2f> corners{{0, 0}, {float(models[i].cols - 1), 0}, {float(models[i].cols - 1), float(models[i].rows - 1)},
+      std::vector<cv::Point2f> corners{{0, 0},
+                                       {float(models[i].cols - 1), 0},
+                                       {float(models[i].cols - 1), float(models[i].rows - 1)},
                                        {0, float(models[i].rows - 1)}},
           projected;
       cv::perspectiveTransform(corners, projected, h);
@@ -253,21 +263,26 @@ Row RunOpenCvBaseline(const std::vector<cv::Mat>& models, const std::vector<Benc
 
 void PrintRows(const std::vector<Row>& rows, size_t frames) {
   const double n = static_cast<double>(frames);
-  std::printf("\n#### Wall time per frame (ms)\n\n| pipeline | DB features | frame features | features | matching | Hough | RANSAC+IRLS | heuristics | total excl. features | total | fps | recall | precision |\n");
+  std::printf(
+      "\n#### Wall time per frame (ms)\n\n| pipeline | DB features | frame features | features | matching | "
+      "Hough | RANSAC+IRLS | heuristics | total excl. features | total | fps | recall | precision |\n");
   std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const Row& row : rows) {
     const double total = row.total_ms / n;
-    std::printf("| %s | %.0f | %.0f | %.1f | %.1f | %.2f | %.2f | %.2f | %.1f | %.1f | %.1f | %.2f | %.2f |\n",
-                row.name.c_str(), row.database_features, row.frame_features / n, row.features_ms / n,
-                row.matching_ms / n, row.hough_ms / n, row.fitting_ms / n, row.heuristics_ms / n,
-                (row.total_ms - row.features_ms) / n, total, 1000.0 / total, row.counts.Recall(),
-                row.counts.Precision());
+    std::printf(
+        "| %s | %.0f | %.0f | %.1f | %.1f | %.2f | %.2f | %.2f | %.1f | %.1f | %.1f | %.2f | %.2f |\n",
+        row.name.c_str(), row.database_features, row.frame_features / n, row.features_ms / n,
+        row.matching_ms / n, row.hough_ms / n, row.fitting_ms / n, row.heuristics_ms / n,
+        (row.total_ms - row.features_ms) / n, total, 1000.0 / total, row.counts.Recall(),
+        row.counts.Precision());
   }
-  std::printf("\n#### CPU time per frame (ms; what one free core needs)\n\n| pipeline | features | total excl. features | total | fps |\n|---|---:|---:|---:|---:|\n");
+  std::printf(
+      "\n#### CPU time per frame (ms; what one free core needs)\n\n| pipeline | features | total excl. "
+      "features | total | fps |\n|---|---:|---:|---:|---:|\n");
   for (const Row& row : rows) {
     const double total = (row.features_cpu_ms + row.rest_cpu_ms) / n;
-    std::printf("| %s | %.1f | %.1f | %.1f | %.1f |\n", row.name.c_str(), row.features_cpu_ms / n, row.rest_cpu_ms / n,
-                total, 1000.0 / total);
+    std::printf("| %s | %.1f | %.1f | %.1f | %.1f |\n", row.name.c_str(), row.features_cpu_ms / n,
+                row.rest_cpu_ms / n, total, 1000.0 / total);
   }
 }
 
@@ -277,11 +292,15 @@ int main(int argc, char** argv) {
   int frame_count = 12;
   bool skip_baseline = false, default_malloc = false;
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--frames") == 0 && i + 1 < argc) frame_count = std::max(1, std::atoi(argv[++i]));
-    else if (std::strcmp(argv[i], "--skip-baseline") == 0) skip_baseline = true;
-    else if (std::strcmp(argv[i], "--default-malloc") == 0) default_malloc = true;
+    if (std::strcmp(argv[i], "--frames") == 0 && i + 1 < argc)
+      frame_count = std::max(1, std::atoi(argv[++i]));
+    else if (std::strcmp(argv[i], "--skip-baseline") == 0)
+      skip_baseline = true;
+    else if (std::strcmp(argv[i], "--default-malloc") == 0)
+      default_malloc = true;
     else {
-      std::fprintf(stderr, "usage: bench_sift_recognition [--frames N] [--skip-baseline] [--default-malloc]\n");
+      std::fprintf(stderr,
+                   "usage: bench_sift_recognition [--frames N] [--skip-baseline] [--default-malloc]\n");
       return 2;
     }
   }
@@ -295,21 +314,25 @@ int main(int argc, char** argv) {
   const std::vector<BenchFrame> frames = MakeFrames(models, frame_count);
   size_t instances = 0;
   for (const BenchFrame& frame : frames) instances += frame.truth.objects.size();
-  std::printf("### SIFT object recognition, 640x480, 30-object database, one core (%zu frames, %zu instances)\n",
-              frames.size(), instances);
-  std::printf("\nglibc malloc: %s\n", default_malloc ? "defaults" : "mmap threshold 64 MB, trim threshold 256 MB");
+  std::printf(
+      "### SIFT object recognition, 640x480, 30-object database, one core (%zu frames, %zu instances)\n",
+      frames.size(), instances);
+  std::printf("\nglibc malloc: %s\n",
+              default_malloc ? "defaults" : "mmap threshold 64 MB, trim threshold 256 MB");
 
   std::vector<Row> rows;
   SiftRecognizerOptions exact;
   exact.search.kind = NeighborSearchKind::kExact;
   rows.push_back(RunOurs("ours: default, exact matching", models, frames, exact, 0));
-  rows.push_back(RunOurs("ours: default (DoG, ratio 0.7, min 3, NMS, IRLS, heuristics)", models, frames, {}, 0));
-  rows.push_back(RunOurs("ours: config4 (DoG, ratio 0.8, min 10, NMS, RANSAC+IRLS, heuristics)", models, frames,
-                         SiftRecognitionPreset("config4"), 0));
+  rows.push_back(
+      RunOurs("ours: default (DoG, ratio 0.7, min 3, NMS, IRLS, heuristics)", models, frames, {}, 0));
+  rows.push_back(RunOurs("ours: config4 (DoG, ratio 0.8, min 10, NMS, RANSAC+IRLS, heuristics)", models,
+                         frames, SiftRecognitionPreset("config4"), 0));
   SiftRecognizerOptions fast;
   fast.search.kd_trees = 2;
   fast.search.checks = 16;
-  rows.push_back(RunOurs("ours: fast (default, <= 1000 features per image, kd 2 trees x 16 checks)", models, frames, fast, 1000));
+  rows.push_back(RunOurs("ours: fast (default, <= 1000 features per image, kd 2 trees x 16 checks)", models,
+                         frames, fast, 1000));
   if (!skip_baseline) rows.push_back(RunOpenCvBaseline(models, frames));
   PrintRows(rows, frames.size());
   if (!skip_baseline) {

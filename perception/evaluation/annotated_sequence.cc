@@ -43,8 +43,9 @@ AnnotatedSequence ReadAnnotatedSequence(const std::filesystem::path& file) {
     field = "format_version";
     const int version = root.at("format_version").get<int>();
     if (version != kSequenceFormatVersion)
-      throw SequenceFormatError(where + ": format_version " + std::to_string(version) + " is not supported (expected " +
-                                std::to_string(kSequenceFormatVersion) + ")");
+      throw SequenceFormatError(where + ": format_version " + std::to_string(version) +
+                                " is not supported (expected " + std::to_string(kSequenceFormatVersion) +
+                                ")");
     field = "name";
     sequence.name = root.value("name", file.stem().string());
     for (size_t i = 0; i < root.at("objects").size(); ++i) {
@@ -72,12 +73,14 @@ AnnotatedSequence ReadAnnotatedSequence(const std::filesystem::path& file) {
         truth.object = g.at("object").get<std::string>();
         const std::vector<double> box = g.at("box").get<std::vector<double>>();
         if (box.size() != 4 || !(box[2] > 0) || !(box[3] > 0))
-          throw SequenceFormatError(where + ": " + field + ".box must be [x, y, width, height] with positive size");
+          throw SequenceFormatError(where + ": " + field +
+                                    ".box must be [x, y, width, height] with positive size");
         truth.box = cv::Rect2d(box[0], box[1], box[2], box[3]);
         truth.conditions = ConditionsFromJson(g.value("conditions", json()));
         truth.ignore = g.value("ignore", false);
         if (sequence.FindObject(truth.object) == nullptr)
-          throw SequenceFormatError(where + ": " + field + ".object \"" + truth.object + "\" is not in objects");
+          throw SequenceFormatError(where + ": " + field + ".object \"" + truth.object +
+                                    "\" is not in objects");
         frame.objects.push_back(std::move(truth));
       }
       sequence.frames.push_back(std::move(frame));
@@ -96,10 +99,13 @@ void WriteAnnotatedSequence(const std::filesystem::path& file, const AnnotatedSe
   root["name"] = sequence.name;
   root["objects"] = json::array();
   for (const SequenceObject& object : sequence.objects)
-    root["objects"].push_back({{"name", object.name}, {"model_images", object.model_images}, {"category", object.category}});
+    root["objects"].push_back(
+        {{"name", object.name}, {"model_images", object.model_images}, {"category", object.category}});
   root["frames"] = json::array();
   for (const AnnotatedFrame& frame : sequence.frames) {
-    json f{{"image", frame.image}, {"sequence", frame.sequence}, {"conditions", ConditionsToJson(frame.conditions)}};
+    json f{{"image", frame.image},
+           {"sequence", frame.sequence},
+           {"conditions", ConditionsToJson(frame.conditions)}};
     f["objects"] = json::array();
     for (const GroundTruthObject& truth : frame.objects)
       f["objects"].push_back({{"object", truth.object},

@@ -4,11 +4,10 @@
 // illumination). Stored as JSON beside the frames so that real sequences can be annotated by hand
 // or converted from other tools; image paths are relative to the JSON file's folder.
 #include <filesystem>
+#include <opencv2/core.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 namespace robotd::perception {
 
@@ -26,8 +25,8 @@ struct ImageConditions {
 };
 
 struct GroundTruthObject {
-  std::string object;        // name as in the object database
-  cv::Rect2d box;            // visible part, frame pixels
+  std::string object;  // name as in the object database
+  cv::Rect2d box;      // visible part, frame pixels
   ImageConditions conditions;
   // Too small or too hidden to be expected: neither a miss when not found nor a false positive
   // when found (PASCAL VOC's "difficult").
@@ -35,8 +34,8 @@ struct GroundTruthObject {
 };
 
 struct AnnotatedFrame {
-  std::string image;         // path relative to the sequence file
-  uint64_t sequence = 0;     // frame number
+  std::string image;           // path relative to the sequence file
+  uint64_t sequence = 0;       // frame number
   ImageConditions conditions;  // of the whole frame (blur, illumination); used for false positives
   std::vector<GroundTruthObject> objects;
 };

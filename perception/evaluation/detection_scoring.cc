@@ -16,7 +16,8 @@ double IntersectionOverGroundTruth(const cv::Rect2d& ground_truth, const cv::Rec
   return (ground_truth & detected).area() / ground_truth.area();
 }
 
-double DetectionOverlap(const GroundTruthObject& truth, const cv::Rect2d& detected, const ScoringOptions& options) {
+double DetectionOverlap(const GroundTruthObject& truth, const cv::Rect2d& detected,
+                        const ScoringOptions& options) {
   if (truth.conditions.occluded && options.occluded_uses_ground_truth)
     return IntersectionOverGroundTruth(truth.box, detected);
   return IntersectionOverUnion(truth.box, detected);
@@ -31,7 +32,8 @@ FrameScore ScoreFrame(const AnnotatedFrame& frame, const std::vector<Detection>&
   score.truth_found.assign(frame.objects.size(), false);
   std::vector<int> order(detections.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return detections[a].score > detections[b].score; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return detections[a].score > detections[b].score; });
   for (int d : order) {
     int best = -1;
     double best_overlap = 0;

@@ -4,9 +4,8 @@
 // an instance flagged occluded (only the visible part is annotated), by intersection over the
 // ground-truth box >= 0.5 (eq. 5.4). Each ground-truth instance is claimed at most once,
 // strongest detection first; further detections of it are false positives (duplicates).
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "perception/detection.h"
 #include "perception/evaluation/annotated_sequence.h"
@@ -19,12 +18,13 @@ double IntersectionOverUnion(const cv::Rect2d& ground_truth, const cv::Rect2d& d
 double IntersectionOverGroundTruth(const cv::Rect2d& ground_truth, const cv::Rect2d& detected);
 
 struct ScoringOptions {
-  double min_overlap = 0.5;                  // thesis eq. 5.3 / 5.4
-  bool occluded_uses_ground_truth = true;    // eq. 5.4 for instances flagged occluded
+  double min_overlap = 0.5;                // thesis eq. 5.3 / 5.4
+  bool occluded_uses_ground_truth = true;  // eq. 5.4 for instances flagged occluded
 };
 
 // The overlap measure that applies to `truth` (eq. 5.3 or 5.4).
-double DetectionOverlap(const GroundTruthObject& truth, const cv::Rect2d& detected, const ScoringOptions& options = {});
+double DetectionOverlap(const GroundTruthObject& truth, const cv::Rect2d& detected,
+                        const ScoringOptions& options = {});
 
 enum class DetectionOutcome {
   kTruePositive,

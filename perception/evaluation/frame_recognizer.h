@@ -3,10 +3,9 @@
 // each of its stages took. The SIFT recognizer (sift_recognition/sift_frame_recognizer.h) and the
 // vocabulary-tree recognizer plug in by implementing this.
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "perception/detection.h"
 

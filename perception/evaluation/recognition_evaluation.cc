@@ -3,9 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <sstream>
-
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 
 namespace robotd::perception {
 namespace {
@@ -65,7 +64,8 @@ RecognitionEvaluation::RecognitionEvaluation(const AnnotatedSequence& sequence, 
                                              ScoringOptions scoring)
     : sequence_(&sequence), recognizer_name_(std::move(recognizer_name)), scoring_(scoring) {}
 
-FrameScore RecognitionEvaluation::AddFrame(const AnnotatedFrame& frame, const std::vector<Detection>& detections,
+FrameScore RecognitionEvaluation::AddFrame(const AnnotatedFrame& frame,
+                                           const std::vector<Detection>& detections,
                                            const std::vector<StageTime>& stages, double frame_ms) {
   const FrameScore score = ScoreFrame(frame, detections, scoring_);
   auto category_of = [&](const std::string& object) {
@@ -130,23 +130,26 @@ std::string RecognitionEvaluation::FormatTables() const {
   rows.assign(per_category_.begin(), per_category_.end());
   CountsTable(out, "Per category (Table 5.6)", "category", rows);
   // Table 5.5 order, then anything else.
-  static const char* kOrder[] = {"normal", "blur", "occluded", "illumination", "blur+occl", "occl+illum",
-                                 "blur+illum", "blur+occl+illum"};
+  static const char* kOrder[] = {"normal",    "blur",       "occluded",   "illumination",
+                                 "blur+occl", "occl+illum", "blur+illum", "blur+occl+illum"};
   rows.clear();
   for (const char* name : kOrder)
     if (const auto it = per_condition_.find(name); it != per_condition_.end()) rows.emplace_back(*it);
-  CountsTable(out, "Per image condition (Table 5.5; false positives under the frame's condition)", "condition", rows);
-  out << "\nTrue positives with overlap >= 0.8 (Fig. 5.10): " << Fixed(100 * TruePositiveShareAbove(0.8), 1) << "% of "
-      << true_positive_overlaps_.size() << "\n";
+  CountsTable(out, "Per image condition (Table 5.5; false positives under the frame's condition)",
+              "condition", rows);
+  out << "\nTrue positives with overlap >= 0.8 (Fig. 5.10): " << Fixed(100 * TruePositiveShareAbove(0.8), 1)
+      << "% of " << true_positive_overlaps_.size() << "\n";
   out << "\n#### Time per frame (mean)\n\n| stage | ms |\n|---|---:|\n";
-  for (const StageTime& stage : MeanStageMs()) out << "| " << stage.stage << " | " << Fixed(stage.milliseconds, 1) << " |\n";
+  for (const StageTime& stage : MeanStageMs())
+    out << "| " << stage.stage << " | " << Fixed(stage.milliseconds, 1) << " |\n";
   out << "| total (wall) | " << Fixed(MeanFrameMs(), 1) << " |\n";
   return out.str();
 }
 
 RecognitionEvaluation EvaluateSequence(
     const AnnotatedSequence& sequence, FrameRecognizer& recognizer, const SequenceEvaluationOptions& options,
-    const std::function<void(const AnnotatedFrame&, const std::vector<Detection>&, const FrameScore&)>& on_frame) {
+    const std::function<void(const AnnotatedFrame&, const std::vector<Detection>&, const FrameScore&)>&
+        on_frame) {
   RecognitionEvaluation evaluation(sequence, recognizer.Name(), options.scoring);
   size_t count = 0;
   for (const AnnotatedFrame& frame : sequence.frames) {
@@ -157,7 +160,8 @@ RecognitionEvaluation EvaluateSequence(
     std::vector<StageTime> stages;
     const auto start = std::chrono::steady_clock::now();
     const std::vector<Detection> detections = recognizer.Recognize(image, frame.sequence, stages);
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     const FrameScore score = evaluation.AddFrame(frame, detections, stages, ms);
     if (on_frame) on_frame(frame, detections, score);
   }

@@ -73,7 +73,9 @@ struct SequenceEvaluationOptions {
 // Reads each frame image (throws SequenceFormatError naming an unreadable one), runs the
 // recognizer, scores. `on_frame` (optional) sees each frame's detections and score.
 RecognitionEvaluation EvaluateSequence(
-    const AnnotatedSequence& sequence, FrameRecognizer& recognizer, const SequenceEvaluationOptions& options = {},
-    const std::function<void(const AnnotatedFrame&, const std::vector<Detection>&, const FrameScore&)>& on_frame = {});
+    const AnnotatedSequence& sequence, FrameRecognizer& recognizer,
+    const SequenceEvaluationOptions& options = {},
+    const std::function<void(const AnnotatedFrame&, const std::vector<Detection>&, const FrameScore&)>&
+        on_frame = {});
 
 }  // namespace robotd::perception

@@ -1,10 +1,9 @@
 #include "perception/sift_recognition/affine_estimation.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <random>
-
-#include <Eigen/Dense>
 
 namespace robotd::perception {
 namespace {
@@ -81,7 +80,8 @@ AffineFit FitAffineIrls(std::span<const PointCorrespondence> points, const IrlsO
     std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
     const double sigma = std::max(options.min_sigma_px, 1.4826 * sorted[sorted.size() / 2]);
     double cutoff = options.tukey_constant * sigma;
-    if (initial || iteration > 0) cutoff = std::min(cutoff, options.max_cutoff_thresholds * options.inlier_threshold_px);
+    if (initial || iteration > 0)
+      cutoff = std::min(cutoff, options.max_cutoff_thresholds * options.inlier_threshold_px);
     for (size_t i = 0; i < points.size(); ++i) {
       const double u = residuals[i] / cutoff;
       weights[i] = u < 1 ? (1 - u * u) * (1 - u * u) : 0.0;
@@ -113,19 +113,22 @@ AffineFit FitAffineRansac(std::span<const PointCorrespondence> points, const Ran
     const std::optional<cv::Matx23d> model = FitAffineLeastSquares(sample);
     if (!model) continue;
     size_t count = 0;
-    for (const PointCorrespondence& p : points) count += AffineResidualPx(*model, p) <= options.inlier_threshold_px;
+    for (const PointCorrespondence& p : points)
+      count += AffineResidualPx(*model, p) <= options.inlier_threshold_px;
     if (count > best_count) {
       best_count = count;
       best.affine = *model;
       const double inlier_share = static_cast<double>(count) / n;
       const double all_inlier_sample = std::pow(inlier_share, 3);
       if (all_inlier_sample >= 1 - 1e-12) break;
-      iterations_needed = static_cast<int>(std::ceil(std::log(1 - options.confidence) / std::log(1 - all_inlier_sample)));
+      iterations_needed =
+          static_cast<int>(std::ceil(std::log(1 - options.confidence) / std::log(1 - all_inlier_sample)));
     }
   }
   if (best_count < 3) return best;
   std::vector<PointCorrespondence> support;
-  for (int i : InliersOf(best.affine, points, options.inlier_threshold_px, nullptr)) support.push_back(points[i]);
+  for (int i : InliersOf(best.affine, points, options.inlier_threshold_px, nullptr))
+    support.push_back(points[i]);
   if (const auto refit = FitAffineLeastSquares(support)) best.affine = *refit;
   best.inliers = InliersOf(best.affine, points, options.inlier_threshold_px, &best.rms_error_px);
   best.valid = static_cast<int>(best.inliers.size()) >= std::max(3, options.min_inliers);

@@ -4,11 +4,10 @@
 // over minimal 3-point samples (run before IRLS in the thesis' stricter configurations). Pure;
 // RANSAC takes a seed.
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <span>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 namespace robotd::perception {
 
@@ -19,9 +18,9 @@ struct PointCorrespondence {
 
 struct AffineFit {
   cv::Matx23d affine = cv::Matx23d::eye();  // frame = affine * [model; 1]
-  std::vector<int> inliers;                 // indices of correspondences within the inlier threshold, ascending
-  double rms_error_px = 0;                  // over the inliers
-  bool valid = false;                       // false: too few points or a degenerate (collinear) configuration
+  std::vector<int> inliers;  // indices of correspondences within the inlier threshold, ascending
+  double rms_error_px = 0;   // over the inliers
+  bool valid = false;        // false: too few points or a degenerate (collinear) configuration
 };
 
 // Weighted least squares; nullopt when fewer than 3 points carry weight or they are collinear.
@@ -33,15 +32,15 @@ std::optional<cv::Matx23d> FitAffineLeastSquares(std::span<const PointCorrespond
 double AffineResidualPx(const cv::Matx23d& affine, const PointCorrespondence& point);
 
 struct IrlsOptions {
-  int max_iterations = 10;          // reweighting rounds; converges in a few
-  double tukey_constant = 4.685;    // Tukey biweight c (95% efficiency for Gaussian noise)
-  double min_sigma_px = 1.0;        // floor of the robust residual scale (1.4826 MAD), pixels
-  double inlier_threshold_px = 5;   // final inlier test (callers scale it with the object's size)
+  int max_iterations = 10;         // reweighting rounds; converges in a few
+  double tukey_constant = 4.685;   // Tukey biweight c (95% efficiency for Gaussian noise)
+  double min_sigma_px = 1.0;       // floor of the robust residual scale (1.4826 MAD), pixels
+  double inlier_threshold_px = 5;  // final inlier test (callers scale it with the object's size)
   // Tukey cutoff at most this many inlier thresholds (after the first round, or from the start
   // with an initial pose): far points cannot be inliers, and a median dominated by outliers
   // (over 50%, when RANSAC ran first) must not widen the cutoff to them.
   double max_cutoff_thresholds = 2.0;
-  int min_inliers = 3;              // thesis ch. 5: hypotheses with less support are discarded
+  int min_inliers = 3;  // thesis ch. 5: hypotheses with less support are discarded
 };
 
 // IRLS with Tukey's biweight, started from `initial` (e.g. a RANSAC pose) or from unweighted

@@ -20,8 +20,9 @@ constexpr int kLocationBias = 1 << 14;  // x/y bins are stored with this offset
 constexpr int kScaleBias = 1 << 7;
 
 bool InPackRange(const BinIndex& b) {
-  return b.view < (1u << 20) && b.scale > -kScaleBias && b.scale < kScaleBias - 1 && b.x > -kLocationBias + 1 &&
-         b.x < kLocationBias - 2 && b.y > -kLocationBias + 1 && b.y < kLocationBias - 2;
+  return b.view < (1u << 20) && b.scale > -kScaleBias && b.scale < kScaleBias - 1 &&
+         b.x > -kLocationBias + 1 && b.x < kLocationBias - 2 && b.y > -kLocationBias + 1 &&
+         b.y < kLocationBias - 2;
 }
 
 uint64_t Pack(const BinIndex& b) {
@@ -45,11 +46,14 @@ int LowerNearestBin(double u) { return static_cast<int>(std::floor(u - 0.5)); }
 
 }  // namespace
 
-std::vector<HoughCluster> ClusterPoseVotes(std::span<const PoseVote> votes, std::span<const HoughViewGeometry> views,
+std::vector<HoughCluster> ClusterPoseVotes(std::span<const PoseVote> votes,
+                                           std::span<const HoughViewGeometry> views,
                                            const HoughOptions& options) {
-  if (!(options.orientation_bin_rad > 0) || !(options.scale_bin_factor > 1) || !(options.location_bin_fraction > 0))
+  if (!(options.orientation_bin_rad > 0) || !(options.scale_bin_factor > 1) ||
+      !(options.location_bin_fraction > 0))
     throw std::invalid_argument("ClusterPoseVotes: bin sizes must be positive (scale factor > 1)");
-  const int orientation_bins = std::max(1, static_cast<int>(std::lround(2 * std::numbers::pi / options.orientation_bin_rad)));
+  const int orientation_bins =
+      std::max(1, static_cast<int>(std::lround(2 * std::numbers::pi / options.orientation_bin_rad)));
   if (orientation_bins > 63) throw std::invalid_argument("ClusterPoseVotes: orientation_bin_rad too small");
   const double orientation_bin = 2 * std::numbers::pi / orientation_bins;
   const double log_scale_bin = std::log(options.scale_bin_factor);
@@ -62,10 +66,12 @@ std::vector<HoughCluster> ClusterPoseVotes(std::span<const PoseVote> votes, std:
       throw std::invalid_argument("ClusterPoseVotes: vote " + std::to_string(i) + " names view " +
                                   std::to_string(vote.view) + " of " + std::to_string(views.size()));
     if (!(vote.model_scale > 0) || !(vote.frame_scale > 0))
-      throw std::invalid_argument("ClusterPoseVotes: vote " + std::to_string(i) + " has a non-positive scale");
+      throw std::invalid_argument("ClusterPoseVotes: vote " + std::to_string(i) +
+                                  " has a non-positive scale");
     const HoughViewGeometry& view = views[vote.view];
     const double scale = vote.frame_scale / vote.model_scale;
-    double rotation = std::remainder(vote.frame_orientation_rad - vote.model_orientation_rad, 2 * std::numbers::pi);
+    double rotation =
+        std::remainder(vote.frame_orientation_rad - vote.model_orientation_rad, 2 * std::numbers::pi);
     if (rotation < 0) rotation += 2 * std::numbers::pi;
     // The predicted frame position of the view's reference point under the similarity pose.
     const double c = std::cos(rotation), s = std::sin(rotation);
@@ -91,7 +97,8 @@ std::vector<HoughCluster> ClusterPoseVotes(std::span<const PoseVote> votes, std:
             if (!InPackRange(bin)) continue;  // absurd poses (far outside any frame) do not vote
             std::vector<int>& members = bins[Pack(bin)];
             // With 2 orientation bins of a 1-bin circle both are the same bin: vote once.
-            if (members.empty() || members.back() != static_cast<int>(i)) members.push_back(static_cast<int>(i));
+            if (members.empty() || members.back() != static_cast<int>(i))
+              members.push_back(static_cast<int>(i));
           }
       }
     }
@@ -113,16 +120,17 @@ std::vector<HoughCluster> ClusterPoseVotes(std::span<const PoseVote> votes, std:
         for (int dor = -1; dor <= 1 && is_maximum; ++dor)
           for (int nx = x_center - 1; nx <= x_center + 1 && is_maximum; ++nx)
             for (int ny = y_center - 1; ny <= y_center + 1 && is_maximum; ++ny) {
-              BinIndex neighbour{bin.view, bin.scale + ds,
-                                 ((bin.orientation + dor) % orientation_bins + orientation_bins) % orientation_bins,
-                                 nx, ny};
+              BinIndex neighbour{
+                  bin.view, bin.scale + ds,
+                  ((bin.orientation + dor) % orientation_bins + orientation_bins) % orientation_bins, nx, ny};
               if (!InPackRange(neighbour)) continue;
               const uint64_t neighbour_key = Pack(neighbour);
               if (neighbour_key == key) continue;  // orientation wrapped onto itself
               const auto it = bins.find(neighbour_key);
               if (it == bins.end()) continue;
               // Plateaus keep exactly one bin: the one with the smallest key.
-              if (it->second.size() > members.size() || (it->second.size() == members.size() && neighbour_key < key))
+              if (it->second.size() > members.size() ||
+                  (it->second.size() == members.size() && neighbour_key < key))
                 is_maximum = false;
             }
       }

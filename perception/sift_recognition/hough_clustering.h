@@ -6,10 +6,9 @@
 // maxima among the neighbouring bins are kept (non-maxima suppression, thesis Table 5.1).
 #include <cstdint>
 #include <numbers>
+#include <opencv2/core.hpp>
 #include <span>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 namespace robotd::perception {
 
@@ -27,8 +26,8 @@ struct PoseVote {
 
 // What the transform needs to know of each model view.
 struct HoughViewGeometry {
-  cv::Point2f center;   // reference point whose projection is binned (the outline's centre), model pixels
-  float size_px = 1;    // largest side of the model outline, pixels
+  cv::Point2f center;  // reference point whose projection is binned (the outline's centre), model pixels
+  float size_px = 1;   // largest side of the model outline, pixels
 };
 
 struct HoughOptions {
@@ -49,7 +48,8 @@ struct HoughCluster {
 // Clusters, largest first (ties: lower view, then bin order). A vote whose view is out of range,
 // or whose scales are not positive, throws std::invalid_argument (programming error of the caller
 // turned into a clear message). Pure.
-std::vector<HoughCluster> ClusterPoseVotes(std::span<const PoseVote> votes, std::span<const HoughViewGeometry> views,
+std::vector<HoughCluster> ClusterPoseVotes(std::span<const PoseVote> votes,
+                                           std::span<const HoughViewGeometry> views,
                                            const HoughOptions& options = {});
 
 }  // namespace robotd::perception

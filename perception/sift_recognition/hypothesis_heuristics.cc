@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-
 #include <opencv2/imgproc.hpp>
 
 namespace robotd::perception {
@@ -29,20 +28,28 @@ double Diagonal(const std::vector<cv::Point2d>& polygon) {
 
 std::string_view HeuristicVerdictName(HeuristicVerdict verdict) {
   switch (verdict) {
-    case HeuristicVerdict::kPlausible: return "plausible";
-    case HeuristicVerdict::kMirrored: return "mirrored";
-    case HeuristicVerdict::kScaleRatio: return "x/y scale ratio";
-    case HeuristicVerdict::kScaleRange: return "scale range";
-    case HeuristicVerdict::kTooSmall: return "too small";
-    case HeuristicVerdict::kTooLarge: return "too large";
-    case HeuristicVerdict::kSelfCrossing: return "self-crossing outline";
-    case HeuristicVerdict::kRepeated: return "repeated object";
+    case HeuristicVerdict::kPlausible:
+      return "plausible";
+    case HeuristicVerdict::kMirrored:
+      return "mirrored";
+    case HeuristicVerdict::kScaleRatio:
+      return "x/y scale ratio";
+    case HeuristicVerdict::kScaleRange:
+      return "scale range";
+    case HeuristicVerdict::kTooSmall:
+      return "too small";
+    case HeuristicVerdict::kTooLarge:
+      return "too large";
+    case HeuristicVerdict::kSelfCrossing:
+      return "self-crossing outline";
+    case HeuristicVerdict::kRepeated:
+      return "repeated object";
   }
   return "unknown";
 }
 
-HeuristicVerdict CheckPosePlausibility(const cv::Matx23d& a, std::span<const cv::Point2f> outline, cv::Size frame_size,
-                                       const HeuristicOptions& options) {
+HeuristicVerdict CheckPosePlausibility(const cv::Matx23d& a, std::span<const cv::Point2f> outline,
+                                       cv::Size frame_size, const HeuristicOptions& options) {
   const double det = a(0, 0) * a(1, 1) - a(0, 1) * a(1, 0);
   if (!(det > 0)) return HeuristicVerdict::kMirrored;
   const double scale_x = std::hypot(a(0, 0), a(1, 0)), scale_y = std::hypot(a(0, 1), a(1, 1));
@@ -55,7 +62,8 @@ HeuristicVerdict CheckPosePlausibility(const cv::Matx23d& a, std::span<const cv:
     projected.emplace_back(static_cast<float>(a(0, 0) * p.x + a(0, 1) * p.y + a(0, 2)),
                            static_cast<float>(a(1, 0) * p.x + a(1, 1) * p.y + a(1, 2)));
   const cv::Rect2f box = cv::boundingRect(projected);
-  if (box.width < options.min_box_side_px || box.height < options.min_box_side_px) return HeuristicVerdict::kTooSmall;
+  if (box.width < options.min_box_side_px || box.height < options.min_box_side_px)
+    return HeuristicVerdict::kTooSmall;
   if (static_cast<double>(box.width) * box.height > options.max_box_area_fraction * frame_size.area())
     return HeuristicVerdict::kTooLarge;
   // An affine map keeps a convex outline convex; a non-convex result means a broken outline.
@@ -63,7 +71,8 @@ HeuristicVerdict CheckPosePlausibility(const cv::Matx23d& a, std::span<const cv:
   return HeuristicVerdict::kPlausible;
 }
 
-std::vector<int> SuppressRepeatedObjects(std::span<const PlacedHypothesis> hypotheses, const HeuristicOptions& options) {
+std::vector<int> SuppressRepeatedObjects(std::span<const PlacedHypothesis> hypotheses,
+                                         const HeuristicOptions& options) {
   std::vector<int> order(hypotheses.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
@@ -76,7 +85,8 @@ std::vector<int> SuppressRepeatedObjects(std::span<const PlacedHypothesis> hypot
     for (int k : kept) {
       const PlacedHypothesis& other = hypotheses[k];
       if (other.object != h.object) continue;
-      const double limit = options.min_center_distance_fraction * std::min(Diagonal(h.outline), Diagonal(other.outline));
+      const double limit =
+          options.min_center_distance_fraction * std::min(Diagonal(h.outline), Diagonal(other.outline));
       if (cv::norm(center - Centroid(other.outline)) < limit) {
         repeated = true;
         break;

@@ -2,11 +2,10 @@
 // The hand-made plausibility rules of thesis ch. 5 on an estimated affine pose: reject poses whose
 // x and y scales differ too much, degenerate or implausible boxes (mirrored, tiny, far larger than
 // the frame, a self-crossing outline), and repeated detections of one object with too close centres.
+#include <opencv2/core.hpp>
 #include <span>
 #include <string_view>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 namespace robotd::perception {
 
@@ -14,9 +13,9 @@ struct HeuristicOptions {
   // Ratio of the shorter to the longer projected model axis (|A e1| vs |A e2|); thesis ch. 5
   // ("x and y scales below a threshold"; the value is ours: 0.3 allows ~70 degrees of slant).
   double min_axis_scale_ratio = 0.3;
-  double min_box_side_px = 10;          // a smaller projected box cannot be told from noise (ours)
-  double max_box_area_fraction = 4.0;   // box area / frame area; bigger is implausible (ours)
-  double min_scale = 0.02;              // sqrt(|det A|): model -> frame scale range (ours)
+  double min_box_side_px = 10;         // a smaller projected box cannot be told from noise (ours)
+  double max_box_area_fraction = 4.0;  // box area / frame area; bigger is implausible (ours)
+  double min_scale = 0.02;             // sqrt(|det A|): model -> frame scale range (ours)
   double max_scale = 20;
   // Two detections of one object whose outline centres are closer than this fraction of the
   // smaller outline's diagonal are one object seen twice: the weaker one is dropped (thesis ch. 5).
@@ -25,13 +24,13 @@ struct HeuristicOptions {
 
 enum class HeuristicVerdict {
   kPlausible,
-  kMirrored,        // det A <= 0
-  kScaleRatio,      // x/y scale ratio below the threshold
-  kScaleRange,      // overall scale outside [min_scale, max_scale]
-  kTooSmall,        // box side below min_box_side_px
-  kTooLarge,        // box area above max_box_area_fraction of the frame
-  kSelfCrossing,    // the projected outline is not a simple convex polygon
-  kRepeated,        // a stronger detection of the same object has a too close centre
+  kMirrored,      // det A <= 0
+  kScaleRatio,    // x/y scale ratio below the threshold
+  kScaleRange,    // overall scale outside [min_scale, max_scale]
+  kTooSmall,      // box side below min_box_side_px
+  kTooLarge,      // box area above max_box_area_fraction of the frame
+  kSelfCrossing,  // the projected outline is not a simple convex polygon
+  kRepeated,      // a stronger detection of the same object has a too close centre
 };
 std::string_view HeuristicVerdictName(HeuristicVerdict verdict);
 
@@ -41,9 +40,9 @@ HeuristicVerdict CheckPosePlausibility(const cv::Matx23d& affine, std::span<cons
 
 // A detection candidate for the repeated-object rule.
 struct PlacedHypothesis {
-  int object = 0;                      // object identity (same value = same object)
-  std::vector<cv::Point2d> outline;    // projected outline, frame pixels
-  double strength = 0;                 // e.g. inlier count; stronger wins
+  int object = 0;                    // object identity (same value = same object)
+  std::vector<cv::Point2d> outline;  // projected outline, frame pixels
+  double strength = 0;               // e.g. inlier count; stronger wins
 };
 
 // Indices of the hypotheses kept by the repeated-object rule, strongest first (ties: lower index).

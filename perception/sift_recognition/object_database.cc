@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cstring>
-
 #include <opencv2/imgproc.hpp>
 
 #include "core/binary_format.h"
@@ -42,7 +41,8 @@ void WriteFeatures(BinaryWriter& writer, const FeatureSet& set) {
 FeatureSet ReadFeatures(BinaryReader& reader) {
   const uint64_t count = reader.Get<uint64_t>();
   // Each feature takes 37 bytes plus 512 of descriptor: a cheap bound before allocating.
-  if (count > reader.remaining() / (37 + kSiftDimensions * sizeof(float))) reader.Fail("feature count exceeds file size");
+  if (count > reader.remaining() / (37 + kSiftDimensions * sizeof(float)))
+    reader.Fail("feature count exceeds file size");
   FeatureSet set;
   set.features.resize(count);
   for (Feature& feature : set.features) {
@@ -107,21 +107,26 @@ ObjectView MakeObjectView(const ModelImage& model_image, const std::string& dete
 SiftObjectDatabase::SiftObjectDatabase(std::string detectors, FeatureOptions feature_options)
     : detectors_(NormalizedCombination(detectors)), feature_options_(feature_options) {}
 
-const ObjectModel& SiftObjectDatabase::AddObject(const std::string& name, const std::vector<ModelImage>& images) {
-  if (images.empty()) throw std::invalid_argument("SiftObjectDatabase::AddObject(\"" + name + "\"): no model image");
+const ObjectModel& SiftObjectDatabase::AddObject(const std::string& name,
+                                                 const std::vector<ModelImage>& images) {
+  if (images.empty())
+    throw std::invalid_argument("SiftObjectDatabase::AddObject(\"" + name + "\"): no model image");
   ObjectModel model;
   model.name = name;
-  for (const ModelImage& image : images) model.views.push_back(MakeObjectView(image, detectors_, feature_options_));
+  for (const ModelImage& image : images)
+    model.views.push_back(MakeObjectView(image, detectors_, feature_options_));
   return AddObject(std::move(model));
 }
 
 const ObjectModel& SiftObjectDatabase::AddObject(ObjectModel model) {
   const std::string where = "SiftObjectDatabase::AddObject(\"" + model.name + "\")";
   if (model.name.empty()) throw std::invalid_argument("SiftObjectDatabase::AddObject: empty object name");
-  if (FindObject(model.name) != nullptr) throw std::invalid_argument(where + ": an object of that name exists");
+  if (FindObject(model.name) != nullptr)
+    throw std::invalid_argument(where + ": an object of that name exists");
   size_t features = 0;
   for (const ObjectView& view : model.views) {
-    if (view.outline.size() < 3) throw std::invalid_argument(where + ": a view's outline has fewer than 3 corners");
+    if (view.outline.size() < 3)
+      throw std::invalid_argument(where + ": a view's outline has fewer than 3 corners");
     if (view.features.descriptors.rows != static_cast<int>(view.features.size()) ||
         view.features.descriptors.type() != CV_32F || view.features.descriptors.cols != kSiftDimensions)
       throw std::invalid_argument(where + ": descriptors do not match the features");
@@ -134,7 +139,8 @@ const ObjectModel& SiftObjectDatabase::AddObject(ObjectModel model) {
 }
 
 bool SiftObjectDatabase::RemoveObject(const std::string& name) {
-  const auto it = std::find_if(objects_.begin(), objects_.end(), [&](const ObjectModel& m) { return m.name == name; });
+  const auto it =
+      std::find_if(objects_.begin(), objects_.end(), [&](const ObjectModel& m) { return m.name == name; });
   if (it == objects_.end()) return false;
   objects_.erase(it);
   ++revision_;
@@ -181,8 +187,10 @@ void SiftObjectDatabase::Save(const std::filesystem::path& path) const {
   WriteContainer(path, std::string_view(kDatabaseMagic, 8), kDatabaseFormatVersion, writer.bytes());
 }
 
-SiftObjectDatabase SiftObjectDatabase::Load(const std::filesystem::path& path, FeatureOptions feature_options) {
-  const std::string payload = ReadContainer(path, std::string_view(kDatabaseMagic, 8), {kDatabaseFormatVersion});
+SiftObjectDatabase SiftObjectDatabase::Load(const std::filesystem::path& path,
+                                            FeatureOptions feature_options) {
+  const std::string payload =
+      ReadContainer(path, std::string_view(kDatabaseMagic, 8), {kDatabaseFormatVersion});
   BinaryReader reader(payload, path.string());
   std::string detectors = reader.GetString();
   std::optional<SiftObjectDatabase> database;

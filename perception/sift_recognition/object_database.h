@@ -4,12 +4,11 @@
 // trains from one good-quality 640x480 photo per object (5.2, "Training Image Size"). Persisted in
 // a versioned container (core/binary_format.h); a corrupt file is rejected by name.
 #include <filesystem>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "perception/features/feature.h"
 #include "perception/features/feature_options.h"
@@ -18,9 +17,10 @@ namespace robotd::perception {
 
 // One model image reduced to what recognition needs.
 struct ObjectView {
-  cv::Size image_size;                // model image, pixels
-  std::vector<cv::Point2f> outline;   // object outline in model pixels (the box corners, clockwise from top-left)
-  FeatureSet features;                // features inside the outline
+  cv::Size image_size;  // model image, pixels
+  std::vector<cv::Point2f>
+      outline;          // object outline in model pixels (the box corners, clockwise from top-left)
+  FeatureSet features;  // features inside the outline
 };
 
 struct ObjectModel {
@@ -31,9 +31,9 @@ struct ObjectModel {
 // A model image with an optional region of interest: only features inside the mask (non-zero)
 // and inside the box are kept; the outline is the box, else the mask's bounding box, else the image.
 struct ModelImage {
-  cv::Mat image;                   // 8-bit grey or BGR
-  cv::Mat mask;                    // optional, CV_8U, same size as image
-  std::optional<cv::Rect> box;     // optional, pixels
+  cv::Mat image;                // 8-bit grey or BGR
+  cv::Mat mask;                 // optional, CV_8U, same size as image
+  std::optional<cv::Rect> box;  // optional, pixels
 };
 
 class SiftObjectDatabase {

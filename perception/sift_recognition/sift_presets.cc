@@ -18,7 +18,7 @@ struct TableRow {
 
 // Thesis Table 5.2. Every row: HT with NMS, approximate NN, IRLS.
 constexpr TableRow kTable52[] = {
-    {"config1", 0.8f, "D", true, 5, false, false},  {"config2", 0.8f, "D", true, 3, true, true},
+    {"config1", 0.8f, "D", true, 5, false, false},   {"config2", 0.8f, "D", true, 3, true, true},
     {"config3", 0.8f, "D", false, 10, false, false}, {"config4", 0.8f, "D", false, 10, true, true},
     {"config5", 0.8f, "D", false, 5, true, true},    {"config6", 0.8f, "HEL", false, 10, true, true},
 };
@@ -41,7 +41,8 @@ SiftRecognizerOptions SiftRecognitionPreset(std::string_view name) {
   }
   std::string known;
   for (const std::string& n : SiftRecognitionPresetNames()) known += (known.empty() ? "" : ", ") + n;
-  throw std::invalid_argument("unknown SIFT recognition preset \"" + std::string(name) + "\" (known: " + known + ")");
+  throw std::invalid_argument("unknown SIFT recognition preset \"" + std::string(name) +
+                              "\" (known: " + known + ")");
 }
 
 std::vector<std::string> SiftRecognitionPresetNames() {
@@ -57,9 +58,13 @@ std::string DescribeSiftPreset(std::string_view name) {
   for (const TableRow& row : kTable52)
     if (name == row.name && row.surf_substituted) text << " (for SURF)";
   text << ", ratio ";
-  if (options.distance_ratio > 0) text << options.distance_ratio; else text << "per detector";
-  text << ", min " << options.min_matches << ", " << (options.hough.non_maxima_suppression ? "NMS" : "no NMS") << ", "
-       << (options.use_ransac ? "RANSAC+IRLS" : "IRLS") << (options.use_heuristics ? ", heuristics" : "");
+  if (options.distance_ratio > 0)
+    text << options.distance_ratio;
+  else
+    text << "per detector";
+  text << ", min " << options.min_matches << ", " << (options.hough.non_maxima_suppression ? "NMS" : "no NMS")
+       << ", " << (options.use_ransac ? "RANSAC+IRLS" : "IRLS")
+       << (options.use_heuristics ? ", heuristics" : "");
   return text.str();
 }
 

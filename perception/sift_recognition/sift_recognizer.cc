@@ -4,10 +4,9 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 #include <optional>
 #include <stdexcept>
-
-#include <opencv2/imgproc.hpp>
 
 #include "perception/features/detect_features.h"
 
@@ -39,28 +38,35 @@ struct Hypothesis {
 
 float DefaultDistanceRatio(DetectorKind detector) {
   switch (detector) {
-    case DetectorKind::kDoG: return 0.7f;
-    case DetectorKind::kMser: return 0.7f;
+    case DetectorKind::kDoG:
+      return 0.7f;
+    case DetectorKind::kMser:
+      return 0.7f;
     case DetectorKind::kHarrisAffine:
     case DetectorKind::kHessianAffine:
     case DetectorKind::kHarrisLaplace:
-    case DetectorKind::kHessianLaplace: return 0.6f;
+    case DetectorKind::kHessianLaplace:
+      return 0.6f;
   }
   return 0.7f;
 }
 
-SiftRecognizer::SiftRecognizer(std::shared_ptr<const SiftObjectDatabase> database, SiftRecognizerOptions options)
+SiftRecognizer::SiftRecognizer(std::shared_ptr<const SiftObjectDatabase> database,
+                               SiftRecognizerOptions options)
     : database_(std::move(database)), options_(std::move(options)) {
   if (!database_) throw std::invalid_argument("SiftRecognizer: no database");
-  if (database_->objects().empty()) throw std::invalid_argument("SiftRecognizer: the database has no objects");
+  if (database_->objects().empty())
+    throw std::invalid_argument("SiftRecognizer: the database has no objects");
   const std::string detectors = FormatDetectorCombination(ParseDetectorCombination(options_.detectors));
   if (detectors != database_->detectors())
     throw std::invalid_argument("SiftRecognizer: options.detectors \"" + detectors +
                                 "\" differ from the database's \"" + database_->detectors() + "\"");
   if (options_.distance_ratio < 0 || options_.distance_ratio > 1)
-    throw std::invalid_argument("SiftRecognizer: distance_ratio must be in [0, 1] (0 = per-detector default)");
+    throw std::invalid_argument(
+        "SiftRecognizer: distance_ratio must be in [0, 1] (0 = per-detector default)");
   if (options_.neighbors < 2) throw std::invalid_argument("SiftRecognizer: neighbors must be at least 2");
-  if (options_.min_matches < 3) throw std::invalid_argument("SiftRecognizer: min_matches must be at least 3 (affine pose)");
+  if (options_.min_matches < 3)
+    throw std::invalid_argument("SiftRecognizer: min_matches must be at least 3 (affine pose)");
   if (!(options_.inlier_threshold_fraction >= 0) || !(options_.min_inlier_threshold_px > 0))
     throw std::invalid_argument("SiftRecognizer: inlier thresholds must be positive");
   options_.hough.min_votes = options_.min_matches;
@@ -97,8 +103,8 @@ std::vector<Detection> SiftRecognizer::Recognize(const cv::Mat& frame, uint64_t 
   return detections;
 }
 
-std::vector<Detection> SiftRecognizer::RecognizeFeatures(const FeatureSet& frame_features, cv::Size frame_size,
-                                                         uint64_t frame_sequence,
+std::vector<Detection> SiftRecognizer::RecognizeFeatures(const FeatureSet& frame_features,
+                                                         cv::Size frame_size, uint64_t frame_sequence,
                                                          SiftRecognitionStatistics* statistics) const {
   if (database_->revision() != database_revision_)
     throw std::logic_error("SiftRecognizer: the database changed after the recognizer was built");
@@ -154,10 +160,12 @@ std::vector<Detection> SiftRecognizer::RecognizeFeatures(const FeatureSet& frame
   for (size_t c = 0; c < clusters.size(); ++c) {
     const HoughCluster& cluster = clusters[c];
     points.clear();
-    for (int v : cluster.votes) points.push_back({cv::Point2d(votes[v].model_position), cv::Point2d(votes[v].frame_position)});
+    for (int v : cluster.votes)
+      points.push_back({cv::Point2d(votes[v].model_position), cv::Point2d(votes[v].frame_position)});
     const double bin_scale = std::pow(options_.hough.scale_bin_factor, cluster.scale_bin + 0.5);
-    const double threshold_px = std::max(options_.min_inlier_threshold_px,
-                                         options_.inlier_threshold_fraction * bin_scale * view_geometry_[cluster.view].size_px);
+    const double threshold_px =
+        std::max(options_.min_inlier_threshold_px,
+                 options_.inlier_threshold_fraction * bin_scale * view_geometry_[cluster.view].size_px);
     std::optional<cv::Matx23d> initial;
     if (options_.use_ransac) {
       stage = Clock::now();
@@ -180,7 +188,8 @@ std::vector<Detection> SiftRecognizer::RecognizeFeatures(const FeatureSet& frame
     const ObjectView& view = *views_[cluster.view].view;
     if (options_.use_heuristics) {
       stage = Clock::now();
-      const HeuristicVerdict verdict = CheckPosePlausibility(fit.affine, view.outline, frame_size, options_.heuristics);
+      const HeuristicVerdict verdict =
+          CheckPosePlausibility(fit.affine, view.outline, frame_size, options_.heuristics);
       stats.heuristics_ms += MillisecondsSince(stage);
       if (verdict != HeuristicVerdict::kPlausible) {
         ++stats.rejected_by_heuristics;
@@ -196,7 +205,8 @@ std::vector<Detection> SiftRecognizer::RecognizeFeatures(const FeatureSet& frame
   if (options_.use_heuristics) {
     stage = Clock::now();
     std::vector<PlacedHypothesis> placed;
-    for (const Hypothesis& h : hypotheses) placed.push_back({static_cast<int>(h.object), h.outline, double(h.inliers)});
+    for (const Hypothesis& h : hypotheses)
+      placed.push_back({static_cast<int>(h.object), h.outline, double(h.inliers)});
     kept = SuppressRepeatedObjects(placed, options_.heuristics);
     stats.rejected_by_heuristics += hypotheses.size() - kept.size();
     stats.heuristics_ms += MillisecondsSince(stage);

@@ -6,10 +6,9 @@
 // RANSAC) and checked by the heuristics of ch. 5. Recognize() is const and keeps no state.
 #include <cstdint>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "perception/detection.h"
 #include "perception/features/feature.h"
@@ -38,10 +37,10 @@ struct SiftRecognizerOptions {
   NeighborSearchOptions search{.kind = NeighborSearchKind::kKdForest};
   // Minimum matches per Hough bin and inliers per pose (thesis: 3 by default; Table 5.2: 3-10).
   int min_matches = 3;
-  HoughOptions hough;         // min_votes is replaced by min_matches
-  bool use_ransac = false;    // RANSAC before IRLS (thesis Fig. 5.9, Table 5.2)
-  RansacOptions ransac;       // threshold and min_inliers are replaced (below, min_matches)
-  IrlsOptions irls;           // threshold and min_inliers are replaced (below, min_matches)
+  HoughOptions hough;       // min_votes is replaced by min_matches
+  bool use_ransac = false;  // RANSAC before IRLS (thesis Fig. 5.9, Table 5.2)
+  RansacOptions ransac;     // threshold and min_inliers are replaced (below, min_matches)
+  IrlsOptions irls;         // threshold and min_inliers are replaced (below, min_matches)
   // Inlier threshold = max(min_inlier_threshold_px, fraction x projected model size).
   double inlier_threshold_fraction = 0.02;
   double min_inlier_threshold_px = 3;
@@ -53,12 +52,14 @@ struct SiftRecognizerOptions {
 struct SiftRecognitionStatistics {
   double features_ms = 0, matching_ms = 0, hough_ms = 0, ransac_ms = 0, irls_ms = 0, heuristics_ms = 0;
   size_t frame_features = 0;
-  size_t matches = 0;          // after the ratio test
-  size_t clusters = 0;         // Hough bins accepted
-  size_t poses_fitted = 0;     // clusters that gave a valid pose
+  size_t matches = 0;       // after the ratio test
+  size_t clusters = 0;      // Hough bins accepted
+  size_t poses_fitted = 0;  // clusters that gave a valid pose
   size_t rejected_by_heuristics = 0;
   size_t detections = 0;
-  double TotalMs() const { return features_ms + matching_ms + hough_ms + ransac_ms + irls_ms + heuristics_ms; }
+  double TotalMs() const {
+    return features_ms + matching_ms + hough_ms + ransac_ms + irls_ms + heuristics_ms;
+  }
 };
 
 class SiftRecognizer {

@@ -1,10 +1,10 @@
 // The sequence generator (tools/make_sequence) and the evaluation harness used together with the
 // SIFT recognizer: a small rendered corridor sequence with exact ground truth is recognized and
 // scored end to end.
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <memory>
-
-#include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "common/temp_dir.h"
@@ -82,7 +82,8 @@ TEST(RecognitionSequence, DISABLED_SiftRecognizerScoresWellOnAGeneratedSequence)
   const AnnotatedSequence sequence = tools::GenerateSequence(SmallSequence(), dir.path());
   auto database = std::make_shared<SiftObjectDatabase>("D");
   for (const SequenceObject& object : sequence.objects)
-    database->AddObject(object.name, {ModelImage{cv::imread(sequence.Resolve(object.model_images[0]).string()), {}, {}}});
+    database->AddObject(object.name,
+                        {ModelImage{cv::imread(sequence.Resolve(object.model_images[0]).string()), {}, {}}});
   SiftFrameRecognizer recognizer(SiftRecognizer(database), "sift:default");
   const RecognitionEvaluation evaluation = EvaluateSequence(sequence, recognizer);
   const DetectionCounts& overall = evaluation.overall();

@@ -1,6 +1,6 @@
-#include "perception/evaluation/detection_scoring.h"
-
 #include <gtest/gtest.h>
+
+#include "perception/evaluation/detection_scoring.h"
 
 namespace robotd::perception {
 namespace {
@@ -43,7 +43,8 @@ TEST(EvaluationScoring, OccludedInstancesUseIntersectionOverGroundTruth) {
 TEST(EvaluationScoring, WrongObjectsAndDuplicatesAreFalsePositivesStrongestFirst) {
   AnnotatedFrame frame;
   frame.objects.push_back({"book", {10, 10, 100, 100}, {}, false});
-  const std::vector<Detection> detections{Found("book", {12, 12, 100, 100}, 3), Found("book", {10, 10, 100, 100}, 9),
+  const std::vector<Detection> detections{Found("book", {12, 12, 100, 100}, 3),
+                                          Found("book", {10, 10, 100, 100}, 9),
                                           Found("poster", {10, 10, 100, 100}, 5)};
   const FrameScore score = ScoreFrame(frame, detections);
   EXPECT_EQ(score.outcomes[1], DetectionOutcome::kTruePositive);  // strongest claims the instance

@@ -1,10 +1,10 @@
-#include "perception/evaluation/recognition_evaluation.h"
-
 #include <gtest/gtest.h>
+
 #include <opencv2/imgcodecs.hpp>
 
 #include "common/temp_dir.h"
 #include "core/atomic_file.h"
+#include "perception/evaluation/recognition_evaluation.h"
 
 namespace robotd::perception {
 namespace {
@@ -20,9 +20,10 @@ AnnotatedSequence TwoObjectSequence() {
   AnnotatedSequence sequence;
   sequence.name = "hand-made";
   sequence.objects = {{"book", {"models/book.png"}, "textured"}, {"mug", {}, "untextured"}};
-  AnnotatedFrame first{"f0.png", 0, {}, {{"book", {0, 0, 50, 50}, {}, false}, {"mug", {100, 0, 50, 50}, {}, false}}};
-  AnnotatedFrame second{"f1.png", 1, {.blurred = true},
-                        {{"book", {0, 0, 50, 50}, {.blurred = true, .occluded = true}, false}}};
+  AnnotatedFrame first{
+      "f0.png", 0, {}, {{"book", {0, 0, 50, 50}, {}, false}, {"mug", {100, 0, 50, 50}, {}, false}}};
+  AnnotatedFrame second{
+      "f1.png", 1, {.blurred = true}, {{"book", {0, 0, 50, 50}, {.blurred = true, .occluded = true}, false}}};
   sequence.frames = {first, second};
   return sequence;
 }
@@ -34,7 +35,8 @@ TEST(EvaluationReport, CountsPerObjectCategoryAndCondition) {
   evaluation.AddFrame(sequence.frames[0], {Found("book", {1, 1, 50, 50}), Found("mug", {300, 300, 40, 40})},
                       {{"features", 10}, {"matching", 2}}, 12);
   // Frame 1 (blurred): the occluded book found by a box around the whole object (eq. 5.4).
-  evaluation.AddFrame(sequence.frames[1], {Found("book", {0, 0, 50, 150})}, {{"features", 20}, {"matching", 4}}, 24);
+  evaluation.AddFrame(sequence.frames[1], {Found("book", {0, 0, 50, 150})},
+                      {{"features", 20}, {"matching", 4}}, 24);
   EXPECT_EQ(evaluation.frames(), 2u);
   EXPECT_EQ(evaluation.overall().true_positives, 2u);
   EXPECT_EQ(evaluation.overall().false_positives, 1u);
@@ -85,8 +87,9 @@ TEST(EvaluationSequenceFile, RoundTripsAndNamesBadFields) {
   EXPECT_EQ(loaded.frames[1].objects[0].box, cv::Rect2d(0, 0, 50, 50));
   EXPECT_TRUE(loaded.frames[1].objects[0].conditions.occluded);
 
-  WriteFileAtomically(dir / "bad.json",
-                      R"({"format_version": 1, "objects": [{"name": "a"}], "frames": [{"image": "x.png", "objects": [{"object": "b", "box": [0,0,1,1]}]}]})");
+  WriteFileAtomically(
+      dir / "bad.json",
+      R"({"format_version": 1, "objects": [{"name": "a"}], "frames": [{"image": "x.png", "objects": [{"object": "b", "box": [0,0,1,1]}]}]})");
   try {
     ReadAnnotatedSequence(dir / "bad.json");
     FAIL() << "expected SequenceFormatError";
@@ -116,10 +119,11 @@ TEST(EvaluationSequenceFile, EvaluateSequenceReadsFramesAndRunsTheRecognizer) {
   EchoRecognizer recognizer;
   int seen = 0;
   const RecognitionEvaluation evaluation =
-      EvaluateSequence(sequence, recognizer, {}, [&](const AnnotatedFrame&, const std::vector<Detection>& d, const FrameScore&) {
-        EXPECT_EQ(d.size(), 2u);
-        ++seen;
-      });
+      EvaluateSequence(sequence, recognizer, {},
+                       [&](const AnnotatedFrame&, const std::vector<Detection>& d, const FrameScore&) {
+                         EXPECT_EQ(d.size(), 2u);
+                         ++seen;
+                       });
   EXPECT_EQ(seen, 2);
   EXPECT_EQ(evaluation.per_object().at("book").true_positives, 2u);
   EXPECT_EQ(evaluation.per_object().at("mug").false_positives, 2u);

@@ -1,8 +1,8 @@
-#include "perception/sift_recognition/affine_estimation.h"
+#include <gtest/gtest.h>
 
 #include <random>
 
-#include <gtest/gtest.h>
+#include "perception/sift_recognition/affine_estimation.h"
 
 namespace robotd::perception {
 namespace {
@@ -30,7 +30,8 @@ std::vector<PointCorrespondence> Points(int inliers, int outliers, double noise_
 
 double MaxCornerError(const cv::Matx23d& a) {
   double worst = 0;
-  for (const cv::Point2d p : {cv::Point2d(0, 0), cv::Point2d(300, 0), cv::Point2d(300, 300), cv::Point2d(0, 300)})
+  for (const cv::Point2d p :
+       {cv::Point2d(0, 0), cv::Point2d(300, 0), cv::Point2d(300, 300), cv::Point2d(0, 300)})
     worst = std::max(worst, cv::norm(Apply(a, p) - Apply(kPose, p)));
   return worst;
 }

@@ -1,15 +1,16 @@
-#include "perception/sift_recognition/hough_clustering.h"
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
-#include <gtest/gtest.h>
+#include "perception/sift_recognition/hough_clustering.h"
 
 namespace robotd::perception {
 namespace {
 
 // Votes of features of view 0 seen under one similarity pose (scale, rotation, translation).
-std::vector<PoseVote> ConsistentVotes(int count, double scale, double rotation, cv::Point2d t, uint64_t seed) {
+std::vector<PoseVote> ConsistentVotes(int count, double scale, double rotation, cv::Point2d t,
+                                      uint64_t seed) {
   std::mt19937_64 random(seed);
   std::uniform_real_distribution<double> coordinate(0, 200), feature_scale(1.5, 8), orientation(-3, 3);
   std::vector<PoseVote> votes;

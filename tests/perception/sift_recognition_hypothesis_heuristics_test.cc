@@ -1,6 +1,6 @@
-#include "perception/sift_recognition/hypothesis_heuristics.h"
-
 #include <gtest/gtest.h>
+
+#include "perception/sift_recognition/hypothesis_heuristics.h"
 
 namespace robotd::perception {
 namespace {
@@ -14,14 +14,20 @@ TEST(HypothesisHeuristics, AcceptsAPlausiblePose) {
 }
 
 TEST(HypothesisHeuristics, RejectsImplausiblePoses) {
-  EXPECT_EQ(CheckPosePlausibility(cv::Matx23d(-1, 0, 300, 0, 1, 0), kOutline, kFrame), HeuristicVerdict::kMirrored);
-  EXPECT_EQ(CheckPosePlausibility(cv::Matx23d(1, 0, 0, 0, 0.2, 0), kOutline, kFrame), HeuristicVerdict::kScaleRatio);
-  EXPECT_EQ(CheckPosePlausibility(cv::Matx23d(0.03, 0, 5, 0, 0.03, 5), kOutline, kFrame), HeuristicVerdict::kTooSmall);
-  EXPECT_EQ(CheckPosePlausibility(cv::Matx23d(12, 0, 0, 0, 12, 0), kOutline, kFrame), HeuristicVerdict::kTooLarge);
-  EXPECT_EQ(CheckPosePlausibility(cv::Matx23d(0.001, 0, 0, 0, 0.001, 0), kOutline, kFrame), HeuristicVerdict::kScaleRange);
+  EXPECT_EQ(CheckPosePlausibility(cv::Matx23d(-1, 0, 300, 0, 1, 0), kOutline, kFrame),
+            HeuristicVerdict::kMirrored);
+  EXPECT_EQ(CheckPosePlausibility(cv::Matx23d(1, 0, 0, 0, 0.2, 0), kOutline, kFrame),
+            HeuristicVerdict::kScaleRatio);
+  EXPECT_EQ(CheckPosePlausibility(cv::Matx23d(0.03, 0, 5, 0, 0.03, 5), kOutline, kFrame),
+            HeuristicVerdict::kTooSmall);
+  EXPECT_EQ(CheckPosePlausibility(cv::Matx23d(12, 0, 0, 0, 12, 0), kOutline, kFrame),
+            HeuristicVerdict::kTooLarge);
+  EXPECT_EQ(CheckPosePlausibility(cv::Matx23d(0.001, 0, 0, 0, 0.001, 0), kOutline, kFrame),
+            HeuristicVerdict::kScaleRange);
   HeuristicOptions strict;
   strict.min_axis_scale_ratio = 0.9;
-  EXPECT_EQ(CheckPosePlausibility(cv::Matx23d(1, 0, 0, 0, 0.8, 0), kOutline, kFrame, strict), HeuristicVerdict::kScaleRatio);
+  EXPECT_EQ(CheckPosePlausibility(cv::Matx23d(1, 0, 0, 0, 0.8, 0), kOutline, kFrame, strict),
+            HeuristicVerdict::kScaleRatio);
   EXPECT_EQ(HeuristicVerdictName(HeuristicVerdict::kMirrored), "mirrored");
 }
 
@@ -33,8 +39,8 @@ TEST(HypothesisHeuristics, RepeatedObjectsWithTooCloseCentresKeepTheStrongest) {
   const std::vector<PlacedHypothesis> hypotheses{
       {0, Square(100, 100, 100), 12},  // weaker duplicate of the next one
       {0, Square(110, 105, 100), 30},
-      {0, Square(300, 100, 100), 8},   // a second instance of object 0
-      {1, Square(105, 100, 100), 5},   // another object at the same place
+      {0, Square(300, 100, 100), 8},  // a second instance of object 0
+      {1, Square(105, 100, 100), 5},  // another object at the same place
   };
   EXPECT_EQ(SuppressRepeatedObjects(hypotheses), (std::vector<int>{1, 2, 3}));
 }

@@ -1,12 +1,11 @@
-#include "perception/sift_recognition/object_database.h"
+#include <gtest/gtest.h>
 
 #include <fstream>
-
-#include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
 #include "common/temp_dir.h"
 #include "core/atomic_file.h"
+#include "perception/sift_recognition/object_database.h"
 #include "perception/support/sift_recognition_scenes.h"
 
 namespace robotd::perception {
@@ -25,7 +24,8 @@ TEST(SiftObjectDatabase, AddsListsAndRemovesObjects) {
   EXPECT_EQ(database.ObjectNames(), (std::vector<std::string>{"box", "box_part"}));
   EXPECT_THROW(database.AddObject("box", {ModelImage{photo, {}, {}}}), std::invalid_argument);
   EXPECT_THROW(database.AddObject("", {ModelImage{photo, {}, {}}}), std::invalid_argument);
-  EXPECT_THROW(database.AddObject("x", {ModelImage{photo, {}, cv::Rect(-5, 0, 10, 10)}}), std::invalid_argument);
+  EXPECT_THROW(database.AddObject("x", {ModelImage{photo, {}, cv::Rect(-5, 0, 10, 10)}}),
+               std::invalid_argument);
   const uint64_t revision = database.revision();
   EXPECT_TRUE(database.RemoveObject("box"));
   EXPECT_FALSE(database.RemoveObject("box"));
@@ -39,16 +39,19 @@ TEST(SiftObjectDatabase, KeepsOnlyFeaturesInsideTheBoxOrMask) {
   const cv::Rect box(40, 30, 90, 70);
   const ObjectView boxed = MakeObjectView(ModelImage{photo, {}, box}, "D", {});
   ASSERT_FALSE(boxed.features.empty());
-  for (const Feature& f : boxed.features.features) EXPECT_TRUE(box.contains(cv::Point(cvRound(f.position.x), cvRound(f.position.y))));
+  for (const Feature& f : boxed.features.features)
+    EXPECT_TRUE(box.contains(cv::Point(cvRound(f.position.x), cvRound(f.position.y))));
   EXPECT_EQ(boxed.outline.front(), cv::Point2f(40, 30));
   cv::Mat mask = cv::Mat::zeros(photo.size(), CV_8U);
   cv::circle(mask, {100, 70}, 40, 255, -1);
   const ObjectView masked = MakeObjectView(ModelImage{photo, mask, {}}, "D", {});
   ASSERT_FALSE(masked.features.empty());
-  for (const Feature& f : masked.features.features) EXPECT_LE(cv::norm(f.position - cv::Point2f(100, 70)), 41.5);
+  for (const Feature& f : masked.features.features)
+    EXPECT_LE(cv::norm(f.position - cv::Point2f(100, 70)), 41.5);
   const ObjectView whole = MakeObjectView(ModelImage{photo, {}, {}}, "D", {});
   EXPECT_GT(whole.features.size(), masked.features.size());
-  EXPECT_THROW(MakeObjectView(ModelImage{photo, cv::Mat::zeros(photo.size(), CV_8U), {}}, "D", {}), std::invalid_argument);
+  EXPECT_THROW(MakeObjectView(ModelImage{photo, cv::Mat::zeros(photo.size(), CV_8U), {}}, "D", {}),
+               std::invalid_argument);
 }
 
 TEST(SiftObjectDatabase, RoundTripsThroughItsFileAndRejectsACorruptOne) {
@@ -73,7 +76,8 @@ TEST(SiftObjectDatabase, RoundTripsThroughItsFileAndRejectsACorruptOne) {
     for (size_t i = 0; i < a.views[v].features.size(); ++i) {
       EXPECT_EQ(b.views[v].features.features[i].position, a.views[v].features.features[i].position);
       EXPECT_EQ(b.views[v].features.features[i].scale, a.views[v].features.features[i].scale);
-      EXPECT_EQ(b.views[v].features.features[i].orientation_rad, a.views[v].features.features[i].orientation_rad);
+      EXPECT_EQ(b.views[v].features.features[i].orientation_rad,
+                a.views[v].features.features[i].orientation_rad);
     }
   }
 

@@ -1,6 +1,6 @@
-#include "perception/sift_recognition/sift_presets.h"
-
 #include <gtest/gtest.h>
+
+#include "perception/sift_recognition/sift_presets.h"
 
 namespace robotd::perception {
 namespace {

@@ -1,10 +1,9 @@
-#include "perception/sift_recognition/sift_recognizer.h"
+#include <gtest/gtest.h>
 
 #include <memory>
 
-#include <gtest/gtest.h>
-
 #include "perception/sift_recognition/sift_presets.h"
+#include "perception/sift_recognition/sift_recognizer.h"
 #include "perception/support/sift_recognition_scenes.h"
 
 namespace robotd::perception {
@@ -28,8 +27,8 @@ std::shared_ptr<SiftObjectDatabase> MakeDatabase() {
 
 std::vector<cv::Point2d> Corners(const cv::Matx23d& a, cv::Size size) {
   std::vector<cv::Point2d> corners;
-  for (const cv::Point2d p : {cv::Point2d(0, 0), cv::Point2d(size.width - 1, 0), cv::Point2d(size.width - 1, size.height - 1),
-                              cv::Point2d(0, size.height - 1)})
+  for (const cv::Point2d p : {cv::Point2d(0, 0), cv::Point2d(size.width - 1, 0),
+                              cv::Point2d(size.width - 1, size.height - 1), cv::Point2d(0, size.height - 1)})
     corners.emplace_back(a(0, 0) * p.x + a(0, 1) * p.y + a(0, 2), a(1, 0) * p.x + a(1, 1) * p.y + a(1, 2));
   return corners;
 }
@@ -52,7 +51,8 @@ TEST_F(SiftRecognizerTest, FindsAnAffinelyWarpedModelAndRecoversItsCorners) {
   SiftRecognizer recognizer(database_);
   SiftRecognitionStatistics statistics;
   const std::vector<Detection> detections = recognizer.Recognize(frame, 7, &statistics);
-  ASSERT_EQ(detections.size(), 1u) << "matches " << statistics.matches << ", clusters " << statistics.clusters;
+  ASSERT_EQ(detections.size(), 1u) << "matches " << statistics.matches << ", clusters "
+                                   << statistics.clusters;
   const Detection& found = detections[0];
   EXPECT_EQ(found.object, "graf1.png");
   EXPECT_EQ(found.frame_sequence, 7u);

@@ -6,13 +6,12 @@
 // in there by implementing perception::FrameRecognizer. Exit: 0 done, 1 failure, 2 usage.
 #include <malloc.h>
 
+#include <CLI/CLI.hpp>
 #include <filesystem>
 #include <functional>
 #include <iostream>
 #include <map>
 #include <memory>
-
-#include <CLI/CLI.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -45,7 +44,8 @@ SiftObjectDatabase TrainFromSequence(const AnnotatedSequence& sequence, const st
     std::vector<ModelImage> images;
     for (const std::string& file : object.model_images) {
       const cv::Mat image = cv::imread(sequence.Resolve(file).string(), cv::IMREAD_COLOR);
-      if (image.empty()) throw std::runtime_error(sequence.Resolve(file).string() + ": cannot read the model image");
+      if (image.empty())
+        throw std::runtime_error(sequence.Resolve(file).string() + ": cannot read the model image");
       images.push_back({image, {}, {}});
     }
     if (images.empty()) {
@@ -55,7 +55,8 @@ SiftObjectDatabase TrainFromSequence(const AnnotatedSequence& sequence, const st
     try {
       database.AddObject(object.name, images);
     } catch (const std::invalid_argument& error) {  // e.g. an untextured model without features
-      std::cerr << "evaluate_recognition: object \"" << object.name << "\" not trained: " << error.what() << "\n";
+      std::cerr << "evaluate_recognition: object \"" << object.name << "\" not trained: " << error.what()
+                << "\n";
     }
   }
   return database;
@@ -70,11 +71,12 @@ std::unique_ptr<FrameRecognizer> MakeSift(const AnnotatedSequence& sequence, con
   if (tool.ransac) options.use_ransac = true;
   if (tool.no_ransac) options.use_ransac = false;
   if (tool.no_heuristics) options.use_heuristics = false;
-  auto database = std::make_shared<SiftObjectDatabase>(
-      tool.database_file.empty() ? TrainFromSequence(sequence, options.detectors) : SiftObjectDatabase::Load(tool.database_file));
+  auto database = std::make_shared<SiftObjectDatabase>(tool.database_file.empty()
+                                                           ? TrainFromSequence(sequence, options.detectors)
+                                                           : SiftObjectDatabase::Load(tool.database_file));
   if (!tool.save_database_file.empty()) database->Save(tool.save_database_file);
-  std::cerr << "database: " << database->objects().size() << " objects, " << database->FeatureCount() << " features ("
-            << database->detectors() << ")\n";
+  std::cerr << "database: " << database->objects().size() << " objects, " << database->FeatureCount()
+            << " features (" << database->detectors() << ")\n";
   std::string name = "sift:" + tool.preset;
   if (tool.distance_ratio >= 0) name += " ratio " + std::to_string(tool.distance_ratio).substr(0, 4);
   if (tool.min_matches >= 0) name += " min " + std::to_string(tool.min_matches);
@@ -85,30 +87,32 @@ std::unique_ptr<FrameRecognizer> MakeSift(const AnnotatedSequence& sequence, con
   return std::make_unique<SiftFrameRecognizer>(SiftRecognizer(database, options), name);
 }
 
-void DrawFrame(const AnnotatedSequence& sequence, const AnnotatedFrame& frame, const std::vector<Detection>& detections,
-               const FrameScore& score, const std::string& folder) {
+void DrawFrame(const AnnotatedSequence& sequence, const AnnotatedFrame& frame,
+               const std::vector<Detection>& detections, const FrameScore& score, const std::string& folder) {
   cv::Mat image = cv::imread(sequence.Resolve(frame.image).string(), cv::IMREAD_COLOR);
   for (const GroundTruthObject& truth : frame.objects) {
-    const cv::Scalar color = truth.ignore ? cv::Scalar(160, 160, 160)
+    const cv::Scalar color = truth.ignore                ? cv::Scalar(160, 160, 160)
                              : truth.conditions.occluded ? cv::Scalar(0, 140, 255)
                                                          : cv::Scalar(0, 200, 0);
     cv::rectangle(image, cv::Rect(truth.box), color, 2);
   }
   for (size_t d = 0; d < detections.size(); ++d) {
-    const cv::Scalar color =
-        score.outcomes[d] == DetectionOutcome::kFalsePositive ? cv::Scalar(0, 0, 255) : cv::Scalar(255, 80, 0);
+    const cv::Scalar color = score.outcomes[d] == DetectionOutcome::kFalsePositive ? cv::Scalar(0, 0, 255)
+                                                                                   : cv::Scalar(255, 80, 0);
     std::vector<cv::Point> outline;
     for (const cv::Point2d& p : detections[d].outline) outline.emplace_back(cvRound(p.x), cvRound(p.y));
     if (!outline.empty()) cv::polylines(image, outline, true, color, 1);
     cv::rectangle(image, cv::Rect(detections[d].box), color, 1);
-    cv::putText(image, detections[d].object, cv::Point(cvRound(detections[d].box.x) + 3, cvRound(detections[d].box.y) + 14),
+    cv::putText(image, detections[d].object,
+                cv::Point(cvRound(detections[d].box.x) + 3, cvRound(detections[d].box.y) + 14),
                 cv::FONT_HERSHEY_SIMPLEX, 0.45, color, 1);
   }
   const std::string name = std::filesystem::path(frame.image).filename().string();
   cv::imwrite((std::filesystem::path(folder) / name).string(), image);
 }
 
-using RecognizerFactory = std::function<std::unique_ptr<FrameRecognizer>(const AnnotatedSequence&, const ToolOptions&)>;
+using RecognizerFactory =
+    std::function<std::unique_ptr<FrameRecognizer>(const AnnotatedSequence&, const ToolOptions&)>;
 
 std::map<std::string, RecognizerFactory> MakeRecognizers() { return {{"sift", MakeSift}}; }
 
@@ -123,15 +127,19 @@ int main(int argc, char** argv) {
   bool per_frame = false, default_malloc = false;
   std::string draw_dir;
   std::string preset_help = "SIFT preset:";
-  for (const std::string& name : SiftRecognitionPresetNames()) preset_help += "\n  " + DescribeSiftPreset(name);
+  for (const std::string& name : SiftRecognitionPresetNames())
+    preset_help += "\n  " + DescribeSiftPreset(name);
 
   CLI::App app{"Evaluate an object recognizer on an annotated sequence (thesis ch. 5 tables)"};
-  app.add_option("--sequence", sequence_file, "Annotated sequence (sequence.json)")->required()->check(CLI::ExistingFile);
+  app.add_option("--sequence", sequence_file, "Annotated sequence (sequence.json)")
+      ->required()
+      ->check(CLI::ExistingFile);
   std::vector<std::string> method_names;
   for (const auto& [name, factory] : recognizers) method_names.push_back(name);
   app.add_option("--method", method, "Recognizer")->check(CLI::IsMember(method_names));
   app.add_option("--preset", tool.preset, preset_help)->check(CLI::IsMember(SiftRecognitionPresetNames()));
-  app.add_option("--database", tool.database_file, "Object database file (default: train from the sequence's models)")
+  app.add_option("--database", tool.database_file,
+                 "Object database file (default: train from the sequence's models)")
       ->check(CLI::ExistingFile);
   app.add_option("--save-database", tool.save_database_file, "Write the trained object database here");
   app.add_flag("--exact", tool.exact_matching, "Exact nearest neighbours instead of the kd-forest");
@@ -139,16 +147,19 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1.0));
   app.add_option("--min-matches", tool.min_matches, "Override: minimum matches per Hough bin and pose")
       ->check(CLI::Range(3, 1000));
-  app.add_flag("--no-nms", tool.no_nms, "Override: Hough transform without non-maxima suppression (Table 5.1)");
+  app.add_flag("--no-nms", tool.no_nms,
+               "Override: Hough transform without non-maxima suppression (Table 5.1)");
   app.add_flag("--ransac", tool.ransac, "Override: RANSAC before IRLS");
   app.add_flag("--no-ransac", tool.no_ransac, "Override: no RANSAC");
   app.add_flag("--no-heuristics", tool.no_heuristics, "Override: no heuristics");
   app.add_option("--max-frames", evaluation_options.max_frames, "Evaluate only the first N frames (0 = all)");
-  app.add_option("--threads", threads, "OpenCV threads (1 = the one-core setting of the benchmarks)")->check(CLI::Range(0, 256));
+  app.add_option("--threads", threads, "OpenCV threads (1 = the one-core setting of the benchmarks)")
+      ->check(CLI::Range(0, 256));
   app.add_flag("--per-frame", per_frame, "Print each frame's detections and outcome");
-  app.add_option("--draw", draw_dir,
-                 "Write each frame here with ground truth (green; orange occluded; grey ignored) and detections "
-                 "(blue true positive, red false positive)")
+  app.add_option(
+         "--draw", draw_dir,
+         "Write each frame here with ground truth (green; orange occluded; grey ignored) and detections "
+         "(blue true positive, red false positive)")
       ->check(CLI::ExistingDirectory);
   app.add_flag("--default-malloc", default_malloc,
                "Keep glibc's malloc defaults (by default large blocks are kept: DoG pyramids are otherwise "
@@ -173,10 +184,12 @@ int main(int argc, char** argv) {
             const char* outcome = score.outcomes[d] == DetectionOutcome::kTruePositive    ? "TP"
                                   : score.outcomes[d] == DetectionOutcome::kFalsePositive ? "FP"
                                                                                           : "ignored";
-            std::cout << " " << detections[d].object << "(" << outcome << ", " << detections[d].inliers << ")";
+            std::cout << " " << detections[d].object << "(" << outcome << ", " << detections[d].inliers
+                      << ")";
           }
           for (size_t t = 0; t < frame.objects.size(); ++t)
-            if (!score.truth_found[t] && !frame.objects[t].ignore) std::cout << " missed:" << frame.objects[t].object;
+            if (!score.truth_found[t] && !frame.objects[t].ignore)
+              std::cout << " missed:" << frame.objects[t].object;
           std::cout << "\n";
         });
     std::cout << evaluation.FormatTables();

@@ -3,12 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <sstream>
 #include <stdexcept>
-
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "core/atomic_file.h"
 #include "drivers/sim/camera_effects.h"
@@ -62,8 +61,10 @@ PosterView ViewPoster(const sim::World& world, const PlacedPoster& poster, const
   if ((camera_xy - poster.from).dot(normal) <= 0) return view;  // seen from behind
   const cv::Point2d center_xy = (poster.from + poster.to) * 0.5;
   const cv::Point3d center(center_xy.x, center_xy.y, (poster.bottom_m + poster.top_m) / 2);
-  const cv::Vec3d to_camera(camera.position_m.x - center.x, camera.position_m.y - center.y, camera.position_m.z - center.z);
-  const double view_angle = std::acos(std::clamp(to_camera.dot(cv::Vec3d(normal.x, normal.y, 0)) / cv::norm(to_camera), -1.0, 1.0));
+  const cv::Vec3d to_camera(camera.position_m.x - center.x, camera.position_m.y - center.y,
+                            camera.position_m.z - center.z);
+  const double view_angle =
+      std::acos(std::clamp(to_camera.dot(cv::Vec3d(normal.x, normal.y, 0)) / cv::norm(to_camera), -1.0, 1.0));
 
   constexpr int kColumns = 41, kRows = 31;
   int in_frame = 0, visible = 0;
@@ -78,7 +79,8 @@ PosterView ViewPoster(const sim::World& world, const PlacedPoster& poster, const
       if (!sim::ProjectPoint(camera, render, point, &pixel)) continue;
       if (pixel.x < 0 || pixel.y < 0 || pixel.x > frame.width || pixel.y > frame.height) continue;
       ++in_frame;
-      const cv::Vec3d ray(point.x - camera.position_m.x, point.y - camera.position_m.y, point.z - camera.position_m.z);
+      const cv::Vec3d ray(point.x - camera.position_m.x, point.y - camera.position_m.y,
+                          point.z - camera.position_m.z);
       const double distance = cv::norm(ray);
       if (sim::DistanceAlongRay(world, camera.position_m, ray) < distance - 0.01) continue;  // hidden
       ++visible;
@@ -92,15 +94,17 @@ PosterView ViewPoster(const sim::World& world, const PlacedPoster& poster, const
   if (!view.occluded) {
     // Unoccluded: the exact projected outline clipped to the frame.
     std::vector<cv::Point2f> quad;
-    for (const auto& [u, z] : {std::pair{0.0, poster.top_m}, std::pair{1.0, poster.top_m}, std::pair{1.0, poster.bottom_m},
-                               std::pair{0.0, poster.bottom_m}}) {
+    for (const auto& [u, z] : {std::pair{0.0, poster.top_m}, std::pair{1.0, poster.top_m},
+                               std::pair{1.0, poster.bottom_m}, std::pair{0.0, poster.bottom_m}}) {
       const cv::Point2d xy = poster.from + along * u;
       cv::Point2d pixel;
       if (!sim::ProjectPoint(camera, render, {xy.x, xy.y, z}, &pixel)) break;
       quad.emplace_back(static_cast<float>(pixel.x), static_cast<float>(pixel.y));
     }
     if (quad.size() == 4) {
-      const std::vector<cv::Point2f> rect{{0, 0}, {float(frame.width), 0}, {float(frame.width), float(frame.height)},
+      const std::vector<cv::Point2f> rect{{0, 0},
+                                          {float(frame.width), 0},
+                                          {float(frame.width), float(frame.height)},
                                           {0, float(frame.height)}};
       std::vector<cv::Point2f> clipped;
       if (cv::intersectConvexConvex(quad, rect, clipped) > 0) {
@@ -109,7 +113,8 @@ PosterView ViewPoster(const sim::World& world, const PlacedPoster& poster, const
           x0 = std::min(x0, double(p.x)), x1 = std::max(x1, double(p.x));
           y0 = std::min(y0, double(p.y)), y1 = std::max(y1, double(p.y));
         }
-        x0 = std::max(x0, 0.0), y0 = std::max(y0, 0.0), x1 = std::min(x1, frame.width), y1 = std::min(y1, frame.height);
+        x0 = std::max(x0, 0.0), y0 = std::max(y0, 0.0), x1 = std::min(x1, frame.width),
+        y1 = std::min(y1, frame.height);
         view.box = cv::Rect2d(x0, y0, x1 - x0, y1 - y0);
       }
     }
@@ -132,7 +137,8 @@ std::vector<std::string> DefaultObjectPhotos() {
 }
 
 std::vector<ProceduralObject> DefaultProceduralObjects() {
-  return {{"plain_board", "plaster", {90, 120, 170}, "untextured"}, {"brick_panel", "bricks", {170, 90, 60}, "repetitive"}};
+  return {{"plain_board", "plaster", {90, 120, 170}, "untextured"},
+          {"brick_panel", "bricks", {170, 90, 60}, "repetitive"}};
 }
 
 std::vector<std::string> DefaultDistractorPhotos() {
@@ -154,7 +160,8 @@ GeneratedWorld BuildSequenceWorld(const SequenceGeneratorOptions& options) {
     const std::string& kind = options.procedural_objects[p].kind;
     sim::ParseProceduralKind(kind);  // throws std::invalid_argument naming a bad kind
     std::uniform_int_distribution<size_t> at(0, entries.size());
-    entries.insert(entries.begin() + static_cast<std::ptrdiff_t>(at(random)), Entry{"", true, static_cast<int>(p)});
+    entries.insert(entries.begin() + static_cast<std::ptrdiff_t>(at(random)),
+                   Entry{"", true, static_cast<int>(p)});
   }
   // Distractors go to random places among the objects.
   for (const std::string& photo : options.distractors) {
@@ -183,9 +190,9 @@ GeneratedWorld BuildSequenceWorld(const SequenceGeneratorOptions& options) {
       spec.seed = 1000 + i;
       spec.size_px = 256;
       images[i] = sim::MakeProceduralImage(spec);
-      toml << "[textures.poster" << i << "]\nprocedural = \"" << object.kind << "\"\ncolor = [" << int(object.color_rgb[0])
-           << ", " << int(object.color_rgb[1]) << ", " << int(object.color_rgb[2]) << "]\nseed = " << spec.seed
-           << "\nsize_px = " << spec.size_px << "\n\n";
+      toml << "[textures.poster" << i << "]\nprocedural = \"" << object.kind << "\"\ncolor = ["
+           << int(object.color_rgb[0]) << ", " << int(object.color_rgb[1]) << ", " << int(object.color_rgb[2])
+           << "]\nseed = " << spec.seed << "\nsize_px = " << spec.size_px << "\n\n";
       continue;
     }
     const std::string path = (std::filesystem::path(options.photo_dir) / entries[i].photo).string();
@@ -194,8 +201,8 @@ GeneratedWorld BuildSequenceWorld(const SequenceGeneratorOptions& options) {
     toml << "[textures.poster" << i << "]\nfile = \"" << path << "\"\n\n";
   }
   toml << "[floor]\ntexture = \"floor\"\n\n[ceiling]\ntexture = \"ceiling\"\n\n"
-       << "[[walls]]\nname = \"corridor\"\npoints = [[0, 0], [" << length << ", 0], [" << length << ", " << width
-       << "], [0, " << width << "]]\nclosed = true\ntexture = \"plaster\"\ntile_m = 1.5\n\n";
+       << "[[walls]]\nname = \"corridor\"\npoints = [[0, 0], [" << length << ", 0], [" << length << ", "
+       << width << "], [0, " << width << "]]\nclosed = true\ntexture = \"plaster\"\ntile_m = 1.5\n\n";
   for (size_t i = 0; i < entries.size(); ++i) {
     const cv::Mat& photo = images[i];
     const double aspect = static_cast<double>(photo.cols) / photo.rows;
@@ -217,17 +224,21 @@ GeneratedWorld BuildSequenceWorld(const SequenceGeneratorOptions& options) {
       poster.photo = (std::filesystem::path(options.photo_dir) / entries[i].photo).string();
     }
     poster.is_object = entries[i].is_object;
-    const cv::Point2d from = north ? cv::Point2d(center_x - poster_width / 2, width) : cv::Point2d(center_x + poster_width / 2, 0);
-    const cv::Point2d to = north ? cv::Point2d(center_x + poster_width / 2, width) : cv::Point2d(center_x - poster_width / 2, 0);
+    const cv::Point2d from =
+        north ? cv::Point2d(center_x - poster_width / 2, width) : cv::Point2d(center_x + poster_width / 2, 0);
+    const cv::Point2d to =
+        north ? cv::Point2d(center_x + poster_width / 2, width) : cv::Point2d(center_x - poster_width / 2, 0);
     const cv::Point2d normal(0, north ? -1 : 1);
     constexpr double kOffset = 0.01;  // the world file's default offset_m
     poster.from = from + normal * kOffset;
     poster.to = to + normal * kOffset;
     poster.bottom_m = options.poster_bottom_m;
     poster.top_m = options.poster_bottom_m + poster_height;
-    toml << "[[posters]]\nname = \"" << poster.name << "\"\ntexture = \"poster" << i << "\"\nfrom = " << Point(from)
-         << "\nto = " << Point(to) << "\nbottom_m = " << poster.bottom_m << "\nheight_m = " << poster_height << "\n\n";
-    if (options.occluder_every > 0 && static_cast<int>(i) % options.occluder_every == options.occluder_every - 1) {
+    toml << "[[posters]]\nname = \"" << poster.name << "\"\ntexture = \"poster" << i
+         << "\"\nfrom = " << Point(from) << "\nto = " << Point(to) << "\nbottom_m = " << poster.bottom_m
+         << "\nheight_m = " << poster_height << "\n\n";
+    if (options.occluder_every > 0 &&
+        static_cast<int>(i) % options.occluder_every == options.occluder_every - 1) {
       const cv::Point2d center = cv::Point2d(center_x, north ? width : 0) + normal * 0.55;
       toml << "[[boxes]]\nname = \"crate" << i << "\"\ntexture = \"crate\"\ncenter = " << Point(center)
            << "\nsize_m = [" << poster_width * 1.1 << ", 0.35, 1.05]\n\n";
@@ -252,11 +263,14 @@ perception::AnnotatedSequence GenerateSequence(const SequenceGeneratorOptions& o
   sequence.base_dir = output_dir;
   for (const PlacedPoster& poster : generated.posters) {
     if (!poster.is_object) continue;
-    cv::Mat photo = poster.photo.empty() ? poster.procedural_image : cv::imread(poster.photo, cv::IMREAD_COLOR);
-    const double factor = std::min(1.0, static_cast<double>(options.model_longer_side_px) / std::max(photo.cols, photo.rows));
+    cv::Mat photo =
+        poster.photo.empty() ? poster.procedural_image : cv::imread(poster.photo, cv::IMREAD_COLOR);
+    const double factor =
+        std::min(1.0, static_cast<double>(options.model_longer_side_px) / std::max(photo.cols, photo.rows));
     if (factor < 1) cv::resize(photo, photo, cv::Size(), factor, factor, cv::INTER_AREA);
     const std::string model = "models/" + poster.name + ".png";
-    if (!cv::imwrite((output_dir / model).string(), photo)) throw FileError("cannot write " + (output_dir / model).string());
+    if (!cv::imwrite((output_dir / model).string(), photo))
+      throw FileError("cannot write " + (output_dir / model).string());
     sequence.objects.push_back({poster.name, {model}, poster.category});
   }
 
@@ -279,7 +293,8 @@ perception::AnnotatedSequence GenerateSequence(const SequenceGeneratorOptions& o
     base.y_m = options.corridor_width_m / 2;
     base.x_m = back ? length - 0.8 - t * (length - 1.6) : 0.8 + t * (length - 1.6);
     base.theta_rad = back ? std::numbers::pi : 0;
-    const double pan = (options.pan_deg + options.pan_swing_deg * std::sin(2 * std::numbers::pi * f / 17.0)) * kDeg;
+    const double pan =
+        (options.pan_deg + options.pan_swing_deg * std::sin(2 * std::numbers::pi * f / 17.0)) * kDeg;
     const sim::CameraPose camera = sim::CameraPoseFor(base, {pan, 0.0}, sim::CameraMount{});
 
     perception::AnnotatedFrame frame;
@@ -288,7 +303,8 @@ perception::AnnotatedSequence GenerateSequence(const SequenceGeneratorOptions& o
     frame.conditions.illumination = unit(random) < options.illumination_share;
     sim::RenderOptions frame_render = render;
     if (frame.conditions.illumination)
-      frame_render.brightness = (illumination_count++ % 2 == 0) ? options.dark_brightness : options.bright_brightness;
+      frame_render.brightness =
+          (illumination_count++ % 2 == 0) ? options.dark_brightness : options.bright_brightness;
     cv::Mat image = sim::RenderView(generated.world, camera, frame_render);
     if (frame.conditions.blurred) sim::ApplyMotionBlur(image, {options.blur_px, 0.0});
     if (options.noise_sigma > 0) effects.AddNoise(image, options.noise_sigma);

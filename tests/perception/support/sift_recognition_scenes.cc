@@ -1,7 +1,6 @@
 #include "perception/support/sift_recognition_scenes.h"
 
 #include <cmath>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -19,7 +18,8 @@ cv::Mat ModelPhoto(const std::string& name, int longer_side) {
 cv::Mat ClutterFrame(const std::string& background, cv::Size size) {
   const cv::Mat photo = cv::imread(std::string(ROBOTD_OPENCV_DATA_DIR) + "/" + background, cv::IMREAD_COLOR);
   if (photo.empty()) return photo;
-  const double factor = std::max(static_cast<double>(size.width) / photo.cols, static_cast<double>(size.height) / photo.rows);
+  const double factor =
+      std::max(static_cast<double>(size.width) / photo.cols, static_cast<double>(size.height) / photo.rows);
   cv::Mat resized;
   cv::resize(photo, resized, cv::Size(), factor, factor, cv::INTER_AREA);
   cv::Mat frame = resized(cv::Rect(0, 0, size.width, size.height)).clone();

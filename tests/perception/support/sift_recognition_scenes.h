@@ -1,9 +1,8 @@
 #pragma once
 // Small scenes for the SIFT recognition tests: opencv-doc photos as models, pasted by known affine
 // transforms into a cluttered background photo.
-#include <string>
-
 #include <opencv2/core.hpp>
+#include <string>
 
 namespace robotd::perception::testing {
 
