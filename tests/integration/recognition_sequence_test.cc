@@ -37,8 +37,7 @@ tools::SequenceGeneratorOptions SmallSequence() {
 
 bool PhotosPresent() { return std::filesystem::exists(std::string(ROBOTD_OPENCV_DATA_DIR) + "/graf1.png"); }
 
-// Disabled at the end of session 1: fails (4 instances < 6) since the generator skips edge slivers; issue 6.
-TEST(RecognitionSequence, DISABLED_GeneratorWritesFramesModelsAndGroundTruth) {
+TEST(RecognitionSequence, GeneratorWritesFramesModelsAndGroundTruth) {
   if (!PhotosPresent()) GTEST_SKIP() << "opencv-doc photos missing";
   testing::TempDir dir;
   const AnnotatedSequence written = tools::GenerateSequence(SmallSequence(), dir.path());
@@ -63,7 +62,7 @@ TEST(RecognitionSequence, DISABLED_GeneratorWritesFramesModelsAndGroundTruth) {
       instances += !truth.ignore;
     }
   }
-  EXPECT_GE(instances, 6u);
+  EXPECT_GE(instances, 6u) << "12 frames past 4 posters";
   // The same options give the same sequence.
   testing::TempDir again;
   const AnnotatedSequence repeated = tools::GenerateSequence(SmallSequence(), again.path());
@@ -75,8 +74,7 @@ TEST(RecognitionSequence, DISABLED_GeneratorWritesFramesModelsAndGroundTruth) {
   }
 }
 
-// Disabled at the end of session 1 with the test above (same generated sequence); issue 6.
-TEST(RecognitionSequence, DISABLED_SiftRecognizerScoresWellOnAGeneratedSequence) {
+TEST(RecognitionSequence, SiftRecognizerScoresWellOnAGeneratedSequence) {
   if (!PhotosPresent()) GTEST_SKIP() << "opencv-doc photos missing";
   testing::TempDir dir;
   const AnnotatedSequence sequence = tools::GenerateSequence(SmallSequence(), dir.path());
