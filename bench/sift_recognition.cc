@@ -58,7 +58,8 @@ const char* kObjects[30] = {
     "sudoku.png", "stuff.jpg", "rubberwhale1.png", "Blender_Suzanne1.jpg", "pic2.png", "text_defocus.jpg",
     "left01.jpg", "basketball1.png", "aloeL.jpg", "notes.png"};
 const char* kBackgrounds[] = {"pic1.png", "pic3.png", "pic5.png", "pic6.png", "ellipses.jpg", "pca_test1.jpg",
-                              "licenseplate_motion.jpg", "blox.jpg"};
+                              "licenseplate_motion.jpg", "blox.jpg", "digits.png", "text_motion.jpg", "imageTextN.png",
+                              "left.jpg"};
 // clang-format on
 
 cv::Mat ReadPhoto(const std::string& name) {
@@ -82,7 +83,7 @@ struct BenchFrame {
   AnnotatedFrame truth;
 };
 
-// A 2x2 mosaic of background photos with up to two objects, one per half, under random affine poses.
+// A 2x2 mosaic of crops of background photos with up to two objects, one per half, under random affine poses.
 std::vector<BenchFrame> MakeFrames(const std::vector<cv::Mat>& models, int count) {
   std::vector<cv::Mat> backgrounds;
   for (const char* name : kBackgrounds) backgrounds.push_back(ReadPhoto(name));
@@ -93,8 +94,14 @@ std::vector<BenchFrame> MakeFrames(const std::vector<cv::Mat>& models, int count
     frame.image = cv::Mat(480, 640, CV_8UC3);
     for (int tile = 0; tile < 4; ++tile) {
       const cv::Mat& background = backgrounds[rng.uniform(0, static_cast<int>(backgrounds.size()))];
-      cv::Mat piece;
-      cv::resize(background, piece, cv::Size(320, 240), 0, 0, cv::INTER_AREA);
+      // A crop at the photo's own resolution (downscaling whole photos leaves too little clutter).
+      cv::Mat source = background;
+      if (source.cols < 320 || source.rows < 240) {
+        const double grow = std::max(320.0 / source.cols, 240.0 / source.rows);
+        cv::resize(background, source, cv::Size(), grow, grow, cv::INTER_LINEAR);
+      }
+      const int x = rng.uniform(0, source.cols - 320 + 1), y = rng.uniform(0, source.rows - 240 + 1);
+      const cv::Mat piece = source(cv::Rect(x, y, 320, 240));
       piece.copyTo(frame.image(cv::Rect((tile % 2) * 320, (tile / 2) * 240, 320, 240)));
     }
     frame.truth.image = "frame" + std::to_string(f);
