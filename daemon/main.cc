@@ -1,11 +1,11 @@
 // robotd: the robot's vision and navigation daemon. See README.md and docs/.
+#include <malloc.h>
 #include <signal.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
-
-#include <CLI/CLI.hpp>
 
 #include "core/config_reader.h"
 #include "core/logging.h"
@@ -26,11 +26,19 @@ int main(int argc, char** argv) {
   app.add_option("-c,--config", config_path, "configuration file (TOML)")->capture_default_str();
   app.add_option("--socket", socket, "Unix socket path (overrides daemon.socket)");
   app.add_option("--data-dir", data_dir, "data directory (overrides daemon.data_dir)");
-  app.add_option("--log-level", log_level, "trace|debug|info|warn|error|critical|off (overrides daemon.log_level)");
-  app.add_option("--log-target", log_target, "auto|stderr|journal")->check(CLI::IsMember({"auto", "stderr", "journal"}));
+  app.add_option("--log-level", log_level,
+                 "trace|debug|info|warn|error|critical|off (overrides daemon.log_level)");
+  app.add_option("--log-target", log_target, "auto|stderr|journal")
+      ->check(CLI::IsMember({"auto", "stderr", "journal"}));
   app.add_flag("--check-config", check_only, "validate the configuration and exit");
   app.set_version_flag("--version", robotd::kVersion);
   CLI11_PARSE(app, argc, argv);
+
+  // Image pyramids (tens of MB per 640x480 frame) would otherwise be mmapped and returned to the
+  // kernel at every frame, then faulted in again: measured up to 5x the DoG extraction time
+  // (docs/sift_recognition.md, "Measured"). Keep them in the heap; trim only above 256 MB.
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
 
   robotd::ConfigOverrides overrides;
   if (!socket.empty()) overrides.socket_path = socket;

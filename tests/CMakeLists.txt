@@ -30,10 +30,13 @@ robotd_test_area(daemon DEPS robotd_daemon_lib LABELS threads)
 robotd_test_area(integration DEPS robotd_daemon_lib LABELS threads)
 if(TARGET robotd_integration_tests)
   add_dependencies(robotd_integration_tests robotd robotctl robotd-device-sim)
-  # The recognition tests drive the sequence generator of tools/make_sequence.
-  if(TARGET robotd_sequence_generator)
-    target_link_libraries(robotd_integration_tests PRIVATE robotd_sequence_generator)
-  endif()
+endif()
+# Recognition end to end: the sequence generator of tools/make_sequence, the evaluation harness and
+# the recognizers on rendered sequences, and the object database tool. Single-threaded, so not
+# under ThreadSanitizer (the tsan build does not compile it).
+robotd_test_area(recognition DEPS robotd_perception robotd_sequence_generator nlohmann_json::nlohmann_json)
+if(TARGET robotd_recognition_tests)
+  add_dependencies(robotd_recognition_tests robotd-objects)
 endif()
 
 # The shipped unit file must pass systemd's own checks.

@@ -25,7 +25,9 @@ std::string Normalized(std::string_view label) {
   return text;
 }
 
-void ValidateOptions(const FeatureOptions& options) {
+}  // namespace
+
+void ValidateFeatureOptions(const FeatureOptions& options) {
   auto require = [](bool condition, const char* what) {
     if (!condition) throw std::invalid_argument(std::string("DetectFeatures: invalid option ") + what);
   };
@@ -46,8 +48,6 @@ void ValidateOptions(const FeatureOptions& options) {
           "descriptor.clip_threshold (must be in (0, 1])");
   require(options.max_features_per_detector >= 0, "max_features_per_detector (must be >= 0)");
 }
-
-}  // namespace
 
 std::vector<DetectorKind> ParseDetectorCombination(std::string_view combination) {
   std::vector<DetectorKind> detectors;
@@ -108,7 +108,7 @@ std::string FormatDetectorCombination(const std::vector<DetectorKind>& detectors
 FeatureSet DetectFeatures(const cv::Mat& image, const std::vector<DetectorKind>& detectors,
                           const FeatureOptions& options) {
   const cv::Mat gray = ToGray8(image, "DetectFeatures");
-  ValidateOptions(options);
+  ValidateFeatureOptions(options);
   FeatureSet all;
   // MSER regions are described on a Gaussian scale space. VLFeat's level layout depends on the
   // method, so MSER always uses a Hessian-Laplace one (reused when a Hessian detector built it),

@@ -21,6 +21,10 @@ std::vector<DetectorKind> ParseDetectorCombination(std::string_view combination)
 // Inverse of ParseDetectorCombination: {kMser, kHarrisAffine} -> "M+HA".
 std::string FormatDetectorCombination(const std::vector<DetectorKind>& detectors);
 
+// Throws std::invalid_argument naming the first out-of-range option (DetectFeatures checks the
+// same; stores of features, like the object database, check options they read back).
+void ValidateFeatureOptions(const FeatureOptions& options);
+
 // Detects features with every listed detector and describes them with SIFT on each region's
 // normalized patch (DoG uses OpenCV's own SIFT descriptor, as the thesis used Lowe's). The image
 // may be grey or BGR 8-bit; throws InvalidImageError for empty, wrongly typed or tiny images.

@@ -11,7 +11,8 @@ namespace robotd::perception {
 namespace {
 
 constexpr char kDatabaseMagic[9] = "RDSIFTDB";
-constexpr uint32_t kDatabaseFormatVersion = 1;
+// 1: detectors + objects; 2: also the feature options the models were extracted with.
+constexpr uint32_t kDatabaseFormatVersion = 2;
 
 std::vector<cv::Point2f> BoxOutline(const cv::Rect& box) {
   const float x0 = static_cast<float>(box.x), y0 = static_cast<float>(box.y);
@@ -21,6 +22,70 @@ std::vector<cv::Point2f> BoxOutline(const cv::Rect& box) {
 
 std::string NormalizedCombination(const std::string& detectors) {
   return FormatDetectorCombination(ParseDetectorCombination(detectors));
+}
+
+// Every field of FeatureOptions, in declaration order (version 2 onwards).
+void WriteFeatureOptions(BinaryWriter& writer, const FeatureOptions& options) {
+  writer.Put<int32_t>(options.dog.octave_layers);
+  writer.Put(options.dog.contrast_threshold);
+  writer.Put(options.dog.edge_threshold);
+  writer.Put(options.dog.sigma);
+  writer.Put<int32_t>(options.mser.delta);
+  writer.Put<int32_t>(options.mser.min_area_px);
+  writer.Put(options.mser.max_area_fraction);
+  writer.Put(options.mser.max_variation);
+  writer.Put(options.mser.min_diversity);
+  writer.Put(options.mser.measurement_region_scale);
+  writer.Put<int32_t>(options.covariant.first_octave);
+  writer.Put<int32_t>(options.covariant.num_octaves);
+  writer.Put<int32_t>(options.covariant.octave_resolution);
+  writer.Put(options.covariant.base_scale);
+  writer.Put(options.covariant.harris_peak_threshold);
+  writer.Put(options.covariant.hessian_peak_threshold);
+  writer.Put(options.covariant.edge_threshold);
+  writer.Put(options.covariant.laplacian_peak_threshold);
+  writer.Put<int32_t>(options.covariant.max_orientations);
+  writer.Put(options.covariant.boundary_margin_px);
+  writer.Put<int32_t>(options.descriptor.patch_resolution);
+  writer.Put(options.descriptor.patch_extent);
+  writer.Put(options.descriptor.patch_smoothing);
+  writer.Put(options.descriptor.clip_threshold);
+  writer.Put<int32_t>(options.max_features_per_detector);
+}
+
+FeatureOptions ReadFeatureOptions(BinaryReader& reader) {
+  FeatureOptions options;
+  options.dog.octave_layers = reader.Get<int32_t>();
+  options.dog.contrast_threshold = reader.Get<double>();
+  options.dog.edge_threshold = reader.Get<double>();
+  options.dog.sigma = reader.Get<double>();
+  options.mser.delta = reader.Get<int32_t>();
+  options.mser.min_area_px = reader.Get<int32_t>();
+  options.mser.max_area_fraction = reader.Get<double>();
+  options.mser.max_variation = reader.Get<double>();
+  options.mser.min_diversity = reader.Get<double>();
+  options.mser.measurement_region_scale = reader.Get<double>();
+  options.covariant.first_octave = reader.Get<int32_t>();
+  options.covariant.num_octaves = reader.Get<int32_t>();
+  options.covariant.octave_resolution = reader.Get<int32_t>();
+  options.covariant.base_scale = reader.Get<double>();
+  options.covariant.harris_peak_threshold = reader.Get<double>();
+  options.covariant.hessian_peak_threshold = reader.Get<double>();
+  options.covariant.edge_threshold = reader.Get<double>();
+  options.covariant.laplacian_peak_threshold = reader.Get<double>();
+  options.covariant.max_orientations = reader.Get<int32_t>();
+  options.covariant.boundary_margin_px = reader.Get<double>();
+  options.descriptor.patch_resolution = reader.Get<int32_t>();
+  options.descriptor.patch_extent = reader.Get<double>();
+  options.descriptor.patch_smoothing = reader.Get<double>();
+  options.descriptor.clip_threshold = reader.Get<float>();
+  options.max_features_per_detector = reader.Get<int32_t>();
+  try {
+    ValidateFeatureOptions(options);
+  } catch (const std::invalid_argument& error) {
+    reader.Fail(std::string("stored feature options: ") + error.what());
+  }
+  return options;
 }
 
 void WriteFeatures(BinaryWriter& writer, const FeatureSet& set) {
@@ -105,7 +170,9 @@ ObjectView MakeObjectView(const ModelImage& model_image, const std::string& dete
 }
 
 SiftObjectDatabase::SiftObjectDatabase(std::string detectors, FeatureOptions feature_options)
-    : detectors_(NormalizedCombination(detectors)), feature_options_(feature_options) {}
+    : detectors_(NormalizedCombination(detectors)), feature_options_(feature_options) {
+  ValidateFeatureOptions(feature_options_);
+}
 
 const ObjectModel& SiftObjectDatabase::AddObject(const std::string& name,
                                                  const std::vector<ModelImage>& images) {
@@ -169,6 +236,7 @@ size_t SiftObjectDatabase::FeatureCount() const {
 void SiftObjectDatabase::Save(const std::filesystem::path& path) const {
   BinaryWriter writer;
   writer.PutString(detectors_);
+  WriteFeatureOptions(writer, feature_options_);
   writer.Put<uint64_t>(objects_.size());
   for (const ObjectModel& model : objects_) {
     writer.PutString(model.name);
@@ -187,12 +255,14 @@ void SiftObjectDatabase::Save(const std::filesystem::path& path) const {
   WriteContainer(path, std::string_view(kDatabaseMagic, 8), kDatabaseFormatVersion, writer.bytes());
 }
 
-SiftObjectDatabase SiftObjectDatabase::Load(const std::filesystem::path& path,
-                                            FeatureOptions feature_options) {
+SiftObjectDatabase SiftObjectDatabase::Load(const std::filesystem::path& path) {
+  uint32_t version = 0;
   const std::string payload =
-      ReadContainer(path, std::string_view(kDatabaseMagic, 8), {kDatabaseFormatVersion});
+      ReadContainer(path, std::string_view(kDatabaseMagic, 8), {1, kDatabaseFormatVersion}, &version);
   BinaryReader reader(payload, path.string());
   std::string detectors = reader.GetString();
+  // Version 1 did not record the options; those files were written with the defaults.
+  const FeatureOptions feature_options = version >= 2 ? ReadFeatureOptions(reader) : FeatureOptions{};
   std::optional<SiftObjectDatabase> database;
   try {
     database.emplace(detectors, feature_options);

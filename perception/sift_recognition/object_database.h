@@ -40,7 +40,7 @@ class SiftObjectDatabase {
  public:
   // `detectors` is a detector combination ("D", "HEL", "M+HA+HE"; features/detect_features.h).
   // Frames must be described the same way, so the recognizer takes it from here.
-  // Throws std::invalid_argument for an unknown detector label.
+  // Throws std::invalid_argument for an unknown detector label or an out-of-range option.
   explicit SiftObjectDatabase(std::string detectors = "D", FeatureOptions feature_options = {});
 
   // Extracts features from every image and adds the object. Throws std::invalid_argument when the
@@ -60,11 +60,12 @@ class SiftObjectDatabase {
   // Changes each time an object is added or removed (indexes built over the database check it).
   uint64_t revision() const { return revision_; }
 
-  // Atomic write; throws robotd::FileError. Feature options are not stored (only the detector
-  // combination); Load() uses `feature_options` for later AddObject calls and for the recognizer.
+  // Atomic write (temp file, fsync, rename); throws robotd::FileError. The file keeps the detector
+  // combination and the feature options, so a loaded database describes frames as it was built.
   void Save(const std::filesystem::path& path) const;
   // Throws robotd::FileError naming the file for a missing, corrupt, truncated or foreign file.
-  static SiftObjectDatabase Load(const std::filesystem::path& path, FeatureOptions feature_options = {});
+  // Reads format versions 1 (no stored options: the defaults) and 2.
+  static SiftObjectDatabase Load(const std::filesystem::path& path);
 
  private:
   std::string detectors_;

@@ -5,6 +5,7 @@
 
 #include "common/temp_dir.h"
 #include "core/atomic_file.h"
+#include "core/binary_format.h"
 #include "perception/sift_recognition/object_database.h"
 #include "perception/support/sift_recognition_scenes.h"
 
@@ -88,6 +89,46 @@ TEST(SiftObjectDatabase, RoundTripsThroughItsFileAndRejectsACorruptOne) {
   WriteFileAtomically(dir / "truncated.rdb", ReadWholeFile(file).substr(0, 100));
   EXPECT_THROW(SiftObjectDatabase::Load(dir / "truncated.rdb"), FileError);
   EXPECT_THROW(SiftObjectDatabase::Load(dir / "missing.rdb"), FileError);
+}
+
+TEST(SiftObjectDatabase, StoresTheFeatureOptionsItWasBuiltWith) {
+  const cv::Mat photo = testing::ModelPhoto("box.png", 200);
+  if (photo.empty()) GTEST_SKIP() << "opencv-doc photos missing";
+  FeatureOptions options;
+  options.max_features_per_detector = 50;
+  options.dog.contrast_threshold = 0.03;
+  options.covariant.first_octave = -1;
+  options.descriptor.clip_threshold = 0.25f;
+  SiftObjectDatabase database("D", options);
+  database.AddObject("box", {ModelImage{photo, {}, {}}});
+  EXPECT_LE(database.FeatureCount(), 50u);
+  robotd::testing::TempDir dir;
+  database.Save(dir / "objects.rdb");
+  const SiftObjectDatabase loaded = SiftObjectDatabase::Load(dir / "objects.rdb");
+  EXPECT_EQ(loaded.feature_options().max_features_per_detector, 50);
+  EXPECT_EQ(loaded.feature_options().dog.contrast_threshold, 0.03);
+  EXPECT_EQ(loaded.feature_options().covariant.first_octave, -1);
+  EXPECT_EQ(loaded.feature_options().descriptor.clip_threshold, 0.25f);
+  EXPECT_EQ(loaded.feature_options().mser.delta, FeatureOptions{}.mser.delta);
+
+  FeatureOptions bad;
+  bad.dog.sigma = -1;
+  EXPECT_THROW(SiftObjectDatabase("D", bad), std::invalid_argument);
+}
+
+TEST(SiftObjectDatabase, ReadsVersionOneFilesWithDefaultOptions) {
+  // A version-1 payload: detector combination, then the objects (none here).
+  BinaryWriter writer;
+  writer.PutString("D");
+  writer.Put<uint64_t>(0);
+  robotd::testing::TempDir dir;
+  WriteContainer(dir / "v1.rdb", "RDSIFTDB", 1, writer.bytes());
+  const SiftObjectDatabase loaded = SiftObjectDatabase::Load(dir / "v1.rdb");
+  EXPECT_EQ(loaded.detectors(), "D");
+  EXPECT_TRUE(loaded.objects().empty());
+  EXPECT_EQ(loaded.feature_options().max_features_per_detector, 0);
+  WriteContainer(dir / "v9.rdb", "RDSIFTDB", 9, writer.bytes());
+  EXPECT_THROW(SiftObjectDatabase::Load(dir / "v9.rdb"), FileError);
 }
 
 }  // namespace
