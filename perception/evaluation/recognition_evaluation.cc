@@ -125,6 +125,8 @@ std::string RecognitionEvaluation::FormatTables() const {
   out << "### " << (recognizer_name_.empty() ? "recognizer" : recognizer_name_) << " on "
       << (sequence_->name.empty() ? "sequence" : sequence_->name) << " (" << frames_ << " frames)\n";
   CountsTable(out, "Overall (Table 5.3)", "all", {{"all", overall_}});
+  out << "\nFalse positives per image: "
+      << Fixed(frames_ == 0 ? 0.0 : static_cast<double>(overall_.false_positives) / frames_, 2) << "\n";
   std::vector<std::pair<std::string, DetectionCounts>> rows(per_object_.begin(), per_object_.end());
   CountsTable(out, "Per object (Table 5.4)", "object", rows);
   rows.assign(per_category_.begin(), per_category_.end());

@@ -110,6 +110,21 @@ uint32_t VocabularyDatabase::AddDocument(const cv::Mat& descriptors, const std::
   return AddDocument(CountWords(descriptors), label);
 }
 
+VocabularyDatabase VocabularyDatabase::Reindexed(const VocabularyDatabaseOptions& options) const {
+  if (options.words != options_.words) {
+    throw std::invalid_argument(
+        "VocabularyDatabase::Reindexed: the word set (all nodes / leaves) cannot change: the documents' "
+        "word counts are of this database's word set");
+  }
+  VocabularyDatabase copy(tree_, options);
+  copy.class_names_ = class_names_;
+  copy.document_class_ = document_class_;
+  copy.histogram_offsets_ = histogram_offsets_;
+  copy.histogram_entries_ = histogram_entries_;
+  copy.Build();
+  return copy;
+}
+
 VocabularyDatabase::Signature VocabularyDatabase::MakeSignature(const WordHistogram& histogram) const {
   Signature signature;
   double norm = 0;

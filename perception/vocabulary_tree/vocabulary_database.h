@@ -75,6 +75,10 @@ class VocabularyDatabase {
   uint32_t AddDocument(const cv::Mat& descriptors, const std::string& label);
   // Computes the weights (eq. 6.2), signatures and inverted files from the documents.
   void Build();
+  // The same documents under another norm or signature storage, built (e.g. float32 vs uint8
+  // signatures of one trained database). Throws std::invalid_argument when options.words
+  // differs: the stored word counts are of this database's word set.
+  VocabularyDatabase Reindexed(const VocabularyDatabaseOptions& options) const;
   bool built() const { return built_; }
 
   // The closest `max_results` documents (ties broken by lower id). Documents that share no word

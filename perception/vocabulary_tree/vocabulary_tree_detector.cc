@@ -47,26 +47,43 @@ std::vector<Detection> VocabularyTreeDetector::Detect(const cv::Mat& image,
                                                       const cv::Mat& descriptors, uint64_t frame_sequence,
                                                       DetectionStatistics* statistics) const {
   if (image.empty()) throw std::invalid_argument("VocabularyTreeDetector::Detect: empty image");
+  const FrameWords frame = QuantizeFrame(*database_, positions, descriptors);
+  const std::vector<cv::Rect> windows = ProposeWindows(image);
+  return DetectInWindows(image.size(), frame, windows, frame_sequence, statistics);
+}
+
+std::vector<Detection> VocabularyTreeDetector::DetectInWindows(cv::Size frame_size, const FrameWords& frame,
+                                                               std::span<const cv::Rect> windows,
+                                                               uint64_t frame_sequence,
+                                                               DetectionStatistics* statistics) const {
   DetectionStatistics local;
   DetectionStatistics& stats = statistics != nullptr ? *statistics : local;
   stats = {};
-  const FrameWords frame = QuantizeFrame(*database_, positions, descriptors);
-  const std::vector<cv::Rect> windows = ProposeWindows(image);
   stats.windows = windows.size();
   // Integral images need grid-aligned windows: only the sliding grid has them.
   std::optional<WordIntegralImages> integral;
+  const int step = options_.sliding.step_px;
   if (options_.windows == WindowSource::kSlidingWindows && options_.use_integral_images) {
-    integral.emplace(frame, image.size(), options_.sliding.step_px);
+    integral.emplace(frame, frame_size, step);
   }
+  // The integral images' grid covers the frame in whole cells.
+  const int grid_right = (frame_size.width + step - 1) / step * step;
+  const int grid_bottom = (frame_size.height + step - 1) / step * step;
+  const auto on_grid = [&](const cv::Rect& w) {
+    return w.x >= 0 && w.y >= 0 && w.x % step == 0 && w.y % step == 0 && w.width % step == 0 &&
+           w.height % step == 0 && w.x + w.width <= grid_right && w.y + w.height <= grid_bottom;
+  };
   // Largest possible distance of eq. 6.3 for non-negative unit vectors: 2 (L1), sqrt 2 (L2).
   const double max_distance = database_->options().norm == SignatureNorm::kL1 ? 2.0 : std::sqrt(2.0);
 
   std::vector<Detection> detections;
   for (const cv::Rect& window : windows) {
-    const int features = integral ? integral->FeatureCount(window) : CountFeaturesInWindow(frame, window);
+    const bool use_integral = integral && on_grid(window);
+    const int features = use_integral ? integral->FeatureCount(window) : CountFeaturesInWindow(frame, window);
     if (features < options_.min_features_per_window) continue;
     ++stats.windows_evaluated;
-    const WordHistogram histogram = integral ? integral->Count(window) : CountWordsInWindow(frame, window);
+    const WordHistogram histogram =
+        use_integral ? integral->Count(window) : CountWordsInWindow(frame, window);
     const NearestNeighborClassification classification = ClassifyHistogram(histogram);
     if (!classification.has_class) continue;
     if (options_.use_ratio_filter && !PassesRatioFilter(classification, options_.ratio_delta)) {

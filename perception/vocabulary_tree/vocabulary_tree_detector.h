@@ -61,6 +61,12 @@ class VocabularyTreeDetector {
                                 DetectionStatistics* statistics = nullptr) const;
   std::vector<Detection> Detect(const cv::Mat& image, const FeatureSet& features, uint64_t frame_sequence = 0,
                                 DetectionStatistics* statistics = nullptr) const;
+  // The steps of Detect one by one (so callers can time them): `frame` from QuantizeFrame over
+  // this detector's database, `windows` from ProposeWindows of a frame of `frame_size`. With
+  // sliding windows and integral images, windows off the grid are counted directly.
+  std::vector<Detection> DetectInWindows(cv::Size frame_size, const FrameWords& frame,
+                                         std::span<const cv::Rect> windows, uint64_t frame_sequence = 0,
+                                         DetectionStatistics* statistics = nullptr) const;
 
   // The windows the configured source proposes for a frame.
   std::vector<cv::Rect> ProposeWindows(const cv::Mat& image) const;
@@ -68,6 +74,7 @@ class VocabularyTreeDetector {
   NearestNeighborClassification ClassifyHistogram(const WordHistogram& histogram) const;
 
   const VocabularyTreeDetectorOptions& options() const { return options_; }
+  const VocabularyDatabase& database() const { return *database_; }
 
  private:
   std::shared_ptr<const VocabularyDatabase> database_;

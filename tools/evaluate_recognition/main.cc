@@ -2,23 +2,31 @@
 // make_sequence) and prints the thesis' tables (recall / precision / F per object, category,
 // image condition and overall; time per frame by stage).
 //   evaluate_recognition --sequence out/seq1/sequence.json --preset config4
-// Recognizers are registered by name in MakeRecognizers(); the vocabulary-tree recognizer plugs
-// in there by implementing perception::FrameRecognizer. Exit: 0 done, 1 failure, 2 usage.
+//   evaluate_recognition --sequence out/seq1/sequence.json --method vt --windows sliding
+//       --background-sequence out/seq2/sequence.json  (one command line)
+// Recognizers are registered by name in MakeRecognizers() and implement perception::FrameRecognizer:
+// "sift" (ch. 5) and "vt" (the vocabulary tree of ch. 6, trained from the sequence's model images
+// plus background windows of a separate training sequence). Exit: 0 done, 1 failure, 2 usage.
 #include <malloc.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <filesystem>
 #include <functional>
+#include <iomanip>
 #include <iostream>
 #include <map>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 
 #include "perception/evaluation/recognition_evaluation.h"
 #include "perception/sift_recognition/sift_frame_recognizer.h"
 #include "perception/sift_recognition/sift_presets.h"
+#include "perception/vocabulary_tree/vocabulary_recognizer_training.h"
+#include "perception/vocabulary_tree/vocabulary_tree_frame_recognizer.h"
 
 namespace {
 
@@ -36,6 +44,26 @@ struct ToolOptions {
   bool ransac = false;
   bool no_ransac = false;
   bool no_heuristics = false;
+  // Vocabulary tree (--method vt).
+  std::string windows = "floodcanny";
+  bool no_ratio_filter = false;
+  bool uint8 = false;
+  std::string detectors = "D";
+  int branch_factor = 9, depth = 4;  // thesis 6.2.1
+  int neighbors = 5;
+  double delta = 0.8;
+  int min_features = 10;
+  std::vector<int> window_sides;  // min, max (sliding windows); empty = thesis' 140-220
+  int window_step = 20;
+  double nms_overlap = 0.5;
+  std::vector<double> canny;        // low, high (floodcanny); empty = FloodCannyOptions' default
+  double flood_blur = -1;           // floodcanny Gaussian sigma; negative = default
+  std::string background_sequence;  // frames whose non-object windows become background documents
+  size_t background_frames = 60;    // at most this many of its frames, evenly spread (0 = all)
+  std::vector<int> model_sides;     // empty = the training default
+  std::vector<double> model_squeezes;
+  std::string tree_file, save_tree_file;
+  uint64_t seed = 1;
 };
 
 SiftObjectDatabase TrainFromSequence(const AnnotatedSequence& sequence, const std::string& detectors) {
@@ -87,6 +115,121 @@ std::unique_ptr<FrameRecognizer> MakeSift(const AnnotatedSequence& sequence, con
   return std::make_unique<SiftFrameRecognizer>(SiftRecognizer(database, options), name);
 }
 
+std::vector<LabelledImage> ModelImagesOf(const AnnotatedSequence& sequence) {
+  std::vector<LabelledImage> models;
+  for (const SequenceObject& object : sequence.objects) {
+    if (object.model_images.empty())
+      std::cerr << "evaluate_recognition: object \"" << object.name << "\" has no model image; skipped\n";
+    for (const std::string& file : object.model_images) {
+      const cv::Mat image = cv::imread(sequence.Resolve(file).string(), cv::IMREAD_COLOR);
+      if (image.empty())
+        throw std::runtime_error(sequence.Resolve(file).string() + ": cannot read the model image");
+      models.push_back({object.name, image});
+    }
+  }
+  return models;
+}
+
+// Frames of the training sequence with every annotated instance (ignored ones too) as a box to
+// keep out of the background windows.
+std::vector<BackgroundImage> BackgroundImagesOf(const AnnotatedSequence& sequence, size_t max_frames) {
+  const size_t count = sequence.frames.size();
+  const size_t used = max_frames == 0 ? count : std::min(count, max_frames);
+  std::vector<BackgroundImage> backgrounds;
+  for (size_t i = 0; i < used; ++i) {
+    const AnnotatedFrame& frame = sequence.frames[i * count / used];
+    BackgroundImage background;
+    background.image = cv::imread(sequence.Resolve(frame.image).string(), cv::IMREAD_COLOR);
+    if (background.image.empty())
+      throw std::runtime_error(sequence.Resolve(frame.image).string() + ": cannot read the frame image");
+    for (const GroundTruthObject& truth : frame.objects) background.objects.push_back(truth.box);
+    backgrounds.push_back(std::move(background));
+  }
+  return backgrounds;
+}
+
+std::string Shortest(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
+
+std::unique_ptr<FrameRecognizer> MakeVocabularyTree(const AnnotatedSequence& sequence,
+                                                    const ToolOptions& tool) {
+  VocabularyTreeRecognizerOptions options;
+  options.detectors = tool.detectors;
+  options.detector.windows =
+      tool.windows == "sliding" ? WindowSource::kSlidingWindows : WindowSource::kFloodCanny;
+  if (!tool.window_sides.empty()) {
+    options.detector.sliding.min_side_px = tool.window_sides[0];
+    options.detector.sliding.max_side_px = tool.window_sides[1];
+  }
+  options.detector.sliding.step_px = tool.window_step;
+  if (!tool.canny.empty()) {
+    options.detector.floodcanny.canny_low = tool.canny[0];
+    options.detector.floodcanny.canny_high = tool.canny[1];
+  }
+  if (tool.flood_blur >= 0) options.detector.floodcanny.blur_sigma_px = tool.flood_blur;
+  options.detector.min_features_per_window = tool.min_features;
+  options.detector.knn.neighbors = tool.neighbors;
+  options.detector.use_ratio_filter = !tool.no_ratio_filter;
+  options.detector.ratio_delta = tool.delta;
+  options.non_maxima_suppression = !tool.no_nms;
+  options.nms_max_overlap = tool.nms_overlap;
+  const VocabularyDatabaseOptions database_options{
+      SignatureWords::kAllNodes, SignatureNorm::kL1,
+      tool.uint8 ? SignatureStorage::kUint8 : SignatureStorage::kFloat32};
+
+  std::shared_ptr<const VocabularyDatabase> database;
+  if (!tool.database_file.empty()) {
+    auto tree = std::make_shared<const VocabularyTree>(VocabularyTree::Read(tool.tree_file));
+    VocabularyDatabase loaded = VocabularyDatabase::Read(tool.database_file, tree);
+    if (loaded.options().storage != database_options.storage ||
+        loaded.options().norm != database_options.norm)
+      loaded = loaded.Reindexed({loaded.options().words, database_options.norm, database_options.storage});
+    database = std::make_shared<const VocabularyDatabase>(std::move(loaded));
+    std::cerr << "loaded " << tool.tree_file << " (" << tree->leaf_count() << " leaves) and "
+              << tool.database_file << " (" << database->document_count() << " documents)\n";
+  } else {
+    VocabularyRecognizerTrainingOptions training;
+    training.detectors = tool.detectors;
+    training.tree.shape = {tool.branch_factor, tool.depth};
+    training.tree.seed = tool.seed;
+    training.seed = tool.seed;
+    training.database = database_options;
+    if (!tool.model_sides.empty()) training.model_sides_px = tool.model_sides;
+    if (!tool.model_squeezes.empty()) training.model_squeezes = tool.model_squeezes;
+    std::vector<BackgroundImage> backgrounds;
+    if (!tool.background_sequence.empty()) {
+      backgrounds =
+          BackgroundImagesOf(ReadAnnotatedSequence(tool.background_sequence), tool.background_frames);
+    } else {
+      std::cerr << "evaluate_recognition: no --background-sequence: no background documents (every window "
+                   "is classified as some object)\n";
+    }
+    const TrainedVocabularyRecognizer trained =
+        TrainVocabularyRecognizer(ModelImagesOf(sequence), backgrounds, training);
+    const VocabularyRecognizerTrainingReport& report = trained.report;
+    for (const std::string& label : report.untrained_labels)
+      std::cerr << "evaluate_recognition: object \"" << label << "\" not trained: no model image has "
+                << training.min_features_per_document << " features\n";
+    std::cerr << "vocabulary tree: " << report.model_documents << " model documents, "
+              << report.background_documents << " background documents from " << backgrounds.size()
+              << " frames; " << report.descriptors << " descriptors (" << tool.detectors << "), "
+              << tool.branch_factor << " x " << tool.depth << " tree with " << report.leaves
+              << " leaves; features " << static_cast<int>(report.features_ms) << " ms, tree "
+              << static_cast<int>(report.tree_ms) << " ms\n";
+    if (!tool.save_tree_file.empty()) trained.tree->Write(tool.save_tree_file);
+    if (!tool.save_database_file.empty()) trained.database->Write(tool.save_database_file);
+    database = trained.database;
+  }
+  std::string name = "vt:" + tool.windows + " " + tool.detectors + " k" + std::to_string(tool.neighbors);
+  name += tool.no_ratio_filter ? " no-delta" : " delta " + Shortest(tool.delta);
+  name += tool.no_nms ? " no-NMS" : " NMS";
+  if (tool.uint8) name += " uint8";
+  return std::make_unique<VocabularyTreeFrameRecognizer>(database, options, name);
+}
+
 void DrawFrame(const AnnotatedSequence& sequence, const AnnotatedFrame& frame,
                const std::vector<Detection>& detections, const FrameScore& score, const std::string& folder) {
   cv::Mat image = cv::imread(sequence.Resolve(frame.image).string(), cv::IMREAD_COLOR);
@@ -114,7 +257,69 @@ void DrawFrame(const AnnotatedSequence& sequence, const AnnotatedFrame& frame,
 using RecognizerFactory =
     std::function<std::unique_ptr<FrameRecognizer>(const AnnotatedSequence&, const ToolOptions&)>;
 
-std::map<std::string, RecognizerFactory> MakeRecognizers() { return {{"sift", MakeSift}}; }
+std::map<std::string, RecognizerFactory> MakeRecognizers() {
+  return {{"sift", MakeSift}, {"vt", MakeVocabularyTree}};
+}
+
+// Options that only one method reads; naming one with the other method is a usage error.
+const std::vector<std::string> kSiftOnly{"--preset", "--exact",     "--ratio",        "--min-matches",
+                                         "--ransac", "--no-ransac", "--no-heuristics"};
+const std::vector<std::string> kVocabularyTreeOnly{"--windows",
+                                                   "--no-ratio-filter",
+                                                   "--uint8",
+                                                   "--detectors",
+                                                   "--branch-factor",
+                                                   "--depth",
+                                                   "--neighbors",
+                                                   "--delta",
+                                                   "--min-features",
+                                                   "--window-sides",
+                                                   "--window-step",
+                                                   "--nms-overlap",
+                                                   "--canny",
+                                                   "--flood-blur",
+                                                   "--background-sequence",
+                                                   "--background-frames",
+                                                   "--model-sides",
+                                                   "--model-squeezes",
+                                                   "--tree",
+                                                   "--save-tree",
+                                                   "--seed"};
+
+// How often the proposals could have found each scored instance: a proposed window overlapping it
+// by the scoring rule, whatever the classifier says (the recall ceiling of the windows).
+struct ProposalSummary {
+  size_t frames = 0, windows = 0, evaluated = 0, rejected_by_ratio = 0, background = 0, reported = 0;
+  size_t instances = 0, covered = 0;
+  void Add(const AnnotatedFrame& frame, const VocabularyTreeFrameRecognizer& recognizer) {
+    ++frames;
+    const DetectionStatistics& stats = recognizer.last_statistics();
+    windows += stats.windows;
+    evaluated += stats.windows_evaluated;
+    rejected_by_ratio += stats.rejected_by_ratio;
+    background += stats.background;
+    reported += stats.reported;
+    for (const GroundTruthObject& truth : frame.objects) {
+      if (truth.ignore) continue;
+      ++instances;
+      const auto& proposed = recognizer.last_windows();
+      covered += std::any_of(proposed.begin(), proposed.end(), [&](const cv::Rect& window) {
+        return DetectionOverlap(truth, cv::Rect2d(window)) >= 0.5;
+      });
+    }
+  }
+  std::string Format() const {
+    std::ostringstream out;
+    const double n = std::max<size_t>(frames, 1);
+    out << "\n#### Windows per frame (mean)\n\n| proposed | with enough features | rejected by delta | "
+           "background | reported before NMS | instances with a proposed window of overlap >= 0.5 |\n"
+           "|---:|---:|---:|---:|---:|---:|\n| "
+        << std::fixed << std::setprecision(1) << windows / n << " | " << evaluated / n << " | "
+        << rejected_by_ratio / n << " | " << background / n << " | " << reported / n << " | " << covered
+        << " / " << instances << " |\n";
+    return out.str();
+  }
+};
 
 }  // namespace
 
@@ -139,7 +344,8 @@ int main(int argc, char** argv) {
   app.add_option("--method", method, "Recognizer")->check(CLI::IsMember(method_names));
   app.add_option("--preset", tool.preset, preset_help)->check(CLI::IsMember(SiftRecognitionPresetNames()));
   app.add_option("--database", tool.database_file,
-                 "Object database file (default: train from the sequence's models)")
+                 "Object database file (default: train from the sequence's models); with --method vt a "
+                 "vocabulary database (train_vocabulary --database or --save-database), with --tree")
       ->check(CLI::ExistingFile);
   app.add_option("--save-database", tool.save_database_file, "Write the trained object database here");
   app.add_flag("--exact", tool.exact_matching, "Exact nearest neighbours instead of the kd-forest");
@@ -148,10 +354,57 @@ int main(int argc, char** argv) {
   app.add_option("--min-matches", tool.min_matches, "Override: minimum matches per Hough bin and pose")
       ->check(CLI::Range(3, 1000));
   app.add_flag("--no-nms", tool.no_nms,
-               "Override: Hough transform without non-maxima suppression (Table 5.1)");
+               "sift: Hough transform without non-maxima suppression (Table 5.1); vt: overlapping windows "
+               "of one object are not reduced to the best one");
   app.add_flag("--ransac", tool.ransac, "Override: RANSAC before IRLS");
   app.add_flag("--no-ransac", tool.no_ransac, "Override: no RANSAC");
   app.add_flag("--no-heuristics", tool.no_heuristics, "Override: no heuristics");
+  // Vocabulary tree.
+  app.add_option("--windows", tool.windows, "vt: window source (thesis 6.2)")
+      ->check(CLI::IsMember({"floodcanny", "sliding"}));
+  app.add_flag("--no-ratio-filter", tool.no_ratio_filter, "vt: no delta filter (eq. 6.7)");
+  app.add_option("--delta", tool.delta, "vt: delta of eq. 6.7 (keep a window when V2 < delta V1)")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_flag("--uint8", tool.uint8, "vt: uint8 document signatures (Table 6.1) instead of float32");
+  app.add_option("--detectors", tool.detectors, "vt: feature detectors, e.g. D, HE, M+HE (docs/features.md)");
+  app.add_option("--branch-factor", tool.branch_factor, "vt: tree branch factor k")
+      ->check(CLI::Range(2, 4096));
+  app.add_option("--depth", tool.depth, "vt: tree depth L")->check(CLI::Range(1, 12));
+  app.add_option("--neighbors", tool.neighbors, "vt: k of the k-NN vote")->check(CLI::Range(1, 1000));
+  app.add_option("--min-features", tool.min_features, "vt: windows with fewer features are skipped")
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--window-sides", tool.window_sides,
+                 "vt: sliding-window sides MIN MAX, px (default 140 220)")
+      ->expected(2)
+      ->check(CLI::Range(1, 10000));
+  app.add_option("--window-step", tool.window_step, "vt: sliding-window grid step, px")
+      ->check(CLI::Range(1, 1000));
+  app.add_option("--canny", tool.canny, "vt: floodcanny Canny thresholds LOW HIGH (default 40 120)")
+      ->expected(2)
+      ->check(CLI::Range(0.0, 10000.0));
+  app.add_option("--flood-blur", tool.flood_blur,
+                 "vt: floodcanny Gaussian sigma before Canny, px (default 1)")
+      ->check(CLI::Range(0.0, 100.0));
+  app.add_option("--nms-overlap", tool.nms_overlap,
+                 "vt: NMS drops a weaker detection of the same object overlapping a stronger one by more "
+                 "than this IoU")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--background-sequence", tool.background_sequence,
+                 "vt: a separate training sequence (e.g. make_sequence --seed 2) whose windows away from "
+                 "its objects become background documents; never the evaluated one")
+      ->check(CLI::ExistingFile);
+  app.add_option("--background-frames", tool.background_frames,
+                 "vt: use at most this many frames of the background sequence, evenly spread (0 = all)");
+  app.add_option("--model-sides", tool.model_sides,
+                 "vt: longer sides of the scaled model documents, px (default 480 320 220 150)")
+      ->check(CLI::Range(16, 10000));
+  app.add_option("--model-squeezes", tool.model_squeezes,
+                 "vt: horizontal squeezes of the model documents, (0, 1] (default 1 0.75 0.5)")
+      ->check(CLI::Range(0.01, 1.0));
+  app.add_option("--tree", tool.tree_file, "vt: vocabulary tree file (with --database) instead of training")
+      ->check(CLI::ExistingFile);
+  app.add_option("--save-tree", tool.save_tree_file, "vt: write the trained tree here");
+  app.add_option("--seed", tool.seed, "vt: seed of the tree training and background windows");
   app.add_option("--max-frames", evaluation_options.max_frames, "Evaluate only the first N frames (0 = all)");
   app.add_option("--threads", threads, "OpenCV threads (1 = the one-core setting of the benchmarks)")
       ->check(CLI::Range(0, 256));
@@ -164,7 +417,41 @@ int main(int argc, char** argv) {
   app.add_flag("--default-malloc", default_malloc,
                "Keep glibc's malloc defaults (by default large blocks are kept: DoG pyramids are otherwise "
                "mmapped and faulted in again every frame, up to 5x the DoG time; docs/sift_recognition.md)");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    return app.exit(error) == 0 ? 0 : 2;
+  }
+  const auto usage_error = [](const std::string& message) {
+    std::cerr << "evaluate_recognition: " << message << "\nRun with --help for more information.\n";
+    return 2;
+  };
+  for (const std::string& flag : method == "vt" ? kSiftOnly : kVocabularyTreeOnly) {
+    if (app.count(flag) > 0)
+      return usage_error(flag + " applies to --method " + (method == "vt" ? "sift" : "vt") + " only");
+  }
+  if (method == "vt") {
+    if (!tool.database_file.empty() && tool.tree_file.empty())
+      return usage_error("--database with --method vt needs --tree (the tree the database was built on)");
+    if (!tool.tree_file.empty() && tool.database_file.empty()) return usage_error("--tree needs --database");
+    if (!tool.database_file.empty() &&
+        (!tool.background_sequence.empty() || !tool.model_sides.empty() || !tool.model_squeezes.empty() ||
+         app.count("--branch-factor") > 0 || app.count("--depth") > 0 || app.count("--detectors") > 0)) {
+      return usage_error(
+          "--database/--tree load a trained recognizer: training options (--background-sequence, "
+          "--model-sides, --model-squeezes, --branch-factor, --depth, --detectors) do not apply");
+    }
+    if (!tool.canny.empty() && tool.canny[0] > tool.canny[1])
+      return usage_error("--canny: LOW must not exceed HIGH");
+    if (!tool.window_sides.empty() && tool.window_sides[0] > tool.window_sides[1])
+      return usage_error("--window-sides: MIN must not exceed MAX");
+    if (!tool.background_sequence.empty() && std::filesystem::weakly_canonical(tool.background_sequence) ==
+                                                 std::filesystem::weakly_canonical(sequence_file)) {
+      return usage_error(
+          "--background-sequence is the evaluated sequence: background documents must not come from the "
+          "scored frames");
+    }
+  }
   if (!default_malloc) {
     mallopt(M_MMAP_THRESHOLD, 64 << 20);
     mallopt(M_TRIM_THRESHOLD, 256 << 20);
@@ -174,9 +461,12 @@ int main(int argc, char** argv) {
     cv::setNumThreads(threads);
     const AnnotatedSequence sequence = ReadAnnotatedSequence(sequence_file);
     std::unique_ptr<FrameRecognizer> recognizer = recognizers.at(method)(sequence, tool);
+    const auto* vocabulary = dynamic_cast<const VocabularyTreeFrameRecognizer*>(recognizer.get());
+    ProposalSummary proposals;
     const RecognitionEvaluation evaluation = EvaluateSequence(
         sequence, *recognizer, evaluation_options,
         [&](const AnnotatedFrame& frame, const std::vector<Detection>& detections, const FrameScore& score) {
+          if (vocabulary != nullptr) proposals.Add(frame, *vocabulary);
           if (!draw_dir.empty()) DrawFrame(sequence, frame, detections, score, draw_dir);
           if (!per_frame) return;
           std::cout << frame.image << ":";
@@ -193,6 +483,7 @@ int main(int argc, char** argv) {
           std::cout << "\n";
         });
     std::cout << evaluation.FormatTables();
+    if (vocabulary != nullptr) std::cout << proposals.Format();
   } catch (const std::exception& error) {
     std::cerr << "evaluate_recognition: " << error.what() << "\n";
     return 1;

@@ -1,0 +1,86 @@
+#include "perception/vocabulary_tree/vocabulary_tree_frame_recognizer.h"
+
+#include <chrono>
+#include <stdexcept>
+
+#include "perception/features/detect_features.h"
+#include "perception/vocabulary_tree/descriptor_encoding.h"
+#include "perception/vocabulary_tree/non_maxima_suppression.h"
+
+namespace robotd::perception {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double MillisecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+}  // namespace
+
+VocabularyTreeFrameRecognizer::VocabularyTreeFrameRecognizer(
+    std::shared_ptr<const VocabularyDatabase> database, VocabularyTreeRecognizerOptions options,
+    std::string name)
+    : options_(std::move(options)),
+      detector_kinds_(ParseDetectorCombination(options_.detectors)),
+      detector_(std::move(database), options_.detector),
+      name_(std::move(name)) {
+  if (detector_kinds_.empty())
+    throw std::invalid_argument("VocabularyTreeFrameRecognizer: no detector in \"" + options_.detectors +
+                                "\"");
+  ValidateFeatureOptions(options_.features);
+  if (!(options_.nms_max_overlap >= 0 && options_.nms_max_overlap <= 1)) {
+    throw std::invalid_argument("VocabularyTreeFrameRecognizer: nms_max_overlap must be in [0, 1]");
+  }
+}
+
+std::vector<Detection> VocabularyTreeFrameRecognizer::Recognize(const cv::Mat& frame, uint64_t frame_sequence,
+                                                                std::vector<StageTime>& stages) {
+  const Clock::time_point start = Clock::now();
+  const FeatureSet features = DetectFeatures(frame, detector_kinds_, options_.features);
+  const double features_ms = MillisecondsSince(start);
+  std::vector<StageTime> rest;
+  std::vector<Detection> detections = RecognizeFeatures(frame, features, frame_sequence, rest);
+  rest.front().milliseconds = features_ms;
+  stages.insert(stages.end(), rest.begin(), rest.end());
+  return detections;
+}
+
+std::vector<Detection> VocabularyTreeFrameRecognizer::RecognizeFeatures(const cv::Mat& frame,
+                                                                        const FeatureSet& features,
+                                                                        uint64_t frame_sequence,
+                                                                        std::vector<StageTime>& stages) {
+  if (frame.empty()) throw std::invalid_argument("VocabularyTreeFrameRecognizer: empty frame");
+  last_feature_count_ = features.size();
+  Clock::time_point stage = Clock::now();
+  std::vector<cv::Point2f> positions;
+  positions.reserve(features.size());
+  for (const Feature& feature : features.features) positions.push_back(feature.position);
+  // Trees are trained on Lowe's byte encoding (vocabulary_tree_training, train_vocabulary).
+  const FrameWords words =
+      QuantizeFrame(detector_.database(), positions, SiftDescriptorsToBytes(features.descriptors));
+  const double words_ms = MillisecondsSince(stage);
+
+  stage = Clock::now();
+  last_windows_ = detector_.ProposeWindows(frame);
+  const double windows_ms = MillisecondsSince(stage);
+
+  stage = Clock::now();
+  std::vector<Detection> detections =
+      detector_.DetectInWindows(frame.size(), words, last_windows_, frame_sequence, &last_statistics_);
+  const double classification_ms = MillisecondsSince(stage);
+
+  stage = Clock::now();
+  if (options_.non_maxima_suppression)
+    detections = SuppressNonMaxima(std::move(detections), options_.nms_max_overlap);
+  const double nms_ms = options_.non_maxima_suppression ? MillisecondsSince(stage) : 0.0;
+
+  stages.push_back({"features", 0.0});
+  stages.push_back({"words", words_ms});
+  stages.push_back({"windows", windows_ms});
+  stages.push_back({"classification", classification_ms});
+  stages.push_back({"nms", nms_ms});
+  return detections;
+}
+
+}  // namespace robotd::perception

@@ -1,0 +1,177 @@
+// The vocabulary-tree recognizer (thesis ch. 6) end to end on generated sequences: a tree and
+// database are trained from one sequence's model images plus background windows of a second
+// sequence rendered with another seed, then the first sequence is recognized and scored by the
+// harness of the SIFT issue. A control with the model labels rotated must do much worse, so the
+// thresholds cannot be met by windows that merely land on posters.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+
+#include "common/temp_dir.h"
+#include "perception/evaluation/recognition_evaluation.h"
+#include "perception/vocabulary_tree/vocabulary_recognizer_training.h"
+#include "perception/vocabulary_tree/vocabulary_tree_frame_recognizer.h"
+#include "tools/make_sequence/sequence_generator.h"
+
+namespace robotd {
+namespace {
+
+using namespace perception;
+
+// 24 frames at 320x240 past four photo posters (and one distractor).
+tools::SequenceGeneratorOptions SmallSequence(uint64_t seed) {
+  tools::SequenceGeneratorOptions options;
+  options.frames = 24;
+  options.width_px = 320;
+  options.height_px = 240;
+  options.focal_length_px = 386;
+  options.photo_dir = ROBOTD_OPENCV_DATA_DIR;
+  options.objects = {"graf1.png", "box.png", "starry_night.jpg", "building.jpg"};
+  options.distractors = {"smarties.png"};
+  options.procedural_objects = {};
+  options.poster_spacing_m = 1.4;
+  options.model_longer_side_px = 320;
+  options.blur_share = 0.25;
+  options.illumination_share = 0.25;
+  options.seed = seed;
+  return options;
+}
+
+bool PhotosPresent() { return std::filesystem::exists(std::string(ROBOTD_OPENCV_DATA_DIR) + "/graf1.png"); }
+
+struct Trained {
+  TrainedVocabularyRecognizer recognizer;
+  size_t background_frames = 0;
+};
+
+// Models from `sequence`, background windows from every frame of `background` (its object boxes
+// kept out). `rotate_labels` shifts each model's label to the next object: the control.
+Trained Train(const AnnotatedSequence& sequence, const AnnotatedSequence& background, bool rotate_labels) {
+  std::vector<LabelledImage> models;
+  for (size_t o = 0; o < sequence.objects.size(); ++o) {
+    const SequenceObject& object = sequence.objects[o];
+    const std::string& label =
+        rotate_labels ? sequence.objects[(o + 1) % sequence.objects.size()].name : object.name;
+    models.push_back({label, cv::imread(sequence.Resolve(object.model_images[0]).string())});
+  }
+  std::vector<BackgroundImage> backgrounds;
+  for (const AnnotatedFrame& frame : background.frames) {
+    BackgroundImage image{cv::imread(background.Resolve(frame.image).string()), {}};
+    for (const GroundTruthObject& truth : frame.objects) image.objects.push_back(truth.box);
+    backgrounds.push_back(std::move(image));
+  }
+  VocabularyRecognizerTrainingOptions options;
+  options.tree.shape = {8, 3};
+  options.tree.num_threads = 1;
+  options.model_sides_px = {240, 160, 110, 75};  // the 640 px defaults halved, as the frames are
+  options.background_min_side_px = 50;
+  options.background_max_side_px = 150;
+  return {TrainVocabularyRecognizer(models, backgrounds, options), backgrounds.size()};
+}
+
+VocabularyTreeRecognizerOptions Recognition(WindowSource windows) {
+  VocabularyTreeRecognizerOptions options;
+  options.detector.windows = windows;
+  options.detector.sliding = {20, 60, 160};              // thesis 140-220 at 640 px, for 320 px frames
+  options.detector.floodcanny.min_region_area_px = 225;  // thesis 900 px at 640 x 480
+  return options;
+}
+
+class VocabularyTreeSequence : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (!PhotosPresent()) return;
+    test_dir_ = new testing::TempDir();
+    background_dir_ = new testing::TempDir();
+    sequence_ = new AnnotatedSequence(tools::GenerateSequence(SmallSequence(3), test_dir_->path()));
+    background_ = new AnnotatedSequence(tools::GenerateSequence(SmallSequence(11), background_dir_->path()));
+    trained_ = new Trained(Train(*sequence_, *background_, false));
+  }
+  static void TearDownTestSuite() {
+    delete trained_;
+    delete background_;
+    delete sequence_;
+    delete background_dir_;
+    delete test_dir_;
+  }
+  void SetUp() override {
+    if (!PhotosPresent()) GTEST_SKIP() << "opencv-doc photos missing";
+  }
+
+  static RecognitionEvaluation Evaluate(const TrainedVocabularyRecognizer& trained,
+                                        const VocabularyTreeRecognizerOptions& options) {
+    VocabularyTreeFrameRecognizer recognizer(trained.database, options, "vt");
+    return EvaluateSequence(*sequence_, recognizer);
+  }
+  static double FalsePositivesPerImage(const RecognitionEvaluation& evaluation) {
+    return static_cast<double>(evaluation.overall().false_positives) / evaluation.frames();
+  }
+
+  static inline testing::TempDir* test_dir_ = nullptr;
+  static inline testing::TempDir* background_dir_ = nullptr;
+  static inline AnnotatedSequence* sequence_ = nullptr;
+  static inline AnnotatedSequence* background_ = nullptr;
+  static inline Trained* trained_ = nullptr;
+};
+
+TEST_F(VocabularyTreeSequence, TrainsOnModelsAndAnotherSequencesBackground) {
+  const VocabularyRecognizerTrainingReport& report = trained_->recognizer.report;
+  EXPECT_NE(sequence_->name, background_->name) << "two seeds";
+  EXPECT_EQ(trained_->background_frames, 24u);
+  EXPECT_TRUE(report.untrained_labels.empty());
+  EXPECT_EQ(report.model_documents, 4u * 4u * 3u) << "4 objects x 4 sides x 3 squeezes";
+  EXPECT_GE(report.background_documents, 16u);
+}
+
+TEST_F(VocabularyTreeSequence, SlidingWindowsFindObjectsAndNmsRemovesMostFalsePositives) {
+  const RecognitionEvaluation evaluation =
+      Evaluate(trained_->recognizer, Recognition(WindowSource::kSlidingWindows));
+  const DetectionCounts& overall = evaluation.overall();
+  SCOPED_TRACE(evaluation.FormatTables());
+  EXPECT_GE(overall.true_positives + overall.false_negatives, 15u);
+  EXPECT_GE(overall.Recall(), 0.6);
+  // NMS at IoU 0.5 keeps windows covering parts of a poster (measured: ~70 per image here).
+  EXPECT_LE(FalsePositivesPerImage(evaluation), 150.0);
+  ASSERT_EQ(evaluation.MeanStageMs().size(), 5u);
+  EXPECT_EQ(evaluation.MeanStageMs()[3].stage, "classification");
+
+  // Without NMS the overlapping windows of each object are all reported: many times the false
+  // positives for the same true positives (thesis Fig. 6.6: "overwhelming"; ~1200 here).
+  VocabularyTreeRecognizerOptions all = Recognition(WindowSource::kSlidingWindows);
+  all.non_maxima_suppression = false;
+  const RecognitionEvaluation without = Evaluate(trained_->recognizer, all);
+  EXPECT_GE(without.overall().true_positives, overall.true_positives);
+  EXPECT_GT(FalsePositivesPerImage(without), 5 * FalsePositivesPerImage(evaluation));
+}
+
+TEST_F(VocabularyTreeSequence, NmsOfAnyOverlapLeavesAboutOneDetectionPerObject) {
+  VocabularyTreeRecognizerOptions options = Recognition(WindowSource::kSlidingWindows);
+  options.nms_max_overlap = 0;
+  const RecognitionEvaluation evaluation = Evaluate(trained_->recognizer, options);
+  SCOPED_TRACE(evaluation.FormatTables());
+  EXPECT_GE(evaluation.overall().Recall(), 0.5);
+  EXPECT_LE(FalsePositivesPerImage(evaluation), 5.0);
+}
+
+TEST_F(VocabularyTreeSequence, FloodCannyFindsSomeObjectsWithFewWindows) {
+  const RecognitionEvaluation evaluation =
+      Evaluate(trained_->recognizer, Recognition(WindowSource::kFloodCanny));
+  SCOPED_TRACE(evaluation.FormatTables());
+  EXPECT_GE(evaluation.overall().Recall(), 0.2);
+  EXPECT_LE(FalsePositivesPerImage(evaluation), 12.0);
+}
+
+TEST_F(VocabularyTreeSequence, RotatedLabelsDoFarWorse) {
+  const Trained control = Train(*sequence_, *background_, true);
+  const RecognitionEvaluation right =
+      Evaluate(trained_->recognizer, Recognition(WindowSource::kSlidingWindows));
+  const RecognitionEvaluation wrong =
+      Evaluate(control.recognizer, Recognition(WindowSource::kSlidingWindows));
+  SCOPED_TRACE(wrong.FormatTables());
+  EXPECT_LE(wrong.overall().Recall(), 0.5 * right.overall().Recall());
+}
+
+}  // namespace
+}  // namespace robotd
