@@ -366,7 +366,9 @@ int main(int argc, char** argv) {
   app.add_option("--delta", tool.delta, "vt: delta of eq. 6.7 (keep a window when V2 < delta V1)")
       ->check(CLI::Range(0.0, 1.0));
   app.add_flag("--uint8", tool.uint8, "vt: uint8 document signatures (Table 6.1) instead of float32");
-  app.add_option("--detectors", tool.detectors, "vt: feature detectors, e.g. D, HE, M+HE (docs/features.md)");
+  app.add_option("--detectors", tool.detectors,
+                 "vt: feature detectors, e.g. D, HE, M+HE (docs/features.md); with --tree, the ones it was "
+                 "trained on (the files do not record them)");
   app.add_option("--branch-factor", tool.branch_factor, "vt: tree branch factor k")
       ->check(CLI::Range(2, 4096));
   app.add_option("--depth", tool.depth, "vt: tree depth L")->check(CLI::Range(1, 12));
@@ -436,10 +438,10 @@ int main(int argc, char** argv) {
     if (!tool.tree_file.empty() && tool.database_file.empty()) return usage_error("--tree needs --database");
     if (!tool.database_file.empty() &&
         (!tool.background_sequence.empty() || !tool.model_sides.empty() || !tool.model_squeezes.empty() ||
-         app.count("--branch-factor") > 0 || app.count("--depth") > 0 || app.count("--detectors") > 0)) {
+         app.count("--branch-factor") > 0 || app.count("--depth") > 0)) {
       return usage_error(
           "--database/--tree load a trained recognizer: training options (--background-sequence, "
-          "--model-sides, --model-squeezes, --branch-factor, --depth, --detectors) do not apply");
+          "--model-sides, --model-squeezes, --branch-factor, --depth) do not apply");
     }
     if (!tool.canny.empty() && tool.canny[0] > tool.canny[1])
       return usage_error("--canny: LOW must not exceed HIGH");
