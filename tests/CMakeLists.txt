@@ -1,10 +1,10 @@
 include(GoogleTest)
 
 # One test program per area: every tests/<area>/*_test.cc is compiled into robotd_<area>_tests.
-# Labels let the sanitizer runs pick what they need: "threads" marks the areas with concurrency,
-# which also run under ThreadSanitizer.
+# Each test is labelled with its area; the tsan test preset selects the areas with concurrency
+# (core, drivers, daemon, integration) by label, and the tsan build preset builds only those.
 function(robotd_test_area area)
-  cmake_parse_arguments(ARG "" "" "DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*_test.cc)
   if(NOT sources)
     return()
@@ -19,15 +19,15 @@ function(robotd_test_area area)
     ROBOTD_BINARY_DIR="${PROJECT_BINARY_DIR}"
     ROBOTD_OPENCV_DATA_DIR="${ROBOTD_OPENCV_DATA_DIR}")
   gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS "${area};${ARG_LABELS}" TIMEOUT 300)
+                       PROPERTIES LABELS ${area} TIMEOUT 300)
 endfunction()
 
-robotd_test_area(core DEPS robotd_core LABELS threads)
-robotd_test_area(drivers DEPS robotd_drivers LABELS threads)
+robotd_test_area(core DEPS robotd_core)
+robotd_test_area(drivers DEPS robotd_drivers)
 robotd_test_area(perception DEPS robotd_perception)
 robotd_test_area(navigation DEPS robotd_navigation)
-robotd_test_area(daemon DEPS robotd_daemon_lib LABELS threads)
-robotd_test_area(integration DEPS robotd_daemon_lib LABELS threads)
+robotd_test_area(daemon DEPS robotd_daemon_lib)
+robotd_test_area(integration DEPS robotd_daemon_lib)
 if(TARGET robotd_integration_tests)
   add_dependencies(robotd_integration_tests robotd robotctl robotd-device-sim)
   target_link_libraries(robotd_integration_tests PRIVATE robotd_sequence_generator)

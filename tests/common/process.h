@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -97,7 +98,7 @@ inline std::string ShellQuote(const std::string& text) {
 // Runs argv to completion, capturing stdout and stderr separately.
 inline CommandResult RunCommand(const std::vector<std::string>& argv, const std::filesystem::path& scratch_dir,
                                 const std::string& env_prefix = "") {
-  static int counter = 0;
+  static std::atomic<int> counter = 0;  // tests run commands from several threads
   const std::string tag = std::to_string(::getpid()) + "-" + std::to_string(counter++);
   const auto out_path = scratch_dir / ("out-" + tag);
   const auto err_path = scratch_dir / ("err-" + tag);
