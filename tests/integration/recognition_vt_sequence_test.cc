@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "common/temp_dir.h"
@@ -82,6 +83,12 @@ VocabularyTreeRecognizerOptions Recognition(WindowSource windows) {
 class VocabularyTreeSequence : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
+#if defined(__SANITIZE_THREAD__)
+    // OpenCV's TBB hand-off is not instrumented (tests/drivers/support/opencv_threads_under_tsan.cc):
+    // serial OpenCV for these tests, restored afterwards for the rest of the program.
+    opencv_threads_ = cv::getNumThreads();
+    cv::setNumThreads(1);
+#endif
     if (!PhotosPresent()) return;
     test_dir_ = new testing::TempDir();
     background_dir_ = new testing::TempDir();
@@ -95,6 +102,9 @@ class VocabularyTreeSequence : public ::testing::Test {
     delete sequence_;
     delete background_dir_;
     delete test_dir_;
+#if defined(__SANITIZE_THREAD__)
+    cv::setNumThreads(opencv_threads_);
+#endif
   }
   void SetUp() override {
     if (!PhotosPresent()) GTEST_SKIP() << "opencv-doc photos missing";
@@ -114,18 +124,19 @@ class VocabularyTreeSequence : public ::testing::Test {
   static inline AnnotatedSequence* sequence_ = nullptr;
   static inline AnnotatedSequence* background_ = nullptr;
   static inline Trained* trained_ = nullptr;
+#if defined(__SANITIZE_THREAD__)
+  static inline int opencv_threads_ = 0;
+#endif
 };
 
-TEST_F(VocabularyTreeSequence, TrainsOnModelsAndAnotherSequencesBackground) {
+TEST_F(VocabularyTreeSequence, SlidingWindowsFindObjectsAndNmsRemovesMostFalsePositives) {
   const VocabularyRecognizerTrainingReport& report = trained_->recognizer.report;
   EXPECT_NE(sequence_->name, background_->name) << "two seeds";
   EXPECT_EQ(trained_->background_frames, 24u);
   EXPECT_TRUE(report.untrained_labels.empty());
   EXPECT_EQ(report.model_documents, 4u * 4u * 3u) << "4 objects x 4 sides x 3 squeezes";
-  EXPECT_GE(report.background_documents, 16u);
-}
+  EXPECT_GE(report.background_documents, 24u);
 
-TEST_F(VocabularyTreeSequence, SlidingWindowsFindObjectsAndNmsRemovesMostFalsePositives) {
   const RecognitionEvaluation evaluation =
       Evaluate(trained_->recognizer, Recognition(WindowSource::kSlidingWindows));
   const DetectionCounts& overall = evaluation.overall();
@@ -144,15 +155,15 @@ TEST_F(VocabularyTreeSequence, SlidingWindowsFindObjectsAndNmsRemovesMostFalsePo
   const RecognitionEvaluation without = Evaluate(trained_->recognizer, all);
   EXPECT_GE(without.overall().true_positives, overall.true_positives);
   EXPECT_GT(FalsePositivesPerImage(without), 5 * FalsePositivesPerImage(evaluation));
-}
 
-TEST_F(VocabularyTreeSequence, NmsOfAnyOverlapLeavesAboutOneDetectionPerObject) {
-  VocabularyTreeRecognizerOptions options = Recognition(WindowSource::kSlidingWindows);
-  options.nms_max_overlap = 0;
-  const RecognitionEvaluation evaluation = Evaluate(trained_->recognizer, options);
-  SCOPED_TRACE(evaluation.FormatTables());
-  EXPECT_GE(evaluation.overall().Recall(), 0.5);
-  EXPECT_LE(FalsePositivesPerImage(evaluation), 5.0);
+  // NMS at any overlap leaves about one detection per object (measured: recall 0.87, 2.2 per
+  // image).
+  VocabularyTreeRecognizerOptions strict = Recognition(WindowSource::kSlidingWindows);
+  strict.nms_max_overlap = 0;
+  const RecognitionEvaluation one = Evaluate(trained_->recognizer, strict);
+  SCOPED_TRACE(one.FormatTables());
+  EXPECT_GE(one.overall().Recall(), 0.5);
+  EXPECT_LE(FalsePositivesPerImage(one), 5.0);
 }
 
 TEST_F(VocabularyTreeSequence, FloodCannyFindsSomeObjectsWithFewWindows) {
@@ -163,14 +174,15 @@ TEST_F(VocabularyTreeSequence, FloodCannyFindsSomeObjectsWithFewWindows) {
   EXPECT_LE(FalsePositivesPerImage(evaluation), 12.0);
 }
 
-TEST_F(VocabularyTreeSequence, RotatedLabelsDoFarWorse) {
+TEST_F(VocabularyTreeSequence, RotatedLabelsFindAlmostNothing) {
+  // Each model trained under the next object's name: windows on posters still fire, but with the
+  // wrong names (the real labels give recall >= 0.6 above; measured 0 here).
   const Trained control = Train(*sequence_, *background_, true);
-  const RecognitionEvaluation right =
-      Evaluate(trained_->recognizer, Recognition(WindowSource::kSlidingWindows));
   const RecognitionEvaluation wrong =
       Evaluate(control.recognizer, Recognition(WindowSource::kSlidingWindows));
   SCOPED_TRACE(wrong.FormatTables());
-  EXPECT_LE(wrong.overall().Recall(), 0.5 * right.overall().Recall());
+  EXPECT_LE(wrong.overall().Recall(), 0.2);
+  EXPECT_GT(wrong.overall().false_positives, 0u);
 }
 
 }  // namespace
