@@ -30,7 +30,6 @@ robotd_test_area(daemon DEPS robotd_daemon_lib)
 robotd_test_area(integration DEPS robotd_daemon_lib)
 if(TARGET robotd_integration_tests)
   add_dependencies(robotd_integration_tests robotd robotctl robotd-device-sim)
-  target_link_libraries(robotd_integration_tests PRIVATE robotd_sequence_generator)
 endif()
 # Recognition end to end: the sequence generator of tools/make_sequence, the evaluation harness and
 # the recognizers on rendered sequences, and the object database tool. Single-threaded, so not

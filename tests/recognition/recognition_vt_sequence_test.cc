@@ -83,12 +83,6 @@ VocabularyTreeRecognizerOptions Recognition(WindowSource windows) {
 class VocabularyTreeSequence : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-#if defined(__SANITIZE_THREAD__)
-    // OpenCV's TBB hand-off is not instrumented (tests/drivers/support/opencv_threads_under_tsan.cc):
-    // serial OpenCV for these tests, restored afterwards for the rest of the program.
-    opencv_threads_ = cv::getNumThreads();
-    cv::setNumThreads(1);
-#endif
     if (!PhotosPresent()) return;
     test_dir_ = new testing::TempDir();
     background_dir_ = new testing::TempDir();
@@ -102,9 +96,6 @@ class VocabularyTreeSequence : public ::testing::Test {
     delete sequence_;
     delete background_dir_;
     delete test_dir_;
-#if defined(__SANITIZE_THREAD__)
-    cv::setNumThreads(opencv_threads_);
-#endif
   }
   void SetUp() override {
     if (!PhotosPresent()) GTEST_SKIP() << "opencv-doc photos missing";
@@ -124,9 +115,6 @@ class VocabularyTreeSequence : public ::testing::Test {
   static inline AnnotatedSequence* sequence_ = nullptr;
   static inline AnnotatedSequence* background_ = nullptr;
   static inline Trained* trained_ = nullptr;
-#if defined(__SANITIZE_THREAD__)
-  static inline int opencv_threads_ = 0;
-#endif
 };
 
 TEST_F(VocabularyTreeSequence, SlidingWindowsFindObjectsAndNmsRemovesMostFalsePositives) {
