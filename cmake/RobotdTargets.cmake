@@ -1,8 +1,30 @@
 # robotd_library(NAME DIR [DEPS ...]): a static library of every .cc directly in DIR and in DIR's
 # sub-folders (one concept per folder; internal/ folders included), so that adding a source file
 # needs no edit of a shared list.
+# Precompiled headers: the heavy third-party headers (spdlog/fmt, nlohmann-json, toml++, OpenCV,
+# GoogleTest) are parsed once per target instead of once per source file; about a third of the
+# build time otherwise (CI builds three configurations). ROBOTD_PRECOMPILE_HEADERS=OFF builds
+# without, which also checks that every file includes what it uses.
+option(ROBOTD_PRECOMPILE_HEADERS "Precompile the heavy third-party headers" ON)
+set(ROBOTD_PCH_BASE <algorithm> <chrono> <filesystem> <functional> <map> <memory> <mutex> <optional>
+    <string> <vector> <spdlog/spdlog.h> <nlohmann/json.hpp> <toml++/toml.h>)
+set(ROBOTD_PCH_VISION ${ROBOTD_PCH_BASE} <opencv2/core.hpp> <opencv2/imgproc.hpp>)
+
+# robotd_precompile(TARGET BASE|VISION [GTEST]): BASE for targets that see only robotd_core's
+# dependencies, VISION for those that also see OpenCV; GTEST adds GoogleTest and GoogleMock.
+function(robotd_precompile target set)
+  if(NOT ROBOTD_PRECOMPILE_HEADERS)
+    return()
+  endif()
+  set(headers ${ROBOTD_PCH_${set}})
+  if("GTEST" IN_LIST ARGN)
+    list(APPEND headers <gtest/gtest.h> <gmock/gmock.h>)
+  endif()
+  target_precompile_headers(${target} PRIVATE ${headers})
+endfunction()
+
 function(robotd_library name)
-  cmake_parse_arguments(ARG "" "" "DEPS;EXCLUDE" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "DEPS;EXCLUDE;PCH" ${ARGN})
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
   list(FILTER sources EXCLUDE REGEX "/main\\.cc$")
   foreach(pattern IN LISTS ARG_EXCLUDE)
@@ -12,6 +34,7 @@ function(robotd_library name)
     add_library(${name} STATIC ${sources})
     target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
     target_link_libraries(${name} PUBLIC ${ARG_DEPS})
+    robotd_precompile(${name} ${ARG_PCH})
   else()
     add_library(${name} INTERFACE)
     target_include_directories(${name} INTERFACE ${PROJECT_SOURCE_DIR})

@@ -7,8 +7,11 @@ cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 presets="${ROBOTD_TEST_PRESETS:-release asan tsan}"
 for preset in $presets; do
+  t0=$(date +%s)
   echo "=== $preset: build ===" >&2
   scripts/build.sh "$preset"
+  t1=$(date +%s)
   echo "=== $preset: test ===" >&2
   ctest --preset "$preset"
+  echo "=== $preset: build $(( t1 - t0 )) s, tests $(( $(date +%s) - t1 )) s ===" >&2
 done

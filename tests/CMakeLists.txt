@@ -1,10 +1,14 @@
 include(GoogleTest)
 
 # One test program per area: every tests/<area>/*_test.cc is compiled into robotd_<area>_tests.
-# Each test is labelled with its area; the tsan test preset selects the areas with concurrency
-# (core, drivers, daemon, integration) by label, and the tsan build preset builds only those.
+# Each test is labelled with its area. Two aggregate targets let the sanitizer presets build only
+# what their tests run: `robotd_tests` (every area; the asan preset) and `robotd_threaded_tests`
+# (the areas marked THREADED, with concurrency; the tsan preset, whose test filter selects the
+# same areas by label: keep CMakePresets.json's tsan label regex in step with the THREADED marks).
+add_custom_target(robotd_tests)
+add_custom_target(robotd_threaded_tests)
 function(robotd_test_area area)
-  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "THREADED" "" "DEPS" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*_test.cc)
   if(NOT sources)
     return()
@@ -14,20 +18,29 @@ function(robotd_test_area area)
   add_executable(${target} ${sources} ${support})
   target_link_libraries(${target} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  if(area STREQUAL "core")
+    robotd_precompile(${target} BASE GTEST)
+  else()
+    robotd_precompile(${target} VISION GTEST)
+  endif()
   target_compile_definitions(${target} PRIVATE
     ROBOTD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     ROBOTD_BINARY_DIR="${PROJECT_BINARY_DIR}"
     ROBOTD_OPENCV_DATA_DIR="${ROBOTD_OPENCV_DATA_DIR}")
   gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
                        PROPERTIES LABELS ${area} TIMEOUT 300)
+  add_dependencies(robotd_tests ${target})
+  if(ARG_THREADED)
+    add_dependencies(robotd_threaded_tests ${target})
+  endif()
 endfunction()
 
-robotd_test_area(core DEPS robotd_core)
-robotd_test_area(drivers DEPS robotd_drivers)
+robotd_test_area(core THREADED DEPS robotd_core)
+robotd_test_area(drivers THREADED DEPS robotd_drivers)
 robotd_test_area(perception DEPS robotd_perception)
 robotd_test_area(navigation DEPS robotd_navigation)
-robotd_test_area(daemon DEPS robotd_daemon_lib)
-robotd_test_area(integration DEPS robotd_daemon_lib)
+robotd_test_area(daemon THREADED DEPS robotd_daemon_lib)
+robotd_test_area(integration THREADED DEPS robotd_daemon_lib)
 if(TARGET robotd_integration_tests)
   add_dependencies(robotd_integration_tests robotd robotctl robotd-device-sim)
 endif()
@@ -46,4 +59,5 @@ if(SYSTEMD_ANALYZE)
            COMMAND ${CMAKE_COMMAND} -DANALYZE=${SYSTEMD_ANALYZE} -DUNIT=${PROJECT_SOURCE_DIR}/systemd/robotd.service
                    -DROBOTD=$<TARGET_FILE:robotd> -P ${CMAKE_CURRENT_SOURCE_DIR}/verify_unit.cmake)
   set_tests_properties(systemd_unit_verify PROPERTIES LABELS "systemd")
+  add_dependencies(robotd_tests robotd)
 endif()
