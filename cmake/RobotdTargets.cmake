@@ -23,6 +23,21 @@ function(robotd_precompile target set)
   target_precompile_headers(${target} PRIVATE ${headers})
 endfunction()
 
+# Unity builds: each library and test program compiles its sources in batches of 16 per
+# translation unit, which roughly halves the build (CI builds three configurations). A file whose
+# file-local names (anonymous namespace, static) clash with another file's is listed with
+# robotd_no_unity(); ROBOTD_UNITY_BUILD=OFF builds file by file.
+option(ROBOTD_UNITY_BUILD "Compile sources in batches (unity build)" ON)
+function(robotd_unity target)
+  if(ROBOTD_UNITY_BUILD)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 16)
+  endif()
+endfunction()
+# robotd_no_unity(FILE...): compile these files on their own (paths relative to the current dir).
+function(robotd_no_unity)
+  set_source_files_properties(${ARGN} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+endfunction()
+
 function(robotd_library name)
   cmake_parse_arguments(ARG "" "" "DEPS;EXCLUDE;PCH" ${ARGN})
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
@@ -35,6 +50,7 @@ function(robotd_library name)
     target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
     target_link_libraries(${name} PUBLIC ${ARG_DEPS})
     robotd_precompile(${name} ${ARG_PCH})
+    robotd_unity(${name})
   else()
     add_library(${name} INTERFACE)
     target_include_directories(${name} INTERFACE ${PROJECT_SOURCE_DIR})

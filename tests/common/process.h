@@ -3,6 +3,7 @@
 // whose exit status and output are captured (robotctl).
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -31,8 +32,14 @@ class BackgroundProcess {
   // stdout and stderr go to `log_path`.
   BackgroundProcess(std::vector<std::string> argv, const std::filesystem::path& log_path,
                     std::vector<std::string> env = {}, const std::filesystem::path& stdin_path = {}) {
+    const pid_t parent = ::getpid();
     pid_ = ::fork();
     if (pid_ == 0) {
+      // Dies with the test program, also when that aborts (a sanitizer report, a crash) before
+      // the destructor could kill it: an orphaned daemon would keep eating CPU for the rest of
+      // the run. (Fork from the test's main thread: the signal follows the forking thread.)
+      ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+      if (::getppid() != parent) ::_exit(127);  // the parent died before prctl took effect
       if (!stdin_path.empty()) {
         // Read-write so that opening a FIFO does not wait for a writer.
         const int in = ::open(stdin_path.c_str(), O_RDWR);
