@@ -41,8 +41,8 @@ robotd_no_unity(drivers/iidc_config_test.cc drivers/iidc_libdc1394_bus_test.cc d
                 drivers/sim_heading_test.cc drivers/sim_renderer_test.cc drivers/sim_simulation_test.cc
                 drivers/sim_world_file_test.cc drivers/v4l2_linux_syscalls_test.cc drivers/sim_camera_test.cc
                 drivers/sim_config_test.cc perception/vt_frame_words_test.cc
-                perception/evaluation_recognition_evaluation_test.cc recognition/recognition_vt_sequence_test.cc
-                drivers/p2os_base_test.cc integration/device_faults_end_to_end_test.cc drivers/v4l2_camera_test.cc)
+                perception/evaluation_recognition_evaluation_test.cc
+                drivers/p2os_base_test.cc drivers/v4l2_camera_test.cc)
 
 robotd_test_area(core THREADED DEPS robotd_core)
 robotd_test_area(drivers THREADED DEPS robotd_drivers)

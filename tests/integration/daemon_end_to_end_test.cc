@@ -1,14 +1,14 @@
 // The real robotd binary driven by the real robotctl binary, as a user would.
+#include <gtest/gtest.h>
 #include <sys/stat.h>
 
 #include <fstream>
 #include <future>
-
-#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "common/process.h"
 #include "common/temp_dir.h"
+#include "support/robotd_binaries.h"
 
 namespace robotd {
 namespace {
@@ -16,8 +16,8 @@ namespace {
 using nlohmann::json;
 using std::chrono::milliseconds;
 
-const std::string kRobotd = std::string(ROBOTD_BINARY_DIR) + "/daemon/robotd";
-const std::string kRobotctl = std::string(ROBOTD_BINARY_DIR) + "/tools/robotctl";
+using testing::kRobotctl;
+using testing::kRobotd;
 
 class EndToEnd : public ::testing::Test {
  protected:
@@ -28,10 +28,12 @@ class EndToEnd : public ::testing::Test {
   }
 
   void WriteConfig(const std::string& log_level, bool allow_shutdown, const std::string& extra = "") {
-    std::ofstream(config_) << "[daemon]\nlog_level = \"" << log_level << "\"\nallow_shutdown = "
-                           << (allow_shutdown ? "true" : "false") << "\n[scheduler]\nstats_period_s = 0.2\n"
-                           << "[camera]\ndriver = \"pattern\"\nrate_hz = 30\nwidth_px = 320\nheight_px = 240\n"
-                           << extra;
+    std::ofstream(config_)
+        << "[daemon]\nlog_level = \"" << log_level
+        << "\"\nallow_shutdown = " << (allow_shutdown ? "true" : "false")
+        << "\n[scheduler]\nstats_period_s = 0.2\n"
+        << "[camera]\ndriver = \"pattern\"\nrate_hz = 30\nwidth_px = 320\nheight_px = 240\n"
+        << extra;
   }
 
   void StartDaemon() {
@@ -190,14 +192,16 @@ TEST_F(EndToEnd, SighupReloadsLogLevelAndNamesRestartKeys) {
     std::this_thread::sleep_for(milliseconds(10));
   }
   EXPECT_NE(Log().find("log level is now debug"), std::string::npos) << Log();
-  EXPECT_NE(Log().find("scheduler.stats_period_s changed; these take effect after a restart"), std::string::npos)
+  EXPECT_NE(Log().find("scheduler.stats_period_s changed; these take effect after a restart"),
+            std::string::npos)
       << Log();
   EXPECT_EQ(json::parse(Ctl({"--json", "status"}).out)["result"]["log_level"], "debug");
 }
 
 TEST_F(EndToEnd, ConfigErrorStopsStartupWithLocation) {
   std::ofstream(config_) << "[camera]\ndriver = \"pattern\"\nrate_hz = \"fast\"\n";
-  testing::BackgroundProcess robotd({kRobotd, "--config", config_.string(), "--socket", socket_}, dir_ / "robotd.log");
+  testing::BackgroundProcess robotd({kRobotd, "--config", config_.string(), "--socket", socket_},
+                                    dir_ / "robotd.log");
   auto status = robotd.Wait(milliseconds(5000));
   ASSERT_TRUE(status.has_value());
   EXPECT_EQ(*status, 2);
@@ -207,7 +211,8 @@ TEST_F(EndToEnd, ConfigErrorStopsStartupWithLocation) {
 
 TEST_F(EndToEnd, SecondDaemonOnSameSocketRefusesToStart) {
   StartDaemon();
-  testing::BackgroundProcess second({kRobotd, "--config", config_.string(), "--socket", socket_}, dir_ / "second.log");
+  testing::BackgroundProcess second({kRobotd, "--config", config_.string(), "--socket", socket_},
+                                    dir_ / "second.log");
   auto status = second.Wait(milliseconds(5000));
   ASSERT_TRUE(status.has_value());
   EXPECT_EQ(*status, 1);

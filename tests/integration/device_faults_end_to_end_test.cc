@@ -1,15 +1,15 @@
 // The real daemon with the real PTU-46 and P2OS serial drivers, talking to the byte-level device
 // simulators over pseudo-terminals (robotd-device-sim), while faults are injected: the daemon
 // keeps serving, reports each fault in `status`, and reconnects when the device comes back.
+#include <gtest/gtest.h>
 #include <sys/stat.h>
 
 #include <fstream>
-
-#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "common/process.h"
 #include "common/temp_dir.h"
+#include "support/robotd_binaries.h"
 
 namespace robotd {
 namespace {
@@ -17,9 +17,9 @@ namespace {
 using nlohmann::json;
 using std::chrono::milliseconds;
 
-const std::string kRobotd = std::string(ROBOTD_BINARY_DIR) + "/daemon/robotd";
-const std::string kRobotctl = std::string(ROBOTD_BINARY_DIR) + "/tools/robotctl";
-const std::string kDeviceSim = std::string(ROBOTD_BINARY_DIR) + "/tools/device_sim/robotd-device-sim";
+using testing::kDeviceSim;
+using testing::kRobotctl;
+using testing::kRobotd;
 
 class DeviceFaults : public ::testing::Test {
  protected:
@@ -35,7 +35,8 @@ class DeviceFaults : public ::testing::Test {
       commands_[device] = ::open(fifo.c_str(), O_RDWR);  // RDWR: no wait for the reader (Linux)
       ASSERT_GE(commands_[device], 0);
     }
-    for (int i = 0; i < 500 && !(std::filesystem::exists(dir_ / "ptu") && std::filesystem::exists(dir_ / "p2os")); ++i) {
+    for (int i = 0;
+         i < 500 && !(std::filesystem::exists(dir_ / "ptu") && std::filesystem::exists(dir_ / "p2os")); ++i) {
       std::this_thread::sleep_for(milliseconds(10));
     }
     ASSERT_TRUE(std::filesystem::exists(dir_ / "ptu")) << testing::ReadFileText(dir_ / "ptu.log");
@@ -131,7 +132,9 @@ TEST_F(DeviceFaults, BaseUnplugIsReportedAndRecovered) {
   ASSERT_EQ(status.exit_code, 0) << status.err;
   EXPECT_TRUE(json::parse(status.out)["result"]["connected"].get<bool>());
   Inject("p2os", "stall 1 1");
-  for (int i = 0; i < 100 && !json::parse(Ctl({"--json", "base", "status"}).out)["result"].value("stalled", false); ++i) {
+  for (int i = 0;
+       i < 100 && !json::parse(Ctl({"--json", "base", "status"}).out)["result"].value("stalled", false);
+       ++i) {
     std::this_thread::sleep_for(milliseconds(50));
   }
   EXPECT_TRUE(json::parse(Ctl({"--json", "base", "status"}).out)["result"]["stalled"].get<bool>());

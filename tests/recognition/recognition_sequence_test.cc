@@ -10,6 +10,7 @@
 #include "common/temp_dir.h"
 #include "perception/evaluation/recognition_evaluation.h"
 #include "perception/sift_recognition/sift_frame_recognizer.h"
+#include "support/small_sequence.h"
 #include "tools/make_sequence/sequence_generator.h"
 
 namespace robotd {
@@ -17,30 +18,11 @@ namespace {
 
 using namespace perception;
 
-tools::SequenceGeneratorOptions SmallSequence() {
-  tools::SequenceGeneratorOptions options;
-  options.frames = 12;
-  options.width_px = 320;
-  options.height_px = 240;
-  options.focal_length_px = 386;
-  options.photo_dir = ROBOTD_OPENCV_DATA_DIR;
-  options.objects = {"graf1.png", "box.png", "starry_night.jpg", "building.jpg"};
-  options.distractors = {"smarties.png"};
-  options.procedural_objects = {};
-  options.poster_spacing_m = 1.4;
-  options.model_longer_side_px = 320;
-  options.blur_share = 0.25;
-  options.illumination_share = 0.25;
-  options.seed = 3;
-  return options;
-}
-
-bool PhotosPresent() { return std::filesystem::exists(std::string(ROBOTD_OPENCV_DATA_DIR) + "/graf1.png"); }
-
 TEST(RecognitionSequence, GeneratorWritesFramesModelsAndGroundTruth) {
-  if (!PhotosPresent()) GTEST_SKIP() << "opencv-doc photos missing";
+  if (!testing::PhotosPresent()) GTEST_SKIP() << "opencv-doc photos missing";
   testing::TempDir dir;
-  const AnnotatedSequence written = tools::GenerateSequence(SmallSequence(), dir.path());
+  const AnnotatedSequence written =
+      tools::GenerateSequence(testing::SmallCorridorSequence(12, 3), dir.path());
   const AnnotatedSequence sequence = ReadAnnotatedSequence(dir / "sequence.json");
   ASSERT_EQ(sequence.frames.size(), 12u);
   ASSERT_EQ(sequence.objects.size(), 4u);
@@ -65,7 +47,8 @@ TEST(RecognitionSequence, GeneratorWritesFramesModelsAndGroundTruth) {
   EXPECT_GE(instances, 6u) << "12 frames past 4 posters";
   // The same options give the same sequence.
   testing::TempDir again;
-  const AnnotatedSequence repeated = tools::GenerateSequence(SmallSequence(), again.path());
+  const AnnotatedSequence repeated =
+      tools::GenerateSequence(testing::SmallCorridorSequence(12, 3), again.path());
   ASSERT_EQ(repeated.frames.size(), written.frames.size());
   for (size_t f = 0; f < written.frames.size(); ++f) {
     ASSERT_EQ(repeated.frames[f].objects.size(), written.frames[f].objects.size());
@@ -75,9 +58,10 @@ TEST(RecognitionSequence, GeneratorWritesFramesModelsAndGroundTruth) {
 }
 
 TEST(RecognitionSequence, SiftRecognizerScoresWellOnAGeneratedSequence) {
-  if (!PhotosPresent()) GTEST_SKIP() << "opencv-doc photos missing";
+  if (!testing::PhotosPresent()) GTEST_SKIP() << "opencv-doc photos missing";
   testing::TempDir dir;
-  const AnnotatedSequence sequence = tools::GenerateSequence(SmallSequence(), dir.path());
+  const AnnotatedSequence sequence =
+      tools::GenerateSequence(testing::SmallCorridorSequence(12, 3), dir.path());
   auto database = std::make_shared<SiftObjectDatabase>("D");
   for (const SequenceObject& object : sequence.objects)
     database->AddObject(object.name,

@@ -14,33 +14,13 @@
 #include "perception/evaluation/recognition_evaluation.h"
 #include "perception/vocabulary_tree/vocabulary_recognizer_training.h"
 #include "perception/vocabulary_tree/vocabulary_tree_frame_recognizer.h"
+#include "support/small_sequence.h"
 #include "tools/make_sequence/sequence_generator.h"
 
 namespace robotd {
 namespace {
 
 using namespace perception;
-
-// 24 frames at 320x240 past four photo posters (and one distractor).
-tools::SequenceGeneratorOptions SmallSequence(uint64_t seed) {
-  tools::SequenceGeneratorOptions options;
-  options.frames = 24;
-  options.width_px = 320;
-  options.height_px = 240;
-  options.focal_length_px = 386;
-  options.photo_dir = ROBOTD_OPENCV_DATA_DIR;
-  options.objects = {"graf1.png", "box.png", "starry_night.jpg", "building.jpg"};
-  options.distractors = {"smarties.png"};
-  options.procedural_objects = {};
-  options.poster_spacing_m = 1.4;
-  options.model_longer_side_px = 320;
-  options.blur_share = 0.25;
-  options.illumination_share = 0.25;
-  options.seed = seed;
-  return options;
-}
-
-bool PhotosPresent() { return std::filesystem::exists(std::string(ROBOTD_OPENCV_DATA_DIR) + "/graf1.png"); }
 
 struct Trained {
   TrainedVocabularyRecognizer recognizer;
@@ -83,11 +63,13 @@ VocabularyTreeRecognizerOptions Recognition(WindowSource windows) {
 class VocabularyTreeSequence : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    if (!PhotosPresent()) return;
+    if (!testing::PhotosPresent()) return;
     test_dir_ = new testing::TempDir();
     background_dir_ = new testing::TempDir();
-    sequence_ = new AnnotatedSequence(tools::GenerateSequence(SmallSequence(3), test_dir_->path()));
-    background_ = new AnnotatedSequence(tools::GenerateSequence(SmallSequence(11), background_dir_->path()));
+    sequence_ = new AnnotatedSequence(
+        tools::GenerateSequence(testing::SmallCorridorSequence(24, 3), test_dir_->path()));
+    background_ = new AnnotatedSequence(
+        tools::GenerateSequence(testing::SmallCorridorSequence(24, 11), background_dir_->path()));
     trained_ = new Trained(Train(*sequence_, *background_, false));
   }
   static void TearDownTestSuite() {
@@ -98,7 +80,7 @@ class VocabularyTreeSequence : public ::testing::Test {
     delete test_dir_;
   }
   void SetUp() override {
-    if (!PhotosPresent()) GTEST_SKIP() << "opencv-doc photos missing";
+    if (!testing::PhotosPresent()) GTEST_SKIP() << "opencv-doc photos missing";
   }
 
   static RecognitionEvaluation Evaluate(const TrainedVocabularyRecognizer& trained,
