@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/clock.h"
+#include "drivers/base.h"
 
 namespace robotd::drivers {
 
@@ -19,6 +20,9 @@ struct Frame {
   Seconds timestamp{0};                         // exposure time on the driver set's clock
   uint64_t sequence = 0;                        // increases by one per frame the driver produced
   std::optional<PanTiltPose> ptu_at_exposure;   // when the camera sits on a known pan-tilt unit
+  // Stamped by the daemon's camera feed from the base and heading drivers when the frame arrives.
+  std::optional<Pose2D> odometry_at_exposure;
+  std::optional<double> heading_at_exposure_rad;  // drivers::Heading::YawRad()
 };
 
 }  // namespace robotd::drivers
