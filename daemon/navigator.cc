@@ -1,7 +1,10 @@
 #include "daemon/navigator.h"
 
+#include <vector>
+
 #include "core/logging.h"
 #include "daemon/protocol.h"
+#include "drivers/device_health.h"
 
 namespace robotd {
 
@@ -18,51 +21,49 @@ const char* ToString(GoalState state) {
 
 namespace {
 nlohmann::json ToJson(const GoalRecord& goal) {
-  nlohmann::json json{{"goal_id", goal.id}, {"node", goal.node}, {"state", ToString(goal.state)}};
+  nlohmann::json json{{"goal_id", goal.id}, {"kind", goal.kind}, {"state", ToString(goal.state)}};
+  if (!goal.node.empty()) json["node"] = goal.node;
   if (!goal.error_code.empty()) json["error"] = {{"code", goal.error_code}, {"message", goal.message}};
   return json;
 }
 }  // namespace
 
-Navigator::Navigator(NavigatorOptions options, EventHub& events, DeviceOwnership& ownership)
-    : options_(std::move(options)), events_(events), ownership_(ownership) {}
+Navigator::Navigator(EventHub& events, DeviceOwnership& ownership) : events_(events), ownership_(ownership) {}
 
 Navigator::~Navigator() { Stop(); }
 
 void Navigator::Start() {
   {
     std::lock_guard lock(mutex_);
-    stop_ = false;
+    cancel_requested_ = false;
   }
-  heartbeat_.SetRunning(true);
-  thread_ = std::thread([this] { Loop(); });
+  loop_.Start([this] { Step(); });
 }
 
 void Navigator::Stop() {
   {
     std::lock_guard lock(mutex_);
-    stop_ = true;
     cancel_requested_ = true;
   }
-  wake_.notify_all();
-  if (thread_.joinable()) thread_.join();
-  heartbeat_.SetRunning(false);
+  loop_.Stop();
 }
 
-uint64_t Navigator::Submit(const std::string& node, uint64_t client_id) {
+uint64_t Navigator::Submit(std::string kind, std::string node, uint64_t client_id, GoalTaskFactory factory) {
   std::lock_guard lock(mutex_);
   if (active_ || pending_) {
-    const uint64_t busy_id = active_ ? active_->id : pending_->id;
-    throw protocol::CommandError(protocol::kBusy, "goal " + std::to_string(busy_id) +
-                                                      " is still running; cancel it first");
+    const GoalRecord& busy = active_ ? *active_ : *pending_;
+    throw GoalError(GoalError::Reason::kBusy, "goal " + std::to_string(busy.id) + " (" + busy.kind +
+                                                  ") is still running; cancel it first");
   }
   GoalRecord goal;
   goal.id = next_goal_id_++;
-  goal.node = node;
+  goal.kind = std::move(kind);
+  goal.node = std::move(node);
   goal.client_id = client_id;
   pending_ = goal;
+  pending_factory_ = std::move(factory);
   cancel_requested_ = false;
-  wake_.notify_all();
+  loop_.Wake();
   return goal.id;
 }
 
@@ -71,18 +72,28 @@ void Navigator::Cancel(uint64_t goal_id) {
   const bool known = (active_ && active_->id == goal_id) || (pending_ && pending_->id == goal_id);
   if (!known) {
     if (last_ && last_->id == goal_id) {
-      throw protocol::CommandError(protocol::kNotFound, "goal " + std::to_string(goal_id) + " already ended (" +
-                                                            ToString(last_->state) + ")");
+      throw GoalError(GoalError::Reason::kNotFound,
+                      "goal " + std::to_string(goal_id) + " already ended (" + ToString(last_->state) + ")");
     }
-    throw protocol::CommandError(protocol::kNotFound, "no goal " + std::to_string(goal_id));
+    throw GoalError(GoalError::Reason::kNotFound, "no goal " + std::to_string(goal_id));
   }
   cancel_requested_ = true;
-  wake_.notify_all();
+  loop_.Wake();
+}
+
+bool Navigator::Busy() const {
+  std::lock_guard lock(mutex_);
+  return active_.has_value() || pending_.has_value();
+}
+
+bool Navigator::CancelRequested() const {
+  std::lock_guard lock(mutex_);
+  return cancel_requested_;
 }
 
 nlohmann::json Navigator::Status() const {
   std::lock_guard lock(mutex_);
-  nlohmann::json status{{"state", active_ || pending_ ? "busy" : "idle"}, {"map", options_.map_path.string()}};
+  nlohmann::json status{{"state", active_ || pending_ ? "busy" : "idle"}};
   if (active_) status["goal"] = ToJson(*active_);
   if (pending_) status["goal"] = ToJson(*pending_);
   if (last_) status["last_goal"] = ToJson(*last_);
@@ -92,60 +103,92 @@ nlohmann::json Navigator::Status() const {
 void Navigator::Publish(const GoalRecord& goal, nlohmann::json extra) {
   nlohmann::json data = ToJson(goal);
   data.update(extra);
-  events_.Publish("nav", std::move(data), goal.client_id);
+  events_.Publish(protocol::kNavStream, std::move(data), goal.client_id);
 }
 
 void Navigator::Finish(GoalRecord& goal, GoalState state, std::string code, std::string message) {
   goal.state = state;
   goal.error_code = std::move(code);
   goal.message = std::move(message);
-  Publish(goal);
-  Logger("navigator")->info("goal {} ({}) {}{}", goal.id, goal.node, ToString(state),
-                            goal.message.empty() ? "" : ": " + goal.message);
+  nlohmann::json extra = nlohmann::json::object();
+  if (state == GoalState::kSucceeded) extra["result"] = goal.result;
+  if (state == GoalState::kCancelled && !goal.message.empty()) extra["message"] = goal.message;
+  Publish(goal, std::move(extra));
+  Logger("navigator")->info("goal {} ({}{}) {}{}", goal.id, goal.kind, goal.node.empty() ? "" : " " + goal.node,
+                            ToString(state), goal.message.empty() ? "" : ": " + goal.message);
 }
 
-void Navigator::Loop() {
-  std::unique_lock lock(mutex_);
-  while (!stop_) {
-    heartbeat_.Beat();
-    wake_.wait_for(lock, std::chrono::milliseconds(250), [this] { return stop_ || pending_.has_value(); });
-    if (stop_) break;
-    if (!pending_) continue;
-    active_ = std::move(pending_);
-    pending_.reset();
-    GoalRecord goal = *active_;
-    lock.unlock();
-    Run(goal);
-    lock.lock();
-    last_ = goal;
-    active_.reset();
-  }
-}
-
-void Navigator::Run(GoalRecord& goal) {
-  Publish(goal);  // accepted
-  // The goal owns the motors: manual commands are refused until it ends.
-  const std::string owner = "navigator (goal " + std::to_string(goal.id) + ")";
-  DeviceClaim ptu(ownership_, "ptu", owner);
-  DeviceClaim base(ownership_, "base", owner);
-  goal.state = GoalState::kActive;
+void Navigator::Step() {
+  GoalRecord goal;
+  GoalTaskFactory factory;
   {
     std::lock_guard lock(mutex_);
-    active_->state = goal.state;
-    if (cancel_requested_) {
-      Finish(goal, GoalState::kCancelled, "", "cancelled before start");
-      return;
+    if (pending_) {
+      active_ = std::move(pending_);
+      pending_.reset();
+      goal = *active_;
+      factory = std::move(pending_factory_);
+      pending_factory_ = nullptr;
     }
   }
-  Publish(goal, {{"phase", "loading_map"}});
-  std::error_code ec;
-  if (!std::filesystem::exists(options_.map_path, ec)) {
-    Finish(goal, GoalState::kFailed, "no_map",
-           "no topological map at " + options_.map_path.string() + "; the robot cannot localize or plan");
+  if (goal.id == 0) {
+    // Submit() wakes the loop; the timeout only bounds how stale the heartbeat gets.
+    loop_.WaitFor(std::chrono::milliseconds(250));
     return;
   }
-  Finish(goal, GoalState::kFailed, "no_map",
-         "map file " + options_.map_path.string() + " exists but this build has no navigation layer to load it");
+  Run(goal, factory);
+  std::lock_guard lock(mutex_);
+  last_ = goal;
+  active_.reset();
+}
+
+void Navigator::Run(GoalRecord& goal, const GoalTaskFactory& factory) {
+  Publish(goal);  // accepted
+  auto set_state = [this, &goal](GoalState state) {
+    goal.state = state;
+    std::lock_guard lock(mutex_);
+    if (active_) active_->state = state;
+  };
+  std::unique_ptr<GoalTask> task;
+  try {
+    task = factory();
+  } catch (const GoalFailure& failure) {
+    Finish(goal, GoalState::kFailed, failure.code(), failure.what());
+    return;
+  } catch (const std::exception& error) {
+    Finish(goal, GoalState::kFailed, "internal", error.what());
+    return;
+  }
+  // The goal owns the devices its task moves: manual commands are refused until it ends.
+  const std::string owner = "navigator (goal " + std::to_string(goal.id) + ", " + goal.kind + ")";
+  std::vector<std::unique_ptr<DeviceClaim>> claims;
+  for (const std::string& device : task->Devices()) {
+    claims.push_back(std::make_unique<DeviceClaim>(ownership_, device, owner));
+  }
+  set_state(GoalState::kActive);
+  const GoalFeedback feedback = [this, &goal](nlohmann::json data) { Publish(goal, std::move(data)); };
+  try {
+    while (true) {
+      loop_.Beat();
+      if (CancelRequested()) {
+        task->Abort();
+        Finish(goal, GoalState::kCancelled, "", loop_.stop_requested() ? "the daemon is shutting down" : "");
+        return;
+      }
+      if (!task->Step(feedback)) break;
+    }
+    goal.result = task->Result();
+    Finish(goal, GoalState::kSucceeded, "", "");
+  } catch (const GoalFailure& failure) {
+    task->Abort();
+    Finish(goal, GoalState::kFailed, failure.code(), failure.what());
+  } catch (const drivers::DriverError& error) {
+    task->Abort();
+    Finish(goal, GoalState::kFailed, "device_error", error.what());
+  } catch (const std::exception& error) {
+    task->Abort();
+    Finish(goal, GoalState::kFailed, "internal", error.what());
+  }
 }
 
 }  // namespace robotd
