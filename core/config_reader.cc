@@ -129,6 +129,15 @@ void ConfigSection::Fail(std::string_view key, const std::string& problem) const
   throw ConfigError(doc_->Where(node != nullptr ? node : table_) + ": " + KeyPath(key) + ": " + problem);
 }
 
+void ConfigSection::FailSection(const std::string& problem) const {
+  throw ConfigError(doc_->Where(table_) + ": " + (path_.empty() ? std::string("(top level)") : path_) + ": " +
+                    problem);
+}
+
+Seconds ConfigSection::Duration(std::string_view key, Seconds fallback, double min_s, double max_s) {
+  return Seconds(Number(key, fallback.count(), min_s, max_s));
+}
+
 double ConfigSection::Number(std::string_view key, double fallback, double min, double max) {
   const toml::node* node = Find(key);
   if (node == nullptr) return fallback;

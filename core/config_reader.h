@@ -2,6 +2,8 @@
 // Typed, validated access to a TOML configuration. Every read names its key, so every error can
 // name the file, the line and the key: "robotd.toml:12:1: camera.rate_hz: must be in [1, 240],
 // got 500". Keys that nothing read are reported as unknown (typos must not pass silently).
+#include <toml++/toml.h>
+
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -12,7 +14,7 @@
 #include <string_view>
 #include <vector>
 
-#include <toml++/toml.h>
+#include "core/clock.h"
 
 namespace robotd {
 
@@ -30,6 +32,8 @@ class ConfigSection {
 
   bool Has(std::string_view key) const;
   double Number(std::string_view key, double fallback, double min, double max);
+  // A number of seconds (keys end in _s), range-checked like Number.
+  Seconds Duration(std::string_view key, Seconds fallback, double min_s, double max_s);
   int64_t Integer(std::string_view key, int64_t fallback, int64_t min, int64_t max);
   bool Bool(std::string_view key, bool fallback);
   std::string String(std::string_view key, std::string fallback);
@@ -46,6 +50,8 @@ class ConfigSection {
   const std::string& SourceName() const;
   // Throws a ConfigError located at `key` (or at the section when the key is absent).
   [[noreturn]] void Fail(std::string_view key, const std::string& problem) const;
+  // Throws a ConfigError located at the section itself ("file:line:col: camera: problem").
+  [[noreturn]] void FailSection(const std::string& problem) const;
 
  private:
   const toml::node* Find(std::string_view key);
@@ -53,6 +59,18 @@ class ConfigSection {
   const toml::table* table_;  // nullptr for an absent section
   std::string path_;
 };
+
+// Runs the options' own Check() (core/options_check.h) after a reader filled them in: a
+// combination that no single key's range catches becomes a ConfigError at the section.
+template <typename Options>
+Options CheckedOptions(const ConfigSection& section, Options options) {
+  try {
+    options.Check();
+  } catch (const std::invalid_argument& error) {
+    section.FailSection(error.what());
+  }
+  return options;
+}
 
 class ConfigDocument {
  public:

@@ -96,16 +96,36 @@ std::shared_ptr<spdlog::logger> Logger(std::string_view subsystem) {
   return logger;
 }
 
+namespace logging {
+
+// The level names, the one list of them.
+constexpr std::pair<std::string_view, spdlog::level::level_enum> kLevels[] = {
+    {"trace", spdlog::level::trace}, {"debug", spdlog::level::debug}, {"info", spdlog::level::info},
+    {"warn", spdlog::level::warn},   {"error", spdlog::level::err},   {"critical", spdlog::level::critical},
+    {"off", spdlog::level::off}};
+
+}  // namespace logging
+
 std::optional<spdlog::level::level_enum> ParseLogLevel(std::string_view name) {
-  static constexpr std::pair<std::string_view, spdlog::level::level_enum> kLevels[] = {
-      {"trace", spdlog::level::trace}, {"debug", spdlog::level::debug},
-      {"info", spdlog::level::info},   {"warn", spdlog::level::warn},
-      {"error", spdlog::level::err},   {"critical", spdlog::level::critical},
-      {"off", spdlog::level::off}};
-  for (const auto& [text, level] : kLevels) {
+  for (const auto& [text, level] : logging::kLevels) {
     if (text == name) return level;
   }
   return std::nullopt;
+}
+
+const std::vector<std::string>& LogLevelNames() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> list;
+    for (const auto& [text, level] : logging::kLevels) list.emplace_back(text);
+    return list;
+  }();
+  return names;
+}
+
+std::string LogLevelList(std::string_view separator) {
+  std::string list;
+  for (const std::string& name : LogLevelNames()) list += (list.empty() ? "" : std::string(separator)) + name;
+  return list;
 }
 
 }  // namespace robotd

@@ -16,15 +16,18 @@ using protocol::Json;
 
 namespace {
 
-const std::vector<std::string> kStreams = {"stats", "nav", "detections"};
+// The navigator's refusals in the protocol's words.
+protocol::CommandError ToCommandError(const GoalError& error) {
+  return protocol::CommandError(
+      error.reason() == GoalError::Reason::kBusy ? protocol::kBusy : protocol::kNotFound, error.what());
+}
 
 Json HealthJson(const drivers::DeviceHealth& health) {
   return {{"connected", health.connected}, {"last_error", health.last_error}, {"errors", health.errors},
           {"reconnects", health.reconnects}};
 }
 
-template <typename Device>
-Json DeviceJson(const std::unique_ptr<Device>& device) {
+Json DeviceJson(const drivers::Device* device) {
   if (!device) return {{"driver", "none"}};
   Json json = HealthJson(device->Health());
   json["driver"] = device->Kind();
@@ -66,57 +69,62 @@ void Daemon::Start() {
   scheduler_->Start();
   navigator_->Start();
   server_->Start();
-  Logger("daemon")->info("robotd {} started (config {}, data {})", kVersion, config_.config_path.string(),
+  Logger("daemon")->info("robotd {} started (config {}, data {})", Version(), config_.config_path.string(),
                          config_.data_dir.string());
 }
 
 void Daemon::Stop() {
   if (!running_) return;
   running_ = false;
-  // Motion first: a robot must not keep driving while the rest winds down.
-  if (drivers_.base) {
-    try {
-      drivers_.base->Stop();
-    } catch (const std::exception& error) {
-      Logger("daemon")->error("stopping the base failed: {}", error.what());
-    }
-  }
+  // The shutdown order, stated here only: first what commands motion (the navigator's goal, its
+  // cancellation takes effect within 0.3 s), then the frame work (recognition), then the base is
+  // stopped (a robot must not keep driving while the rest winds down), then the socket (whose
+  // clients could command the base until now: it is stopped again if they did), then the devices.
   navigator_->Stop();
   scheduler_->Stop();
+  StopBase();
   server_->Stop();
+  StopBase();
   CloseDrivers();
   Logger("daemon")->info("stopped");
 }
 
-void Daemon::OpenDrivers() {
-  auto open = [](auto& device, const char* what) {
-    if (!device) return;
-    try {
-      device->Open();
-    } catch (const std::exception& error) {
-      // Not fatal: status reports it and the owning loop retries.
-      Logger("daemon")->error("{} ({}) failed to open: {}", what, device->Kind(), error.what());
+void Daemon::StopBase() {
+  if (!drivers_.base) return;
+  try {
+    drivers_.base->Stop();
+  } catch (const std::exception& error) {
+    Logger("daemon")->error("stopping the base failed: {}", error.what());
+  }
+}
+
+void Daemon::EachDevice(std::initializer_list<const char*> order, const char* failed,
+                        const std::function<void(drivers::Device&)>& action) {
+  const std::pair<const char*, drivers::Device*> devices[] = {{"camera", drivers_.camera.get()},
+                                                              {"pan-tilt", drivers_.pan_tilt.get()},
+                                                              {"base", drivers_.base.get()},
+                                                              {"heading", drivers_.heading.get()}};
+  for (const char* name : order) {
+    for (const auto& [what, device] : devices) {
+      if (std::string_view(what) != name || device == nullptr) continue;
+      try {
+        action(*device);
+      } catch (const std::exception& error) {
+        // Not fatal: status reports it, and a driver that can reconnect keeps trying.
+        Logger("daemon")->error("{} ({}) failed to {}: {}", what, device->Kind(), failed, error.what());
+      }
     }
-  };
-  open(drivers_.camera, "camera");
-  open(drivers_.pan_tilt, "pan-tilt");
-  open(drivers_.base, "base");
-  open(drivers_.heading, "heading");
+  }
+}
+
+void Daemon::OpenDrivers() {
+  EachDevice({"camera", "pan-tilt", "base", "heading"}, "open",
+             [](drivers::Device& device) { device.Open(); });
 }
 
 void Daemon::CloseDrivers() {
-  auto close = [](auto& device, const char* what) {
-    if (!device) return;
-    try {
-      device->Close();
-    } catch (const std::exception& error) {
-      Logger("daemon")->warn("closing {} failed: {}", what, error.what());
-    }
-  };
-  close(drivers_.base, "base");
-  close(drivers_.pan_tilt, "pan-tilt");
-  close(drivers_.heading, "heading");
-  close(drivers_.camera, "camera");
+  EachDevice({"base", "pan-tilt", "heading", "camera"}, "close",
+             [](drivers::Device& device) { device.Close(); });
 }
 
 bool Daemon::Healthy(double max_age_s) const {
@@ -140,28 +148,28 @@ void Daemon::Tick() {
   device_commands_->Tick();
   if (now - last_stats_ >= std::chrono::duration<double>(config_.stats_period_s)) {
     last_stats_ = now;
-    events_.Publish("stats", StatsJson());
+    events_.Publish(protocol::kStatsStream, StatsJson());
   }
 }
 
 void Daemon::Reload() {
   auto log = Logger("daemon");
   try {
-    LoadedConfig fresh = LoadConfig(config_.config_path, overrides_);
+    DaemonConfig fresh = CheckConfig(config_.config_path, overrides_);
     std::vector<std::string> restart_keys;
-    for (const std::string& key : ChangedKeys(config_.flattened, fresh.config.flattened)) {
+    for (const std::string& key : ChangedKeys(config_.flattened, fresh.flattened)) {
       if (key != "daemon.log_level") restart_keys.push_back(key);
     }
-    if (fresh.config.log_level != [this] {
+    if (fresh.log_level != [this] {
           std::lock_guard lock(log_level_mutex_);
           return config_.log_level;
         }()) {
-      SetLogLevel(*ParseLogLevel(fresh.config.log_level));
-      log->info("log level is now {}", fresh.config.log_level);
+      SetLogLevel(*ParseLogLevel(fresh.log_level));
+      log->info("log level is now {}", fresh.log_level);
       std::lock_guard lock(log_level_mutex_);
-      config_.log_level = fresh.config.log_level;
+      config_.log_level = fresh.log_level;
     }
-    config_.flattened["daemon.log_level"] = fresh.config.flattened["daemon.log_level"];
+    config_.flattened["daemon.log_level"] = fresh.flattened["daemon.log_level"];
     if (!restart_keys.empty()) {
       std::string list;
       for (const auto& key : restart_keys) list += (list.empty() ? "" : ", ") + key;
@@ -175,13 +183,15 @@ void Daemon::Reload() {
 }
 
 Json Daemon::DriversJson() const {
-  Json camera = DeviceJson(drivers_.camera);
+  Json camera = DeviceJson(drivers_.camera.get());
   const drivers::CameraInfo info = drivers_.camera->Info();
   camera["width_px"] = info.width_px;
   camera["height_px"] = info.height_px;
   camera["rate_hz"] = info.rate_hz;
-  return {{"camera", camera}, {"ptu", DeviceJson(drivers_.pan_tilt)}, {"base", DeviceJson(drivers_.base)},
-          {"heading", DeviceJson(drivers_.heading)}};
+  return {{"camera", camera},
+          {"ptu", DeviceJson(drivers_.pan_tilt.get())},
+          {"base", DeviceJson(drivers_.base.get())},
+          {"heading", DeviceJson(drivers_.heading.get())}};
 }
 
 Json Daemon::StatsJson() const {
@@ -192,13 +202,14 @@ Json Daemon::StatsJson() const {
 
 Json Daemon::Status() const {
   const double uptime = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
-  return {{"version", kVersion},
+  return {{"version", Version()},
           {"uptime_s", uptime},
           {"pid", static_cast<int64_t>(::getpid())},
           {"config", config_.config_path.string()},
           {"socket", config_.server.socket_path.string()},
           {"data_dir", config_.data_dir.string()},
-          {"log_level", [this] {
+          {"log_level",
+           [this] {
              std::lock_guard lock(log_level_mutex_);
              return config_.log_level;
            }()},
@@ -218,14 +229,18 @@ void Daemon::RegisterCommands() {
                      [this](const CommandContext&, const Json&) { return commands_.Describe(); });
   commands_.Register("status", "version, uptime, configuration, drivers, thread health and stats", {},
                      [this](const CommandContext&, const Json&) { return Status(); });
+  std::string stream_list;
+  for (const std::string& stream : protocol::StreamNames())
+    stream_list += (stream_list.empty() ? "" : ", ") + stream;
   const std::vector<ArgSpec> stream_args = {
-      {"streams", ArgType::kStringList, true, "event streams: stats, nav, detections"}};
-  auto check_streams = [](const Json& args) {
+      {"streams", ArgType::kStringList, true, "event streams: " + stream_list}};
+  auto check_streams = [stream_list](const Json& args) {
     std::vector<std::string> streams = args["streams"].get<std::vector<std::string>>();
+    const std::vector<std::string>& known = protocol::StreamNames();
     for (const auto& stream : streams) {
-      if (std::find(kStreams.begin(), kStreams.end(), stream) == kStreams.end()) {
+      if (std::find(known.begin(), known.end(), stream) == known.end()) {
         throw protocol::CommandError(protocol::kInvalidArgs,
-                                     "unknown stream \"" + stream + "\" (streams: stats, nav, detections)");
+                                     "unknown stream \"" + stream + "\" (streams: " + stream_list + ")");
       }
     }
     return streams;
@@ -247,14 +262,22 @@ void Daemon::RegisterCommands() {
                      [this](const CommandContext& context, const Json& args) {
                        const std::string node = args["node"].get<std::string>();
                        if (node.empty()) throw protocol::CommandError(protocol::kInvalidArgs, "goto: \"node\" is empty");
-                       const uint64_t goal = navigator_->Submit(node, context.client_id);
-                       return Json{{"goal_id", goal}, {"node", node}, {"state", "accepted"}};
+                       try {
+                         const uint64_t goal = navigator_->Submit(node, context.client_id);
+                         return Json{{"goal_id", goal}, {"node", node}, {"state", "accepted"}};
+                       } catch (const GoalError& error) {
+                         throw ToCommandError(error);
+                       }
                      });
   commands_.Register("cancel", "cancel a running goal", {{"goal_id", ArgType::kInteger, true, "id from goto"}},
                      [this](const CommandContext&, const Json& args) {
                        const int64_t goal = args["goal_id"].get<int64_t>();
                        if (goal <= 0) throw protocol::CommandError(protocol::kNotFound, "no goal " + std::to_string(goal));
-                       navigator_->Cancel(static_cast<uint64_t>(goal));
+                       try {
+                         navigator_->Cancel(static_cast<uint64_t>(goal));
+                       } catch (const GoalError& error) {
+                         throw ToCommandError(error);
+                       }
                        return Json{{"goal_id", goal}, {"cancel_requested", true}};
                      });
   commands_.Register("shutdown", "stop the daemon (if daemon.allow_shutdown)", {},

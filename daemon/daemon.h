@@ -3,9 +3,12 @@
 // shared state, and wires the commands of the protocol to them.
 #include <atomic>
 #include <chrono>
+#include <functional>
+#include <initializer_list>
 #include <memory>
 #include <mutex>
 
+#include "core/version.h"
 #include "daemon/command_registry.h"
 #include "daemon/daemon_config.h"
 #include "daemon/device_commands.h"
@@ -17,8 +20,6 @@
 
 namespace robotd {
 
-inline constexpr const char* kVersion = "0.1.0";
-
 class Daemon {
  public:
   Daemon(LoadedConfig loaded, ConfigOverrides overrides);
@@ -29,7 +30,8 @@ class Daemon {
   // Binds the socket (throws ServerError), opens the drivers (a failing device is reported and
   // retried, not fatal) and starts the threads.
   void Start();
-  // Stops threads and devices in order: the base is stopped first. Idempotent.
+  // Stops threads and devices in the order Daemon::Stop states (motion ends before anything
+  // else winds down). Idempotent.
   void Stop();
   // Thread-safe; Run loops (main.cc) poll stop_requested().
   void RequestStop() { stop_requested_.store(true); }
@@ -46,7 +48,12 @@ class Daemon {
 
  private:
   void RegisterCommands();
+  // Runs `action` on each configured device, in `order` ("camera", "pan-tilt", "base",
+  // "heading"); a failure is logged (as "failed to <failed>") and the others go on.
+  void EachDevice(std::initializer_list<const char*> order, const char* failed,
+                  const std::function<void(drivers::Device&)>& action);
   void OpenDrivers();
+  void StopBase();
   void CloseDrivers();
   nlohmann::json StatsJson() const;
   nlohmann::json DriversJson() const;

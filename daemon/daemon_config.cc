@@ -4,17 +4,16 @@
 #include "daemon/runtime_paths.h"
 
 namespace robotd {
-namespace {
 
-const std::vector<std::string> kLogLevels = {"trace", "debug", "info", "warn", "error", "critical", "off"};
+namespace daemon_config {
 
-}  // namespace
-
-LoadedConfig LoadConfig(const std::filesystem::path& path, const ConfigOverrides& overrides) {
+// Reads and checks the whole file; constructs the drivers into `drivers` when given, else only
+// checks their sections.
+DaemonConfig Read(const std::filesystem::path& path, const ConfigOverrides& overrides,
+                  drivers::DriverSet* drivers) {
   ConfigDocument doc = ConfigDocument::Load(path);
   ConfigSection root = doc.Root();
-  LoadedConfig loaded;
-  DaemonConfig& config = loaded.config;
+  DaemonConfig config;
   config.config_path = std::filesystem::absolute(path);
 
   ConfigSection daemon = root.Section("daemon");
@@ -22,16 +21,22 @@ LoadedConfig LoadConfig(const std::filesystem::path& path, const ConfigOverrides
   config.server.socket_path = socket.empty() ? DefaultSocketPath() : std::filesystem::path(socket);
   const std::string data_dir = daemon.String("data_dir", "");
   config.data_dir = data_dir.empty() ? DefaultDataDir() : std::filesystem::path(data_dir);
-  config.log_level = daemon.Choice("log_level", "info", kLogLevels);
+  config.log_level = daemon.Choice("log_level", "info", LogLevelNames());
   config.allow_shutdown = daemon.Bool("allow_shutdown", true);
   config.server.max_clients = static_cast<size_t>(daemon.Integer("max_clients", 64, 1, 4096));
   config.server.max_line_bytes = static_cast<size_t>(daemon.Integer("max_line_bytes", 64 * 1024, 256, 16 << 20));
+  config.server = CheckedOptions(daemon, config.server);
 
   ConfigSection scheduler = root.Section("scheduler");
   config.scheduler.frame_budget_ms = scheduler.Number("frame_budget_ms", 0, 0, 10000);
   config.stats_period_s = scheduler.Number("stats_period_s", 1.0, 0.05, 3600);
+  config.scheduler = CheckedOptions(scheduler, config.scheduler);
 
-  loaded.drivers = drivers::MakeDrivers(root);
+  if (drivers != nullptr) {
+    *drivers = drivers::MakeDrivers(root);
+  } else {
+    drivers::CheckDriverConfig(root);
+  }
   doc.RejectUnknownKeys();
   config.flattened = doc.Flatten();
 
@@ -39,12 +44,24 @@ LoadedConfig LoadConfig(const std::filesystem::path& path, const ConfigOverrides
   if (overrides.data_dir) config.data_dir = *overrides.data_dir;
   if (overrides.log_level) {
     if (!ParseLogLevel(*overrides.log_level)) {
-      throw ConfigError("--log-level: must be one of trace, debug, info, warn, error, critical, off, got \"" +
-                        *overrides.log_level + "\"");
+      throw ConfigError("--log-level: must be one of " + LogLevelList() + ", got \"" + *overrides.log_level +
+                        "\"");
     }
     config.log_level = *overrides.log_level;
   }
+  return config;
+}
+
+}  // namespace daemon_config
+
+LoadedConfig LoadConfig(const std::filesystem::path& path, const ConfigOverrides& overrides) {
+  LoadedConfig loaded;
+  loaded.config = daemon_config::Read(path, overrides, &loaded.drivers);
   return loaded;
+}
+
+DaemonConfig CheckConfig(const std::filesystem::path& path, const ConfigOverrides& overrides) {
+  return daemon_config::Read(path, overrides, nullptr);
 }
 
 std::vector<std::string> ChangedKeys(const std::map<std::string, std::string>& before,

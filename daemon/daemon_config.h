@@ -38,6 +38,9 @@ struct LoadedConfig {
 
 // Throws ConfigError naming the file, line and key.
 LoadedConfig LoadConfig(const std::filesystem::path& path, const ConfigOverrides& overrides);
+// The same reading and checking without constructing the drivers (SIGHUP compares the result
+// with the running configuration; a world file is not loaded again).
+DaemonConfig CheckConfig(const std::filesystem::path& path, const ConfigOverrides& overrides);
 
 // Keys whose values differ between two loads (added, removed or changed).
 std::vector<std::string> ChangedKeys(const std::map<std::string, std::string>& before,

@@ -4,14 +4,15 @@
 #include <numbers>
 
 #include "core/logging.h"
+#include "core/units.h"
 
 namespace robotd {
 namespace {
 
 using protocol::Json;
 
-double Deg(double rad) { return rad * 180.0 / std::numbers::pi; }
-double Rad(double deg) { return deg * std::numbers::pi / 180.0; }
+double Deg(double rad) { return rad / kDegree; }
+double Rad(double deg) { return deg * kDegree; }
 
 // Runs a driver call and turns its failure into a device_error reply.
 template <typename F>
@@ -30,6 +31,14 @@ std::string Range(double min_rad, double max_rad) {
 }
 
 }  // namespace
+
+Json DeviceCommands::DeviceStatus(const drivers::Device& device, const std::string& name) const {
+  const drivers::DeviceHealth health = device.Health();
+  return {{"driver", device.Kind()},
+          {"connected", health.connected},
+          {"last_error", health.last_error},
+          {"owner", ownership_.Owner(name).value_or("")}};
+}
 
 drivers::PanTilt& DeviceCommands::Ptu() const {
   if (!drivers_.pan_tilt) throw protocol::CommandError(protocol::kNotFound, "no pan-tilt unit configured ([ptu] driver = \"none\")");
@@ -50,10 +59,8 @@ void DeviceCommands::RequireFree(const std::string& device) const {
 
 Json DeviceCommands::PtuStatus() {
   drivers::PanTilt& ptu = Ptu();
-  const drivers::DeviceHealth health = ptu.Health();
-  Json status{{"driver", ptu.Kind()}, {"connected", health.connected}, {"last_error", health.last_error},
-              {"owner", ownership_.Owner("ptu").value_or("")}};
-  if (health.connected) {
+  Json status = DeviceStatus(ptu, "ptu");
+  if (status["connected"].get<bool>()) {
     const drivers::PanTiltLimits limits = ptu.Limits();
     const drivers::PanTiltPose pose = OnDevice([&] { return ptu.Position(); });
     status["pan_deg"] = Deg(pose.pan_rad);
@@ -91,12 +98,24 @@ Json DeviceCommands::PtuMove(const Json& args) {
   return {{"target", {{"pan_deg", Deg(target.pan_rad)}, {"tilt_deg", Deg(target.tilt_rad)}}}, {"moving", true}};
 }
 
+Json DeviceCommands::PtuAwait(const Json& args) {
+  drivers::PanTilt& ptu = Ptu();
+  // Commands run on the server thread: a client polls rather than blocking everyone else.
+  const double timeout_s = args.value("timeout_s", 0.0);
+  if (!(timeout_s >= 0 && timeout_s <= 0.2)) {
+    throw protocol::CommandError(protocol::kInvalidArgs, "timeout_s must be in [0, 0.2]");
+  }
+  // The driver's own completion: the unit reports its target reached (PTU-46) or the simulated
+  // axes have stopped and settled.
+  const bool completed = OnDevice([&] { return ptu.AwaitCompletion(Seconds(timeout_s)); });
+  const drivers::PanTiltPose pose = OnDevice([&] { return ptu.Position(); });
+  return {{"completed", completed}, {"pan_deg", Deg(pose.pan_rad)}, {"tilt_deg", Deg(pose.tilt_rad)}};
+}
+
 Json DeviceCommands::BaseStatus() {
   drivers::Base& base = BaseDevice();
-  const drivers::DeviceHealth health = base.Health();
-  Json status{{"driver", base.Kind()}, {"connected", health.connected}, {"last_error", health.last_error},
-              {"owner", ownership_.Owner("base").value_or("")}};
-  if (health.connected) {
+  Json status = DeviceStatus(base, "base");
+  if (status["connected"].get<bool>()) {
     const drivers::BaseState state = OnDevice([&] { return base.State(); });
     status["odometry"] = {{"x_m", state.odometry.x_m}, {"y_m", state.odometry.y_m},
                           {"theta_deg", Deg(state.odometry.theta_rad)}};
@@ -151,6 +170,10 @@ void DeviceCommands::Register(CommandRegistry& registry) {
                     {{"pan_deg", ArgType::kNumber, false, "pan target in degrees (left positive)"},
                      {"tilt_deg", ArgType::kNumber, false, "tilt target in degrees (up positive)"}},
                     [this](const CommandContext&, const Json& args) { return PtuMove(args); });
+  registry.Register(
+      "ptu.await", "whether the last pan-tilt move has completed and settled (waits at most timeout_s)",
+      {{"timeout_s", ArgType::kNumber, false, "seconds to wait for completion, 0 to 0.2 (default 0)"}},
+      [this](const CommandContext&, const Json& args) { return PtuAwait(args); });
   registry.Register("ptu.halt", "stop the pan-tilt unit where it is", {}, [this](const CommandContext&, const Json&) {
     drivers::PanTilt& ptu = Ptu();
     RequireFree("ptu");

@@ -20,8 +20,11 @@ class DeviceCommands {
   void Tick();
 
  private:
+  // driver, connected, last_error and owner: what every device's status starts with.
+  protocol::Json DeviceStatus(const drivers::Device& device, const std::string& name) const;
   protocol::Json PtuStatus();
   protocol::Json PtuMove(const protocol::Json& args);
+  protocol::Json PtuAwait(const protocol::Json& args);
   protocol::Json BaseStatus();
   protocol::Json BaseDrive(const protocol::Json& args);
   void RequireFree(const std::string& device) const;

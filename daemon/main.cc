@@ -26,12 +26,11 @@ int main(int argc, char** argv) {
   app.add_option("-c,--config", config_path, "configuration file (TOML)")->capture_default_str();
   app.add_option("--socket", socket, "Unix socket path (overrides daemon.socket)");
   app.add_option("--data-dir", data_dir, "data directory (overrides daemon.data_dir)");
-  app.add_option("--log-level", log_level,
-                 "trace|debug|info|warn|error|critical|off (overrides daemon.log_level)");
+  app.add_option("--log-level", log_level, robotd::LogLevelList("|") + " (overrides daemon.log_level)");
   app.add_option("--log-target", log_target, "auto|stderr|journal")
       ->check(CLI::IsMember({"auto", "stderr", "journal"}));
   app.add_flag("--check-config", check_only, "validate the configuration and exit");
-  app.set_version_flag("--version", robotd::kVersion);
+  app.set_version_flag("--version", robotd::Version());
   CLI11_PARSE(app, argc, argv);
 
   // Image pyramids (tens of MB per 640x480 frame) would otherwise be mmapped and returned to the

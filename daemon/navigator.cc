@@ -1,7 +1,7 @@
 #include "daemon/navigator.h"
 
 #include "core/logging.h"
-#include "daemon/protocol.h"
+#include "core/options_check.h"
 
 namespace robotd {
 
@@ -24,37 +24,35 @@ nlohmann::json ToJson(const GoalRecord& goal) {
 }
 }  // namespace
 
+void NavigatorOptions::Check() const {
+  OptionsCheck("NavigatorOptions").NotEmpty("map_path", map_path.native());
+}
+
 Navigator::Navigator(NavigatorOptions options, EventHub& events, DeviceOwnership& ownership)
-    : options_(std::move(options)), events_(events), ownership_(ownership) {}
+    : options_(std::move(options)), events_(events), ownership_(ownership) {
+  options_.Check();
+}
 
 Navigator::~Navigator() { Stop(); }
 
 void Navigator::Start() {
-  {
-    std::lock_guard lock(mutex_);
-    stop_ = false;
-  }
-  heartbeat_.SetRunning(true);
-  thread_ = std::thread([this] { Loop(); });
+  loop_.Start([this] { Step(); });
 }
 
 void Navigator::Stop() {
   {
     std::lock_guard lock(mutex_);
-    stop_ = true;
     cancel_requested_ = true;
   }
-  wake_.notify_all();
-  if (thread_.joinable()) thread_.join();
-  heartbeat_.SetRunning(false);
+  loop_.Stop();
 }
 
 uint64_t Navigator::Submit(const std::string& node, uint64_t client_id) {
   std::lock_guard lock(mutex_);
   if (active_ || pending_) {
     const uint64_t busy_id = active_ ? active_->id : pending_->id;
-    throw protocol::CommandError(protocol::kBusy, "goal " + std::to_string(busy_id) +
-                                                      " is still running; cancel it first");
+    throw GoalError(GoalError::Reason::kBusy,
+                    "goal " + std::to_string(busy_id) + " is still running; cancel it first");
   }
   GoalRecord goal;
   goal.id = next_goal_id_++;
@@ -62,7 +60,7 @@ uint64_t Navigator::Submit(const std::string& node, uint64_t client_id) {
   goal.client_id = client_id;
   pending_ = goal;
   cancel_requested_ = false;
-  wake_.notify_all();
+  loop_.Wake();
   return goal.id;
 }
 
@@ -71,13 +69,13 @@ void Navigator::Cancel(uint64_t goal_id) {
   const bool known = (active_ && active_->id == goal_id) || (pending_ && pending_->id == goal_id);
   if (!known) {
     if (last_ && last_->id == goal_id) {
-      throw protocol::CommandError(protocol::kNotFound, "goal " + std::to_string(goal_id) + " already ended (" +
-                                                            ToString(last_->state) + ")");
+      throw GoalError(GoalError::Reason::kNotFound,
+                      "goal " + std::to_string(goal_id) + " already ended (" + ToString(last_->state) + ")");
     }
-    throw protocol::CommandError(protocol::kNotFound, "no goal " + std::to_string(goal_id));
+    throw GoalError(GoalError::Reason::kNotFound, "no goal " + std::to_string(goal_id));
   }
   cancel_requested_ = true;
-  wake_.notify_all();
+  loop_.Wake();
 }
 
 nlohmann::json Navigator::Status() const {
@@ -92,7 +90,7 @@ nlohmann::json Navigator::Status() const {
 void Navigator::Publish(const GoalRecord& goal, nlohmann::json extra) {
   nlohmann::json data = ToJson(goal);
   data.update(extra);
-  events_.Publish("nav", std::move(data), goal.client_id);
+  events_.Publish(protocol::kNavStream, std::move(data), goal.client_id);
 }
 
 void Navigator::Finish(GoalRecord& goal, GoalState state, std::string code, std::string message) {
@@ -104,22 +102,25 @@ void Navigator::Finish(GoalRecord& goal, GoalState state, std::string code, std:
                             goal.message.empty() ? "" : ": " + goal.message);
 }
 
-void Navigator::Loop() {
-  std::unique_lock lock(mutex_);
-  while (!stop_) {
-    heartbeat_.Beat();
-    wake_.wait_for(lock, std::chrono::milliseconds(250), [this] { return stop_ || pending_.has_value(); });
-    if (stop_) break;
-    if (!pending_) continue;
-    active_ = std::move(pending_);
-    pending_.reset();
-    GoalRecord goal = *active_;
-    lock.unlock();
-    Run(goal);
-    lock.lock();
-    last_ = goal;
-    active_.reset();
+void Navigator::Step() {
+  GoalRecord goal;
+  {
+    std::lock_guard lock(mutex_);
+    if (pending_) {
+      active_ = std::move(pending_);
+      pending_.reset();
+      goal = *active_;
+    }
   }
+  if (goal.id == 0) {
+    // Submit() wakes the loop; the timeout only bounds how stale the heartbeat gets.
+    loop_.WaitFor(std::chrono::milliseconds(250));
+    return;
+  }
+  Run(goal);
+  std::lock_guard lock(mutex_);
+  last_ = goal;
+  active_.reset();
 }
 
 void Navigator::Run(GoalRecord& goal) {

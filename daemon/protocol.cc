@@ -2,6 +2,11 @@
 
 namespace robotd::protocol {
 
+const std::vector<std::string>& StreamNames() {
+  static const std::vector<std::string> names = {kStatsStream, kNavStream, kDetectionsStream};
+  return names;
+}
+
 std::variant<Request, RequestError> ParseRequest(std::string_view line) {
   Json message = Json::parse(line.begin(), line.end(), nullptr, /*allow_exceptions=*/false);
   if (message.is_discarded()) return RequestError{nullptr, kParseError, "request is not valid JSON"};

@@ -4,13 +4,13 @@
 //   reply    {"id": ..., "ok": true, "result": ...}
 //         or {"id": ..., "ok": false, "error": {"code": "...", "message": "..."}}
 //   event    {"event": "<stream>", "data": {...}}
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <variant>
-
-#include <nlohmann/json.hpp>
+#include <vector>
 
 namespace robotd::protocol {
 
@@ -27,6 +27,12 @@ inline constexpr const char* kNotFound = "not_found";
 inline constexpr const char* kBusy = "busy";
 inline constexpr const char* kDeviceError = "device_error";
 inline constexpr const char* kInternal = "internal";
+
+// The event streams a client can subscribe to (the "event" field of an event line).
+inline constexpr const char* kStatsStream = "stats";            // scheduler and server statistics
+inline constexpr const char* kNavStream = "nav";                // the progress of `goto` goals
+inline constexpr const char* kDetectionsStream = "detections";  // recognized objects
+const std::vector<std::string>& StreamNames();
 
 // A request that failed with a code from the list above; the server turns it into an error reply.
 class CommandError : public std::runtime_error {

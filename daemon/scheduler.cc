@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "core/logging.h"
+#include "core/options_check.h"
 
 namespace robotd {
 
@@ -14,23 +15,36 @@ nlohmann::json ToJson(const SchedulerStats& s) {
           {"budget_ms", s.budget_ms},           {"last_sequence", s.last_sequence}};
 }
 
+void SchedulerOptions::Check() const {
+  OptionsCheck("SchedulerOptions")
+      .InRange("frame_budget_ms", frame_budget_ms, 0, 10000)
+      .InRange("camera_error_pause_s", camera_error_pause_s, 0, 10);
+}
+
 Scheduler::Scheduler(SchedulerOptions options, drivers::Camera& camera, std::shared_ptr<Clock> clock,
                      FrameProcessor processor)
-    : options_(options), camera_(camera), clock_(std::move(clock)), processor_(std::move(processor)) {}
+    : options_(options), camera_(camera), clock_(std::move(clock)), processor_(std::move(processor)) {
+  options_.Check();
+}
 
 Scheduler::~Scheduler() { Stop(); }
 
 void Scheduler::Start() {
-  stop_.store(false);
-  heartbeat_.SetRunning(true);
-  thread_ = std::thread([this] { Loop(); });
+  const drivers::CameraInfo info = camera_.Info();
+  const double period_s = info.rate_hz > 0 ? 1.0 / info.rate_hz : 0.1;
+  budget_ms_ = options_.frame_budget_ms > 0 ? options_.frame_budget_ms : period_s * 1000;
+  // Grab waits at most this long, so the loop notices a stop request and keeps its heartbeat fresh.
+  grab_timeout_ = Seconds(std::min(0.25, 2 * period_s));
+  camera_ok_ = true;
+  have_sequence_ = false;
+  {
+    std::lock_guard lock(mutex_);
+    stats_.budget_ms = budget_ms_;
+  }
+  loop_.Start([this] { Step(); });
 }
 
-void Scheduler::Stop() {
-  stop_.store(true);
-  if (thread_.joinable()) thread_.join();
-  heartbeat_.SetRunning(false);
-}
+void Scheduler::Stop() { loop_.Stop(); }
 
 SchedulerStats Scheduler::Stats() const {
   std::lock_guard lock(mutex_);
@@ -43,63 +57,42 @@ SchedulerStats Scheduler::Stats() const {
   return stats;
 }
 
-void Scheduler::Loop() {
-  auto log = Logger("scheduler");
-  const drivers::CameraInfo info = camera_.Info();
-  const double period_s = info.rate_hz > 0 ? 1.0 / info.rate_hz : 0.1;
-  const double budget_ms = options_.frame_budget_ms > 0 ? options_.frame_budget_ms : period_s * 1000;
-  {
-    std::lock_guard lock(mutex_);
-    stats_.budget_ms = budget_ms;
-  }
-  // Grab waits at most this long, so the loop notices Stop() and keeps its heartbeat fresh.
-  const Seconds grab_timeout(std::min(0.25, 2 * period_s));
-  bool camera_ok = true;
-  bool have_sequence = false;
-  uint64_t last_sequence = 0;
-  while (!stop_.load()) {
-    heartbeat_.Beat();
-    std::optional<drivers::Frame> frame;
-    try {
-      if (!camera_ok) {
-        camera_.Close();
-        camera_.Open();
-        camera_ok = true;
-        log->info("camera {} reopened", camera_.Kind());
-      }
-      frame = camera_.Grab(grab_timeout);
-    } catch (const std::exception& error) {
-      if (camera_ok) log->error("camera {}: {}", camera_.Kind(), error.what());
-      camera_ok = false;
-      {
-        std::lock_guard lock(mutex_);
-        ++stats_.camera_errors;
-      }
-      // Sleep in short steps so Stop() is honoured quickly.
-      const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(options_.reopen_delay_s);
-      while (!stop_.load() && std::chrono::steady_clock::now() < until) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-        heartbeat_.Beat();
-      }
-      continue;
+void Scheduler::Step() {
+  std::optional<drivers::Frame> frame;
+  try {
+    frame = camera_.Grab(grab_timeout_);
+  } catch (const std::exception& error) {
+    // Reported once per outage; the driver reconnects by itself (the next grabs return nothing or
+    // throw until it is back).
+    if (camera_ok_) Logger("scheduler")->error("camera {}: {}", camera_.Kind(), error.what());
+    camera_ok_ = false;
+    {
+      std::lock_guard lock(mutex_);
+      ++stats_.camera_errors;
     }
-    if (!frame) continue;
-    const auto started = std::chrono::steady_clock::now();
-    processor_(*frame);
-    const double processing_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
-    const double latency_ms = (clock_->Now() - frame->timestamp).count() * 1000;
-    std::lock_guard lock(mutex_);
-    ++stats_.frames_seen;
-    ++stats_.frames_processed;
-    if (have_sequence && frame->sequence > last_sequence + 1) stats_.frames_dropped += frame->sequence - last_sequence - 1;
-    if (processing_ms > budget_ms) ++stats_.deadline_misses;
-    have_sequence = true;
-    last_sequence = frame->sequence;
-    stats_.last_sequence = frame->sequence;
-    latency_ms_.Add(latency_ms);
-    processing_ms_.Add(processing_ms);
+    loop_.WaitFor(Seconds(options_.camera_error_pause_s));
+    return;
   }
+  if (!frame) return;
+  if (!camera_ok_) Logger("scheduler")->info("camera {} delivers frames again", camera_.Kind());
+  camera_ok_ = true;
+  const auto started = std::chrono::steady_clock::now();
+  processor_(*frame);
+  const double processing_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+  const double latency_ms = (clock_->Now() - frame->timestamp).count() * 1000;
+  std::lock_guard lock(mutex_);
+  ++stats_.frames_seen;
+  ++stats_.frames_processed;
+  if (have_sequence_ && frame->sequence > last_sequence_ + 1) {
+    stats_.frames_dropped += frame->sequence - last_sequence_ - 1;
+  }
+  if (processing_ms > budget_ms_) ++stats_.deadline_misses;
+  have_sequence_ = true;
+  last_sequence_ = frame->sequence;
+  stats_.last_sequence = frame->sequence;
+  latency_ms_.Add(latency_ms);
+  processing_ms_.Add(processing_ms);
 }
 
 }  // namespace robotd

@@ -2,16 +2,14 @@
 // The frame loop: takes the newest camera frame each period, runs the per-frame work within the
 // frame budget, and measures what happened (frames seen, processed, dropped, deadline misses,
 // latency). The recognizers plug in as the FrameProcessor; until they exist the processor only
-// computes the cheap image attributes the method selector will use.
-#include <atomic>
+// computes the cheap image attributes the method selector will use. A camera that fails is the
+// driver's to reconnect (drivers/reconnecting_device.h); the loop only counts and reports it.
 #include <cstdint>
 #include <functional>
 #include <mutex>
-#include <thread>
-
 #include <nlohmann/json.hpp>
 
-#include "daemon/heartbeat.h"
+#include "core/loop_thread.h"
 #include "daemon/latency_stats.h"
 #include "drivers/camera.h"
 
@@ -19,7 +17,11 @@ namespace robotd {
 
 struct SchedulerOptions {
   double frame_budget_ms = 0;  // processing budget per frame; 0: one camera period
-  double reopen_delay_s = 1.0;  // wait between attempts to reopen a failed camera
+  double camera_error_pause_s =
+      0.1;  // wait after a failed grab (the driver reconnects; this only avoids spinning)
+
+  // Throws std::invalid_argument naming the field (core/options_check.h).
+  void Check() const;
 };
 
 struct SchedulerStats {
@@ -44,21 +46,25 @@ class Scheduler {
   void Start();
   void Stop();
   SchedulerStats Stats() const;
-  const Heartbeat& heartbeat() const { return heartbeat_; }
+  const Heartbeat& heartbeat() const { return loop_.heartbeat(); }
 
  private:
-  void Loop();
+  void Step();  // one grab and its processing
   SchedulerOptions options_;
   drivers::Camera& camera_;
   std::shared_ptr<Clock> clock_;
   FrameProcessor processor_;
-  std::atomic<bool> stop_{false};
+  // Set by Start() for the loop: from the camera's nominal rate.
+  double budget_ms_ = 0;
+  Seconds grab_timeout_{0.1};
+  bool camera_ok_ = true;  // loop thread only
+  bool have_sequence_ = false;
+  uint64_t last_sequence_ = 0;
   mutable std::mutex mutex_;
   SchedulerStats stats_;
   SlidingPercentiles latency_ms_;
   SlidingPercentiles processing_ms_;
-  Heartbeat heartbeat_{"scheduler"};
-  std::thread thread_;
+  LoopThread loop_{"scheduler"};
 };
 
 }  // namespace robotd

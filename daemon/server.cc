@@ -13,6 +13,7 @@
 #include <cstring>
 
 #include "core/logging.h"
+#include "core/options_check.h"
 
 namespace robotd {
 namespace {
@@ -32,8 +33,26 @@ std::string ErrnoText() { return std::strerror(errno); }
 
 }  // namespace
 
+void ServerOptions::Check() const {
+  OptionsCheck("ServerOptions")
+      .NotEmpty("socket_path", socket_path.native())
+      .InRange("max_line_bytes", static_cast<double>(max_line_bytes), 256, 16 << 20)
+      .InRange("max_clients", static_cast<double>(max_clients), 1, 4096)
+      .Positive("max_event_backlog_bytes", static_cast<double>(max_event_backlog_bytes))
+      .AtLeast("max_backlog_bytes", static_cast<double>(max_backlog_bytes),
+               static_cast<double>(max_event_backlog_bytes));
+}
+
 Server::Server(ServerOptions options, const CommandRegistry& commands, EventHub& events)
-    : options_(std::move(options)), commands_(commands), events_(events) {}
+    : options_(std::move(options)), commands_(commands), events_(events) {
+  options_.Check();
+  // poll() waits outside the loop's WaitFor: a write to the eventfd interrupts it.
+  loop_.SetWakeHook([this] {
+    if (wake_fd_ < 0) return;
+    const uint64_t one = 1;
+    [[maybe_unused]] ssize_t n = ::write(wake_fd_, &one, sizeof(one));
+  });
+}
 
 Server::~Server() {
   Stop();
@@ -75,19 +94,11 @@ void Server::Bind() {
 
 void Server::Start() {
   if (listen_fd_ < 0) throw std::logic_error("Server::Start before Bind");
-  stop_.store(false);
-  heartbeat_.SetRunning(true);
-  thread_ = std::thread([this] { Loop(); });
+  loop_.Start([this] { Step(); }, [this] { FlushAndClose(); });
 }
 
 void Server::Stop() {
-  if (thread_.joinable()) {
-    stop_.store(true);
-    const uint64_t one = 1;
-    [[maybe_unused]] ssize_t n = ::write(wake_fd_, &one, sizeof(one));
-    thread_.join();
-  }
-  heartbeat_.SetRunning(false);
+  loop_.Stop();
   events_.SetWakeFd(-1);
   if (listen_fd_ >= 0) {
     ::close(listen_fd_);
@@ -96,14 +107,10 @@ void Server::Stop() {
   }
 }
 
-void Server::Loop() {
-  auto log = Logger("server");
+void Server::Step() {
   std::vector<pollfd> fds;
   std::vector<uint64_t> ids;
-  while (!stop_.load()) {
-    heartbeat_.Beat();
-    fds.clear();
-    ids.clear();
+  {
     fds.push_back({wake_fd_, POLLIN, 0});
     fds.push_back({listen_fd_, POLLIN, 0});
     for (auto& [id, client] : clients_) {
@@ -115,9 +122,8 @@ void Server::Loop() {
     // The timeout only bounds how stale the heartbeat can get; events wake the loop at once.
     const int ready = ::poll(fds.data(), fds.size(), 250);
     if (ready < 0) {
-      if (errno == EINTR) continue;
-      log->error("poll failed: {}", ErrnoText());
-      continue;
+      if (errno != EINTR) Logger("server")->error("poll failed: {}", ErrnoText());
+      return;
     }
     if (fds[0].revents & POLLIN) {
       uint64_t count;
@@ -137,6 +143,9 @@ void Server::Loop() {
       if (client.fd < 0 || (client.closing && client.outbox.empty())) CloseClient(ids[i]);
     }
   }
+}
+
+void Server::FlushAndClose() {
   // Flush what is queued (the reply to `shutdown`, final events) for a short while, then close.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(200);
   DeliverEvents();

@@ -9,12 +9,11 @@
 #include <memory>
 #include <set>
 #include <string>
-#include <thread>
 #include <vector>
 
+#include "core/loop_thread.h"
 #include "daemon/command_registry.h"
 #include "daemon/event_hub.h"
-#include "daemon/heartbeat.h"
 #include "daemon/line_framer.h"
 
 namespace robotd {
@@ -25,6 +24,9 @@ struct ServerOptions {
   size_t max_clients = 64;               // more are told "busy" and closed
   size_t max_event_backlog_bytes = 1 << 20;  // a client this far behind misses events (counted)
   size_t max_backlog_bytes = 8 << 20;    // a client this far behind is disconnected
+
+  // Throws std::invalid_argument naming the field (core/options_check.h).
+  void Check() const;
 };
 
 class ServerError : public std::runtime_error {
@@ -52,7 +54,7 @@ class Server {
 
   size_t client_count() const { return client_count_.load(); }
   uint64_t requests_served() const { return requests_.load(); }
-  const Heartbeat& heartbeat() const { return heartbeat_; }
+  const Heartbeat& heartbeat() const { return loop_.heartbeat(); }
   const std::filesystem::path& socket_path() const { return options_.socket_path; }
 
  private:
@@ -65,7 +67,8 @@ class Server {
     bool closing = false;  // close once the outbox is sent
   };
 
-  void Loop();
+  void Step();           // one poll() round
+  void FlushAndClose();  // when the loop ends
   void Accept();
   void ReadFrom(uint64_t id, Client& client);
   void WriteTo(Client& client);
@@ -81,9 +84,7 @@ class Server {
   uint64_t next_client_id_ = 1;
   std::atomic<size_t> client_count_{0};
   std::atomic<uint64_t> requests_{0};
-  std::atomic<bool> stop_{false};
-  Heartbeat heartbeat_{"server"};
-  std::thread thread_;
+  LoopThread loop_{"server"};
 };
 
 }  // namespace robotd

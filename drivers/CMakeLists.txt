@@ -1,4 +1,4 @@
 robotd_library(robotd_drivers DEPS robotd_core ${OpenCV_LIBS} PkgConfig::SERIALPORT PkgConfig::DC1394
                PkgConfig::V4L2 PCH VISION)
 target_include_directories(robotd_drivers SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-robotd_no_unity(pattern/pattern_camera.cc ptu46/ptu46_pan_tilt.cc iidc/libdc1394_bus.cc p2os/p2os_base.cc)
+

@@ -3,7 +3,7 @@
 #include <string>
 
 #include "core/clock.h"
-#include "drivers/device_health.h"
+#include "drivers/device.h"
 
 namespace robotd::drivers {
 
@@ -23,18 +23,13 @@ struct BaseState {
   Seconds timestamp{0};
 };
 
-class Base {
+// Close() stops the robot, then disconnects.
+class Base : public Device {
  public:
-  virtual ~Base() = default;
-  virtual std::string Kind() const = 0;
-  virtual void Open() = 0;
-  // Stops the robot, then disconnects.
-  virtual void Close() = 0;
   // Forward speed and turn rate setpoint; the driver keeps the link alive while it holds.
   virtual void SetVelocity(double linear_mps, double angular_radps) = 0;
   virtual void Stop() = 0;
   virtual BaseState State() = 0;
-  virtual DeviceHealth Health() const = 0;
 };
 
 }  // namespace robotd::drivers

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "core/clock.h"
-#include "drivers/device_health.h"
+#include "drivers/device.h"
 #include "drivers/frame.h"
 
 namespace robotd::drivers {
@@ -17,19 +17,14 @@ struct CameraInfo {
   double focal_length_px = 0;  // 0 when unknown (uncalibrated)
 };
 
-class Camera {
+// Open() connects and starts streaming; it throws DriverError when the camera is not there (the
+// IIDC and V4L2 drivers then keep trying in Grab).
+class Camera : public Device {
  public:
-  virtual ~Camera() = default;
-  // The config name of the driver ("sim", "iidc", "v4l2", "file", ...).
-  virtual std::string Kind() const = 0;
-  // Connects and starts streaming; throws DriverError.
-  virtual void Open() = 0;
-  virtual void Close() = 0;
   // Waits at most `timeout` for a frame newer than the last one returned (older ones are
   // dropped, never queued); nullopt on timeout. Throws DriverError when the device failed.
   virtual std::optional<Frame> Grab(Seconds timeout) = 0;
   virtual CameraInfo Info() const = 0;
-  virtual DeviceHealth Health() const = 0;
 };
 
 }  // namespace robotd::drivers

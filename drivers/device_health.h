@@ -22,6 +22,13 @@ struct DeviceHealth {
   std::string last_error;     // empty when none since the last (re)connect
   uint64_t errors = 0;        // errors since start-up
   uint64_t reconnects = 0;    // successful reconnects since start-up
+
+  // The health of a device that cannot fail (simulated, generated): connected while open.
+  static DeviceHealth WhileOpen(bool open) {
+    DeviceHealth health;
+    health.connected = open;
+    return health;
+  }
 };
 
 }  // namespace robotd::drivers

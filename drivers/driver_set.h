@@ -29,6 +29,9 @@ struct DriverSet {
 // Reads and validates [camera], [ptu], [base], [heading] (and the sections the chosen drivers
 // need) and constructs the drivers without touching any device: Open() does that.
 DriverSet MakeDrivers(ConfigSection root);
+// The same reading and checking, without constructing anything (no world loaded, no device
+// touched): what a configuration reload needs to compare and report.
+void CheckDriverConfig(ConfigSection root);
 
 // The driver names each section accepts, for documentation and error messages.
 const std::vector<std::string>& CameraDriverNames();

@@ -4,19 +4,14 @@
 #include <optional>
 #include <string>
 
-#include "drivers/device_health.h"
+#include "drivers/device.h"
 
 namespace robotd::drivers {
 
-class Heading {
+class Heading : public Device {
  public:
-  virtual ~Heading() = default;
-  virtual std::string Kind() const = 0;
-  virtual void Open() = 0;
-  virtual void Close() = 0;
   // Yaw in radians, counter-clockwise; nullopt when no reading is available now.
   virtual std::optional<double> YawRad() = 0;
-  virtual DeviceHealth Health() const = 0;
 };
 
 }  // namespace robotd::drivers

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <opencv2/imgproc.hpp>
 
+#include "core/enum_names.h"
+
 namespace robotd::drivers {
 namespace {
 
@@ -118,23 +120,14 @@ int WidthMultiple(PixelLayout layout) {
 }
 
 std::string PixelLayoutName(PixelLayout layout) {
-  switch (layout) {
-    case PixelLayout::kUyvy:
-      return "UYVY";
-    case PixelLayout::kYuyv:
-      return "YUYV";
-    case PixelLayout::kYuv411Uyyvyy:
-      return "YUV411 (UYYVYY)";
-    case PixelLayout::kYuv444Uyv:
-      return "YUV444 (UYV)";
-    case PixelLayout::kRgb24:
-      return "RGB24";
-    case PixelLayout::kBgr24:
-      return "BGR24";
-    case PixelLayout::kGray8:
-      return "GRAY8";
-  }
-  return "unknown";
+  static constexpr EnumName<PixelLayout> kNames[] = {{PixelLayout::kUyvy, "UYVY"},
+                                                     {PixelLayout::kYuyv, "YUYV"},
+                                                     {PixelLayout::kYuv411Uyyvyy, "YUV411 (UYYVYY)"},
+                                                     {PixelLayout::kYuv444Uyv, "YUV444 (UYV)"},
+                                                     {PixelLayout::kRgb24, "RGB24"},
+                                                     {PixelLayout::kBgr24, "BGR24"},
+                                                     {PixelLayout::kGray8, "GRAY8"}};
+  return NameIn(kNames, layout);
 }
 
 cv::Mat ConvertToImage(const RawImage& raw, OutputColor color, YuvRange range) {

@@ -4,18 +4,27 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/options_check.h"
+
 namespace robotd::drivers {
+
+void OdometryHeadingOptions::Check() const {
+  OptionsCheck("OdometryHeadingOptions")
+      .InRange("yaw_offset_rad", yaw_offset_rad, -2 * std::numbers::pi, 2 * std::numbers::pi)
+      .InRange("max_age", max_age.count(), 0.01, 60);
+}
 
 OdometryHeadingOptions ReadOdometryHeadingOptions(ConfigSection section) {
   OdometryHeadingOptions options;
   options.yaw_offset_rad = section.Number("yaw_offset_deg", 0, -360, 360) * std::numbers::pi / 180;
-  options.max_age = Seconds(section.Number("max_age_s", options.max_age.count(), 0.01, 60));
-  return options;
+  options.max_age = section.Duration("max_age_s", options.max_age, 0.01, 60);
+  return CheckedOptions(section, options);
 }
 
 OdometryHeading::OdometryHeading(Base* base, OdometryHeadingOptions options, std::shared_ptr<Clock> clock)
     : base_(base), options_(options), clock_(std::move(clock)) {
   assert(base_ != nullptr && clock_ != nullptr);
+  options_.Check();
 }
 
 void OdometryHeading::Open() { open_ = true; }

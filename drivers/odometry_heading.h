@@ -16,6 +16,8 @@ namespace robotd::drivers {
 struct OdometryHeadingOptions {
   double yaw_offset_rad = 0;  // added to the odometric yaw: the world heading the robot faced at Open
   Seconds max_age{1.0};       // older base state counts as no reading (SIPs come every 0.1 s)
+  // Throws std::invalid_argument naming the field (core/options_check.h).
+  void Check() const;
 };
 
 // Reads [heading] with driver = "odometry": yaw_offset_deg, max_age_s.

@@ -4,7 +4,7 @@
 #include <string>
 
 #include "core/clock.h"
-#include "drivers/device_health.h"
+#include "drivers/device.h"
 #include "drivers/frame.h"
 
 namespace robotd::drivers {
@@ -16,12 +16,8 @@ struct PanTiltLimits {
   double max_pan_speed_rad_s = 0, max_tilt_speed_rad_s = 0;
 };
 
-class PanTilt {
+class PanTilt : public Device {
  public:
-  virtual ~PanTilt() = default;
-  virtual std::string Kind() const = 0;
-  virtual void Open() = 0;
-  virtual void Close() = 0;
   // Queried from the unit at Open (never hard-coded).
   virtual PanTiltLimits Limits() const = 0;
   // Starts an absolute move; throws DriverError when the target is outside the limits.
@@ -30,7 +26,6 @@ class PanTilt {
   virtual bool AwaitCompletion(Seconds timeout) = 0;
   virtual PanTiltPose Position() = 0;
   virtual void Halt() = 0;
-  virtual DeviceHealth Health() const = 0;
 };
 
 }  // namespace robotd::drivers

@@ -13,6 +13,8 @@ function(robotd_test_area area)
   if(NOT sources)
     return()
   endif()
+  # Shared test support (tests/support: ErrorOf, clocks, temporary folders, processes) is headers
+  # only, so every area may include it; an area's own fakes live in tests/<area>/support.
   file(GLOB support CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/support/*.cc)
   set(target robotd_${area}_tests)
   add_executable(${target} ${sources} ${support})
@@ -35,14 +37,6 @@ function(robotd_test_area area)
     add_dependencies(robotd_threaded_tests ${target})
   endif()
 endfunction()
-
-# Files whose file-local helpers share names with another file of their area (unity builds).
-robotd_no_unity(drivers/iidc_config_test.cc drivers/iidc_libdc1394_bus_test.cc drivers/ptu46_pan_tilt_test.cc
-                drivers/sim_heading_test.cc drivers/sim_renderer_test.cc drivers/sim_simulation_test.cc
-                drivers/sim_world_file_test.cc drivers/v4l2_linux_syscalls_test.cc drivers/sim_camera_test.cc
-                drivers/sim_config_test.cc perception/vt_frame_words_test.cc
-                perception/evaluation_recognition_evaluation_test.cc
-                drivers/p2os_base_test.cc drivers/v4l2_camera_test.cc)
 
 robotd_test_area(core THREADED DEPS robotd_core)
 robotd_test_area(drivers THREADED DEPS robotd_drivers)

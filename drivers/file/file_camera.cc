@@ -7,10 +7,25 @@
 #include <opencv2/imgproc.hpp>
 #include <set>
 
+#include "core/locked_copy.h"
 #include "core/logging.h"
+#include "core/options_check.h"
+#include "core/text_case.h"
+#include "drivers/frame_pacing.h"
 
 namespace robotd::drivers {
 namespace fs = std::filesystem;
+
+void FileCameraOptions::Check() const {
+  const OptionsCheck check("FileCameraOptions");
+  check.NotEmpty("path", path.string())
+      .InRange("rate_hz", rate_hz, 0, 1000)
+      .InRange("width_px", width_px, 0, 8192)
+      .InRange("height_px", height_px, 0, 8192)
+      .That((width_px == 0) == (height_px == 0), "height_px",
+            "set both width_px and height_px, or neither (got " + std::to_string(width_px) + "x" +
+                std::to_string(height_px) + ")");
+}
 
 FileCameraOptions ReadFileCameraOptions(ConfigSection section) {
   FileCameraOptions options;
@@ -27,7 +42,7 @@ FileCameraOptions ReadFileCameraOptions(ConfigSection section) {
     section.Fail(options.width_px == 0 ? "width_px" : "height_px",
                  "set both width_px and height_px, or neither");
   }
-  return options;
+  return CheckedOptions(section, options);
 }
 
 std::vector<fs::path> ListImageFiles(const fs::path& directory) {
@@ -36,9 +51,7 @@ std::vector<fs::path> ListImageFiles(const fs::path& directory) {
   std::vector<fs::path> files;
   for (const fs::directory_entry& entry : fs::directory_iterator(directory)) {
     if (!entry.is_regular_file()) continue;
-    std::string extension = entry.path().extension().string();
-    std::transform(extension.begin(), extension.end(), extension.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    const std::string extension = ToLowerAscii(entry.path().extension().string());
     if (kExtensions.count(extension) != 0) files.push_back(entry.path());
   }
   std::sort(files.begin(), files.end(), [](const fs::path& a, const fs::path& b) {
@@ -48,9 +61,9 @@ std::vector<fs::path> ListImageFiles(const fs::path& directory) {
 }
 
 FileCamera::FileCamera(FileCameraOptions options, std::shared_ptr<Clock> clock)
-    : options_(std::move(options)),
-      clock_(std::move(clock)),
-      name_("file camera " + options_.path.string()) {}
+    : options_(std::move(options)), clock_(std::move(clock)), name_("file camera " + options_.path.string()) {
+  options_.Check();
+}
 
 void FileCamera::OpenVideo() {
   video_.release();
@@ -152,20 +165,12 @@ std::optional<Frame> FileCamera::Grab(Seconds timeout) {
   Seconds due = clock_->Now();
   if (options_.rate_hz > 0) {
     const Seconds period(1.0 / options_.rate_hz);
-    const Seconds now = clock_->Now();
-    // The epsilon keeps a frame due "now" from rounding down to the previous one.
-    const double elapsed_periods = std::floor((now - start_) / period + 1e-9);
-    index = std::max(next_index_, static_cast<uint64_t>(std::max(0.0, elapsed_periods)));
-    due = start_ + period * static_cast<double>(index);
-    if (due - now > timeout) {
-      lock.unlock();
-      clock_->SleepFor(timeout);
-      return std::nullopt;
-    }
-    lock.unlock();
-    clock_->SleepFor(due - now);
-    lock.lock();
+    const std::optional<uint64_t> due_index =
+        AwaitDueFrame(*clock_, lock, start_, period, next_index_, timeout);
+    if (!due_index) return std::nullopt;
     if (!open_) throw DriverError(name_, "closed while waiting for a frame");
+    index = *due_index;
+    due = start_ + period * static_cast<double>(index);
   }
   next_index_ = index + 1;
   cv::Mat image;
@@ -191,14 +196,8 @@ std::optional<Frame> FileCamera::Grab(Seconds timeout) {
   return frame;
 }
 
-CameraInfo FileCamera::Info() const {
-  std::lock_guard lock(mutex_);
-  return info_;
-}
+CameraInfo FileCamera::Info() const { return LockedCopy(mutex_, info_); }
 
-DeviceHealth FileCamera::Health() const {
-  std::lock_guard lock(mutex_);
-  return health_;
-}
+DeviceHealth FileCamera::Health() const { return LockedCopy(mutex_, health_); }
 
 }  // namespace robotd::drivers

@@ -24,6 +24,8 @@ struct FileCameraOptions {
   OutputColor color = OutputColor::kBgr;  // "bgr" or "gray"
   int width_px = 0;                       // resize every frame to this size; 0 = keep the file's size
   int height_px = 0;
+  // Throws std::invalid_argument naming the field (core/options_check.h).
+  void Check() const;
 };
 
 // Keys: path, rate_hz, loop, color, width_px, height_px. A relative path is taken from the

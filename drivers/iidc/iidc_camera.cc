@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/locked_copy.h"
 #include "core/logging.h"
 #include "drivers/iidc/internal/text.h"
 
@@ -11,11 +12,29 @@ namespace robotd::drivers {
 using iidc_internal::FormatNumber;
 using iidc_internal::JoinNames;
 
+namespace iidc_camera {
+
+// Cleaning up after a camera that may be gone already: its errors change nothing.
+template <typename Call>
+void BestEffort(Call call) {
+  try {
+    call();
+  } catch (const IidcError&) {
+  }
+}
+
+}  // namespace iidc_camera
+
+using iidc_camera::BestEffort;
+
 IidcCamera::IidcCamera(IidcCameraOptions options, BusFactory bus_factory, std::shared_ptr<Clock> clock)
     : options_(std::move(options)),
       bus_factory_(std::move(bus_factory)),
       clock_(std::move(clock)),
-      features_(options_.features) {
+      features_(options_.features),
+      link_("iidc", options_.reconnect_interval, clock_,
+            {[this] { ConnectDevice(); }, [this] { DisconnectDevice(); }}) {
+  options_.Check();
   const IidcModeDescription& mode = Describe(options_.video_mode);
   info_.width_px = mode.width_px;
   info_.height_px = mode.height_px;
@@ -26,64 +45,45 @@ IidcCamera::~IidcCamera() { Close(); }
 
 void IidcCamera::Open() {
   std::lock_guard lock(device_mutex_);
-  wanted_open_ = true;
+  link_.MarkOpen();
   if (device_) return;
-  try {
-    Connect();
-  } catch (const DriverError& e) {
-    // Grab keeps trying to reconnect, so a daemon that starts before the camera is plugged in
-    // picks it up later.
-    std::lock_guard status(status_mutex_);
-    health_.connected = false;
-    health_.last_error = e.what();
-    ++health_.errors;
-    throw;
-  }
+  // On failure Grab keeps trying to reconnect, so a daemon that starts before the camera is
+  // plugged in picks it up later.
+  link_.Connect();
 }
 
 void IidcCamera::Close() {
   std::lock_guard lock(device_mutex_);
-  wanted_open_ = false;
-  Disconnect();
-  bus_.reset();
-  std::lock_guard status(status_mutex_);
-  health_.connected = false;
+  link_.MarkClosed();
+  link_.Disconnect();
 }
 
-void IidcCamera::Connect() {
-  last_attempt_ = clock_->Now();
-  try {
-    if (!bus_) bus_ = bus_factory_();
-    const std::vector<IidcCameraId> ids = bus_->Enumerate();
-    if (ids.empty()) throw DriverError("iidc", "no IIDC camera on the IEEE-1394 bus");
-    auto chosen = ids.begin();
-    if (options_.guid) {
-      chosen = std::find_if(ids.begin(), ids.end(),
-                            [&](const IidcCameraId& id) { return id.guid == *options_.guid; });
-      if (chosen == ids.end()) {
-        throw DriverError("iidc",
-                          "no camera with GUID " + GuidText(*options_.guid) + "; found " +
-                              JoinNames(ids, [](const IidcCameraId& id) { return GuidText(id.guid); }));
-      }
+void IidcCamera::DisconnectDevice() {
+  Disconnect();
+  bus_.reset();
+}
+
+void IidcCamera::ConnectDevice() {
+  if (!bus_) bus_ = bus_factory_();
+  const std::vector<IidcCameraId> ids = bus_->Enumerate();
+  if (ids.empty()) throw DriverError("iidc", "no IIDC camera on the IEEE-1394 bus");
+  auto chosen = ids.begin();
+  if (options_.guid) {
+    chosen = std::find_if(ids.begin(), ids.end(),
+                          [&](const IidcCameraId& id) { return id.guid == *options_.guid; });
+    if (chosen == ids.end()) {
+      throw DriverError("iidc", "no camera with GUID " + GuidText(*options_.guid) + "; found " +
+                                    JoinNames(ids, [](const IidcCameraId& id) { return GuidText(id.guid); }));
     }
-    device_ = bus_->Open(*chosen);
-    Configure();
-    StartCapture();
-  } catch (const DriverError&) {
-    Disconnect();
-    bus_.reset();
-    throw;
   }
-  first_frame_ = true;
+  device_ = bus_->Open(*chosen);
+  Configure();
+  StartCapture();
+  sequence_.Restart();
   last_frame_time_ = clock_->Now();
   Logger("iidc")->info("{} {} (GUID {}): {} at {} frames/s, S{}", device_->Vendor(), device_->Model(),
                        GuidText(device_->Id().guid), Describe(options_.video_mode).name,
                        FramerateName(options_.framerate), options_.iso_speed_mbps);
-  std::lock_guard status(status_mutex_);
-  if (ever_connected_) ++health_.reconnects;
-  ever_connected_ = true;
-  health_.connected = true;
-  health_.last_error.clear();
 }
 
 void IidcCamera::Configure() {
@@ -203,10 +203,7 @@ void IidcCamera::StartCapture() {
   try {
     device_->SetTransmission(true);
   } catch (const IidcError&) {
-    try {
-      device_->CaptureStop();
-    } catch (const IidcError&) {
-    }
+    BestEffort([&] { device_->CaptureStop(); });
     throw;
   }
 }
@@ -214,62 +211,29 @@ void IidcCamera::StartCapture() {
 void IidcCamera::Disconnect() {
   if (!device_) return;
   // Best effort: the camera may be gone already.
-  try {
-    device_->SetTransmission(false);
-  } catch (const IidcError&) {
-  }
-  try {
-    device_->CaptureStop();
-  } catch (const IidcError&) {
-  }
-  try {
-    device_->ReleaseAllIso();
-  } catch (const IidcError&) {
-  }
+  BestEffort([&] { device_->SetTransmission(false); });
+  BestEffort([&] { device_->CaptureStop(); });
+  BestEffort([&] { device_->ReleaseAllIso(); });
   device_.reset();
 }
 
 void IidcCamera::Fail(const std::string& what) {
-  Disconnect();
-  bus_.reset();
-  last_attempt_ = clock_->Now();
-  Logger("iidc")->error("camera lost: {}; reconnecting every {} s", what,
-                        options_.reconnect_interval.count());
-  {
-    std::lock_guard status(status_mutex_);
-    health_.connected = false;
-    health_.last_error = what;
-    ++health_.errors;
-  }
+  link_.Lost(what);
   throw DriverError("iidc", what);
 }
 
 std::optional<Frame> IidcCamera::Grab(Seconds timeout) {
   std::lock_guard lock(device_mutex_);
-  if (!wanted_open_) throw DriverError("iidc", "not open");
+  if (!link_.open()) throw DriverError("iidc", "not open");
   if (!device_) return GrabDisconnected(timeout);
   return GrabStreaming(timeout);
 }
 
 std::optional<Frame> IidcCamera::GrabDisconnected(Seconds timeout) {
   const Seconds deadline = clock_->Now() + timeout;
-  while (true) {
-    const Seconds now = clock_->Now();
-    if (now - last_attempt_ >= options_.reconnect_interval) {
-      try {
-        Connect();
-        Logger("iidc")->info("camera reconnected");
-        return GrabStreaming(deadline - clock_->Now());
-      } catch (const DriverError& e) {
-        // Reported once when the camera was lost; retries only go to the debug log.
-        Logger("iidc")->debug("reconnect failed: {}", e.what());
-        std::lock_guard status(status_mutex_);
-        health_.last_error = e.what();
-      }
-    }
-    if (clock_->Now() >= deadline) return std::nullopt;
-    clock_->SleepFor(std::min(deadline, last_attempt_ + options_.reconnect_interval) - clock_->Now());
-  }
+  if (!link_.ReconnectBefore(deadline)) return std::nullopt;
+  Logger("iidc")->info("camera reconnected");
+  return GrabStreaming(deadline - clock_->Now());
 }
 
 std::optional<Frame> IidcCamera::GrabStreaming(Seconds timeout) {
@@ -330,19 +294,14 @@ Frame IidcCamera::ToFrame(const IidcRawFrame& raw, uint32_t drained) {
       unix_now > raw.timestamp_us ? static_cast<double>(unix_now - raw.timestamp_us) * 1e-6 : 0.0;
   frame.timestamp = now - Seconds(age_s) + options_.timestamp_offset;
   // Frames the ring overwrote while nobody grabbed show as a gap in the driver's timestamps.
-  uint64_t produced = drained + 1;
-  if (!first_frame_ && raw.timestamp_us > last_timestamp_us_) {
-    const double periods =
-        static_cast<double>(raw.timestamp_us - last_timestamp_us_) * 1e-6 * FramerateHz(options_.framerate);
-    produced = std::max<uint64_t>(produced, static_cast<uint64_t>(std::llround(periods)));
+  std::optional<uint64_t> periods;
+  if (raw.timestamp_us > last_timestamp_us_) {
+    periods = static_cast<uint64_t>(std::llround(static_cast<double>(raw.timestamp_us - last_timestamp_us_) *
+                                                 1e-6 * FramerateHz(options_.framerate)));
   }
-  sequence_ += produced;
-  frame.sequence = sequence_;
-  first_frame_ = false;
+  frame.sequence = sequence_.Next(drained, periods);
   last_timestamp_us_ = raw.timestamp_us;
   last_frame_time_ = now;
-  std::lock_guard status(status_mutex_);
-  frames_drained_ += drained;
   return frame;
 }
 
@@ -367,24 +326,12 @@ void IidcCamera::SetFeature(const IidcFeatureSetting& setting) {
   Logger("iidc")->info("{} set to {}", FeatureName(setting.feature), ControlName(setting.control));
 }
 
-std::vector<IidcFeatureInfo> IidcCamera::Features() const {
-  std::lock_guard status(status_mutex_);
-  return feature_info_;
-}
+std::vector<IidcFeatureInfo> IidcCamera::Features() const { return LockedCopy(status_mutex_, feature_info_); }
 
-uint64_t IidcCamera::FramesDrained() const {
-  std::lock_guard status(status_mutex_);
-  return frames_drained_;
-}
+uint64_t IidcCamera::FramesDrained() const { return sequence_.drained(); }
 
-CameraInfo IidcCamera::Info() const {
-  std::lock_guard status(status_mutex_);
-  return info_;
-}
+CameraInfo IidcCamera::Info() const { return LockedCopy(status_mutex_, info_); }
 
-DeviceHealth IidcCamera::Health() const {
-  std::lock_guard status(status_mutex_);
-  return health_;
-}
+DeviceHealth IidcCamera::Health() const { return link_.Health(); }
 
 }  // namespace robotd::drivers

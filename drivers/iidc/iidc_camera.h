@@ -5,7 +5,7 @@
 // libdc1394's DMA ring by polling with a timeout (never a blocking wait, which hangs forever when
 // the camera stops), the ring is drained to the newest frame, and the frame's timestamp is the
 // driver's. When the camera fails or disappears, Grab reports it once and then tries to reopen it
-// once a second (as ros camera1394 does).
+// once a second (as ros camera1394 does; the policy is drivers/reconnecting_device.h).
 #include <functional>
 #include <map>
 #include <memory>
@@ -16,8 +16,10 @@
 
 #include "core/config_reader.h"
 #include "drivers/camera.h"
+#include "drivers/frame_sequence.h"
 #include "drivers/iidc/iidc_bus.h"
 #include "drivers/iidc/iidc_features.h"
+#include "drivers/reconnecting_device.h"
 
 namespace robotd::drivers {
 
@@ -36,6 +38,8 @@ struct IidcCameraOptions {
   Seconds reconnect_interval{1.0};           // reopen attempts at 1 Hz (camera1394)
   Seconds timestamp_offset{0};               // added to the driver's timestamps (camera1394 time_offset)
   std::vector<IidcFeatureSetting> features;  // applied in order at every (re)open
+  // Throws std::invalid_argument naming the field (core/options_check.h).
+  void Check() const;
 };
 
 // Keys: guid (hex string), video_mode, rate_hz, iso_speed, dma_buffers, color ("bgr"|"gray"),
@@ -66,7 +70,8 @@ class IidcCamera final : public Camera {
   uint64_t FramesDrained() const;
 
  private:
-  void Connect();  // enumerate, open, validate, configure, start streaming
+  void ConnectDevice();  // enumerate, open, validate, configure, start streaming
+  void DisconnectDevice();
   void Configure();
   void StartCapture();
   void ApplyFeature(const IidcFeatureSetting& setting);
@@ -84,21 +89,18 @@ class IidcCamera final : public Camera {
   std::mutex device_mutex_;
   std::unique_ptr<IidcBus> bus_;
   std::unique_ptr<IidcDevice> device_;
-  bool wanted_open_ = false;    // between Open and Close
-  Seconds last_attempt_{-1e9};  // last (re)connect attempt
   Seconds last_frame_time_{0};  // clock time of the last frame (or of the connect)
   uint64_t last_timestamp_us_ = 0;
-  bool first_frame_ = true;
-  uint64_t sequence_ = 0;
+  FrameSequence sequence_;
   std::vector<IidcFeatureSetting> features_;  // configured + changed at run time
+
+  // When to reopen, and the health `status` shows; its callbacks run under device_mutex_.
+  ReconnectingDevice link_;
 
   // What others may read at any time.
   mutable std::mutex status_mutex_;
-  DeviceHealth health_;
   CameraInfo info_;
   std::vector<IidcFeatureInfo> feature_info_;
-  uint64_t frames_drained_ = 0;
-  bool ever_connected_ = false;
 };
 
 }  // namespace robotd::drivers

@@ -1,6 +1,7 @@
 // Reading IidcCameraOptions from the [camera] section.
 #include <algorithm>
 
+#include "core/options_check.h"
 #include "drivers/iidc/iidc_camera.h"
 #include "drivers/iidc/internal/text.h"
 
@@ -27,6 +28,20 @@ std::optional<uint64_t> ParseGuid(std::string text) {
 }  // namespace
 
 using iidc_internal::JoinNames;
+
+void IidcCameraOptions::Check() const {
+  const OptionsCheck check("IidcCameraOptions");
+  check
+      .That(iso_speed_mbps == 100 || iso_speed_mbps == 200 || iso_speed_mbps == 400 ||
+                iso_speed_mbps == 800 || iso_speed_mbps == 1600 || iso_speed_mbps == 3200,
+            "iso_speed_mbps",
+            "must be one of 100, 200, 400, 800, 1600, 3200, got " + std::to_string(iso_speed_mbps))
+      .InRange("dma_buffers", dma_buffers, 2, 64)
+      .AtLeast("bus_reset_settle", bus_reset_settle.count(), 0)
+      .InRange("stall_timeout", stall_timeout.count(), 0.1, 60)
+      .InRange("reconnect_interval", reconnect_interval.count(), 0.1, 60)
+      .InRange("timestamp_offset", timestamp_offset.count(), -1, 1);
+}
 
 IidcCameraOptions ReadIidcCameraOptions(ConfigSection section) {
   IidcCameraOptions options;
@@ -58,11 +73,9 @@ IidcCameraOptions ReadIidcCameraOptions(ConfigSection section) {
       section.Choice("yuv_range", "full", {"full", "video"}) == "video" ? YuvRange::kVideo : YuvRange::kFull;
   options.reset_camera_on_open = section.Bool("reset_camera_on_open", options.reset_camera_on_open);
   options.allow_bus_reset = section.Bool("allow_bus_reset", options.allow_bus_reset);
-  options.stall_timeout = Seconds(section.Number("stall_timeout_s", options.stall_timeout.count(), 0.1, 60));
-  options.reconnect_interval =
-      Seconds(section.Number("reconnect_interval_s", options.reconnect_interval.count(), 0.1, 60));
-  options.timestamp_offset =
-      Seconds(section.Number("timestamp_offset_s", options.timestamp_offset.count(), -1, 1));
+  options.stall_timeout = section.Duration("stall_timeout_s", options.stall_timeout, 0.1, 60);
+  options.reconnect_interval = section.Duration("reconnect_interval_s", options.reconnect_interval, 0.1, 60);
+  options.timestamp_offset = section.Duration("timestamp_offset_s", options.timestamp_offset, -1, 1);
 
   ConfigSection features = section.Section("features");
   for (IidcFeature feature : AllFeatures()) {
@@ -96,7 +109,7 @@ IidcCameraOptions ReadIidcCameraOptions(ConfigSection section) {
     }
     options.features.push_back(setting);
   }
-  return options;
+  return CheckedOptions(section, options);
 }
 
 }  // namespace robotd::drivers

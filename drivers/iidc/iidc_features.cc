@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "core/enum_names.h"
 #include "drivers/iidc/internal/text.h"
 
 namespace robotd::drivers {
@@ -10,17 +11,11 @@ using iidc_internal::FormatNumber;
 using iidc_internal::JoinNames;
 
 std::string ControlName(IidcControl control) {
-  switch (control) {
-    case IidcControl::kManual:
-      return "manual";
-    case IidcControl::kAuto:
-      return "auto";
-    case IidcControl::kOnePush:
-      return "one_push";
-    case IidcControl::kOff:
-      return "off";
-  }
-  return "unknown";
+  static constexpr EnumName<IidcControl> kNames[] = {{IidcControl::kManual, "manual"},
+                                                     {IidcControl::kAuto, "auto"},
+                                                     {IidcControl::kOnePush, "one_push"},
+                                                     {IidcControl::kOff, "off"}};
+  return NameIn(kNames, control);
 }
 
 const IidcFeatureInfo* FindAvailableFeature(const std::vector<IidcFeatureInfo>& features, IidcFeature id) {

@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "core/enum_names.h"
+
 namespace robotd::drivers {
 
 const std::vector<IidcModeDescription>& IidcModes() {
@@ -121,15 +123,10 @@ std::optional<IidcFeature> FeatureByName(const std::string& name) {
 }
 
 std::string FeatureModeName(IidcFeatureMode mode) {
-  switch (mode) {
-    case IidcFeatureMode::kManual:
-      return "manual";
-    case IidcFeatureMode::kAuto:
-      return "auto";
-    case IidcFeatureMode::kOnePushAuto:
-      return "one_push";
-  }
-  return "unknown";
+  static constexpr EnumName<IidcFeatureMode> kNames[] = {{IidcFeatureMode::kManual, "manual"},
+                                                         {IidcFeatureMode::kAuto, "auto"},
+                                                         {IidcFeatureMode::kOnePushAuto, "one_push"}};
+  return NameIn(kNames, mode);
 }
 
 std::string GuidText(uint64_t guid) {

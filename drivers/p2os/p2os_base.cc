@@ -4,20 +4,19 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/locked_copy.h"
 #include "core/logging.h"
+#include "core/options_check.h"
+#include "core/units.h"
 
 namespace robotd::drivers {
 
-using namespace p2os;
 using Steady = std::chrono::steady_clock;
 
 namespace {
 
-constexpr double kDegree = std::numbers::pi / 180;
 constexpr Seconds kReadSlice{0.05};
 constexpr Seconds kWriteTimeout{0.5};
-
-Steady::duration ToDuration(Seconds seconds) { return std::chrono::duration_cast<Steady::duration>(seconds); }
 
 std::string Format(double seconds) {
   char text[32];
@@ -27,80 +26,96 @@ std::string Format(double seconds) {
 
 }  // namespace
 
+void P2osOptions::Check() const {
+  serial.Check();
+  const OptionsCheck check("P2osOptions");
+  check
+      .That(subclass.empty() || p2os::ParamsForSubclass(subclass).has_value(), "subclass",
+            "must be empty or a known subclass, got \"" + subclass + "\"")
+      .InRange("sync_step_timeout", sync_step_timeout.count(), 0.01, 10)
+      .InRange("sync_attempts", sync_attempts, 1, 100)
+      .InRange("keepalive_period", keepalive_period.count(), 0.01, 0.5)
+      .InRange("sip_timeout", sip_timeout.count(), 0.05, 10)
+      .InRange("reconnect_period", reconnect_period.count(), 0.01, 60)
+      .InRange("close_delay", close_delay.count(), 0, 1)
+      .InRange("max_linear_mps", max_linear_mps, 0.01, 1.2)
+      .InRange("max_angular_radps", max_angular_radps, 1 * kDegree, 300 * kDegree);
+}
+
 P2osOptions ReadP2osOptions(ConfigSection section) {
   P2osOptions o;
   o.serial = ReadSerialPortOptions(section, 9600);
   std::vector<std::string> subclasses = {""};
-  for (const auto& name : KnownSubclasses()) subclasses.push_back(name);
+  for (const auto& name : p2os::KnownSubclasses()) subclasses.push_back(name);
   o.subclass = section.Choice("subclass", "", subclasses);
-  auto seconds = [&](const char* key, Seconds fallback, double min, double max) {
-    return Seconds(section.Number(key, fallback.count(), min, max));
-  };
-  o.sync_step_timeout = seconds("sync_step_timeout_s", o.sync_step_timeout, 0.01, 10);
+  o.sync_step_timeout = section.Duration("sync_step_timeout_s", o.sync_step_timeout, 0.01, 10);
   o.sync_attempts = static_cast<int>(section.Integer("sync_attempts", o.sync_attempts, 1, 100));
   // The robot resends nothing on its own; ARIA's 500 ms state reflection is the upper bound.
-  o.keepalive_period = seconds("keepalive_period_s", o.keepalive_period, 0.01, 0.5);
-  o.sip_timeout = seconds("sip_timeout_s", o.sip_timeout, 0.05, 10);
-  o.reconnect_period = seconds("reconnect_period_s", o.reconnect_period, 0.01, 60);
-  o.close_delay = seconds("close_delay_s", o.close_delay, 0, 1);
+  o.keepalive_period = section.Duration("keepalive_period_s", o.keepalive_period, 0.01, 0.5);
+  o.sip_timeout = section.Duration("sip_timeout_s", o.sip_timeout, 0.05, 10);
+  o.reconnect_period = section.Duration("reconnect_period_s", o.reconnect_period, 0.01, 60);
+  o.close_delay = section.Duration("close_delay_s", o.close_delay, 0, 1);
   o.enable_motors = section.Bool("enable_motors", o.enable_motors);
   o.max_linear_mps = section.Number("max_linear_mps", o.max_linear_mps, 0.01, 1.2);
   o.max_angular_radps = section.Number("max_angular_deg_s", o.max_angular_radps / kDegree, 1, 300) * kDegree;
-  return o;
+  return CheckedOptions(section, o);
 }
 
 P2osBase::P2osBase(P2osOptions options, std::shared_ptr<Clock> clock)
-    : options_(std::move(options)), clock_(std::move(clock)) {}
+    : options_(std::move(options)),
+      clock_(std::move(clock)),
+      connection_("base", options_.reconnect_period, MakeSteadyClock(),
+                  {[this] { ConnectLink(); },
+                   [this] {
+                     std::lock_guard port(port_mutex_);
+                     port_.reset();
+                   }}) {
+  options_.Check();
+}
 
 P2osBase::~P2osBase() { Close(); }
 
 void P2osBase::Open() {
   {
     std::lock_guard lock(state_mutex_);
-    if (opened_) return;
-    opened_ = true;
-    stopping_ = false;
+    if (!connection_.MarkOpen()) return;
   }
   stop_requested_ = false;
   Connect();
   std::lock_guard lock(state_mutex_);
-  if (!stopping_) thread_ = std::thread([this] { Run(); });  // Close() may have run meanwhile
+  if (connection_.open()) loop_.Start([this] { Step(); });  // Close() may have run meanwhile
 }
 
 void P2osBase::Close() {
   {
     std::lock_guard lock(state_mutex_);
-    if (!opened_) return;
-    stopping_ = true;
+    if (!connection_.MarkClosed()) return;
   }
   stop_requested_ = true;
-  wake_.notify_all();
-  if (thread_.joinable()) thread_.join();
+  loop_.Stop();
   {
     std::lock_guard port(port_mutex_);
     if (port_) {
       // Stop first, then close the servers (ROS p2os: STOP, ~200 ms, CLOSE).
       try {
         SendZeroMotion(*port_);
-        std::this_thread::sleep_for(ToDuration(options_.close_delay));
-        port_->Write(CommandPacket(kClose), kWriteTimeout);
+        std::this_thread::sleep_for(ToSteadyDuration(options_.close_delay));
+        port_->Write(p2os::CommandPacket(p2os::kClose), kWriteTimeout);
       } catch (const DriverError& error) {
         Logger("base")->warn("could not stop the robot cleanly at close: {}", error.what());
       }
       port_.reset();
     }
   }
+  connection_.Disconnect();
   std::lock_guard lock(state_mutex_);
-  connected_ = false;
-  health_.connected = false;
-  opened_ = false;
   motion_ = Motion::kStopped;
 }
 
 // ---- link ---------------------------------------------------------------------------------
 
-std::vector<Bytes> P2osBase::ReadPackets(SerialPort& port, Seconds timeout) {
-  const auto deadline = Steady::now() + ToDuration(timeout);
+std::vector<p2os::Bytes> P2osBase::ReadPackets(SerialPort& port, Seconds timeout) {
+  const auto deadline = Steady::now() + ToSteadyDuration(timeout);
   uint8_t buffer[512];
   while (!stop_requested_) {
     const Seconds left = std::chrono::duration_cast<Seconds>(deadline - Steady::now());
@@ -115,37 +130,37 @@ std::vector<Bytes> P2osBase::ReadPackets(SerialPort& port, Seconds timeout) {
 }
 
 void P2osBase::SendZeroMotion(SerialPort& port) {
-  // devices.md 2.5: the robot resumes its last setpoints on the next packet after a watchdog
+  // docs/hardware.md, P2OS: the robot resumes its last setpoints on the next packet after a watchdog
   // stop, so nothing may reach it before these.
-  port.Write(CommandPacket(kStop), kWriteTimeout);
-  port.Write(CommandPacket(kVel, 0), kWriteTimeout);
-  port.Write(CommandPacket(kRVel, 0), kWriteTimeout);
+  port.Write(p2os::CommandPacket(p2os::kStop), kWriteTimeout);
+  port.Write(p2os::CommandPacket(p2os::kVel, 0), kWriteTimeout);
+  port.Write(p2os::CommandPacket(p2os::kRVel, 0), kWriteTimeout);
 }
 
-RobotParams P2osBase::Handshake(SerialPort& port, std::string* name) {
+p2os::RobotParams P2osBase::Handshake(SerialPort& port, std::string* name) {
   int silent_attempts = 0;
   for (int attempt = 0; attempt < options_.sync_attempts && !stop_requested_; ++attempt) {
     port.DiscardInput();
     receiver_.Reset();
     bool restart = false;
-    Bytes sync2_reply;
+    p2os::Bytes sync2_reply;
     for (uint8_t step = 0; step < 3 && !restart; ++step) {
-      port.Write(CommandPacket(step), kWriteTimeout);
+      port.Write(p2os::CommandPacket(step), kWriteTimeout);
       const auto packets = ReadPackets(port, options_.sync_step_timeout);
       if (packets.empty()) {
         ++silent_attempts;
         Logger("base")->debug("no reply to SYNC{} (attempt {})", step, attempt + 1);
         restart = true;
         // ARIA sends CLOSE when the robot stays silent: it may be open and deaf to SYNCs.
-        if (silent_attempts >= 2) port.Write(CommandPacket(kClose), kWriteTimeout);
+        if (silent_attempts >= 2) port.Write(p2os::CommandPacket(p2os::kClose), kWriteTimeout);
         break;
       }
-      const Bytes& reply = packets.front();
+      const p2os::Bytes& reply = packets.front();
       if (reply[0] != step || (step < 2 && reply.size() != 1)) {
         // A SIP (or anything else) instead of the echo: still open from an earlier session.
         Logger("base")->info("robot answered SYNC{} with packet type 0x{:02x}: still open from an earlier session; "
                              "closing it and syncing again", step, reply[0]);
-        port.Write(CommandPacket(kClose), kWriteTimeout);
+        port.Write(p2os::CommandPacket(p2os::kClose), kWriteTimeout);
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
         restart = true;
         break;
@@ -165,15 +180,15 @@ RobotParams P2osBase::Handshake(SerialPort& port, std::string* name) {
     *name = strings.size() > 0 ? strings[0] : "";
     const std::string reported = strings.size() > 2 ? strings[2] : "";
     const std::string subclass = options_.subclass.empty() ? reported : options_.subclass;
-    auto params = ParamsForSubclass(subclass);
+    auto params = p2os::ParamsForSubclass(subclass);
     if (!params) {
       std::string known;
-      for (const auto& s : KnownSubclasses()) known += (known.empty() ? "" : ", ") + s;
+      for (const auto& s : p2os::KnownSubclasses()) known += (known.empty() ? "" : ", ") + s;
       throw DriverError("p2os", "robot reports subclass \"" + reported + "\", which has no known conversion factors (" +
                                     known + "); set [base] subclass to override");
     }
-    if (!options_.subclass.empty() && !reported.empty() && ParamsForSubclass(reported) &&
-        ParamsForSubclass(reported)->subclass != params->subclass) {
+    if (!options_.subclass.empty() && !reported.empty() && p2os::ParamsForSubclass(reported) &&
+        p2os::ParamsForSubclass(reported)->subclass != params->subclass) {
       Logger("base")->warn("robot reports subclass \"{}\" but config forces \"{}\"", reported, options_.subclass);
     }
     return *params;
@@ -182,96 +197,67 @@ RobotParams P2osBase::Handshake(SerialPort& port, std::string* name) {
                                 std::to_string(options_.sync_attempts) + " attempts");
 }
 
-bool P2osBase::Connect() {
-  try {
-    auto port = OpenSerialPort(options_.serial);
-    port->DiscardInput();
-    SendZeroMotion(*port);
-    std::string name;
-    const RobotParams params = Handshake(*port, &name);
-    port->Write(CommandPacket(kOpen), kWriteTimeout);
-    port->Write(CommandPacket(kPulse), kWriteTimeout);
-    if (options_.enable_motors) port->Write(CommandPacket(kEnable, 1), kWriteTimeout);
-    {
-      std::lock_guard lock(state_mutex_);
-      params_ = params;
-    }
-    std::optional<Bytes> first_sip;
-    const auto deadline = Steady::now() + ToDuration(options_.sip_timeout);
-    while (!first_sip && Steady::now() < deadline && !stop_requested_) {
-      for (Bytes& packet : ReadPackets(*port, options_.sip_timeout)) {
-        if (IsStandardSip(packet)) first_sip = std::move(packet);
-      }
-    }
-    if (!first_sip) throw DriverError("p2os", "no SIP within " + Format(options_.sip_timeout.count()) + " after OPEN");
-    {
-      std::lock_guard port_lock(port_mutex_);
-      port_ = std::move(port);
-    }
-    bool reconnect = false;
-    {
-      std::lock_guard lock(state_mutex_);
-      reconnect = ever_connected_;
-      connected_ = ever_connected_ = true;
-      robot_name_ = name;
-      motion_ = Motion::kStopped;
-      if (reconnect) odometry_.Rebase();  // the pose since Open continues where it was
-      health_.connected = true;
-      health_.last_error.clear();
-      if (reconnect) ++health_.reconnects;
-      failed_attempts_ = 0;
-      last_send_time_ = Steady::now();
-    }
-    write_failed_ = false;
-    HandlePacket(*first_sip);
-    Logger("base")->info("{} to \"{}\" ({}) on {}", reconnect ? "reconnected" : "connected", name, params.subclass,
-                         options_.serial.path);
-    return true;
-  } catch (const DriverError& error) {
+bool P2osBase::Connect() { return connection_.TryConnect(); }
+
+void P2osBase::ConnectLink() {
+  auto port = OpenSerialPort(options_.serial);
+  port->DiscardInput();
+  SendZeroMotion(*port);
+  std::string name;
+  const p2os::RobotParams params = Handshake(*port, &name);
+  port->Write(p2os::CommandPacket(p2os::kOpen), kWriteTimeout);
+  port->Write(p2os::CommandPacket(p2os::kPulse), kWriteTimeout);
+  if (options_.enable_motors) port->Write(p2os::CommandPacket(p2os::kEnable, 1), kWriteTimeout);
+  {
     std::lock_guard lock(state_mutex_);
-    connected_ = false;
-    health_.connected = false;
-    health_.last_error = error.what();
-    ++health_.errors;
-    if (failed_attempts_++ == 0) {
-      Logger("base")->error("cannot connect: {} (retrying every {:.1f} s)", error.what(),
-                            options_.reconnect_period.count());
-    } else {
-      Logger("base")->debug("still cannot connect: {}", error.what());
-    }
-    return false;
+    params_ = params;
   }
+  std::optional<p2os::Bytes> first_sip;
+  const auto deadline = Steady::now() + ToSteadyDuration(options_.sip_timeout);
+  while (!first_sip && Steady::now() < deadline && !stop_requested_) {
+    for (p2os::Bytes& packet : ReadPackets(*port, options_.sip_timeout)) {
+      if (p2os::IsStandardSip(packet)) first_sip = std::move(packet);
+    }
+  }
+  if (!first_sip)
+    throw DriverError("p2os", "no SIP within " + Format(options_.sip_timeout.count()) + " after OPEN");
+  {
+    std::lock_guard port_lock(port_mutex_);
+    port_ = std::move(port);
+  }
+  const bool reconnect = connection_.ever_connected();
+  {
+    std::lock_guard lock(state_mutex_);
+    robot_name_ = name;
+    motion_ = Motion::kStopped;
+    if (reconnect) odometry_.Rebase();  // the pose since Open continues where it was
+    last_send_time_ = Steady::now();
+  }
+  write_failed_ = false;
+  HandlePacket(*first_sip);
+  Logger("base")->info("{} to \"{}\" ({}) on {}", reconnect ? "reconnected" : "connected", name,
+                       params.subclass, options_.serial.path);
 }
 
 void P2osBase::DropLink(const std::string& reason) {
-  {
-    std::lock_guard port(port_mutex_);
-    port_.reset();
-  }
+  connection_.Lost(reason);  // closes the port
   std::lock_guard lock(state_mutex_);
-  connected_ = false;
   motion_ = Motion::kStopped;  // never revive a setpoint from before the drop
   vel_mm_s_ = rvel_deg_s_ = vel2_argument_ = 0;
-  health_.connected = false;
-  health_.last_error = reason;
-  ++health_.errors;
-  failed_attempts_ = 1;
-  Logger("base")->error("link lost: {} (reconnecting every {:.1f} s)", reason, options_.reconnect_period.count());
 }
 
-void P2osBase::HandlePacket(const Bytes& data) {
-  if (!IsStandardSip(data)) return;  // config, encoder, AUX packets: not used
+void P2osBase::HandlePacket(const p2os::Bytes& data) {
+  if (!p2os::IsStandardSip(data)) return;  // config, encoder, AUX packets: not used
   std::lock_guard lock(state_mutex_);
-  const auto sip = ParseStandardSip(data, *params_);
+  const auto sip = p2os::ParseStandardSip(data, *params_);
   if (!sip) {
-    ++health_.errors;
-    health_.last_error = "short SIP (" + std::to_string(data.size()) + " bytes)";
+    connection_.RecordError("short SIP (" + std::to_string(data.size()) + " bytes)");
     return;
   }
   odometry_.Update(*sip, *params_);
   state_.odometry = odometry_.PoseSinceStart();
-  state_.linear_mps = LinearMmPerS(*sip) / 1000;
-  state_.angular_radps = AngularRadPerS(*sip, *params_);
+  state_.linear_mps = p2os::LinearMmPerS(*sip) / 1000;
+  state_.angular_radps = p2os::AngularRadPerS(*sip, *params_);
   state_.stalled = sip->left_stall || sip->right_stall;
   state_.motors_enabled = sip->motors_enabled;
   state_.battery_v = sip->battery_precise_v.value_or(sip->battery_v);
@@ -280,7 +266,7 @@ void P2osBase::HandlePacket(const Bytes& data) {
   last_sip_time_ = Steady::now();
 }
 
-void P2osBase::Send(const Bytes& packet) {
+void P2osBase::Send(const p2os::Bytes& packet) {
   std::lock_guard port(port_mutex_);
   if (!port_) throw DriverError("p2os", "not connected");
   try {
@@ -305,48 +291,40 @@ void P2osBase::SendSetpoint() {
   // ARIA's state reflection: the motion command again, or PULSE when there is none.
   switch (motion) {
     case Motion::kStopped:
-      Send(CommandPacket(kPulse));
+      Send(p2os::CommandPacket(p2os::kPulse));
       break;
     case Motion::kVelocity:
-      Send(CommandPacket(kVel, vel));
-      Send(CommandPacket(kRVel, rvel));
+      Send(p2os::CommandPacket(p2os::kVel, vel));
+      Send(p2os::CommandPacket(p2os::kRVel, rvel));
       break;
     case Motion::kWheels:
-      Send(CommandPacket(kVel2, vel2));
+      Send(p2os::CommandPacket(p2os::kVel2, vel2));
       break;
   }
 }
 
-void P2osBase::Run() {
-  while (true) {
+void P2osBase::Step() {
+  if (!connection_.connected()) {
+    if (loop_.WaitFor(options_.reconnect_period)) Connect();
+    return;
+  }
+  try {
+    for (const p2os::Bytes& packet : ReadPackets(*port_, kReadSlice)) HandlePacket(packet);
+    if (write_failed_) throw DriverError("p2os", "write to " + options_.serial.path + " failed");
+    Steady::time_point last_sip, last_send;
     {
-      std::unique_lock lock(state_mutex_);
-      if (stopping_) return;
-      if (!connected_) {
-        wake_.wait_for(lock, ToDuration(options_.reconnect_period), [this] { return stopping_; });
-        if (stopping_) return;
-        lock.unlock();
-        Connect();
-        continue;
-      }
+      std::lock_guard lock(state_mutex_);
+      last_sip = last_sip_time_;
+      last_send = last_send_time_;
     }
-    try {
-      for (const Bytes& packet : ReadPackets(*port_, kReadSlice)) HandlePacket(packet);
-      if (write_failed_) throw DriverError("p2os", "write to " + options_.serial.path + " failed");
-      Steady::time_point last_sip, last_send;
-      {
-        std::lock_guard lock(state_mutex_);
-        last_sip = last_sip_time_;
-        last_send = last_send_time_;
-      }
-      const auto now = Steady::now();
-      if (now - last_sip > ToDuration(options_.sip_timeout)) {
-        throw DriverError("p2os", "no SIP for " + Format(std::chrono::duration<double>(now - last_sip).count()));
-      }
-      if (now - last_send >= ToDuration(options_.keepalive_period)) SendSetpoint();
-    } catch (const DriverError& error) {
-      DropLink(error.what());
+    const auto now = Steady::now();
+    if (now - last_sip > ToSteadyDuration(options_.sip_timeout)) {
+      throw DriverError("p2os",
+                        "no SIP for " + Format(std::chrono::duration<double>(now - last_sip).count()));
     }
+    if (now - last_send >= ToSteadyDuration(options_.keepalive_period)) SendSetpoint();
+  } catch (const DriverError& error) {
+    DropLink(error.what());
   }
 }
 
@@ -360,7 +338,8 @@ void P2osBase::SetVelocity(double linear_mps, double angular_radps) {
   const double angular = std::clamp(angular_radps, -options_.max_angular_radps, options_.max_angular_radps);
   {
     std::lock_guard lock(state_mutex_);
-    if (!connected_) throw DriverError("p2os", "cannot drive: not connected (" + health_.last_error + ")");
+    if (!connection_.connected())
+      throw DriverError("p2os", "cannot drive: not connected (" + connection_.last_error() + ")");
     motion_ = Motion::kVelocity;
     vel_mm_s_ = static_cast<int>(std::lround(linear * 1000));
     rvel_deg_s_ = static_cast<int>(std::lround(angular / kDegree));  // RVEL takes whole deg/s
@@ -372,13 +351,14 @@ void P2osBase::SetWheelVelocities(double left_mps, double right_mps) {
   if (!std::isfinite(left_mps) || !std::isfinite(right_mps)) throw DriverError("p2os", "wheel speed is not a number");
   {
     std::lock_guard lock(state_mutex_);
-    if (!connected_) throw DriverError("p2os", "cannot drive: not connected (" + health_.last_error + ")");
+    if (!connection_.connected())
+      throw DriverError("p2os", "cannot drive: not connected (" + connection_.last_error() + ")");
     const double divisor = params_->vel2_divisor_mm_s;
     const double limit = options_.max_linear_mps * 1000;
     const int left = static_cast<int>(std::lround(std::clamp(left_mps * 1000, -limit, limit) / divisor));
     const int right = static_cast<int>(std::lround(std::clamp(right_mps * 1000, -limit, limit) / divisor));
     motion_ = Motion::kWheels;
-    vel2_argument_ = Vel2Argument(left, right);
+    vel2_argument_ = p2os::Vel2Argument(left, right);
   }
   SendSetpoint();
 }
@@ -388,11 +368,11 @@ void P2osBase::Stop() {
     std::lock_guard lock(state_mutex_);
     motion_ = Motion::kStopped;
     vel_mm_s_ = rvel_deg_s_ = vel2_argument_ = 0;
-    if (!connected_) return;  // nothing to stop: reconnecting starts with zero motion anyway
+    if (!connection_.connected()) return;  // nothing to stop: reconnecting starts with zero motion anyway
   }
-  Send(CommandPacket(kStop));
-  Send(CommandPacket(kVel, 0));
-  Send(CommandPacket(kRVel, 0));
+  Send(p2os::CommandPacket(p2os::kStop));
+  Send(p2os::CommandPacket(p2os::kVel, 0));
+  Send(p2os::CommandPacket(p2os::kRVel, 0));
 }
 
 void P2osBase::EmergencyStop() {
@@ -400,11 +380,11 @@ void P2osBase::EmergencyStop() {
     std::lock_guard lock(state_mutex_);
     motion_ = Motion::kStopped;
     vel_mm_s_ = rvel_deg_s_ = vel2_argument_ = 0;
-    if (!connected_) return;
+    if (!connection_.connected()) return;
   }
-  Send(CommandPacket(kEStop));
-  Send(CommandPacket(kVel, 0));
-  Send(CommandPacket(kRVel, 0));
+  Send(p2os::CommandPacket(p2os::kEStop));
+  Send(p2os::CommandPacket(p2os::kVel, 0));
+  Send(p2os::CommandPacket(p2os::kRVel, 0));
 }
 
 BaseState P2osBase::State() {
@@ -412,24 +392,12 @@ BaseState P2osBase::State() {
   return state_;
 }
 
-DeviceHealth P2osBase::Health() const {
-  std::lock_guard lock(state_mutex_);
-  return health_;
-}
+DeviceHealth P2osBase::Health() const { return connection_.Health(); }
 
-std::optional<RobotParams> P2osBase::Params() const {
-  std::lock_guard lock(state_mutex_);
-  return params_;
-}
+std::optional<p2os::RobotParams> P2osBase::Params() const { return LockedCopy(state_mutex_, params_); }
 
-std::string P2osBase::RobotName() const {
-  std::lock_guard lock(state_mutex_);
-  return robot_name_;
-}
+std::string P2osBase::RobotName() const { return LockedCopy(state_mutex_, robot_name_); }
 
-std::optional<StandardSip> P2osBase::LastSip() const {
-  std::lock_guard lock(state_mutex_);
-  return last_sip_;
-}
+std::optional<p2os::StandardSip> P2osBase::LastSip() const { return LockedCopy(state_mutex_, last_sip_); }
 
 }  // namespace robotd::drivers

@@ -1,5 +1,5 @@
 #pragma once
-// The Pioneer 2-AT base over P2OS/ARCOS (devices.md 2).
+// The Pioneer 2-AT base over P2OS/ARCOS (docs/hardware.md, P2OS).
 //
 // Connecting: zero motion first (STOP, VEL 0, RVEL 0: a robot still open from an earlier
 // session, or whose link dropped, resumes its last setpoint on the next packet it receives, and
@@ -16,25 +16,25 @@
 // destructor stop the robot (STOP, VEL 0, RVEL 0) and then CLOSE.
 //
 // Open() never throws for a missing or silent robot: it reports in Health() and keeps trying
-// every reconnect_period. Thread-safe.
+// every reconnect_period (drivers/reconnecting_device.h). Thread-safe.
 #include <atomic>
-#include <condition_variable>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
-#include <thread>
 
 #include "core/config_reader.h"
+#include "core/loop_thread.h"
 #include "drivers/base.h"
 #include "drivers/p2os/p2os_packet.h"
 #include "drivers/p2os/p2os_sip.h"
+#include "drivers/reconnecting_device.h"
 #include "drivers/serial/serial_port.h"
 
 namespace robotd::drivers {
 
 struct P2osOptions {
-  SerialPortOptions serial;                 // 9600 8N1 (P2OS default; devices.md 2.1)
+  SerialPortOptions serial;                 // 9600 8N1 (P2OS default; docs/hardware.md, P2OS)
   std::string subclass;                     // "" = as the robot reports it in SYNC2; else forces p2at/p2at8/p2at8+
   Seconds sync_step_timeout{1.0};           // wait for each SYNC echo (ARIA: up to 1 s per step)
   int sync_attempts = 4;                    // handshakes per connect attempt (ROS p2os: 3 per baud)
@@ -45,6 +45,8 @@ struct P2osOptions {
   bool enable_motors = true;                // send ENABLE 1 after OPEN
   double max_linear_mps = 0.5;              // ROS p2os default limits; the robot's own: 1.2 m/s
   double max_angular_radps = 1.745;         // 100 deg/s (ROS p2os); the robot's own: 300 deg/s
+  // Throws std::invalid_argument naming the field (core/options_check.h).
+  void Check() const;
 };
 
 // Reads [base] with driver = "p2os" (docs/hardware.md lists the keys).
@@ -78,8 +80,9 @@ class P2osBase final : public Base {
  private:
   enum class Motion { kStopped, kVelocity, kWheels };
 
-  void Run();
+  void Step();  // one step of the link loop
   bool Connect();
+  void ConnectLink();  // the ReconnectingDevice's connect callback (link loop or Open)
   p2os::RobotParams Handshake(SerialPort& port, std::string* name);
   void SendZeroMotion(SerialPort& port);
   void SendSetpoint();
@@ -98,14 +101,10 @@ class P2osBase final : public Base {
   std::mutex port_mutex_;
   std::unique_ptr<SerialPort> port_;
 
+  // When to reconnect, and the health `status` shows.
+  ReconnectingDevice connection_;
+
   mutable std::mutex state_mutex_;
-  std::condition_variable wake_;
-  bool opened_ = false;
-  bool stopping_ = false;
-  bool connected_ = false;
-  bool ever_connected_ = false;
-  int failed_attempts_ = 0;
-  DeviceHealth health_;
   std::optional<p2os::RobotParams> params_;
   std::string robot_name_;
   Motion motion_ = Motion::kStopped;
@@ -117,7 +116,7 @@ class P2osBase final : public Base {
   p2os::PacketReceiver receiver_;          // used by whoever runs Connect/Run (never two at once)
   std::atomic<bool> stop_requested_{false};
   std::atomic<bool> write_failed_{false};  // a caller's write failed; the link thread drops the link
-  std::thread thread_;
+  LoopThread loop_{"base"};
 };
 
 }  // namespace robotd::drivers

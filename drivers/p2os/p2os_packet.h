@@ -1,6 +1,6 @@
 #pragma once
 // P2OS/ARCOS client-server packets, without I/O (Pioneer 2 Operating System manual; ARIA's
-// ArRobotPacket; devices.md 2.1):
+// ArRobotPacket; docs/hardware.md, P2OS):
 //   0xFA 0xFB, count = N + 2, N data bytes (command or SIP; the first is its number/type),
 //   2 checksum bytes.
 // Checksum: the data bytes taken in pairs (first byte high) summed into 16 bits; an odd last
@@ -55,7 +55,7 @@ Bytes StringCommandPacket(uint8_t command, const std::string& text);
 // VEL2's argument exactly as ARIA's com2Bytes builds it: left wheel in the high byte, right in
 // the low byte, each a signed 8-bit count of Vel2Divisor mm/s clamped to [-128, 127]; the 16
 // bits read as a short, so a negative left wheel makes the whole int negative (sent as 0x1B +
-// magnitude). How the firmware unpacks that is not documented (devices.md 2.3: UNCERTAIN).
+// magnitude). How the firmware unpacks that is not documented (docs/hardware.md, P2OS: UNCERTAIN).
 int Vel2Argument(int left_units, int right_units);
 // The inverse, as the simulator applies it: {left, right} in Vel2Divisor units.
 std::pair<int, int> SplitVel2Argument(int argument);

@@ -5,11 +5,12 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "core/options_check.h"
+#include "core/units.h"
 namespace robotd::drivers::p2os {
 namespace {
 
 constexpr double kStepSeconds = 0.001;
-constexpr double kDegree = std::numbers::pi / 180;
 
 void PutU16(Bytes& out, int value) {
   const auto bits = static_cast<uint16_t>(value);
@@ -26,10 +27,21 @@ double Approach(double value, double target, double step) { return value + std::
 
 }  // namespace
 
+void P2osRobotOptions::Check() const {
+  OptionsCheck("P2osRobotOptions")
+      .That(ParamsForSubclass(subclass).has_value(), "subclass", "unknown subclass \"" + subclass + "\"")
+      .Positive("sip_period", sip_period.count())
+      .Positive("watchdog", watchdog.count())
+      .Positive("acceleration_mm_s2", acceleration_mm_s2)
+      .Positive("rot_acceleration_deg_s2", rot_acceleration_deg_s2)
+      .AtLeast("battery_v", battery_v, 0)
+      .InRange("sonar_count", sonar_count, 0, 16)
+      .AtLeast("sonar_range_mm", sonar_range_mm, 0);
+}
+
 P2osRobotModel::P2osRobotModel(P2osRobotOptions options) : options_(std::move(options)) {
-  const auto params = ParamsForSubclass(options_.subclass);
-  if (!params) throw std::invalid_argument("P2OS simulator: unknown subclass \"" + options_.subclass + "\"");
-  params_ = *params;
+  options_.Check();
+  params_ = *ParamsForSubclass(options_.subclass);
   params_.subclass = options_.subclass;
 }
 

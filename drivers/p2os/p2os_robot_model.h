@@ -3,7 +3,7 @@
 // CLOSE, motors disabled on every connect until ENABLE, VEL/RVEL/VEL2/STOP/ESTOP with
 // acceleration limits, odometry integration, SIPs every sip_period, and the watchdog that stops
 // the robot when no client packet came for `watchdog` -- and, as the manual warns, resumes the
-// last setpoint on the next packet (P2OS manual; devices.md 2.2-2.5). No I/O, no threads: the
+// last setpoint on the next packet (P2OS manual; docs/hardware.md, P2OS). No I/O, no threads: the
 // simulator (p2os_simulator.h) feeds it packets and the time.
 #include <optional>
 #include <string>
@@ -19,7 +19,7 @@ namespace robotd::drivers::p2os {
 struct P2osRobotOptions {
   std::string name = "robotd-sim";    // SYNC2 strings
   std::string robot_class = "Pioneer";
-  std::string subclass = "p2at8+";    // picks the conversion factors (devices.md 2.6)
+  std::string subclass = "p2at8+";    // picks the conversion factors (docs/hardware.md, P2OS)
   Seconds sip_period{0.1};            // P2OS default SIP cycle
   Seconds watchdog{2.0};              // P2OS default watchdog
   double acceleration_mm_s2 = 300;    // ARIA p2at.p TransAccel
@@ -28,6 +28,8 @@ struct P2osRobotOptions {
   int sonar_count = 0;                // readings per SIP (0..16)
   double sonar_range_mm = 2000;
   bool arcos_fields = false;          // append battery x10, charge state, rotvel x10
+  // Throws std::invalid_argument naming the field (core/options_check.h).
+  void Check() const;
 };
 
 class P2osRobotModel {

@@ -1,9 +1,14 @@
 #include "drivers/p2os/p2os_simulator.h"
 
+#include "core/locked_copy.h"
+#include "core/options_check.h"
+
 namespace robotd::drivers::p2os {
 namespace {
 constexpr Seconds kPollInterval{0.002};
 }
+
+void P2osSimulatorOptions::Check() const { robot.Check(); }
 
 P2osSimulator::P2osSimulator(P2osSimulatorOptions options, std::shared_ptr<Clock> clock)
     : options_(std::move(options)),
@@ -11,17 +16,14 @@ P2osSimulator::P2osSimulator(P2osSimulatorOptions options, std::shared_ptr<Clock
       pty_(options_.link_path),
       robot_(options_.robot),
       random_(options_.seed) {
-  thread_ = std::thread([this] { Serve(); });
+  options_.Check();
+  loop_.Start([this] { Serve(); });
 }
 
-P2osSimulator::~P2osSimulator() {
-  stop_ = true;
-  thread_.join();
-}
+P2osSimulator::~P2osSimulator() { loop_.Stop(); }
 
 std::string P2osSimulator::Path() const {
-  std::lock_guard lock(mutex_);
-  return pty_.Path();
+  return UnderLock(mutex_, [&] { return pty_.Path(); });
 }
 
 void P2osSimulator::Unplug() {
@@ -69,38 +71,31 @@ void P2osSimulator::SetBattery(double volts) {
 }
 
 std::vector<P2osSimulator::Received> P2osSimulator::ReceivedPackets() const {
-  std::lock_guard lock(mutex_);
-  return received_;
+  return LockedCopy(mutex_, received_);
 }
 
 P2osRobotModel::Link P2osSimulator::LinkState() const {
-  std::lock_guard lock(mutex_);
-  return robot_.link();
+  return UnderLock(mutex_, [&] { return robot_.link(); });
 }
 
 bool P2osSimulator::MotorsEnabled() const {
-  std::lock_guard lock(mutex_);
-  return robot_.motors_enabled();
+  return UnderLock(mutex_, [&] { return robot_.motors_enabled(); });
 }
 
 bool P2osSimulator::WatchdogTripped() const {
-  std::lock_guard lock(mutex_);
-  return robot_.watchdog_tripped();
+  return UnderLock(mutex_, [&] { return robot_.watchdog_tripped(); });
 }
 
 Pose2D P2osSimulator::PoseMm() const {
-  std::lock_guard lock(mutex_);
-  return robot_.pose_mm();
+  return UnderLock(mutex_, [&] { return robot_.pose_mm(); });
 }
 
 double P2osSimulator::VelocityMmPerS() const {
-  std::lock_guard lock(mutex_);
-  return robot_.velocity_mm_s();
+  return UnderLock(mutex_, [&] { return robot_.velocity_mm_s(); });
 }
 
 double P2osSimulator::SetpointMmPerS() const {
-  std::lock_guard lock(mutex_);
-  return robot_.setpoint_mm_s();
+  return UnderLock(mutex_, [&] { return robot_.setpoint_mm_s(); });
 }
 
 void P2osSimulator::Send(const Bytes& data) {
@@ -115,23 +110,21 @@ void P2osSimulator::Send(const Bytes& data) {
 
 void P2osSimulator::Serve() {
   uint8_t buffer[512];
-  while (!stop_) {
-    // Never wait while holding the lock: fault injection and observation from other threads
-    // must get it promptly (std::mutex is not fair).
-    std::this_thread::sleep_for(kPollInterval);
-    std::unique_lock lock(mutex_);
-    if (!pty_.IsOpen()) {
-      robot_.Advance(clock_->Now());  // the robot runs on while its cable is out (the watchdog stops it)
-      continue;
-    }
-    const size_t n = pty_.Read(buffer, Seconds(0));
-    const Seconds now = clock_->Now();
-    for (const Bytes& packet : receiver_.Feed(std::span<const uint8_t>(buffer, n))) {
-      if (auto command = DecodeCommand(packet)) received_.push_back(Received{now, *command, robot_.link()});
-      for (const Bytes& reply : robot_.Receive(packet, now)) Send(reply);
-    }
-    if (auto sip = robot_.DueSip(now)) Send(*sip);
+  // Never wait while holding the lock: fault injection and observation from other threads
+  // must get it promptly (std::mutex is not fair).
+  std::this_thread::sleep_for(kPollInterval);
+  std::unique_lock lock(mutex_);
+  if (!pty_.IsOpen()) {
+    robot_.Advance(clock_->Now());  // the robot runs on while its cable is out (the watchdog stops it)
+    return;
   }
+  const size_t n = pty_.Read(buffer, Seconds(0));
+  const Seconds now = clock_->Now();
+  for (const Bytes& packet : receiver_.Feed(std::span<const uint8_t>(buffer, n))) {
+    if (auto command = DecodeCommand(packet)) received_.push_back(Received{now, *command, robot_.link()});
+    for (const Bytes& reply : robot_.Receive(packet, now)) Send(reply);
+  }
+  if (auto sip = robot_.DueSip(now)) Send(*sip);
 }
 
 }  // namespace robotd::drivers::p2os

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/clock.h"
+#include "core/loop_thread.h"
 #include "drivers/p2os/p2os_robot_model.h"
 #include "drivers/serial/pseudo_terminal.h"
 
@@ -21,6 +22,8 @@ struct P2osSimulatorOptions {
   P2osRobotOptions robot;
   std::string link_path;  // stable path of the pty (a symlink); "" = the /dev/pts/N name
   uint32_t seed = 1;      // for garbage bytes
+  // Throws std::invalid_argument naming the field (core/options_check.h).
+  void Check() const;
 };
 
 class P2osSimulator {
@@ -72,8 +75,7 @@ class P2osSimulator {
   std::vector<Received> received_;
   bool silent_ = false;
   int corrupt_ = 0;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
+  LoopThread loop_{"p2os-sim"};
 };
 
 }  // namespace robotd::drivers::p2os

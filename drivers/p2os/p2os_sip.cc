@@ -5,14 +5,12 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/text_case.h"
+
 namespace robotd::drivers::p2os {
 namespace {
 
-std::string Lower(std::string_view text) {
-  std::string out(text);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
+std::string Lower(std::string_view text) { return ToLowerAscii(text); }
 
 double WrapAngle(double radians) { return std::remainder(radians, 2 * std::numbers::pi); }
 

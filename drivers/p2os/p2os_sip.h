@@ -2,7 +2,7 @@
 // The standard SIP (server information packet) a Pioneer sends every 100 ms while open, the
 // robot parameters that convert its units, and odometry from its wrapping position counters.
 // Field order: ARIA ArRobot::processMotorPacket, matching the P2OS manual appendix
-// (devices.md 2.4); conversion factors: ARIA params/p2at*.p (devices.md 2.6).
+// (docs/hardware.md, P2OS); conversion factors: ARIA params/p2at*.p (docs/hardware.md, P2OS).
 #include <cstdint>
 #include <optional>
 #include <span>

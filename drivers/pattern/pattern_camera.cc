@@ -1,21 +1,32 @@
 #include "drivers/pattern/pattern_camera.h"
 
 #include <cmath>
-
 #include <opencv2/imgproc.hpp>
 
+#include "core/options_check.h"
+#include "drivers/frame_pacing.h"
+
 namespace robotd::drivers {
+
+void PatternCameraOptions::Check() const {
+  OptionsCheck("PatternCameraOptions")
+      .InRange("width_px", width_px, 16, 4096)
+      .InRange("height_px", height_px, 16, 4096)
+      .InRange("rate_hz", rate_hz, 0.1, 1000);
+}
 
 PatternCameraOptions ReadPatternCameraOptions(ConfigSection section) {
   PatternCameraOptions options;
   options.width_px = static_cast<int>(section.Integer("width_px", options.width_px, 16, 4096));
   options.height_px = static_cast<int>(section.Integer("height_px", options.height_px, 16, 4096));
   options.rate_hz = section.Number("rate_hz", options.rate_hz, 0.1, 1000);
-  return options;
+  return CheckedOptions(section, options);
 }
 
 PatternCamera::PatternCamera(PatternCameraOptions options, std::shared_ptr<Clock> clock)
-    : options_(options), clock_(std::move(clock)) {}
+    : options_(options), clock_(std::move(clock)) {
+  options_.Check();
+}
 
 void PatternCamera::Open() {
   std::lock_guard lock(mutex_);
@@ -38,20 +49,11 @@ std::optional<Frame> PatternCamera::Grab(Seconds timeout) {
   std::unique_lock lock(mutex_);
   if (!open_) throw DriverError("pattern camera", "not open");
   const Seconds period(1.0 / options_.rate_hz);
-  const Seconds now = clock_->Now();
-  // The next frame is due at start + k * period for the smallest k past the last one returned;
-  // frames whose time passed while nobody grabbed are dropped, as a real camera's ring does.
-  const auto due_index = static_cast<uint64_t>(std::floor((now - start_) / period));
-  uint64_t index = std::max(due_index, sequence_ + 1);
+  const std::optional<uint64_t> due_index =
+      AwaitDueFrame(*clock_, lock, start_, period, sequence_ + 1, timeout);
+  if (!due_index) return std::nullopt;
+  const uint64_t index = *due_index;
   const Seconds due = start_ + period * static_cast<double>(index);
-  if (due - now > timeout) {
-    lock.unlock();
-    clock_->SleepFor(timeout);
-    return std::nullopt;
-  }
-  lock.unlock();
-  clock_->SleepFor(due - now);
-  lock.lock();
   sequence_ = index;
   Frame frame;
   const int dx = static_cast<int>(index * 3 % static_cast<uint64_t>(options_.width_px));
@@ -68,9 +70,7 @@ CameraInfo PatternCamera::Info() const {
 
 DeviceHealth PatternCamera::Health() const {
   std::lock_guard lock(mutex_);
-  DeviceHealth health;
-  health.connected = open_;
-  return health;
+  return DeviceHealth::WhileOpen(open_);
 }
 
 }  // namespace robotd::drivers

@@ -14,6 +14,8 @@ struct PatternCameraOptions {
   int width_px = 640;    // thesis setup: DFW-VL500 at 640x480
   int height_px = 480;
   double rate_hz = 30;   // DFW-VL500 default rate
+  // Throws std::invalid_argument naming the field (core/options_check.h).
+  void Check() const;
 };
 
 PatternCameraOptions ReadPatternCameraOptions(ConfigSection section);

@@ -5,7 +5,10 @@
 #include <cstdio>
 #include <numbers>
 
+#include "core/locked_copy.h"
 #include "core/logging.h"
+#include "core/options_check.h"
+#include "core/units.h"
 #include "drivers/ptu46/internal/ptu46_link.h"
 
 namespace robotd::drivers {
@@ -16,8 +19,6 @@ using ptu46::internal::Ptu46Link;
 
 namespace {
 
-constexpr double kDegree = std::numbers::pi / 180.0;
-
 double ArcsecToRadians(double arcsec) { return arcsec / 3600.0 * kDegree; }
 
 std::string Degrees(double radians) {
@@ -26,25 +27,35 @@ std::string Degrees(double radians) {
   return text;
 }
 
-std::chrono::steady_clock::duration ToDuration(Seconds seconds) {
-  return std::chrono::duration_cast<std::chrono::steady_clock::duration>(seconds);
-}
-
 }  // namespace
+
+void Ptu46Options::Check() const {
+  serial.Check();
+  OptionsCheck("Ptu46Options")
+      .InRange("reply_timeout", reply_timeout.count(), 0.01, 30)
+      .InRange("timeout_retries", timeout_retries, 0, 10)
+      .InRange("settings_timeout", settings_timeout.count(), 0.01, 120)
+      .InRange("reset_timeout", reset_timeout.count(), 0.1, 300)
+      .InRange("reconnect_period", reconnect_period.count(), 0.01, 60)
+      .InRange("keepalive_period", keepalive_period.count(), 0.01, 60)
+      .InRange("await_poll_period", await_poll_period.count(), 0.001, 1)
+      .InRange("pan_speed_rad_s", pan_speed_rad_s, 0.1 * kDegree, 1000 * kDegree)
+      .InRange("tilt_speed_rad_s", tilt_speed_rad_s, 0.1 * kDegree, 1000 * kDegree)
+      .InRange("acceleration_rad_s2", acceleration_rad_s2, 0, 10000 * kDegree)
+      .InRange("completion_time_factor", completion_time_factor, 1, 100)
+      .InRange("completion_time_slack", completion_time_slack.count(), 0, 600);
+}
 
 Ptu46Options ReadPtu46Options(ConfigSection section) {
   Ptu46Options o;
   o.serial = ReadSerialPortOptions(section, 9600);
-  auto seconds = [&](const char* key, Seconds fallback, double min, double max) {
-    return Seconds(section.Number(key, fallback.count(), min, max));
-  };
-  o.reply_timeout = seconds("reply_timeout_s", o.reply_timeout, 0.01, 30);
+  o.reply_timeout = section.Duration("reply_timeout_s", o.reply_timeout, 0.01, 30);
   o.timeout_retries = static_cast<int>(section.Integer("timeout_retries", o.timeout_retries, 0, 10));
-  o.settings_timeout = seconds("settings_timeout_s", o.settings_timeout, 0.01, 120);
-  o.reset_timeout = seconds("reset_timeout_s", o.reset_timeout, 0.1, 300);
-  o.reconnect_period = seconds("reconnect_period_s", o.reconnect_period, 0.01, 60);
-  o.keepalive_period = seconds("keepalive_period_s", o.keepalive_period, 0.01, 60);
-  o.await_poll_period = seconds("await_poll_period_s", o.await_poll_period, 0.001, 1);
+  o.settings_timeout = section.Duration("settings_timeout_s", o.settings_timeout, 0.01, 120);
+  o.reset_timeout = section.Duration("reset_timeout_s", o.reset_timeout, 0.1, 300);
+  o.reconnect_period = section.Duration("reconnect_period_s", o.reconnect_period, 0.01, 60);
+  o.keepalive_period = section.Duration("keepalive_period_s", o.keepalive_period, 0.01, 60);
+  o.await_poll_period = section.Duration("await_poll_period_s", o.await_poll_period, 0.001, 1);
   o.pan_speed_rad_s = section.Number("pan_speed_deg_s", o.pan_speed_rad_s / kDegree, 0.1, 1000) * kDegree;
   o.tilt_speed_rad_s = section.Number("tilt_speed_deg_s", o.tilt_speed_rad_s / kDegree, 0.1, 1000) * kDegree;
   o.acceleration_rad_s2 = section.Number("acceleration_deg_s2", 0, 0, 10000) * kDegree;
@@ -52,33 +63,28 @@ Ptu46Options ReadPtu46Options(ConfigSection section) {
   o.invert_pan = section.Bool("invert_pan", o.invert_pan);
   o.invert_tilt = section.Bool("invert_tilt", o.invert_tilt);
   o.completion_time_factor = section.Number("completion_time_factor", o.completion_time_factor, 1, 100);
-  o.completion_time_slack = seconds("completion_time_slack_s", o.completion_time_slack, 0, 600);
-  return o;
+  o.completion_time_slack = section.Duration("completion_time_slack_s", o.completion_time_slack, 0, 600);
+  return CheckedOptions(section, o);
 }
 
-Ptu46PanTilt::Ptu46PanTilt(Ptu46Options options) : options_(std::move(options)) {}
+Ptu46PanTilt::Ptu46PanTilt(Ptu46Options options)
+    : options_(std::move(options)),
+      connection_("ptu", options_.reconnect_period, MakeSteadyClock(),
+                  {[this] { ConnectLink(); }, [this] { link_.reset(); }}) {
+  options_.Check();
+}
 
 Ptu46PanTilt::~Ptu46PanTilt() { Close(); }
 
 void Ptu46PanTilt::Open() {
-  {
-    std::lock_guard lock(state_mutex_);
-    if (opened_) return;
-    opened_ = true;
-    stopping_ = false;
-  }
+  if (!connection_.MarkOpen()) return;
   TryConnect();
-  supervisor_ = std::thread([this] { Supervise(); });
+  supervisor_.Start([this] { Supervise(); });
 }
 
 void Ptu46PanTilt::Close() {
-  {
-    std::lock_guard lock(state_mutex_);
-    if (!opened_) return;
-    stopping_ = true;
-  }
-  wake_.notify_all();
-  if (supervisor_.joinable()) supervisor_.join();
+  if (!connection_.MarkClosed()) return;
+  supervisor_.Stop();
   std::lock_guard io(io_mutex_);
   if (link_) {
     try {
@@ -86,11 +92,8 @@ void Ptu46PanTilt::Close() {
     } catch (const DriverError&) {
       // Closing anyway.
     }
-    link_.reset();
   }
-  std::lock_guard lock(state_mutex_);
-  connected_ = false;
-  opened_ = false;
+  connection_.Disconnect();
 }
 
 // ---- connection ---------------------------------------------------------------------------
@@ -171,7 +174,7 @@ void Ptu46PanTilt::ResetUnit(Link& link) {
 }
 
 Ptu46UnitInfo Ptu46PanTilt::Initialize(Link& link) {
-  // devices.md 1.5: the init sequence shared by the ROS and Player drivers.
+  // docs/hardware.md, PTU-46: the init sequence shared by the ROS and Player drivers.
   Command(link, FormatCommand("ft"), options_.reply_timeout);
   Command(link, FormatCommand("ed"), options_.reply_timeout);
   Command(link, FormatCommand("ci"), options_.reply_timeout);
@@ -211,60 +214,30 @@ Ptu46UnitInfo Ptu46PanTilt::Initialize(Link& link) {
 
 bool Ptu46PanTilt::TryConnect() {
   std::lock_guard io(io_mutex_);
-  try {
-    auto link = std::make_unique<Link>(OpenSerialPort(options_.serial), [this](Axis axis) { OnLimitHit(axis); });
-    const Ptu46UnitInfo info = Initialize(*link);
-    const Positions now = QueryPositions(*link);
-    link_ = std::move(link);
-    std::lock_guard lock(state_mutex_);
-    const bool reconnect = ever_connected_;
-    connected_ = ever_connected_ = true;
-    info_ = info;
-    target_ = now;
-    move_nominal_end_ = move_deadline_ = Steady::now();
-    halted_ = limit_hit_in_move_ = false;
-    last_io_ = Steady::now();
-    health_.connected = true;
-    health_.last_error.clear();
-    if (reconnect) ++health_.reconnects;
-    failed_attempts_ = 0;
-    Logger("ptu")->info("{} on {}: \"{}\"; {}, {:.4f}/{:.4f} arc-s per position, speed {}/{} pos/s",
-                        reconnect ? "reconnected" : "connected", options_.serial.path, info.firmware,
-                        Describe(info), info.pan_resolution_arcsec, info.tilt_resolution_arcsec, info.pan_speed,
-                        info.tilt_speed);
-    return true;
-  } catch (const DriverError& error) {
-    std::lock_guard lock(state_mutex_);
-    connected_ = false;
-    health_.connected = false;
-    health_.last_error = error.what();
-    ++health_.errors;
-    // The first failure is news; the retries every second are not (camera1394's pattern).
-    if (failed_attempts_++ == 0) {
-      Logger("ptu")->error("cannot connect: {} (retrying every {:.1f} s)", error.what(), options_.reconnect_period.count());
-    } else {
-      Logger("ptu")->debug("still cannot connect: {}", error.what());
-    }
-    return false;
-  }
+  return connection_.TryConnect();
 }
 
-void Ptu46PanTilt::DropLink(const std::string& reason) {
-  link_.reset();
+void Ptu46PanTilt::ConnectLink() {
+  auto link =
+      std::make_unique<Link>(OpenSerialPort(options_.serial), [this](Axis axis) { OnLimitHit(axis); });
+  const Ptu46UnitInfo info = Initialize(*link);
+  const Positions now = QueryPositions(*link);
+  link_ = std::move(link);
   std::lock_guard lock(state_mutex_);
-  connected_ = false;
-  health_.connected = false;
-  health_.last_error = reason;
-  ++health_.errors;
-  failed_attempts_ = 1;
-  Logger("ptu")->error("link lost: {} (reconnecting every {:.1f} s)", reason, options_.reconnect_period.count());
+  info_ = info;
+  target_ = now;
+  move_nominal_end_ = move_deadline_ = Steady::now();
+  halted_ = limit_hit_in_move_ = false;
+  last_io_ = Steady::now();
+  Logger("ptu")->info("{} on {}: \"{}\"; {}, {:.4f}/{:.4f} arc-s per position, speed {}/{} pos/s",
+                      connection_.ever_connected() ? "reconnected" : "connected", options_.serial.path,
+                      info.firmware, Describe(info), info.pan_resolution_arcsec, info.tilt_resolution_arcsec,
+                      info.pan_speed, info.tilt_speed);
 }
 
-void Ptu46PanTilt::RecordError(const std::string& message) {
-  std::lock_guard lock(state_mutex_);
-  health_.last_error = message;
-  ++health_.errors;
-}
+void Ptu46PanTilt::DropLink(const std::string& reason) { connection_.Lost(reason); }
+
+void Ptu46PanTilt::RecordError(const std::string& message) { connection_.RecordError(message); }
 
 void Ptu46PanTilt::OnLimitHit(Axis axis) {
   // With limits enabled this only happens when the unit lost steps (manual p.8); positions are
@@ -273,21 +246,18 @@ void Ptu46PanTilt::OnLimitHit(Axis axis) {
                               static_cast<char>(std::toupper(ptu46::AxisLetter(axis))) +
                               "\"): the unit lost steps and needs a reset";
   Logger("ptu")->warn("{}", message);
+  RecordError(message);
   std::lock_guard lock(state_mutex_);
   limit_hit_in_move_ = true;
   limit_hit_axis_ = message;
-  health_.last_error = message;
-  ++health_.errors;
 }
 
 template <typename Action>
 auto Ptu46PanTilt::WithLink(const std::string& what, Action action) {
   if (resetting_) throw DriverError("ptu46", "busy: cannot " + what + " while the unit resets");
   std::unique_lock io(io_mutex_);
-  if (!link_) {
-    std::lock_guard lock(state_mutex_);
-    throw DriverError("ptu46", "cannot " + what + ": not connected (" + health_.last_error + ")");
-  }
+  if (!link_)
+    throw DriverError("ptu46", "cannot " + what + ": not connected (" + connection_.last_error() + ")");
   try {
     auto result = action(*link_);
     std::lock_guard lock(state_mutex_);
@@ -303,32 +273,30 @@ auto Ptu46PanTilt::WithLink(const std::string& what, Action action) {
 }
 
 void Ptu46PanTilt::Supervise() {
-  std::unique_lock lock(state_mutex_);
-  while (!stopping_) {
-    const Seconds period = connected_ ? std::min(options_.keepalive_period, options_.reconnect_period)
-                                      : options_.reconnect_period;
-    wake_.wait_for(lock, ToDuration(period), [this] { return stopping_; });
-    if (stopping_) break;
-    const bool connected = connected_;
-    const bool idle = Steady::now() - last_io_ >= ToDuration(options_.keepalive_period);
-    lock.unlock();
-    if (!connected) {
-      TryConnect();
-    } else if (idle) {
-      std::unique_lock io(io_mutex_, std::try_to_lock);
-      if (io.owns_lock() && link_) {
-        try {
-          QueryPositions(*link_);  // also collects unsolicited limit tokens
-          std::lock_guard state(state_mutex_);
-          last_io_ = Steady::now();
-        } catch (const ptu46::Ptu46Error& error) {
-          RecordError(error.what());
-        } catch (const DriverError& error) {
-          DropLink(error.what());
-        }
-      }
-    }
-    lock.lock();
+  const bool connected = connection_.connected();
+  const Seconds period =
+      connected ? std::min(options_.keepalive_period, options_.reconnect_period) : options_.reconnect_period;
+  if (!supervisor_.WaitFor(period)) return;
+  if (!connected) {
+    TryConnect();
+    return;
+  }
+  bool idle = false;
+  {
+    std::lock_guard lock(state_mutex_);
+    idle = Steady::now() - last_io_ >= ToSteadyDuration(options_.keepalive_period);
+  }
+  if (!idle) return;
+  std::unique_lock io(io_mutex_, std::try_to_lock);
+  if (!io.owns_lock() || !link_) return;
+  try {
+    QueryPositions(*link_);  // also collects unsolicited limit tokens
+    std::lock_guard state(state_mutex_);
+    last_io_ = Steady::now();
+  } catch (const ptu46::Ptu46Error& error) {
+    RecordError(error.what());
+  } catch (const DriverError& error) {
+    DropLink(error.what());
   }
 }
 
@@ -367,8 +335,11 @@ PanTiltLimits Ptu46PanTilt::Limits() const {
 }
 
 Ptu46PanTilt::Positions Ptu46PanTilt::CheckedTarget(PanTiltPose target) const {
+  if (!connection_.connected()) {
+    throw DriverError("ptu46", "cannot move: not connected (" + connection_.last_error() + ")");
+  }
   std::lock_guard lock(state_mutex_);
-  if (!connected_ || !info_) throw DriverError("ptu46", "cannot move: not connected (" + health_.last_error + ")");
+  if (!info_) throw DriverError("ptu46", "cannot move: never connected");
   auto check = [&](double angle, Axis axis, long min, long max) {
     if (!std::isfinite(angle)) throw ptu46::PanTiltLimitError(std::string(ptu46::AxisName(axis)) + " target is not a number");
     const long positions = ToPositions(angle, axis);
@@ -413,8 +384,9 @@ void Ptu46PanTilt::StartMove(Link& link, Positions target) {
   const auto leftover = std::max(Steady::duration::zero(), move_nominal_end_ - now);
   const Seconds nominal =
       std::max(time_from(last_known_), time_from(target_) + std::chrono::duration_cast<Seconds>(leftover));
-  move_nominal_end_ = now + ToDuration(nominal);
-  move_deadline_ = now + ToDuration(nominal * options_.completion_time_factor + options_.completion_time_slack);
+  move_nominal_end_ = now + ToSteadyDuration(nominal);
+  move_deadline_ =
+      now + ToSteadyDuration(nominal * options_.completion_time_factor + options_.completion_time_slack);
   target_ = target;
   halted_ = false;
   limit_hit_in_move_ = false;
@@ -442,7 +414,7 @@ void Ptu46PanTilt::MoveBy(PanTiltPose delta) {
 }
 
 bool Ptu46PanTilt::AwaitCompletion(Seconds timeout) {
-  const auto caller_deadline = Steady::now() + ToDuration(timeout);
+  const auto caller_deadline = Steady::now() + ToSteadyDuration(timeout);
   std::optional<Positions> previous;
   while (true) {
     const Positions now = WithLink("await the move", [&](Link& link) { return QueryPositions(link); });
@@ -468,7 +440,8 @@ bool Ptu46PanTilt::AwaitCompletion(Seconds timeout) {
       throw DriverError("ptu46", message);
     }
     if (time >= caller_deadline) return false;
-    std::this_thread::sleep_for(std::min(ToDuration(options_.await_poll_period), caller_deadline - time));
+    std::this_thread::sleep_for(
+        std::min(ToSteadyDuration(options_.await_poll_period), caller_deadline - time));
   }
 }
 
@@ -489,10 +462,7 @@ void Ptu46PanTilt::Halt() {
 
 void Ptu46PanTilt::Reset() {
   std::unique_lock io(io_mutex_);
-  if (!link_) {
-    std::lock_guard lock(state_mutex_);
-    throw DriverError("ptu46", "cannot reset: not connected (" + health_.last_error + ")");
-  }
+  if (!link_) throw DriverError("ptu46", "cannot reset: not connected (" + connection_.last_error() + ")");
   try {
     ResetUnit(*link_);
     const Ptu46UnitInfo info = Initialize(*link_);
@@ -502,7 +472,7 @@ void Ptu46PanTilt::Reset() {
     target_ = now;
     move_nominal_end_ = move_deadline_ = last_io_ = Steady::now();
     halted_ = limit_hit_in_move_ = false;
-    health_.last_error.clear();
+    connection_.ClearError();
   } catch (const ptu46::Ptu46Error& error) {
     RecordError(error.what());
     throw;
@@ -517,14 +487,8 @@ std::string Ptu46PanTilt::FirmwareVersion() const {
   return info_ ? info_->firmware : "";
 }
 
-std::optional<Ptu46UnitInfo> Ptu46PanTilt::UnitInfo() const {
-  std::lock_guard lock(state_mutex_);
-  return info_;
-}
+std::optional<Ptu46UnitInfo> Ptu46PanTilt::UnitInfo() const { return LockedCopy(state_mutex_, info_); }
 
-DeviceHealth Ptu46PanTilt::Health() const {
-  std::lock_guard lock(state_mutex_);
-  return health_;
-}
+DeviceHealth Ptu46PanTilt::Health() const { return connection_.Health(); }
 
 }  // namespace robotd::drivers

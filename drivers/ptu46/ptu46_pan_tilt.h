@@ -1,7 +1,7 @@
 #pragma once
 // The Directed Perception PTU-46(-70) pan-tilt unit over its RS-232 ASCII protocol.
 //
-// Open() runs the init sequence of the ROS/Player drivers (devices.md 1.5): terse feedback (FT),
+// Open() runs the init sequence of the ROS/Player drivers (docs/hardware.md, PTU-46): terse feedback (FT),
 // echo off (ED), independent position control (CI), immediate execution (I); then it queries
 // resolution (PR/TR), position limits (PN/PX/TN/TX), speed bounds (PL/PU/TL/TU) and acceleration
 // (PA/TA) -- never assumed, since the -70's resolution differs from the -17.5's -- and sets the
@@ -11,24 +11,24 @@
 //
 // A silent or vanished port is detected by reply timeouts (and by an idle keep-alive query),
 // reported in Health(), and a supervisor thread reconnects every reconnect_period, re-running the
-// whole init sequence and re-querying everything. Open() itself never throws for a missing or
-// silent unit: it reports and keeps trying, so the daemon runs without it.
+// whole init sequence and re-querying everything (drivers/reconnecting_device.h). Open() itself never throws
+// for a missing or silent unit: it reports and keeps trying, so the daemon runs without it.
 //
 // Thread-safe. Angles are radians in the PanTiltPose frame (pan positive to the left, tilt
 // positive up); the unit's own sign convention is not documented, hence invert_pan/invert_tilt.
 #include <atomic>
-#include <condition_variable>
 #include <chrono>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
-#include <thread>
 
 #include "core/config_reader.h"
+#include "core/loop_thread.h"
 #include "drivers/pan_tilt.h"
 #include "drivers/ptu46/ptu46_errors.h"
 #include "drivers/ptu46/ptu46_protocol.h"
+#include "drivers/reconnecting_device.h"
 #include "drivers/serial/serial_port.h"
 
 namespace robotd::drivers {
@@ -38,7 +38,7 @@ class Ptu46Link;
 
 struct Ptu46Options {
   SerialPortOptions serial;                    // 9600 8N1, no handshake (D46 manual p.26)
-  Seconds reply_timeout{1.0};                  // per command; MRPT ~1 s, flir_ptu 4 s (devices.md 1.1)
+  Seconds reply_timeout{1.0};  // per command; MRPT ~1 s, flir_ptu 4 s (docs/hardware.md, PTU-46)
   int timeout_retries = 1;                     // re-sends after a timed-out reply before the link counts as lost
   Seconds settings_timeout{10.0};              // PA: the firmware rebuilds ramp tables "several seconds" (manual p.16)
   Seconds reset_timeout{60.0};                 // R: flir_ptu allows 30 s, the INDI E-series driver 60 s
@@ -53,6 +53,8 @@ struct Ptu46Options {
   bool invert_tilt = false;                    // unit's positive tilt is down
   double completion_time_factor = 1.5;         // a move may take this many times its trapezoid time...
   Seconds completion_time_slack{1.0};          // ...plus this, before it counts as stuck
+  // Throws std::invalid_argument naming the field (core/options_check.h).
+  void Check() const;
 };
 
 // Reads [ptu] with driver = "ptu46": port, baud, serial_backend, reply_timeout_s, ...
@@ -102,6 +104,7 @@ class Ptu46PanTilt final : public PanTilt {
   using Steady = std::chrono::steady_clock;
 
   bool TryConnect();
+  void ConnectLink();  // the ReconnectingDevice's connect callback, under io_mutex_
   Ptu46UnitInfo Initialize(Link& link);
   Ptu46UnitInfo QueryUnit(Link& link);
   std::string Command(Link& link, const std::string& command, Seconds timeout);
@@ -114,7 +117,7 @@ class Ptu46PanTilt final : public PanTilt {
   void DropLink(const std::string& reason);
   void RecordError(const std::string& message);
   void OnLimitHit(ptu46::Axis axis);
-  void Supervise();
+  void Supervise();  // one step of the supervisor loop
   long ToPositions(double angle_rad, ptu46::Axis axis) const;
   double ToRadians(long positions, ptu46::Axis axis) const;
   Positions CheckedTarget(PanTiltPose target) const;
@@ -128,15 +131,11 @@ class Ptu46PanTilt final : public PanTilt {
   std::mutex io_mutex_;
   std::unique_ptr<Link> link_;  // guarded by io_mutex_
   std::atomic<bool> resetting_{false};
+  // When to reconnect, and the health `status` shows; its callbacks run under io_mutex_.
+  ReconnectingDevice connection_;
 
   // State: short critical sections, never held during I/O.
   mutable std::mutex state_mutex_;
-  std::condition_variable_any wake_;
-  bool opened_ = false;
-  bool stopping_ = false;
-  bool connected_ = false;
-  bool ever_connected_ = false;
-  DeviceHealth health_;
   std::optional<Ptu46UnitInfo> info_;
   Positions target_;              // last commanded target (unit positions)
   Positions last_known_;          // the positions the unit last reported
@@ -146,8 +145,7 @@ class Ptu46PanTilt final : public PanTilt {
   bool limit_hit_in_move_ = false;
   std::string limit_hit_axis_;
   Steady::time_point last_io_{};
-  int failed_attempts_ = 0;
-  std::thread supervisor_;
+  LoopThread supervisor_{"ptu"};
 };
 
 }  // namespace robotd::drivers

@@ -1,10 +1,20 @@
 #include "drivers/ptu46/ptu46_simulator.h"
 
+#include "core/locked_copy.h"
+#include "core/options_check.h"
+
 namespace robotd::drivers::ptu46 {
 namespace {
 constexpr Seconds kPollInterval{0.002};  // between two looks at the pty: bounds the reply latency
 constexpr const char* kResetTokens[] = {"!T", "!T", "!P", "!P"};  // tilt both limits, then pan
 }  // namespace
+
+void Ptu46SimulatorOptions::Check() const {
+  unit.Check();
+  OptionsCheck("Ptu46SimulatorOptions")
+      .That(line_end == "\r" || line_end == "\r\n" || line_end == "\n", "line_end",
+            "must be \"\\r\", \"\\r\\n\" or \"\\n\"");
+}
 
 Ptu46Simulator::Ptu46Simulator(Ptu46SimulatorOptions options, std::shared_ptr<Clock> clock)
     : options_(std::move(options)),
@@ -12,17 +22,14 @@ Ptu46Simulator::Ptu46Simulator(Ptu46SimulatorOptions options, std::shared_ptr<Cl
       pty_(options_.link_path),
       unit_(options_.unit),
       random_(options_.seed) {
-  thread_ = std::thread([this] { Serve(); });
+  options_.Check();
+  loop_.Start([this] { Serve(); });
 }
 
-Ptu46Simulator::~Ptu46Simulator() {
-  stop_ = true;
-  thread_.join();
-}
+Ptu46Simulator::~Ptu46Simulator() { loop_.Stop(); }
 
 std::string Ptu46Simulator::Path() const {
-  std::lock_guard lock(mutex_);
-  return pty_.Path();
+  return UnderLock(mutex_, [&] { return pty_.Path(); });
 }
 
 void Ptu46Simulator::InjectGarbage(size_t bytes) {
@@ -67,10 +74,7 @@ void Ptu46Simulator::RefuseNext(std::string message) {
   refusal_ = std::move(message);
 }
 
-std::vector<std::string> Ptu46Simulator::ReceivedCommands() const {
-  std::lock_guard lock(mutex_);
-  return received_;
-}
+std::vector<std::string> Ptu46Simulator::ReceivedCommands() const { return LockedCopy(mutex_, received_); }
 
 long Ptu46Simulator::Position(Axis axis) {
   std::lock_guard lock(mutex_);
@@ -138,32 +142,30 @@ void Ptu46Simulator::ProcessInput(Seconds now) {
 
 void Ptu46Simulator::Serve() {
   uint8_t buffer[256];
-  while (!stop_) {
-    // Never wait while holding the lock: fault injection and observation from other threads
-    // must get it promptly (std::mutex is not fair).
-    std::this_thread::sleep_for(kPollInterval);
-    std::unique_lock lock(mutex_);
-    if (!pty_.IsOpen()) continue;
-    const size_t n = pty_.Read(buffer, Seconds(0));
-    input_.append(reinterpret_cast<const char*>(buffer), n);
-    const Seconds now = clock_->Now();
-    if (waiting_ == Waiting::kMotion && !unit_.Moving(now)) {
-      waiting_ = Waiting::kNothing;
-      SendReply(waiting_echo_, "*");
-    }
-    if (waiting_ == Waiting::kReset) {
-      const Seconds step = options_.unit.reset_duration / 5.0;
-      while (reset_tokens_sent_ < 4 && now - reset_start_ >= step * (reset_tokens_sent_ + 1.0)) {
-        Emit(kResetTokens[reset_tokens_sent_++]);
-      }
-      if (now - reset_start_ >= options_.unit.reset_duration) {
-        unit_.FinishReset(now);
-        waiting_ = Waiting::kNothing;
-        SendReply("", "*");  // "!T!T!P!P*" followed by the line end
-      }
-    }
-    ProcessInput(now);
+  // Never wait while holding the lock: fault injection and observation from other threads
+  // must get it promptly (std::mutex is not fair).
+  std::this_thread::sleep_for(kPollInterval);
+  std::unique_lock lock(mutex_);
+  if (!pty_.IsOpen()) return;
+  const size_t n = pty_.Read(buffer, Seconds(0));
+  input_.append(reinterpret_cast<const char*>(buffer), n);
+  const Seconds now = clock_->Now();
+  if (waiting_ == Waiting::kMotion && !unit_.Moving(now)) {
+    waiting_ = Waiting::kNothing;
+    SendReply(waiting_echo_, "*");
   }
+  if (waiting_ == Waiting::kReset) {
+    const Seconds step = options_.unit.reset_duration / 5.0;
+    while (reset_tokens_sent_ < 4 && now - reset_start_ >= step * (reset_tokens_sent_ + 1.0)) {
+      Emit(kResetTokens[reset_tokens_sent_++]);
+    }
+    if (now - reset_start_ >= options_.unit.reset_duration) {
+      unit_.FinishReset(now);
+      waiting_ = Waiting::kNothing;
+      SendReply("", "*");  // "!T!T!P!P*" followed by the line end
+    }
+  }
+  ProcessInput(now);
 }
 
 }  // namespace robotd::drivers::ptu46

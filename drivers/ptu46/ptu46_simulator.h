@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/clock.h"
+#include "core/loop_thread.h"
 #include "drivers/ptu46/ptu46_unit_model.h"
 #include "drivers/serial/pseudo_terminal.h"
 
@@ -24,6 +25,8 @@ struct Ptu46SimulatorOptions {
   std::string link_path;          // stable path of the pty (a symlink); "" = the /dev/pts/N name
   std::string line_end = "\r\n";  // "\r" (D46 manual), "\r\n" (E-series traces) or "\n"
   uint32_t seed = 1;              // for the garbage bytes
+  // Throws std::invalid_argument naming the field (core/options_check.h).
+  void Check() const;
 };
 
 class Ptu46Simulator {
@@ -73,8 +76,7 @@ class Ptu46Simulator {
   std::string waiting_echo_;
   Seconds reset_start_{0};
   int reset_tokens_sent_ = 0;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
+  LoopThread loop_{"ptu-sim"};
 };
 
 }  // namespace robotd::drivers::ptu46

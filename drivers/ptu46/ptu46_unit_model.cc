@@ -5,14 +5,13 @@
 #include <charconv>
 #include <cmath>
 
+#include "core/options_check.h"
+#include "core/text_case.h"
+
 namespace robotd::drivers::ptu46 {
 namespace {
 
-std::string Upper(std::string_view text) {
-  std::string out(text);
-  for (char& c : out) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  return out;
-}
+std::string Upper(std::string_view text) { return ToUpperAscii(text); }
 
 std::string Capitalized(Axis axis) { return axis == Axis::kPan ? "Pan" : "Tilt"; }
 
@@ -26,11 +25,29 @@ constexpr double kStepSeconds = 0.001;  // integration step of the motion profil
 
 }  // namespace
 
+void Ptu46UnitOptions::Check() const {
+  const OptionsCheck check("Ptu46UnitOptions");
+  for (const auto& [name, axis] :
+       {std::pair<const char*, const AxisRegisters&>{"pan", pan}, {"tilt", tilt}}) {
+    const std::string field = name;
+    check.Positive(field + ".resolution_arcsec", axis.resolution_arcsec)
+        .That(axis.min_position < axis.max_position, field + ".max_position",
+              "must be above min_position " + std::to_string(axis.min_position) + ", got " +
+                  std::to_string(axis.max_position))
+        .Positive(field + ".min_speed", static_cast<double>(axis.min_speed))
+        .AtLeast(field + ".max_speed", static_cast<double>(axis.max_speed),
+                 static_cast<double>(axis.min_speed))
+        .Positive(field + ".acceleration", static_cast<double>(axis.acceleration));
+  }
+  check.AtLeast("reset_duration", reset_duration.count(), 0);
+}
+
 Ptu46UnitModel::Ptu46UnitModel(Ptu46UnitOptions options)
     : options_(std::move(options)),
       echo_(options_.echo),
       verbose_(options_.verbose),
       calibrated_(options_.calibrated) {
+  options_.Check();
   pan_.registers = options_.pan;
   tilt_.registers = options_.tilt;
 }

@@ -3,7 +3,7 @@
 // immediate/slaved execution modes (I/S/A), halt and reset. No I/O and no threads: the
 // simulator (ptu46_simulator.h) feeds it commands and the time.
 //
-// Defaults are the PTU-D46(-17.5) manual examples (devices.md 1.4): 185.1428 arc-s per
+// Defaults are the PTU-D46(-17.5) manual examples (docs/hardware.md, PTU-46): 185.1428 arc-s per
 // position, pan +-3090, tilt -907..+604, speed 31..2902 pos/s, base 1000 pos/s, acceleration
 // 2000 pos/s^2. The -70 variant's figures are unknown; tests set other values to prove the driver
 // queries them instead of assuming these.
@@ -34,6 +34,9 @@ struct Ptu46UnitOptions {
   bool echo = true;            // power-up echo state (drivers switch it off with ED)
   bool verbose = true;         // power-up feedback mode (drivers switch to terse with FT)
   std::string firmware = "Pan-Tilt Controller v2.14.0 (robotd simulator), (C)2024 robotd";
+
+  // Throws std::invalid_argument naming the field (core/options_check.h).
+  void Check() const;
 
   static AxisRegisters TiltDefaults() {
     AxisRegisters tilt;

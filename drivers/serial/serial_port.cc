@@ -5,10 +5,15 @@
 
 #include <filesystem>
 
+#include "core/options_check.h"
 #include "drivers/serial/internal/libserialport_port.h"
 #include "drivers/serial/internal/termios_port.h"
 
 namespace robotd::drivers {
+
+void SerialPortOptions::Check() const {
+  OptionsCheck("SerialPortOptions").NotEmpty("path", path).InRange("baud", baud, 300, 4000000);
+}
 
 SerialPortOptions ReadSerialPortOptions(ConfigSection section, int default_baud) {
   SerialPortOptions options;
@@ -20,7 +25,7 @@ SerialPortOptions ReadSerialPortOptions(ConfigSection section, int default_baud)
   options.backend = backend == "libserialport" ? SerialBackend::kLibSerialPort
                     : backend == "termios"     ? SerialBackend::kTermios
                                                : SerialBackend::kAuto;
-  return options;
+  return CheckedOptions(section, options);
 }
 
 bool IsPseudoTerminal(const std::string& path) {
@@ -37,6 +42,7 @@ bool IsPseudoTerminal(const std::string& path) {
 
 std::unique_ptr<SerialPort> OpenSerialPort(const SerialPortOptions& options) {
   if (options.path.empty()) throw SerialError("serial port", "no port path given");
+  options.Check();
   std::error_code error;
   if (!std::filesystem::exists(options.path, error)) {
     throw SerialError(options.path, "no such device (unplugged, or the simulator is not running?)");

@@ -35,8 +35,10 @@ enum class SerialBackend {
 
 struct SerialPortOptions {
   std::string path;                           // e.g. /dev/ttyUSB0, or a simulator's pty link
-  int baud = 9600;                            // PTU-46 and P2OS factory default (devices.md 1.1, 2.1)
+  int baud = 9600;                            // PTU-46 and P2OS factory default (docs/hardware.md)
   SerialBackend backend = SerialBackend::kAuto;
+  // Throws std::invalid_argument naming the field (core/options_check.h).
+  void Check() const;
 };
 
 // Reads `port`, `baud` and `serial_backend` ("auto", "libserialport", "termios") of a driver section.

@@ -31,10 +31,6 @@ BaseState SimBase::State() {
   return state;
 }
 
-DeviceHealth SimBase::Health() const {
-  DeviceHealth health;
-  health.connected = open_;
-  return health;
-}
+DeviceHealth SimBase::Health() const { return DeviceHealth::WhileOpen(open_); }
 
 }  // namespace robotd::drivers::sim

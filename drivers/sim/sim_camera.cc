@@ -3,7 +3,20 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/options_check.h"
+
 namespace robotd::drivers::sim {
+
+void SimCameraOptions::Check() const {
+  OptionsCheck("SimCameraOptions")
+      .InRange("render.width_px", render.width_px, 16, 4096)
+      .InRange("render.height_px", render.height_px, 16, 4096)
+      .InRange("render.focal_length_px", render.focal_length_px, 10, 100000)
+      .InRange("rate_hz", rate_hz, 0.1, 240)
+      .InRange("exposure_s", exposure_s, 1e-5, 10)
+      .InRange("gain_db", gain_db, -20, 40)
+      .InRange("noise_sigma_dn", noise_sigma_dn, 0, 100);
+}
 
 SimCamera::SimCamera(std::shared_ptr<Simulation> simulation, SimCameraOptions options, bool reports_ptu)
     : simulation_(std::move(simulation)),
@@ -11,7 +24,7 @@ SimCamera::SimCamera(std::shared_ptr<Simulation> simulation, SimCameraOptions op
       reports_ptu_(reports_ptu),
       options_(options),
       effects_(cv::Size(options.render.width_px, options.render.height_px), options.seed) {
-  if (!(options_.rate_hz > 0)) throw std::invalid_argument("sim camera: rate_hz must be positive");
+  options_.Check();
   options_.exposure_s = std::clamp(options_.exposure_s, 1e-6, 1.0 / options_.rate_hz);
 }
 
@@ -95,10 +108,6 @@ CameraInfo SimCamera::Info() const {
   return CameraInfo{options_.render.width_px, options_.render.height_px, options_.rate_hz, options_.render.focal_length_px};
 }
 
-DeviceHealth SimCamera::Health() const {
-  DeviceHealth health;
-  health.connected = open_;
-  return health;
-}
+DeviceHealth SimCamera::Health() const { return DeviceHealth::WhileOpen(open_); }
 
 }  // namespace robotd::drivers::sim

@@ -23,6 +23,8 @@ struct SimCameraOptions {
   double noise_sigma_dn = 1.5;     // sensor noise, grey levels (0 = none)
   bool motion_blur = true;         // blur by the image motion during the exposure
   uint64_t seed = 1;               // noise
+  // Throws std::invalid_argument naming the field (core/options_check.h).
+  void Check() const;
 };
 
 class SimCamera final : public Camera {

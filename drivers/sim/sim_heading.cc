@@ -3,10 +3,20 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/options_check.h"
+
 namespace robotd::drivers::sim {
 
+void SimHeadingOptions::Check() const {
+  OptionsCheck("SimHeadingOptions")
+      .InRange("noise_rad", noise_rad, 0, std::numbers::pi)
+      .InRange("bias_rad", bias_rad, -std::numbers::pi, std::numbers::pi);
+}
+
 SimHeading::SimHeading(std::shared_ptr<Simulation> simulation, SimHeadingOptions options)
-    : simulation_(std::move(simulation)), options_(options), rng_(options.seed) {}
+    : simulation_(std::move(simulation)), options_(options), rng_(options.seed) {
+  options_.Check();
+}
 
 void SimHeading::Open() { open_ = true; }
 void SimHeading::Close() { open_ = false; }
@@ -24,10 +34,6 @@ std::optional<double> SimHeading::YawRad() {
   return yaw;
 }
 
-DeviceHealth SimHeading::Health() const {
-  DeviceHealth health;
-  health.connected = open_;
-  return health;
-}
+DeviceHealth SimHeading::Health() const { return DeviceHealth::WhileOpen(open_); }
 
 }  // namespace robotd::drivers::sim

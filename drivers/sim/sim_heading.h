@@ -15,6 +15,8 @@ struct SimHeadingOptions {
   double noise_rad = 0.0175;  // std. dev. per reading (1 deg; chosen, a good magnetic compass indoors)
   double bias_rad = 0;        // constant offset (a magnetic disturbance)
   uint64_t seed = 2;
+  // Throws std::invalid_argument naming the field (core/options_check.h).
+  void Check() const;
 };
 
 class SimHeading final : public Heading {

@@ -60,10 +60,6 @@ void SimPanTilt::Halt() {
   simulation_->HaltPanTilt();
 }
 
-DeviceHealth SimPanTilt::Health() const {
-  DeviceHealth health;
-  health.connected = open_;
-  return health;
-}
+DeviceHealth SimPanTilt::Health() const { return DeviceHealth::WhileOpen(open_); }
 
 }  // namespace robotd::drivers::sim

@@ -5,6 +5,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "core/options_check.h"
+
 namespace robotd::drivers::sim {
 namespace {
 
@@ -25,20 +27,49 @@ double Quantize(double value, double step) { return std::round(value / step) * s
 
 }  // namespace
 
+void SimBaseOptions::Check() const {
+  OptionsCheck("SimBaseOptions")
+      .InRange("radius_m", radius_m, 0.05, 2)
+      .InRange("body_height_m", body_height_m, 0.05, 3)
+      .InRange("max_linear_mps", max_linear_mps, 0.01, 5)
+      .InRange("max_angular_radps", max_angular_radps, 1 * kDegree, 1000 * kDegree)
+      .InRange("linear_accel_mps2", linear_accel_mps2, 0.01, 20)
+      .InRange("angular_accel_radps2", angular_accel_radps2, 1 * kDegree, 5000 * kDegree)
+      .InRange("odometry_noise_m_per_sqrt_m", odometry_noise_m_per_sqrt_m, 0, 1)
+      .InRange("odometry_noise_rad_per_sqrt_m", odometry_noise_rad_per_sqrt_m, 0, 45 * kDegree)
+      .InRange("odometry_noise_rad_per_sqrt_rad", odometry_noise_rad_per_sqrt_rad, 0, 10 * std::sqrt(kDegree))
+      .InRange("wheel_slip", wheel_slip, 0, 0.5)
+      .InRange("step_s", step_s, 1e-5, 1)
+      .AtLeast("battery_v", battery_v, 0);
+}
+
+void SimPanTiltOptions::Check() const {
+  const OptionsCheck check("SimPanTiltOptions");
+  check.InRange("pan_resolution_arcsec", pan_resolution_arcsec, 1, 3600)
+      .InRange("tilt_resolution_arcsec", tilt_resolution_arcsec, 1, 3600)
+      .InRange("pan_min_steps", pan_min_steps, -1000000, 0)
+      .InRange("pan_max_steps", pan_max_steps, 1, 1000000)
+      .InRange("tilt_min_steps", tilt_min_steps, -1000000, 0)
+      .InRange("tilt_max_steps", tilt_max_steps, 1, 1000000)
+      .InRange("speed_steps_s", speed_steps_s, 1, 100000)
+      .InRange("acceleration_steps_s2", acceleration_steps_s2, 1, 1000000)
+      .InRange("settle_time_s", settle_time_s, 0, 5)
+      .InRange("settle_amplitude_rad", settle_amplitude_rad, 0, 5 * kDegree);
+}
+
+void SimulationOptions::Check() const {
+  base.Check();
+  pan_tilt.Check();
+  OptionsCheck("SimulationOptions")
+      .InRange("mount.optical_forward_m", mount.optical_forward_m, -1, 1)
+      .InRange("mount.optical_up_m", mount.optical_up_m, -1, 1);
+}
+
 Simulation::Simulation(std::shared_ptr<const World> world, std::shared_ptr<Clock> clock, SimulationOptions options)
     : world_(std::move(world)), clock_(std::move(clock)), options_(options), rng_(options.base.seed) {
   if (!world_ || !clock_) throw std::invalid_argument("Simulation needs a world and a clock");
-  const SimBaseOptions& base = options_.base;
-  if (!(base.radius_m > 0 && base.step_s > 0 && base.max_linear_mps > 0 && base.max_angular_radps > 0 &&
-        base.linear_accel_mps2 > 0 && base.angular_accel_radps2 > 0 && base.wheel_slip >= 0 && base.wheel_slip < 1)) {
-    throw std::invalid_argument("Simulation: base options out of range");
-  }
+  options_.Check();
   const SimPanTiltOptions& ptu = options_.pan_tilt;
-  if (!(ptu.pan_resolution_arcsec > 0 && ptu.tilt_resolution_arcsec > 0 && ptu.speed_steps_s > 0 &&
-        ptu.acceleration_steps_s2 > 0 && ptu.pan_min_steps < ptu.pan_max_steps && ptu.tilt_min_steps < ptu.tilt_max_steps &&
-        ptu.settle_time_s >= 0)) {
-    throw std::invalid_argument("Simulation: pan-tilt options out of range");
-  }
   auto make_axis = [&](double resolution_arcsec, int min_steps, int max_steps) {
     Axis axis;
     axis.resolution_rad = resolution_arcsec * kArcsecToRad;

@@ -21,10 +21,10 @@
 namespace robotd::drivers::sim {
 
 struct SimBaseOptions {
-  double radius_m = 0.30;              // collision circle; Pioneer 2-AT body 626 x 505 mm (devices.md 2.6)
+  double radius_m = 0.30;  // collision circle; Pioneer 2-AT body 626 x 505 mm (docs/hardware.md, P2OS)
   double body_height_m = 0.5;          // obstacles starting below this height stop the robot
-  double max_linear_mps = 1.2;         // P2-AT MaxVelocity 1200 mm/s (devices.md 2.6)
-  double max_angular_radps = 5.236;    // P2-AT MaxRVelocity 300 deg/s (devices.md 2.6)
+  double max_linear_mps = 1.2;         // P2-AT MaxVelocity 1200 mm/s (docs/hardware.md, P2OS)
+  double max_angular_radps = 5.236;    // P2-AT MaxRVelocity 300 deg/s (docs/hardware.md, P2OS)
   double linear_accel_mps2 = 0.5;      // velocity ramps reach a setpoint in a fraction of a second (chosen)
   double angular_accel_radps2 = 1.745; // 100 deg/s^2 (chosen, same order as the ROS p2os defaults)
   double odometry_noise_m_per_sqrt_m = 0.01;     // std. dev. of the distance error after 1 m of travel
@@ -34,11 +34,13 @@ struct SimBaseOptions {
   double step_s = 0.01;                // integration step of simulated time
   double battery_v = 12.8;             // reported battery voltage (three 12 V lead-acid cells, full)
   uint64_t seed = 1;                   // odometry noise
+  // Throws std::invalid_argument naming the field (core/options_check.h).
+  void Check() const;
 };
 
-// The PTU-46 as the manual describes it (devices.md 1.4): positions are integer steps of
+// The PTU-46 as the manual describes it (docs/hardware.md, PTU-46): positions are integer steps of
 // 185.1428 arc-seconds; limits are the unit's reset values. The PTU-46-70's resolution and speed
-// are uncertain (devices.md flags them), which is why a real driver queries them at Open.
+// are uncertain (docs/hardware.md flags them), which is why a real driver queries them at Open.
 struct SimPanTiltOptions {
   double pan_resolution_arcsec = 185.1428;   // PR
   double tilt_resolution_arcsec = 185.1428;  // TR
@@ -48,6 +50,8 @@ struct SimPanTiltOptions {
   double acceleration_steps_s2 = 2000; // PA example value (about 103 deg/s^2)
   double settle_time_s = 0.15;         // mechanical ringing after a move stops (chosen)
   double settle_amplitude_rad = 0.0017;// initial amplitude of the ringing (about 0.1 deg, chosen)
+  // Throws std::invalid_argument naming the field (core/options_check.h).
+  void Check() const;
 };
 
 struct SimulationOptions {
@@ -55,6 +59,8 @@ struct SimulationOptions {
   SimBaseOptions base;
   SimPanTiltOptions pan_tilt;
   Pose2D start_pose;                   // true pose at construction
+  // Throws std::invalid_argument naming the field (core/options_check.h).
+  void Check() const;
 };
 
 // What the camera needs of one exposure.

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/config_reader.h"
+#include "core/units.h"
 #include "drivers/sim/internal/toml_fields.h"
 
 namespace robotd::drivers::sim {
@@ -14,7 +15,6 @@ namespace {
 
 using internal::TomlFields;
 
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr double kMaxExtentM = 1e4;
 
 uint64_t StableHash(const std::string& text) {
@@ -60,8 +60,10 @@ class WorldBuilder {
     Lighting& light = world_.lighting;
     light.ambient = lighting->Number("ambient", light.ambient, 0, 4);
     light.key = lighting->Number("key", light.key, 0, 4);
-    light.key_azimuth_rad = lighting->Number("key_azimuth_deg", light.key_azimuth_rad / kDegToRad, -360, 360) * kDegToRad;
-    light.key_elevation_rad = lighting->Number("key_elevation_deg", light.key_elevation_rad / kDegToRad, 0, 90) * kDegToRad;
+    light.key_azimuth_rad =
+        lighting->Number("key_azimuth_deg", light.key_azimuth_rad / kDegree, -360, 360) * kDegree;
+    light.key_elevation_rad =
+        lighting->Number("key_elevation_deg", light.key_elevation_rad / kDegree, 0, 90) * kDegree;
     lighting->RejectUnknownKeys();
   }
 
@@ -176,12 +178,18 @@ class WorldBuilder {
     }
   }
 
+  // A poster's or a box's photograph: stretched once over the surface (not tiled), shaded.
+  TextureMapping ReadPhoto(TomlFields& table) {
+    TextureMapping look;
+    look.texture = TextureIndex(table, "texture");
+    look.repeat = false;
+    look.shade = table.Number("shade", 1.0, 0, 4);
+    return look;
+  }
+
   void ReadPoster(TomlFields& poster) {
     const std::string owner = poster.String("name", poster.Path());
-    TextureMapping look;
-    look.texture = TextureIndex(poster, "texture");
-    look.repeat = false;
-    look.shade = poster.Number("shade", 1.0, 0, 4);
+    TextureMapping look = ReadPhoto(poster);
     cv::Point2d from = poster.RequiredPoint("from"), to = poster.RequiredPoint("to");
     const double width = cv::norm(to - from);
     if (width < 1e-3) poster.Fail("to", "must differ from `from`");
@@ -218,17 +226,14 @@ class WorldBuilder {
 
   void ReadBox(TomlFields& box) {
     const std::string owner = box.String("name", box.Path());
-    TextureMapping sides;
-    sides.texture = TextureIndex(box, "texture");
-    sides.repeat = false;
-    sides.shade = box.Number("shade", 1.0, 0, 4);
+    TextureMapping sides = ReadPhoto(box);
     TextureMapping front = sides, top = sides;
     front.texture = TextureIndex(box, "front_texture", world_.textures[sides.texture].name);
     top.texture = TextureIndex(box, "top_texture", world_.textures[sides.texture].name);
     const cv::Point2d center = box.RequiredPoint("center");
     const std::vector<double> size = box.Numbers("size_m", 3, 0.005, kMaxExtentM, {});
     if (size.empty()) box.Fail("size_m", "is required ([length, width, height])");
-    const double yaw = box.Number("yaw_deg", 0, -360, 360) * kDegToRad;
+    const double yaw = box.Number("yaw_deg", 0, -360, 360) * kDegree;
     const double bottom = box.Number("bottom_m", 0, 0, kMaxExtentM);
     const bool obstacle = box.Bool("obstacle", true);
     box.RejectUnknownKeys();
@@ -251,7 +256,7 @@ class WorldBuilder {
     const double height = desk.Number("height_m", 0.75, 0.1, 10);
     const double thickness = desk.Number("thickness_m", 0.03, 0.005, 1);
     const double leg = desk.Number("leg_m", 0.05, 0.005, 1);
-    const double yaw = desk.Number("yaw_deg", 0, -360, 360) * kDegToRad;
+    const double yaw = desk.Number("yaw_deg", 0, -360, 360) * kDegree;
     desk.RejectUnknownKeys();
     if (thickness >= height) desk.Fail("thickness_m", "must be less than height_m");
     // The top as a thin box, then four legs inset from the corners.
@@ -270,7 +275,7 @@ class WorldBuilder {
     Spot result;
     result.name = spot.RequiredString("name");
     const cv::Point2d position = spot.RequiredPoint("position");
-    result.pose = {position.x, position.y, spot.Number("yaw_deg", 0, -360, 360) * kDegToRad};
+    result.pose = {position.x, position.y, spot.Number("yaw_deg", 0, -360, 360) * kDegree};
     if (world_.FindSpot(result.name) != nullptr) spot.Fail("name", "spot \"" + result.name + "\" defined twice");
     spot.RejectUnknownKeys();
     world_.spots.push_back(result);

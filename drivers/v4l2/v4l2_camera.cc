@@ -11,34 +11,40 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/enum_names.h"
+#include "core/locked_copy.h"
 #include "core/logging.h"
+#include "core/options_check.h"
 
 namespace robotd::drivers {
 namespace {
 
-const std::vector<V4l2PixelFormat>& AllPixelFormats() {
-  static const std::vector<V4l2PixelFormat> formats = {V4l2PixelFormat::kYuyv,  V4l2PixelFormat::kUyvy,
-                                                       V4l2PixelFormat::kGrey,  V4l2PixelFormat::kRgb24,
-                                                       V4l2PixelFormat::kBgr24, V4l2PixelFormat::kMjpeg};
-  return formats;
+// Everything the driver knows about a pixel format, in one place.
+struct PixelFormatFacts {
+  V4l2PixelFormat format;
+  uint32_t fourcc;                    // V4L2_PIX_FMT_*
+  const char* name;                   // the config name
+  std::optional<PixelLayout> layout;  // nullopt: compressed, decoded with OpenCV
+};
+const PixelFormatFacts kPixelFormats[] = {
+    {V4l2PixelFormat::kYuyv, V4L2_PIX_FMT_YUYV, "yuyv", PixelLayout::kYuyv},
+    {V4l2PixelFormat::kUyvy, V4L2_PIX_FMT_UYVY, "uyvy", PixelLayout::kUyvy},
+    {V4l2PixelFormat::kGrey, V4L2_PIX_FMT_GREY, "grey", PixelLayout::kGray8},
+    {V4l2PixelFormat::kRgb24, V4L2_PIX_FMT_RGB24, "rgb24", PixelLayout::kRgb24},
+    {V4l2PixelFormat::kBgr24, V4L2_PIX_FMT_BGR24, "bgr24", PixelLayout::kBgr24},
+    {V4l2PixelFormat::kMjpeg, V4L2_PIX_FMT_MJPEG, "mjpeg", std::nullopt},
+};
+
+const PixelFormatFacts* FactsOf(V4l2PixelFormat format) {
+  for (const PixelFormatFacts& facts : kPixelFormats) {
+    if (facts.format == format) return &facts;
+  }
+  return nullptr;
 }
 
 std::optional<PixelLayout> LayoutOf(V4l2PixelFormat format) {
-  switch (format) {
-    case V4l2PixelFormat::kYuyv:
-      return PixelLayout::kYuyv;
-    case V4l2PixelFormat::kUyvy:
-      return PixelLayout::kUyvy;
-    case V4l2PixelFormat::kGrey:
-      return PixelLayout::kGray8;
-    case V4l2PixelFormat::kRgb24:
-      return PixelLayout::kRgb24;
-    case V4l2PixelFormat::kBgr24:
-      return PixelLayout::kBgr24;
-    case V4l2PixelFormat::kMjpeg:
-      return std::nullopt;  // compressed: decoded with OpenCV
-  }
-  return std::nullopt;
+  const PixelFormatFacts* facts = FactsOf(format);
+  return facts != nullptr ? facts->layout : std::nullopt;
 }
 
 std::string ErrnoText(int error) { return std::strerror(error); }
@@ -46,39 +52,13 @@ std::string ErrnoText(int error) { return std::strerror(error); }
 }  // namespace
 
 uint32_t FourCc(V4l2PixelFormat format) {
-  switch (format) {
-    case V4l2PixelFormat::kYuyv:
-      return V4L2_PIX_FMT_YUYV;
-    case V4l2PixelFormat::kUyvy:
-      return V4L2_PIX_FMT_UYVY;
-    case V4l2PixelFormat::kGrey:
-      return V4L2_PIX_FMT_GREY;
-    case V4l2PixelFormat::kRgb24:
-      return V4L2_PIX_FMT_RGB24;
-    case V4l2PixelFormat::kBgr24:
-      return V4L2_PIX_FMT_BGR24;
-    case V4l2PixelFormat::kMjpeg:
-      return V4L2_PIX_FMT_MJPEG;
-  }
-  return 0;
+  const PixelFormatFacts* facts = FactsOf(format);
+  return facts != nullptr ? facts->fourcc : 0;
 }
 
 std::string PixelFormatName(V4l2PixelFormat format) {
-  switch (format) {
-    case V4l2PixelFormat::kYuyv:
-      return "yuyv";
-    case V4l2PixelFormat::kUyvy:
-      return "uyvy";
-    case V4l2PixelFormat::kGrey:
-      return "grey";
-    case V4l2PixelFormat::kRgb24:
-      return "rgb24";
-    case V4l2PixelFormat::kBgr24:
-      return "bgr24";
-    case V4l2PixelFormat::kMjpeg:
-      return "mjpeg";
-  }
-  return "unknown";
+  const PixelFormatFacts* facts = FactsOf(format);
+  return facts != nullptr ? facts->name : "unknown";
 }
 
 std::string FourCcText(uint32_t fourcc) {
@@ -91,6 +71,20 @@ std::string FourCcText(uint32_t fourcc) {
   return text;
 }
 
+void V4l2CameraOptions::Check() const {
+  const OptionsCheck check("V4l2CameraOptions");
+  check.NotEmpty("device", device)
+      .InRange("width_px", width_px, 16, 8192)
+      .InRange("height_px", height_px, 16, 8192)
+      .That(width_px % 2 == 0 ||
+                (pixel_format != V4l2PixelFormat::kYuyv && pixel_format != V4l2PixelFormat::kUyvy),
+            "width_px", "4:2:2 formats need an even width, got " + std::to_string(width_px))
+      .InRange("rate_hz", rate_hz, 0, 1000)
+      .InRange("buffers", buffers, 2, 32)
+      .InRange("stall_timeout", stall_timeout.count(), 0.1, 60)
+      .InRange("reconnect_interval", reconnect_interval.count(), 0.1, 60);
+}
+
 V4l2CameraOptions ReadV4l2CameraOptions(ConfigSection section) {
   V4l2CameraOptions options;
   options.device = section.String("device", options.device);
@@ -98,10 +92,10 @@ V4l2CameraOptions ReadV4l2CameraOptions(ConfigSection section) {
   options.width_px = static_cast<int>(section.Integer("width_px", options.width_px, 16, 8192));
   options.height_px = static_cast<int>(section.Integer("height_px", options.height_px, 16, 8192));
   std::vector<std::string> names;
-  for (V4l2PixelFormat f : AllPixelFormats()) names.push_back(PixelFormatName(f));
+  for (const PixelFormatFacts& facts : kPixelFormats) names.push_back(facts.name);
   const std::string format = section.Choice("pixel_format", PixelFormatName(options.pixel_format), names);
-  for (V4l2PixelFormat f : AllPixelFormats()) {
-    if (PixelFormatName(f) == format) options.pixel_format = f;
+  for (const PixelFormatFacts& facts : kPixelFormats) {
+    if (facts.name == format) options.pixel_format = facts.format;
   }
   if (options.width_px % 2 != 0 &&
       (options.pixel_format == V4l2PixelFormat::kYuyv || options.pixel_format == V4l2PixelFormat::kUyvy)) {
@@ -115,10 +109,9 @@ V4l2CameraOptions ReadV4l2CameraOptions(ConfigSection section) {
   options.yuv_range =
       section.Choice("yuv_range", "video", {"video", "full"}) == "full" ? YuvRange::kFull : YuvRange::kVideo;
   options.use_libv4l2 = section.Bool("libv4l2", options.use_libv4l2);
-  options.stall_timeout = Seconds(section.Number("stall_timeout_s", options.stall_timeout.count(), 0.1, 60));
-  options.reconnect_interval =
-      Seconds(section.Number("reconnect_interval_s", options.reconnect_interval.count(), 0.1, 60));
-  return options;
+  options.stall_timeout = section.Duration("stall_timeout_s", options.stall_timeout, 0.1, 60);
+  options.reconnect_interval = section.Duration("reconnect_interval_s", options.reconnect_interval, 0.1, 60);
+  return CheckedOptions(section, options);
 }
 
 V4l2Camera::V4l2Camera(V4l2CameraOptions options, std::shared_ptr<V4l2Syscalls> syscalls,
@@ -126,7 +119,10 @@ V4l2Camera::V4l2Camera(V4l2CameraOptions options, std::shared_ptr<V4l2Syscalls> 
     : options_(std::move(options)),
       sys_(std::move(syscalls)),
       clock_(std::move(clock)),
-      name_("v4l2 " + options_.device) {
+      name_("v4l2 " + options_.device),
+      link_("v4l2", options_.reconnect_interval, clock_,
+            {[this] { ConnectDevice(); }, [this] { Disconnect(); }}) {
+  options_.Check();
   info_ = CameraInfo{options_.width_px, options_.height_px, options_.rate_hz, 0};
 }
 
@@ -144,62 +140,41 @@ void V4l2Camera::Throw(const std::string& what) const { throw DriverError(name_,
 
 void V4l2Camera::Open() {
   std::lock_guard lock(device_mutex_);
-  wanted_open_ = true;
+  link_.MarkOpen();
   if (fd_ >= 0) return;
-  try {
-    Connect();
-  } catch (const DriverError& e) {
-    std::lock_guard status(status_mutex_);
-    health_.connected = false;
-    health_.last_error = e.what();
-    ++health_.errors;
-    throw;
-  }
+  link_.Connect();  // on failure Grab keeps trying
 }
 
 void V4l2Camera::Close() {
   std::lock_guard lock(device_mutex_);
-  wanted_open_ = false;
-  Disconnect();
-  std::lock_guard status(status_mutex_);
-  health_.connected = false;
+  link_.MarkClosed();
+  link_.Disconnect();
 }
 
-void V4l2Camera::Connect() {
-  last_attempt_ = clock_->Now();
-  try {
-    fd_ = sys_->Open(options_.device, O_RDWR | O_NONBLOCK);
-    if (fd_ < 0)
-      Throw(errno == ENOTTY ? "not a V4L2 device" : "cannot open: " + ErrnoText(errno));  // ENOTTY: libv4l2
-    v4l2_capability capability{};
-    if (Xioctl(VIDIOC_QUERYCAP, &capability) == -1) {
-      Throw(errno == EINVAL || errno == ENOTTY ? "not a V4L2 device"
-                                               : "VIDIOC_QUERYCAP: " + ErrnoText(errno));
-    }
-    const uint32_t caps = (capability.capabilities & V4L2_CAP_DEVICE_CAPS) != 0 ? capability.device_caps
-                                                                                : capability.capabilities;
-    const std::string card(reinterpret_cast<const char*>(capability.card),
-                           strnlen(reinterpret_cast<const char*>(capability.card), sizeof capability.card));
-    if ((caps & V4L2_CAP_VIDEO_CAPTURE) == 0) Throw(card + " is not a video capture device");
-    if ((caps & V4L2_CAP_STREAMING) == 0) Throw(card + " does not support streaming I/O");
-    Negotiate();
-    MapBuffers();
-    int type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-    if (Xioctl(VIDIOC_STREAMON, &type) == -1) Throw("VIDIOC_STREAMON: " + ErrnoText(errno));
-    streaming_ = true;
-    Logger("v4l2")->info("{}: {} {}x{} {} at {} frames/s, {} buffers", name_, card, width_px_, height_px_,
-                         PixelFormatName(options_.pixel_format), rate_hz_, buffers_.size());
-  } catch (const DriverError&) {
-    Disconnect();
-    throw;
+void V4l2Camera::ConnectDevice() {
+  fd_ = sys_->Open(options_.device, O_RDWR | O_NONBLOCK);
+  if (fd_ < 0)
+    Throw(errno == ENOTTY ? "not a V4L2 device" : "cannot open: " + ErrnoText(errno));  // ENOTTY: libv4l2
+  v4l2_capability capability{};
+  if (Xioctl(VIDIOC_QUERYCAP, &capability) == -1) {
+    Throw(errno == EINVAL || errno == ENOTTY ? "not a V4L2 device" : "VIDIOC_QUERYCAP: " + ErrnoText(errno));
   }
-  first_frame_ = true;
+  const uint32_t caps = (capability.capabilities & V4L2_CAP_DEVICE_CAPS) != 0 ? capability.device_caps
+                                                                              : capability.capabilities;
+  const std::string card(reinterpret_cast<const char*>(capability.card),
+                         strnlen(reinterpret_cast<const char*>(capability.card), sizeof capability.card));
+  if ((caps & V4L2_CAP_VIDEO_CAPTURE) == 0) Throw(card + " is not a video capture device");
+  if ((caps & V4L2_CAP_STREAMING) == 0) Throw(card + " does not support streaming I/O");
+  Negotiate();
+  MapBuffers();
+  int type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+  if (Xioctl(VIDIOC_STREAMON, &type) == -1) Throw("VIDIOC_STREAMON: " + ErrnoText(errno));
+  streaming_ = true;
+  Logger("v4l2")->info("{}: {} {}x{} {} at {} frames/s, {} buffers", name_, card, width_px_, height_px_,
+                       PixelFormatName(options_.pixel_format), rate_hz_, buffers_.size());
+  sequence_.Restart();
   last_frame_time_ = clock_->Now();
   std::lock_guard status(status_mutex_);
-  if (ever_connected_) ++health_.reconnects;
-  ever_connected_ = true;
-  health_.connected = true;
-  health_.last_error.clear();
   info_ = CameraInfo{width_px_, height_px_, rate_hz_, 0};
   buffer_count_ = static_cast<int>(buffers_.size());
   granted_bytes_per_line_ = bytes_per_line_;
@@ -282,21 +257,22 @@ void V4l2Camera::MapBuffers() {
   // The driver may grant fewer or more than asked: use its count.
   if (request.count < 2)
     Throw("the driver granted " + std::to_string(request.count) + " buffers; 2 are needed");
-  for (uint32_t index = 0; index < request.count; ++index) {
+  auto mmap_buffer = [](uint32_t index) {
     v4l2_buffer buffer{};
     buffer.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
     buffer.memory = V4L2_MEMORY_MMAP;
     buffer.index = index;
+    return buffer;
+  };
+  for (uint32_t index = 0; index < request.count; ++index) {
+    v4l2_buffer buffer = mmap_buffer(index);
     if (Xioctl(VIDIOC_QUERYBUF, &buffer) == -1) Throw("VIDIOC_QUERYBUF: " + ErrnoText(errno));
     void* start = sys_->Mmap(buffer.length, fd_, buffer.m.offset);
     if (start == MAP_FAILED) Throw("mmap of buffer " + std::to_string(index) + ": " + ErrnoText(errno));
     buffers_.push_back(Buffer{start, buffer.length});
   }
   for (uint32_t index = 0; index < request.count; ++index) {
-    v4l2_buffer buffer{};
-    buffer.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-    buffer.memory = V4L2_MEMORY_MMAP;
-    buffer.index = index;
+    v4l2_buffer buffer = mmap_buffer(index);
     if (Xioctl(VIDIOC_QBUF, &buffer) == -1) Throw("VIDIOC_QBUF: " + ErrnoText(errno));
   }
 }
@@ -323,43 +299,22 @@ void V4l2Camera::Disconnect() {
 }
 
 void V4l2Camera::Fail(const std::string& what) {
-  Disconnect();
-  last_attempt_ = clock_->Now();
-  Logger("v4l2")->error("{}: camera lost: {}; reconnecting every {} s", name_, what,
-                        options_.reconnect_interval.count());
-  {
-    std::lock_guard status(status_mutex_);
-    health_.connected = false;
-    health_.last_error = what;
-    ++health_.errors;
-  }
+  link_.Lost(name_ + ": " + what);
   Throw(what);
 }
 
 std::optional<Frame> V4l2Camera::Grab(Seconds timeout) {
   std::lock_guard lock(device_mutex_);
-  if (!wanted_open_) Throw("not open");
+  if (!link_.open()) Throw("not open");
   if (fd_ < 0) return GrabDisconnected(timeout);
   return GrabStreaming(timeout);
 }
 
 std::optional<Frame> V4l2Camera::GrabDisconnected(Seconds timeout) {
   const Seconds deadline = clock_->Now() + timeout;
-  while (true) {
-    if (clock_->Now() - last_attempt_ >= options_.reconnect_interval) {
-      try {
-        Connect();
-        Logger("v4l2")->info("{}: camera reconnected", name_);
-        return GrabStreaming(deadline - clock_->Now());
-      } catch (const DriverError& e) {
-        Logger("v4l2")->debug("{}: reconnect failed: {}", name_, e.what());
-        std::lock_guard status(status_mutex_);
-        health_.last_error = e.what();
-      }
-    }
-    if (clock_->Now() >= deadline) return std::nullopt;
-    clock_->SleepFor(std::min(deadline, last_attempt_ + options_.reconnect_interval) - clock_->Now());
-  }
+  if (!link_.ReconnectBefore(deadline)) return std::nullopt;
+  Logger("v4l2")->info("{}: camera reconnected", name_);
+  return GrabStreaming(deadline - clock_->Now());
 }
 
 bool V4l2Camera::Dequeue(v4l2_buffer* buffer) {
@@ -416,17 +371,11 @@ Frame V4l2Camera::ToFrame(const v4l2_buffer& buffer, uint32_t drained, const cv:
     frame.timestamp = now;  // the driver gives no usable time
   }
   // The driver's sequence counter skips frames it dropped for want of a free buffer.
-  uint64_t produced = drained + 1;
-  if (!first_frame_ && buffer.sequence > last_driver_sequence_) {
-    produced = std::max<uint64_t>(produced, buffer.sequence - last_driver_sequence_);
-  }
-  sequence_ += produced;
-  frame.sequence = sequence_;
-  first_frame_ = false;
+  std::optional<uint64_t> counted;
+  if (buffer.sequence > last_driver_sequence_) counted = buffer.sequence - last_driver_sequence_;
+  frame.sequence = sequence_.Next(drained, counted);
   last_driver_sequence_ = buffer.sequence;
   last_frame_time_ = now;
-  std::lock_guard status(status_mutex_);
-  frames_drained_ += drained;
   return frame;
 }
 
@@ -461,29 +410,14 @@ std::optional<Frame> V4l2Camera::GrabStreaming(Seconds timeout) {
   }
 }
 
-CameraInfo V4l2Camera::Info() const {
-  std::lock_guard status(status_mutex_);
-  return info_;
-}
+CameraInfo V4l2Camera::Info() const { return LockedCopy(status_mutex_, info_); }
 
-DeviceHealth V4l2Camera::Health() const {
-  std::lock_guard status(status_mutex_);
-  return health_;
-}
+DeviceHealth V4l2Camera::Health() const { return link_.Health(); }
 
-int V4l2Camera::BufferCount() const {
-  std::lock_guard status(status_mutex_);
-  return buffer_count_;
-}
+int V4l2Camera::BufferCount() const { return LockedCopy(status_mutex_, buffer_count_); }
 
-uint32_t V4l2Camera::BytesPerLine() const {
-  std::lock_guard status(status_mutex_);
-  return granted_bytes_per_line_;
-}
+uint32_t V4l2Camera::BytesPerLine() const { return LockedCopy(status_mutex_, granted_bytes_per_line_); }
 
-uint64_t V4l2Camera::FramesDrained() const {
-  std::lock_guard status(status_mutex_);
-  return frames_drained_;
-}
+uint64_t V4l2Camera::FramesDrained() const { return sequence_.drained(); }
 
 }  // namespace robotd::drivers

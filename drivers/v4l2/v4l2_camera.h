@@ -3,7 +3,8 @@
 // kernel's capture.c example does: the format is negotiated and read back (the driver may adjust
 // it), the buffer count is whatever the driver grants, ioctls are retried on EINTR, an empty queue
 // (EAGAIN) is waited out with select() and a timeout, the queue is drained to the newest frame,
-// and a camera that fails or is unplugged is reported once and reopened once a second.
+// and a camera that fails or is unplugged is reported once and reopened once a second
+// (drivers/reconnecting_device.h).
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -12,7 +13,9 @@
 
 #include "core/config_reader.h"
 #include "drivers/camera.h"
+#include "drivers/frame_sequence.h"
 #include "drivers/image_conversion.h"
+#include "drivers/reconnecting_device.h"
 #include "drivers/v4l2/v4l2_syscalls.h"
 
 struct v4l2_buffer;  // <linux/videodev2.h>
@@ -37,6 +40,8 @@ struct V4l2CameraOptions {
   bool use_libv4l2 = false;               // go through libv4l2 (user-space format conversion)
   Seconds stall_timeout{2.0};             // no frame for this long while streaming: the camera is lost
   Seconds reconnect_interval{1.0};        // reopen attempts at 1 Hz
+  // Throws std::invalid_argument naming the field (core/options_check.h).
+  void Check() const;
 };
 
 // Keys: device, width_px, height_px, pixel_format ("yuyv"|"uyvy"|"grey"|"rgb24"|"bgr24"|"mjpeg"),
@@ -69,7 +74,7 @@ class V4l2Camera final : public Camera {
   };
   int Xioctl(unsigned long request, void* argument);  // retries EINTR
   [[noreturn]] void Throw(const std::string& what) const;
-  void Connect();
+  void ConnectDevice();
   void Negotiate();
   void MapBuffers();
   void Disconnect();
@@ -90,24 +95,21 @@ class V4l2Camera final : public Camera {
   std::mutex device_mutex_;
   int fd_ = -1;
   bool streaming_ = false;
-  bool wanted_open_ = false;
   std::vector<Buffer> buffers_;
   int width_px_ = 0, height_px_ = 0;
   uint32_t bytes_per_line_ = 0;
   double rate_hz_ = 0;
-  Seconds last_attempt_{-1e9};
   Seconds last_frame_time_{0};
-  bool first_frame_ = true;
   uint32_t last_driver_sequence_ = 0;
-  uint64_t sequence_ = 0;
+  FrameSequence sequence_;
+
+  // When to reopen, and the health `status` shows; its callbacks run under device_mutex_.
+  ReconnectingDevice link_;
 
   mutable std::mutex status_mutex_;
-  DeviceHealth health_;
   CameraInfo info_;
   int buffer_count_ = 0;
   uint32_t granted_bytes_per_line_ = 0;
-  uint64_t frames_drained_ = 0;
-  bool ever_connected_ = false;
 };
 
 }  // namespace robotd::drivers

@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 
 namespace robotd {
-namespace {
+namespace binary_format_test {
 
 class BinaryFormatTest : public ::testing::Test {
  protected:
@@ -89,5 +89,5 @@ TEST_F(BinaryFormatTest, MappedContainerChecksLikeReadContainer) {
 
 TEST(Crc32, KnownVector) { EXPECT_EQ(Crc32("123456789"), 0xCBF43926u); }
 
-}  // namespace
+}  // namespace binary_format_test
 }  // namespace robotd

@@ -2,17 +2,12 @@
 
 #include <gtest/gtest.h>
 
-namespace robotd {
-namespace {
+#include "support/error_of.h"
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
+namespace robotd {
+namespace config_reader_test {
+
+std::string ErrorOf(const std::function<void()>& f) { return test_support::ErrorOf<ConfigError>(f); }
 
 TEST(ConfigReader, ReadsTypedValuesWithDefaults) {
   auto doc = ConfigDocument::Parse("[camera]\nrate_hz = 15\nname = \"x\"\nflip = true\n", "t.toml");
@@ -29,19 +24,22 @@ TEST(ConfigReader, SyntaxErrorNamesFileAndLine) {
   EXPECT_NE(error.find("robotd.toml:2:"), std::string::npos) << error;
 }
 
-TEST(ConfigReader, WrongTypeNamesKeyAndLine) {
-  auto doc = ConfigDocument::Parse("[camera]\n\nrate_hz = \"fast\"\n", "robotd.toml");
+// The error of reading camera.rate_hz (a number in [1, 240]) from `toml`.
+std::string RateError(const std::string& toml) {
+  auto doc = ConfigDocument::Parse(toml, "robotd.toml");
   ConfigSection camera = doc.Root().Section("camera");
-  const std::string error = ErrorOf([&] { camera.Number("rate_hz", 30, 1, 240); });
+  return ErrorOf([&] { camera.Number("rate_hz", 30, 1, 240); });
+}
+
+TEST(ConfigReader, WrongTypeNamesKeyAndLine) {
+  const std::string error = RateError("[camera]\n\nrate_hz = \"fast\"\n");
   EXPECT_NE(error.find("robotd.toml:3:"), std::string::npos) << error;
   EXPECT_NE(error.find("camera.rate_hz"), std::string::npos) << error;
   EXPECT_NE(error.find("must be a number, got a string"), std::string::npos) << error;
 }
 
 TEST(ConfigReader, OutOfRangeNamesBounds) {
-  auto doc = ConfigDocument::Parse("[camera]\nrate_hz = 500\n", "robotd.toml");
-  ConfigSection camera = doc.Root().Section("camera");
-  const std::string error = ErrorOf([&] { camera.Number("rate_hz", 30, 1, 240); });
+  const std::string error = RateError("[camera]\nrate_hz = 500\n");
   EXPECT_NE(error.find("must be in [1, 240], got 500"), std::string::npos) << error;
 }
 
@@ -88,5 +86,5 @@ TEST(ConfigReader, FlattenListsLeaves) {
   EXPECT_TRUE(flat.contains("b.c"));
 }
 
-}  // namespace
+}  // namespace config_reader_test
 }  // namespace robotd

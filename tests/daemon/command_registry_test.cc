@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 namespace robotd {
-namespace {
+namespace command_registry_test {
 
 using protocol::Json;
 
@@ -71,5 +71,5 @@ TEST_F(CommandRegistryTest, DescribeListsCommands) {
   EXPECT_THROW(registry_.Register("echo", "", {}, nullptr), std::logic_error);
 }
 
-}  // namespace
+}  // namespace command_registry_test
 }  // namespace robotd

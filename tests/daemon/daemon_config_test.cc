@@ -1,13 +1,15 @@
 #include "daemon/daemon_config.h"
 
-#include <fstream>
-
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "common/temp_dir.h"
+#include <fstream>
+
+#include "support/error_of.h"
+#include "support/temp_dir.h"
 
 namespace robotd {
-namespace {
+namespace daemon_config_test {
 
 class DaemonConfigTest : public ::testing::Test {
  protected:
@@ -24,7 +26,7 @@ class DaemonConfigTest : public ::testing::Test {
     }
     return "";
   }
-  testing::TempDir dir_;
+  test_support::TempDir dir_;
 };
 
 TEST_F(DaemonConfigTest, ShippedDefaultConfigLoads) {
@@ -101,12 +103,8 @@ TEST_F(DaemonConfigTest, EachErrorKindNamesFileLineAndKey) {
 }
 
 TEST_F(DaemonConfigTest, MissingFileIsAClearError) {
-  try {
-    LoadConfig(dir_ / "absent.toml", {});
-    FAIL();
-  } catch (const ConfigError& error) {
-    EXPECT_NE(std::string(error.what()).find("absent.toml: cannot open"), std::string::npos);
-  }
+  EXPECT_THAT(::robotd::test_support::ErrorOf<ConfigError>([&] { LoadConfig(dir_ / "absent.toml", {}); }),
+              ::testing::HasSubstr("absent.toml: cannot open"));
 }
 
 TEST(ChangedKeys, ListsAddedRemovedAndChanged) {
@@ -114,5 +112,5 @@ TEST(ChangedKeys, ListsAddedRemovedAndChanged) {
   EXPECT_EQ(changed, (std::vector<std::string>{"b", "c", "d"}));
 }
 
-}  // namespace
+}  // namespace daemon_config_test
 }  // namespace robotd

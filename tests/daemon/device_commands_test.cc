@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 namespace robotd {
-namespace {
+namespace device_commands_test {
 
 using protocol::Json;
 
@@ -117,5 +117,5 @@ TEST(DeviceOwnership, OneOwnerAtATime) {
   EXPECT_FALSE(ownership.Owner("base").has_value());
 }
 
-}  // namespace
+}  // namespace device_commands_test
 }  // namespace robotd

@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 namespace robotd {
-namespace {
+namespace line_framer_test {
 
 TEST(LineFramer, SplitsLinesAcrossChunks) {
   LineFramer framer(100);
@@ -37,5 +37,5 @@ TEST(LineFramer, LineOfExactlyTheCapPasses) {
   EXPECT_TRUE(lines[1].too_long);
 }
 
-}  // namespace
+}  // namespace line_framer_test
 }  // namespace robotd

@@ -1,14 +1,14 @@
 #include "daemon/navigator.h"
 
+#include <gtest/gtest.h>
+
 #include <fstream>
 #include <thread>
 
-#include <gtest/gtest.h>
-
-#include "common/temp_dir.h"
+#include "support/temp_dir.h"
 
 namespace robotd {
-namespace {
+namespace navigator_test {
 
 // Collects the events of one goal until it ends.
 std::vector<Event> EventsUntilEnd(EventHub& hub, double timeout_s = 5) {
@@ -26,7 +26,7 @@ std::vector<Event> EventsUntilEnd(EventHub& hub, double timeout_s = 5) {
 }
 
 TEST(Navigator, GoalWithoutMapFailsWithNoMap) {
-  testing::TempDir dir;
+  test_support::TempDir dir;
   EventHub hub;
   DeviceOwnership ownership;
   Navigator navigator(NavigatorOptions{dir / "map.rbtmap"}, hub, ownership);
@@ -48,15 +48,15 @@ TEST(Navigator, GoalWithoutMapFailsWithNoMap) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   EXPECT_EQ(navigator.Status()["last_goal"]["state"], "failed");
-  EXPECT_THROW(navigator.Cancel(goal), protocol::CommandError);
-  EXPECT_THROW(navigator.Cancel(999), protocol::CommandError);
+  EXPECT_THROW(navigator.Cancel(goal), GoalError);
+  EXPECT_THROW(navigator.Cancel(999), GoalError);
   const uint64_t second = navigator.Submit("lab", 1);
   EXPECT_EQ(second, goal + 1);
   navigator.Stop();
 }
 
 TEST(Navigator, UnloadableMapIsReportedNotCrashed) {
-  testing::TempDir dir;
+  test_support::TempDir dir;
   std::ofstream(dir / "map.rbtmap") << "garbage";
   EventHub hub;
   DeviceOwnership ownership;
@@ -79,5 +79,5 @@ TEST(Navigator, StopIsPromptWhileIdle) {
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 0.5);
 }
 
-}  // namespace
+}  // namespace navigator_test
 }  // namespace robotd

@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 namespace robotd::protocol {
-namespace {
+namespace protocol_test {
 
 RequestError ErrorOf(std::string_view line) {
   auto parsed = ParseRequest(line);
@@ -53,5 +53,5 @@ TEST(Protocol, RepliesAreSingleJsonLines) {
   EXPECT_EQ(event["data"]["n"], 2);
 }
 
-}  // namespace
+}  // namespace protocol_test
 }  // namespace robotd::protocol

@@ -1,21 +1,20 @@
 #include "daemon/server.h"
 
+#include <gtest/gtest.h>
 #include <sys/socket.h>
-#include <sys/un.h>
 #include <sys/stat.h>
+#include <sys/un.h>
 #include <unistd.h>
 
 #include <cstring>
 #include <fstream>
 #include <thread>
 
-#include <gtest/gtest.h>
-
-#include "common/temp_dir.h"
 #include "daemon/client.h"
+#include "support/temp_dir.h"
 
 namespace robotd {
-namespace {
+namespace server_test {
 
 using protocol::Json;
 using std::chrono::milliseconds;
@@ -41,7 +40,7 @@ class ServerTest : public ::testing::Test {
   }
   void TearDown() override { server_->Stop(); }
 
-  testing::TempDir dir_;
+  test_support::TempDir dir_;
   CommandRegistry registry_;
   EventHub hub_;
   ServerOptions options_;
@@ -147,7 +146,7 @@ TEST_F(ServerTest, SecondServerOnSamePathIsRefused) {
 }
 
 TEST(ServerBind, StaleSocketIsReplacedAndRegularFileIsNot) {
-  testing::TempDir dir;
+  test_support::TempDir dir;
   ServerOptions options;
   options.socket_path = dir / "s.sock";
   {
@@ -172,5 +171,5 @@ TEST(ServerBind, StaleSocketIsReplacedAndRegularFileIsNot) {
   EXPECT_TRUE(std::filesystem::exists(options.socket_path));
 }
 
-}  // namespace
+}  // namespace server_test
 }  // namespace robotd

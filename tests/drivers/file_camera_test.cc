@@ -1,5 +1,6 @@
 #include "drivers/file/file_camera.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -9,29 +10,14 @@
 #include <thread>
 
 #include "drivers/driver_set.h"
+#include "support/error_of.h"
+#include "support/stepping_clock.h"
 
 namespace robotd::drivers {
-namespace {
+namespace file_camera_test {
 namespace fs = std::filesystem;
 
-// Time moves only when someone sleeps: rate tests become exact and instant.
-class SteppingClock final : public Clock {
- public:
-  Seconds Now() const override {
-    std::lock_guard lock(mutex_);
-    return now_;
-  }
-  void SleepFor(Seconds duration) const override {
-    std::lock_guard lock(mutex_);
-    if (duration.count() > 0) now_ += duration;
-  }
-  Seconds ToRealTime(Seconds) const override { return Seconds(0); }
-  void Advance(Seconds duration) { SleepFor(duration); }
-
- private:
-  mutable std::mutex mutex_;
-  mutable Seconds now_{0};
-};
+using ::robotd::test_support::SteppingClock;
 
 const cv::Scalar kColors[] = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}, {255, 255, 0}, {0, 255, 255}};
 
@@ -218,12 +204,8 @@ TEST_F(FileCameraTest, AnUndecodableFileIsReportedAndSkipped) {
   camera.Open();
   ASSERT_TRUE(camera.Grab(Seconds(0.1)));
   ASSERT_TRUE(camera.Grab(Seconds(0.1)));
-  try {
-    camera.Grab(Seconds(0.1));
-    FAIL() << "expected DriverError";
-  } catch (const DriverError& e) {
-    EXPECT_NE(std::string(e.what()).find("frame_001b.png"), std::string::npos) << e.what();
-  }
+  EXPECT_THAT(::robotd::test_support::ErrorOf<DriverError>([&] { camera.Grab(Seconds(0.1)); }),
+              ::testing::HasSubstr("frame_001b.png"));
   EXPECT_EQ(camera.Health().errors, 1u);
   const auto frame = camera.Grab(Seconds(0.1));
   ASSERT_TRUE(frame);
@@ -275,19 +257,16 @@ TEST(FileCameraOptionsTest, ReadsAndValidatesConfig) {
   auto no_path = ConfigDocument::Parse("[camera]\nrate_hz = 5\n", "test.toml");
   EXPECT_THROW(ReadFileCameraOptions(no_path.Root().Section("camera")), ConfigError);
   auto half_size = ConfigDocument::Parse("[camera]\npath = \"x\"\nwidth_px = 320\n", "test.toml");
-  try {
-    ReadFileCameraOptions(half_size.Root().Section("camera"));
-    FAIL();
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("camera.height_px"), std::string::npos) << e.what();
-  }
+  EXPECT_THAT(::robotd::test_support::ErrorOf<ConfigError>(
+                  [&] { ReadFileCameraOptions(half_size.Root().Section("camera")); }),
+              ::testing::HasSubstr("camera.height_px"));
 }
 
-}  // namespace
+}  // namespace file_camera_test
 }  // namespace robotd::drivers
 
 namespace robotd::drivers {
-namespace {
+namespace file_camera_test {
 
 TEST(CameraFactoryTest, BuildsTheCameraDriversFromConfigWithoutTouchingDevices) {
   for (const std::string name : {"iidc", "v4l2", "file"}) {
@@ -304,14 +283,10 @@ TEST(CameraFactoryTest, BuildsTheCameraDriversFromConfigWithoutTouchingDevices) 
   EXPECT_EQ(set.camera->Kind(), "v4l2");
   EXPECT_EQ(set.camera->Info().width_px, 640);
   auto bad = ConfigDocument::Parse("[camera]\ndriver = \"iidc\"\nrate_hz = 29\n", "robotd.toml");
-  try {
-    MakeDrivers(bad.Root());
-    FAIL();
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("robotd.toml:3"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("camera.rate_hz"), std::string::npos) << e.what();
-  }
+  EXPECT_THAT(
+      ::robotd::test_support::ErrorOf<ConfigError>([&] { MakeDrivers(bad.Root()); }),
+      ::testing::AllOf(::testing::HasSubstr("robotd.toml:3"), ::testing::HasSubstr("camera.rate_hz")));
 }
 
-}  // namespace
+}  // namespace file_camera_test
 }  // namespace robotd::drivers

@@ -4,41 +4,42 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <numeric>
 #include <thread>
 
+#include "support/error_of.h"
+#include "tests/drivers/support/camera_test_support.h"
 #include "tests/drivers/support/iidc_fake_bus.h"
 
 namespace robotd::drivers {
-namespace {
+namespace iidc_camera_test {
+using ::robotd::test_support::ErrorOf;
+using ::robotd::test_support::InOrder;
 
-using testing::DfwVl500;
-using testing::FakeFrameLuma;
-using testing::FakeIidcCameraSpec;
-using testing::FakeIidcWorld;
+using fakes::DfwVl500;
+using fakes::FakeFrameLuma;
+using fakes::FakeIidcCameraSpec;
+using fakes::FakeIidcWorld;
 using ::testing::HasSubstr;
-
-// True when `expected` appears in `calls` in this order (other calls may come between).
-bool InOrder(const std::vector<std::string>& calls, const std::vector<std::string>& expected) {
-  size_t next = 0;
-  for (const std::string& call : calls) {
-    if (next < expected.size() && call == expected[next]) ++next;
-  }
-  return next == expected.size();
-}
-
-std::string ErrorOf(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 class IidcCameraTest : public ::testing::Test {
  protected:
   std::unique_ptr<IidcCamera> MakeCamera(IidcCameraOptions options = {}) {
     return std::make_unique<IidcCamera>(options, world_->BusFactory(), world_->clock());
+  }
+  // The error of opening a camera with the default options as `change` modifies them.
+  std::string OpenError(const std::function<void(IidcCameraOptions&)>& change) {
+    IidcCameraOptions options;
+    change(options);
+    return ErrorOf([&] { MakeCamera(options)->Open(); });
+  }
+  // Opens a camera, lets the bus deliver `frames` frames, and grabs (the newest) one.
+  std::optional<Frame> OpenDeliverGrab(std::unique_ptr<IidcCamera>& camera, int frames,
+                                       IidcCameraOptions options = {}) {
+    camera = MakeCamera(options);
+    camera->Open();
+    world_->Deliver(frames);
+    return camera->Grab(Seconds(0.5));
   }
   Seconds Now() const { return world_->clock()->Now(); }
   static uint8_t Luma(const Frame& frame) { return frame.image.at<cv::Vec3b>(10, 10)[1]; }
@@ -86,21 +87,17 @@ TEST_F(IidcCameraTest, SelectsByGuidAndListsTheCamerasFoundOtherwise) {
 }
 
 TEST_F(IidcCameraTest, AnUnsupportedModeIsAnErrorListingTheSupportedOnes) {
-  IidcCameraOptions options;
-  options.video_mode = IidcVideoMode::k1024x768Yuv422;
-  const std::string error = ErrorOf([&] { MakeCamera(options)->Open(); });
+  const std::string error = OpenError([](auto& o) { o.video_mode = IidcVideoMode::k1024x768Yuv422; });
   EXPECT_THAT(error, HasSubstr("1024x768_yuv422 is not supported by DFW-VL500 2.30"));
   EXPECT_THAT(error, HasSubstr("320x240_yuv422, 640x480_yuv422, 640x480_mono8"));
   EXPECT_EQ(world_->CountCalls("video_mode"), 0);  // nothing was changed on the camera
   EXPECT_EQ(world_->CountCalls("capture_setup"), 0);
-  options.video_mode = IidcVideoMode::kFormat7_0;
-  EXPECT_THAT(ErrorOf([&] { MakeCamera(options)->Open(); }), HasSubstr("format7_0 cannot be converted"));
+  EXPECT_THAT(OpenError([](auto& o) { o.video_mode = IidcVideoMode::kFormat7_0; }),
+              HasSubstr("format7_0 cannot be converted"));
 }
 
 TEST_F(IidcCameraTest, AnUnsupportedRateIsAnErrorListingTheSupportedOnes) {
-  IidcCameraOptions options;
-  options.framerate = IidcFramerate::k60;
-  const std::string error = ErrorOf([&] { MakeCamera(options)->Open(); });
+  const std::string error = OpenError([](auto& o) { o.framerate = IidcFramerate::k60; });
   EXPECT_THAT(error, HasSubstr("60 frames/s is not supported"));
   EXPECT_THAT(error, HasSubstr("supported: 3.75, 7.5, 15, 30"));
 }
@@ -108,7 +105,7 @@ TEST_F(IidcCameraTest, AnUnsupportedRateIsAnErrorListingTheSupportedOnes) {
 TEST_F(IidcCameraTest, SpeedsAbove400NeedA1394bCamera) {
   IidcCameraOptions options;
   options.iso_speed_mbps = 800;
-  EXPECT_THAT(ErrorOf([&] { MakeCamera(options)->Open(); }), HasSubstr("S800 needs 1394b"));
+  EXPECT_THAT(OpenError([](auto& o) { o.iso_speed_mbps = 800; }), HasSubstr("S800 needs 1394b"));
   FakeIidcCameraSpec b_camera = DfwVl500();
   b_camera.b_mode = true;
   world_ = std::make_unique<FakeIidcWorld>(std::vector<FakeIidcCameraSpec>{b_camera});
@@ -142,9 +139,7 @@ TEST_F(IidcCameraTest, AppliesConfiguredFeatures) {
 
 TEST_F(IidcCameraTest, FeatureRequestsTheCameraCannotMeetAreErrorsBeforeAnythingIsApplied) {
   auto open_with = [&](IidcFeatureSetting setting) {
-    IidcCameraOptions options;
-    options.features = {setting};
-    return ErrorOf([&] { MakeCamera(options)->Open(); });
+    return OpenError([&](IidcCameraOptions& o) { o.features = {setting}; });
   };
   const std::string absent = open_with({IidcFeature::kPan, IidcControl::kAuto, {}, {}, {}, {}});
   EXPECT_THAT(absent, HasSubstr("feature pan is not available on DFW-VL500 2.30"));
@@ -168,10 +163,8 @@ TEST_F(IidcCameraTest, FeatureRequestsTheCameraCannotMeetAreErrorsBeforeAnything
 }
 
 TEST_F(IidcCameraTest, GrabDrainsTheRingToTheNewestFrame) {
-  auto camera = MakeCamera();
-  camera->Open();
-  world_->Deliver(3);
-  const auto frame = camera->Grab(Seconds(0.5));
+  std::unique_ptr<IidcCamera> camera;
+  const auto frame = OpenDeliverGrab(camera, 3);
   ASSERT_TRUE(frame);
   EXPECT_EQ(frame->image.type(), CV_8UC3);
   EXPECT_EQ(frame->image.size(), cv::Size(640, 480));
@@ -355,10 +348,8 @@ TEST_F(IidcCameraTest, GrayOutputIsTheLumaPlane) {
   IidcCameraOptions options;
   options.color = OutputColor::kGray;
   options.video_mode = IidcVideoMode::k320x240Yuv422;
-  auto camera = MakeCamera(options);
-  camera->Open();
-  world_->Deliver(1);
-  const auto frame = camera->Grab(Seconds(0.2));
+  std::unique_ptr<IidcCamera> camera;
+  const auto frame = OpenDeliverGrab(camera, 1, options);
   ASSERT_TRUE(frame);
   EXPECT_EQ(frame->image.type(), CV_8UC1);
   EXPECT_EQ(frame->image.size(), cv::Size(320, 240));
@@ -393,26 +384,16 @@ TEST_F(IidcCameraTest, StreamsWhileOtherThreadsReadStatus) {
   world_->SetAutoRate(30);
   auto camera = MakeCamera();
   camera->Open();
-  std::atomic<bool> done{false};
-  std::thread reader([&] {
-    while (!done) {
-      (void)camera->Health();
-      (void)camera->Info();
-      (void)camera->Features();
-      (void)camera->FramesDrained();
-    }
+  const std::vector<uint64_t> sequences = fakes::GrabWhileReadingStatus(*camera, 20, [&] {
+    (void)camera->Health();
+    (void)camera->Info();
+    (void)camera->Features();
+    (void)camera->FramesDrained();
   });
-  uint64_t last = 0;
-  for (int i = 0; i < 20; ++i) {
-    const auto frame = camera->Grab(Seconds(0.5));
-    ASSERT_TRUE(frame);
-    EXPECT_GT(frame->sequence, last);
-    last = frame->sequence;
-  }
-  done = true;
-  reader.join();
-  EXPECT_EQ(last, 20u);  // one frame per period, nothing lost
+  std::vector<uint64_t> expected(20);
+  std::iota(expected.begin(), expected.end(), 1);
+  EXPECT_EQ(sequences, expected);  // one frame per period, nothing lost
 }
 
-}  // namespace
+}  // namespace iidc_camera_test
 }  // namespace robotd::drivers

@@ -4,20 +4,13 @@
 #include <functional>
 
 #include "drivers/iidc/iidc_camera.h"
+#include "support/error_of.h"
 
 namespace robotd::drivers {
-namespace {
+namespace iidc_config_test {
+using ::robotd::test_support::ErrorOf;
 
 using ::testing::HasSubstr;
-
-std::string ErrorOf(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 TEST(IidcCameraOptionsTest, ReadsTheConfiguration) {
   auto doc = ConfigDocument::Parse(R"(
@@ -88,5 +81,5 @@ TEST(IidcCameraOptionsTest, ConfigErrorsNameTheKey) {
   EXPECT_THAT(error_of("rate_hz = 30\n"), HasSubstr("(no error)"));
 }
 
-}  // namespace
+}  // namespace iidc_config_test
 }  // namespace robotd::drivers

@@ -3,20 +3,14 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "tests/drivers/support/iidc_fake_bus.h"
+
 namespace robotd::drivers {
-namespace {
+namespace iidc_features_test {
 
 using ::testing::HasSubstr;
 
-IidcFeatureInfo Feature(IidcFeature id, uint32_t min, uint32_t max, std::vector<IidcFeatureMode> modes) {
-  IidcFeatureInfo info;
-  info.id = id;
-  info.available = true;
-  info.min = min;
-  info.max = max;
-  info.modes = std::move(modes);
-  return info;
-}
+constexpr auto Feature = fakes::FakeFeature;
 
 std::string Problem(const IidcFeatureSetting& setting, const std::vector<IidcFeatureInfo>& features) {
   try {
@@ -59,5 +53,5 @@ TEST(IidcFeaturesTest, NamesWhatIsWrong) {
   EXPECT_EQ(ControlName(IidcControl::kOnePush), "one_push");
 }
 
-}  // namespace
+}  // namespace iidc_features_test
 }  // namespace robotd::drivers

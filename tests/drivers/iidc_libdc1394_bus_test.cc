@@ -5,20 +5,13 @@
 
 #include "drivers/iidc/iidc_bus.h"
 #include "drivers/iidc/iidc_camera.h"
+#include "support/error_of.h"
 
 namespace robotd::drivers {
-namespace {
+namespace iidc_libdc1394_bus_test {
+using ::robotd::test_support::ErrorOf;
 
 using ::testing::HasSubstr;
-
-std::string ErrorOf(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 // The real libdc1394 seam on this machine: with no FireWire camera (the usual case here) the
 // driver must fail cleanly with a message naming the cause.
@@ -37,5 +30,5 @@ TEST(Libdc1394BusTest, WithoutACameraOpenFailsCleanly) {
   EXPECT_FALSE(camera.Grab(Seconds(0.01)));  // retrying later, not throwing again
 }
 
-}  // namespace
+}  // namespace iidc_libdc1394_bus_test
 }  // namespace robotd::drivers

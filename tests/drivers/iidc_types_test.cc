@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 namespace robotd::drivers {
-namespace {
+namespace iidc_types_test {
 
 TEST(IidcTypesTest, NamesAndRatesRoundTrip) {
   for (const auto& mode : IidcModes()) EXPECT_EQ(IidcModeByName(mode.name), mode.mode);
@@ -17,5 +17,5 @@ TEST(IidcTypesTest, NamesAndRatesRoundTrip) {
   EXPECT_FALSE(Describe(IidcVideoMode::kFormat7_0).layout);
 }
 
-}  // namespace
+}  // namespace iidc_types_test
 }  // namespace robotd::drivers

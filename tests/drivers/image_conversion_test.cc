@@ -6,7 +6,7 @@
 #include <vector>
 
 namespace robotd::drivers {
-namespace {
+namespace image_conversion_test {
 
 RawImage Raw(const std::vector<uint8_t>& bytes, int width, int height, PixelLayout layout,
              size_t stride = 0) {
@@ -151,5 +151,5 @@ TEST(ImageConversionTest, LineBytesPerLayout) {
   EXPECT_EQ(WidthMultiple(PixelLayout::kYuv411Uyyvyy), 4);
 }
 
-}  // namespace
+}  // namespace image_conversion_test
 }  // namespace robotd::drivers

@@ -1,16 +1,18 @@
 #include "drivers/odometry_heading.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <mutex>
 #include <numbers>
 
 #include "drivers/driver_set.h"
+#include "support/angles.h"
+#include "support/error_of.h"
 
 namespace robotd::drivers {
-namespace {
-
-constexpr double kDeg = std::numbers::pi / 180;
+namespace odometry_heading_test {
+using ::robotd::test_support::kDeg;
 
 // A base whose state and health the test sets.
 class ScriptedBase final : public Base {
@@ -84,13 +86,9 @@ TEST(OdometryHeading, FactoryBuildsTheSerialDriversAndChecksTheBase) {
   EXPECT_FALSE(set.heading->YawRad().has_value());
 
   auto no_base = ConfigDocument::Parse("[heading]\ndriver = \"odometry\"\n", "hw.toml");
-  try {
-    MakeDrivers(no_base.Root());
-    FAIL() << "odometry heading without a base";
-  } catch (const ConfigError& error) {
-    EXPECT_NE(std::string(error.what()).find("heading.driver"), std::string::npos) << error.what();
-  }
+  EXPECT_THAT(::robotd::test_support::ErrorOf<ConfigError>([&] { MakeDrivers(no_base.Root()); }),
+              ::testing::HasSubstr("heading.driver"));
 }
 
-}  // namespace
+}  // namespace odometry_heading_test
 }  // namespace robotd::drivers

@@ -2,6 +2,7 @@
 // against the byte-level Pioneer simulator through a real pseudo-terminal, with faults.
 #include "drivers/p2os/p2os_base.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,14 +10,16 @@
 #include <numbers>
 
 #include "drivers/p2os/p2os_simulator.h"
-#include "support/serial_test_support.h"
+#include "support/error_of.h"
+#include "support/wait_until.h"
+#include "tests/drivers/support/serial_test_support.h"
 
 namespace robotd::drivers {
-namespace {
+namespace p2os_base_test {
 
 using namespace p2os;
-using testing::UniqueLinkPath;
-using testing::WaitUntil;
+using fakes::UniqueLinkPath;
+using ::robotd::test_support::WaitUntil;
 using Link = P2osRobotModel::Link;
 
 P2osSimulatorOptions FastSimulator() {
@@ -43,20 +46,15 @@ bool IsZeroMotion(const DecodedCommand& c) {
   return c.command == kStop || ((c.command == kVel || c.command == kRVel) && c.integer == 0);
 }
 
-class P2osBaseTest : public ::testing::Test {
+class P2osBaseTest
+    : public fakes::SerialDriverTest<P2osSimulator, P2osSimulatorOptions, P2osBase, P2osOptions> {
  protected:
-  void Start(P2osSimulatorOptions sim = FastSimulator()) {
-    sim_ = std::make_unique<P2osSimulator>(sim, MakeSteadyClock());
-    base_ = std::make_unique<P2osBase>(driver_options_ ? *driver_options_ : FastDriver(sim_->Path()), MakeSteadyClock());
-    base_->Open();
-  }
-  void TearDown() override {
-    base_.reset();
-    sim_.reset();
-  }
-  std::optional<P2osOptions> driver_options_;
-  std::unique_ptr<P2osSimulator> sim_;
-  std::unique_ptr<P2osBase> base_;
+  P2osBaseTest()
+      : SerialDriverTest(FastDriver, [](const P2osOptions& o) {
+          return std::make_unique<P2osBase>(o, MakeSteadyClock());
+        }) {}
+  void Start(P2osSimulatorOptions sim = FastSimulator()) { StartSimulatorAndDriver(sim); }
+  std::unique_ptr<P2osBase>& base_ = driver_;
 };
 
 TEST_F(P2osBaseTest, ZeroMotionThenHandshakeOpenAndEnable) {
@@ -312,13 +310,10 @@ TEST(P2osOptions, ConfigKeysMapToOptions) {
   EXPECT_DOUBLE_EQ(options.keepalive_period.count(), 0.3);
   EXPECT_NEAR(options.max_angular_radps, 45 * std::numbers::pi / 180, 1e-12);
   auto bad = ConfigDocument::Parse("[base]\nport = \"/dev/ttyS0\"\nkeepalive_period_s = 0.8\n", "hw.toml");
-  try {
-    ReadP2osOptions(bad.Root().Section("base"));
-    FAIL();
-  } catch (const ConfigError& error) {
-    EXPECT_NE(std::string(error.what()).find("base.keepalive_period_s"), std::string::npos) << error.what();
-  }
+  EXPECT_THAT(
+      ::robotd::test_support::ErrorOf<ConfigError>([&] { ReadP2osOptions(bad.Root().Section("base")); }),
+      ::testing::HasSubstr("base.keepalive_period_s"));
 }
 
-}  // namespace
+}  // namespace p2os_base_test
 }  // namespace robotd::drivers

@@ -3,9 +3,9 @@
 #include <gtest/gtest.h>
 
 namespace robotd::drivers::p2os {
-namespace {
+namespace p2os_packet_test {
 
-// Computed by hand from the P2OS manual's checksum rule (devices.md 2.1 test vectors).
+// Computed by hand from the P2OS manual's checksum rule (docs/hardware.md, P2OS test vectors).
 TEST(P2osPacket, ManualTestVectors) {
   EXPECT_EQ(CommandPacket(kPulse), (Bytes{0xfa, 0xfb, 0x03, 0x00, 0x00, 0x00}));
   EXPECT_EQ(CommandPacket(kOpen), (Bytes{0xfa, 0xfb, 0x03, 0x01, 0x00, 0x01}));
@@ -96,5 +96,5 @@ TEST(P2osPacket, NoiseThatLooksLikeAHeaderDoesNotSwallowGoodPackets) {
   EXPECT_EQ(receiver.rejected(), 1u);
 }
 
-}  // namespace
+}  // namespace p2os_packet_test
 }  // namespace robotd::drivers::p2os

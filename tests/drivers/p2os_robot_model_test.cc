@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 namespace robotd::drivers::p2os {
-namespace {
+namespace p2os_robot_model_test {
 
 // The data bytes of a command packet.
 Bytes Data(uint8_t command) { return Bytes{command}; }
@@ -102,5 +102,5 @@ TEST(P2osRobotModel, Vel2AndEStop) {
   EXPECT_EQ(robot.turn_rate_rad_s(), 0);
 }
 
-}  // namespace
+}  // namespace p2os_robot_model_test
 }  // namespace robotd::drivers::p2os

@@ -8,7 +8,7 @@
 #include <numbers>
 
 namespace robotd::drivers::p2os {
-namespace {
+namespace p2os_sip_test {
 
 void Put16(Bytes& out, int value) {
   out.push_back(static_cast<uint8_t>(value & 0xff));
@@ -150,5 +150,5 @@ TEST(P2osSip, OdometryIsInTheStartFrameAndSurvivesARebase) {
   EXPECT_NEAR(odometry.PoseSinceStart().y_m, 0.132, 1e-4);
 }
 
-}  // namespace
+}  // namespace p2os_sip_test
 }  // namespace robotd::drivers::p2os

@@ -2,6 +2,7 @@
 // through a real pseudo-terminal, including every fault the simulator can inject.
 #include "drivers/ptu46/ptu46_pan_tilt.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,18 +11,20 @@
 #include <numbers>
 
 #include "drivers/ptu46/ptu46_simulator.h"
-#include "support/serial_test_support.h"
+#include "support/angles.h"
+#include "support/error_of.h"
+#include "support/wait_until.h"
+#include "tests/drivers/support/serial_test_support.h"
 
 namespace robotd::drivers {
-namespace {
+namespace ptu46_pan_tilt_test {
+using ::robotd::test_support::kDeg;
 
+using fakes::UniqueLinkPath;
 using ptu46::Axis;
 using ptu46::Ptu46Simulator;
 using ptu46::Ptu46SimulatorOptions;
-using testing::UniqueLinkPath;
-using testing::WaitUntil;
-
-constexpr double kDeg = std::numbers::pi / 180;
+using ::robotd::test_support::WaitUntil;
 
 Ptu46SimulatorOptions FastSimulator() {
   Ptu46SimulatorOptions options;
@@ -45,24 +48,18 @@ Ptu46Options FastDriver(const std::string& path) {
   return options;
 }
 
-class Ptu46PanTiltTest : public ::testing::Test {
+class Ptu46PanTiltTest
+    : public fakes::SerialDriverTest<Ptu46Simulator, Ptu46SimulatorOptions, Ptu46PanTilt, Ptu46Options> {
  protected:
-  void Start(Ptu46SimulatorOptions sim_options = FastSimulator()) {
-    sim_ = std::make_unique<Ptu46Simulator>(sim_options, MakeSteadyClock());
-    ptu_ = std::make_unique<Ptu46PanTilt>(driver_options_ ? *driver_options_ : FastDriver(sim_->Path()));
-    ptu_->Open();
-  }
+  Ptu46PanTiltTest()
+      : SerialDriverTest(FastDriver,
+                         [](const Ptu46Options& o) { return std::make_unique<Ptu46PanTilt>(o); }) {}
+  void Start(Ptu46SimulatorOptions sim_options = FastSimulator()) { StartSimulatorAndDriver(sim_options); }
   size_t Count(const std::string& command) const {
     const auto received = sim_->ReceivedCommands();
     return static_cast<size_t>(std::count(received.begin(), received.end(), command));
   }
-  void TearDown() override {
-    ptu_.reset();
-    sim_.reset();
-  }
-  std::optional<Ptu46Options> driver_options_;
-  std::unique_ptr<Ptu46Simulator> sim_;
-  std::unique_ptr<Ptu46PanTilt> ptu_;
+  std::unique_ptr<Ptu46PanTilt>& ptu_ = driver_;
 };
 
 TEST_F(Ptu46PanTiltTest, InitSequenceThenEverythingIsQueried) {
@@ -86,7 +83,7 @@ TEST_F(Ptu46PanTiltTest, InitSequenceThenEverythingIsQueried) {
 }
 
 TEST_F(Ptu46PanTiltTest, LimitsComeFromTheUnitNotFromAssumptions) {
-  // Registers unlike the D46-17.5's (the -70's are unknown; devices.md 1.4 guesses 46.2857).
+  // Registers unlike the D46-17.5's (the -70's are unknown; docs/hardware.md, PTU-46 guesses 46.2857).
   Ptu46SimulatorOptions sim = FastSimulator();
   for (ptu46::AxisRegisters* axis : {&sim.unit.pan, &sim.unit.tilt}) {
     axis->resolution_arcsec = 46.2857;
@@ -155,12 +152,8 @@ TEST_F(Ptu46PanTiltTest, AStuckAxisFailsTheAwaitAfterItsExpectedTime) {
   sim_->Jam(Axis::kPan, true);
   ptu_->MoveTo({20 * kDeg, 0});  // ~0.39 s at 60 deg/s with the ramps: counts as stuck after ~0.8 s
   const auto start = std::chrono::steady_clock::now();
-  try {
-    ptu_->AwaitCompletion(Seconds(10));
-    FAIL() << "a jammed axis completed";
-  } catch (const DriverError& error) {
-    EXPECT_NE(std::string(error.what()).find("did not finish"), std::string::npos) << error.what();
-  }
+  EXPECT_THAT(::robotd::test_support::ErrorOf<DriverError>([&] { ptu_->AwaitCompletion(Seconds(10)); }),
+              ::testing::HasSubstr("did not finish"));
   const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_GT(waited, 0.5);
   EXPECT_LT(waited, 2.0);  // derived from distance and speed, not the caller's 10 s
@@ -172,12 +165,10 @@ TEST_F(Ptu46PanTiltTest, AStuckAxisFailsTheAwaitAfterItsExpectedTime) {
 TEST_F(Ptu46PanTiltTest, TargetsOutsideTheLimitsAreRefusedBeforeSending) {
   Start();
   const size_t before = sim_->ReceivedCommands().size();
-  try {
-    ptu_->MoveTo({170 * kDeg, 0});
-    FAIL() << "no error";
-  } catch (const ptu46::PanTiltLimitError& error) {
-    EXPECT_NE(std::string(error.what()).find("pan target 3306 exceeds max 3090"), std::string::npos) << error.what();
-  }
+  EXPECT_THAT(::robotd::test_support::ErrorOf<ptu46::PanTiltLimitError>([&] {
+                ptu_->MoveTo({170 * kDeg, 0});
+              }),
+              ::testing::HasSubstr("pan target 3306 exceeds max 3090"));
   EXPECT_THROW(ptu_->MoveTo({0, -60 * kDeg}), ptu46::PanTiltLimitError);
   EXPECT_THROW(ptu_->MoveTo({std::nan(""), 0}), ptu46::PanTiltLimitError);
   EXPECT_EQ(sim_->ReceivedCommands().size(), before);
@@ -383,14 +374,10 @@ TEST(Ptu46Options, ConfigKeysMapToOptions) {
   EXPECT_DOUBLE_EQ(options.reset_timeout.count(), 45);
   EXPECT_NO_THROW(doc.RejectUnknownKeys());
   auto bad = ConfigDocument::Parse("[ptu]\nport = \"/dev/x\"\nreply_timeout_s = -1\n", "hw.toml");
-  try {
-    ReadPtu46Options(bad.Root().Section("ptu"));
-    FAIL();
-  } catch (const ConfigError& error) {
-    EXPECT_NE(std::string(error.what()).find("hw.toml:3"), std::string::npos) << error.what();
-    EXPECT_NE(std::string(error.what()).find("ptu.reply_timeout_s"), std::string::npos) << error.what();
-  }
+  EXPECT_THAT(
+      ::robotd::test_support::ErrorOf<ConfigError>([&] { ReadPtu46Options(bad.Root().Section("ptu")); }),
+      ::testing::AllOf(::testing::HasSubstr("hw.toml:3"), ::testing::HasSubstr("ptu.reply_timeout_s")));
 }
 
-}  // namespace
+}  // namespace ptu46_pan_tilt_test
 }  // namespace robotd::drivers

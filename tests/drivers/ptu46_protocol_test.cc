@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 namespace robotd::drivers::ptu46 {
-namespace {
+namespace ptu46_protocol_test {
 
 std::vector<UnitEvent> FeedAll(ReplyParser& parser, std::string_view bytes) { return parser.Feed(bytes); }
 
@@ -88,5 +88,5 @@ TEST(Ptu46Protocol, CommandsEndWithASpace) {
   EXPECT_EQ(FormatCommand("ts", 500), "ts500 ");
 }
 
-}  // namespace
+}  // namespace ptu46_protocol_test
 }  // namespace robotd::drivers::ptu46

@@ -5,7 +5,7 @@
 #include <cmath>
 
 namespace robotd::drivers::ptu46 {
-namespace {
+namespace ptu46_unit_model_test {
 
 Ptu46UnitOptions Terse() {
   Ptu46UnitOptions options;
@@ -14,28 +14,34 @@ Ptu46UnitOptions Terse() {
   return options;
 }
 
+// Sends each command in turn (at time 0) and expects the unit's reply to it.
+void ExpectReplies(Ptu46UnitModel& unit, const std::vector<std::pair<std::string, std::string>>& exchanges) {
+  for (const auto& [command, reply] : exchanges)
+    EXPECT_EQ(unit.Execute(command, Seconds(0)).reply, reply) << command;
+}
+
 TEST(Ptu46UnitModel, QueriesInTerseAndVerboseMode) {
   Ptu46UnitModel unit(Terse());
-  EXPECT_EQ(unit.Execute("PR", Seconds(0)).reply, "* 185.1428");
-  EXPECT_EQ(unit.Execute("px", Seconds(0)).reply, "* 3090");
-  EXPECT_EQ(unit.Execute("TN", Seconds(0)).reply, "* -907");
-  EXPECT_EQ(unit.Execute("pu", Seconds(0)).reply, "* 2902");
-  EXPECT_EQ(unit.Execute("FV", Seconds(0)).reply, "*");
-  EXPECT_EQ(unit.Execute("PP", Seconds(0)).reply, "* Current Pan position is 0");
-  EXPECT_EQ(unit.Execute("F", Seconds(0)).reply, "* ASCII verbose mode");
+  ExpectReplies(unit, {{"PR", "* 185.1428"},
+                       {"px", "* 3090"},
+                       {"TN", "* -907"},
+                       {"pu", "* 2902"},
+                       {"FV", "*"},
+                       {"PP", "* Current Pan position is 0"},
+                       {"F", "* ASCII verbose mode"}});
 }
 
 TEST(Ptu46UnitModel, OutOfRangeValuesAreRefusedWithTheUnitsWords) {
   Ptu46UnitModel unit(Terse());
-  EXPECT_EQ(unit.Execute("PP3500", Seconds(0)).reply, "! Maximum allowable Pan position is 3090");
-  EXPECT_EQ(unit.Execute("TP-1000", Seconds(0)).reply, "! Minimum allowable Tilt position is -907");
-  EXPECT_EQ(unit.Execute("PS3000", Seconds(0)).reply, "! Pan speed cannot exceed 2902 positions/sec");
-  EXPECT_EQ(unit.Execute("PS10", Seconds(0)).reply, "! Motor speed cannot be less than 31 pos/sec");
-  EXPECT_EQ(unit.Execute("POS", Seconds(0)).reply, "! Illegal argument");
-  EXPECT_EQ(unit.Execute("PPx", Seconds(0)).reply, "! Illegal argument");
+  ExpectReplies(unit, {{"POS", "! Illegal argument"}, {"PPx", "! Illegal argument"}});
+  // Positions beyond the limits.
+  ExpectReplies(unit, {{"PP3500", "! Maximum allowable Pan position is 3090"},
+                       {"TP-1000", "! Minimum allowable Tilt position is -907"}});
+  // Speeds beyond the unit's PL..PU.
+  ExpectReplies(unit, {{"PS3000", "! Pan speed cannot exceed 2902 positions/sec"},
+                       {"PS10", "! Motor speed cannot be less than 31 pos/sec"}});
   // With limits disabled the unit accepts them (manual p.10).
-  EXPECT_EQ(unit.Execute("LD", Seconds(0)).reply, "*");
-  EXPECT_EQ(unit.Execute("PP3500", Seconds(0)).reply, "*");
+  ExpectReplies(unit, {{"LD", "*"}, {"PP3500", "*"}});
 }
 
 TEST(Ptu46UnitModel, TrapezoidalMotionTakesTheExpectedTime) {
@@ -118,5 +124,5 @@ TEST(Ptu46UnitModel, EchoAndModesFollowTheirCommands) {
   EXPECT_EQ(unit.Execute("v", Seconds(0)).reply, "* " + options.firmware);
 }
 
-}  // namespace
+}  // namespace ptu46_unit_model_test
 }  // namespace robotd::drivers::ptu46

@@ -1,5 +1,6 @@
 #include "drivers/serial/serial_port.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -7,9 +8,10 @@
 #include <thread>
 
 #include "drivers/serial/pseudo_terminal.h"
+#include "support/error_of.h"
 
 namespace robotd::drivers {
-namespace {
+namespace serial_port_test {
 
 std::string TempLink(const std::string& name) {
   return (std::filesystem::path(::testing::TempDir()) / (name + std::to_string(::getpid()))).string();
@@ -84,12 +86,10 @@ TEST(SerialPort, HangupIsAnErrorNotSilence) {
 
 TEST(SerialPort, MissingDeviceNamesThePath) {
   for (SerialBackend backend : {SerialBackend::kAuto, SerialBackend::kTermios, SerialBackend::kLibSerialPort}) {
-    try {
-      OpenSerialPort({"/dev/ttyDOESNOTEXIST9", 9600, backend});
-      FAIL() << "opened a missing device";
-    } catch (const SerialError& error) {
-      EXPECT_NE(std::string(error.what()).find("/dev/ttyDOESNOTEXIST9"), std::string::npos) << error.what();
-    }
+    EXPECT_THAT(::robotd::test_support::ErrorOf<SerialError>([&] {
+                  OpenSerialPort({"/dev/ttyDOESNOTEXIST9", 9600, backend});
+                }),
+                ::testing::HasSubstr("/dev/ttyDOESNOTEXIST9"));
   }
 }
 
@@ -105,13 +105,10 @@ TEST(SerialPort, ConfigKeysAreReadAndValidated) {
   EXPECT_EQ(options.baud, 38400);
   EXPECT_EQ(options.backend, SerialBackend::kTermios);
   auto missing = ConfigDocument::Parse("[ptu]\nbaud = 9600\n", "hw.toml");
-  try {
-    ReadSerialPortOptions(missing.Root().Section("ptu"), 9600);
-    FAIL();
-  } catch (const ConfigError& error) {
-    EXPECT_NE(std::string(error.what()).find("ptu.port"), std::string::npos) << error.what();
-  }
+  EXPECT_THAT(::robotd::test_support::ErrorOf<ConfigError>(
+                  [&] { ReadSerialPortOptions(missing.Root().Section("ptu"), 9600); }),
+              ::testing::HasSubstr("ptu.port"));
 }
 
-}  // namespace
+}  // namespace serial_port_test
 }  // namespace robotd::drivers

@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 namespace robotd::drivers::sim {
-namespace {
+namespace sim_axis_profile_test {
 
 TEST(SimAxisProfile, TrapezoidTakesTheTimeTheKinematicsPredict) {
   // 2 rad at 1 rad/s with 2 rad/s^2: 0.5 s up, 1.5 s cruise, 0.5 s down.
@@ -49,5 +49,5 @@ TEST(SimAxisProfile, HaltBrakesToRest) {
   EXPECT_NEAR(halted.Position(10), move.Position(2.0) + 0.25, 1e-9);
 }
 
-}  // namespace
+}  // namespace sim_axis_profile_test
 }  // namespace robotd::drivers::sim

@@ -3,23 +3,24 @@
 // PTU moves, and time scaling of the shared clock.
 #include "drivers/sim/sim_camera.h"
 
-#include <chrono>
-#include <thread>
-#include <numbers>
-
 #include <gtest/gtest.h>
+
+#include <chrono>
+#include <numbers>
 #include <opencv2/imgproc.hpp>
+#include <thread>
 
 #include "drivers/sim/sim_base.h"
 #include "drivers/sim/sim_heading.h"
 #include "drivers/sim/sim_pan_tilt.h"
 #include "drivers/sim/world_file.h"
+#include "support/angles.h"
+#include "support/stepping_clock.h"
 #include "tests/drivers/support/sim_test_support.h"
 
 namespace robotd::drivers::sim {
-namespace {
-
-constexpr double kDeg = std::numbers::pi / 180.0;
+namespace sim_camera_test {
+using ::robotd::test_support::kDeg;
 
 std::shared_ptr<const World> SquareRoom() {
   static const std::shared_ptr<const World> world = std::make_shared<const World>(
@@ -52,7 +53,7 @@ double Sharpness(const cv::Mat& image) {
 }
 
 TEST(SimCamera, FramesComeAtTheCameraRateWithTimestampsAndPtuPose) {
-  auto clock = std::make_shared<testing::SimManualClock>();
+  auto clock = std::make_shared<::robotd::test_support::SteppingClock>();
   auto sim = MakeSim(clock);
   SimPanTilt ptu(sim);
   ptu.Open();
@@ -90,7 +91,7 @@ TEST(SimCamera, FramesComeAtTheCameraRateWithTimestampsAndPtuPose) {
 }
 
 TEST(SimCamera, ExposureGainAndLightingChangeBrightness) {
-  auto sim = MakeSim(std::make_shared<testing::SimManualClock>());
+  auto sim = MakeSim(std::make_shared<::robotd::test_support::SteppingClock>());
   SimCamera camera(sim, Small(), false);
   camera.Open();
   auto brightness = [&] { return cv::mean(camera.Grab(Seconds(1))->image)[1]; };
@@ -111,7 +112,7 @@ TEST(SimCamera, ExposureGainAndLightingChangeBrightness) {
 TEST(SimCamera, PanningBlursUntilThePtuHasSettled) {
   // The same pan twice, with and without motion blur: frames while moving differ, settled ones not.
   auto run = [](bool blur) {
-    auto clock = std::make_shared<testing::SimManualClock>();
+    auto clock = std::make_shared<::robotd::test_support::SteppingClock>();
     auto sim = MakeSim(clock);
     SimPanTilt ptu(sim);
     ptu.Open();
@@ -135,7 +136,7 @@ TEST(SimCamera, PanningBlursUntilThePtuHasSettled) {
 
 TEST(SimCamera, NoiseIsAddedAndRepeatsWithTheSeed) {
   auto grab = [](double sigma, uint64_t seed) {
-    auto sim = MakeSim(std::make_shared<testing::SimManualClock>());
+    auto sim = MakeSim(std::make_shared<::robotd::test_support::SteppingClock>());
     SimCameraOptions options = Small();
     options.noise_sigma_dn = sigma;
     options.seed = seed;
@@ -211,5 +212,5 @@ TEST(SimCamera, DriversOfOneWorldWorkFromSeveralThreads) {
   EXPECT_TRUE(ptu.AwaitCompletion(Seconds(5)));
 }
 
-}  // namespace
+}  // namespace sim_camera_test
 }  // namespace robotd::drivers::sim

@@ -13,7 +13,7 @@
 #include "drivers/sim/simulation.h"
 
 namespace robotd::drivers {
-namespace {
+namespace sim_config_test {
 
 std::filesystem::path TempDir() {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() /
@@ -149,5 +149,5 @@ TEST(SimConfig, DefaultConfigurationRunsTheMultiRoomWorld) {
   EXPECT_TRUE(frame->ptu_at_exposure.has_value());
 }
 
-}  // namespace
+}  // namespace sim_config_test
 }  // namespace robotd::drivers

@@ -1,22 +1,23 @@
 #include "drivers/sim/sim_heading.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <numbers>
 
-#include <gtest/gtest.h>
-
+#include "support/angles.h"
+#include "support/stepping_clock.h"
 #include "tests/drivers/support/sim_test_support.h"
 
 namespace robotd::drivers::sim {
-namespace {
-
-constexpr double kDeg = std::numbers::pi / 180.0;
+namespace sim_heading_test {
+using ::robotd::test_support::kDeg;
 
 std::shared_ptr<Simulation> MakeSimulation(double yaw_rad) {
   SimulationOptions options;
   options.start_pose = {2, 2, yaw_rad};
   return std::make_shared<Simulation>(std::make_shared<const World>(MakeEmptyRoom(4, 4, 2.5)),
-                                      std::make_shared<testing::SimManualClock>(), options);
+                                      std::make_shared<::robotd::test_support::SteppingClock>(), options);
 }
 
 TEST(SimHeading, WithoutNoiseReadsTheTrueYawWrapped) {
@@ -43,5 +44,5 @@ TEST(SimHeading, NoiseAndBiasHaveTheConfiguredStatistics) {
   EXPECT_NEAR(sigma, 2 * kDeg, 0.15 * kDeg);
 }
 
-}  // namespace
+}  // namespace sim_heading_test
 }  // namespace robotd::drivers::sim

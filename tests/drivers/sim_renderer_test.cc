@@ -1,29 +1,28 @@
 // Geometric honesty of the simulated camera: what RenderView draws must be where an independent
 // pinhole model (OpenCV's projectPoints) puts it, pans and parallax must shift the image as the
 // geometry predicts, near things hide far things, and photographs keep their features.
-#include "drivers/sim/renderer.h"
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <numbers>
-
-#include <gtest/gtest.h>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "drivers/sim/camera_mount.h"
+#include "drivers/sim/renderer.h"
+#include "support/angles.h"
 #include "tests/drivers/support/sim_test_support.h"
 
 namespace robotd::drivers::sim {
-namespace {
+namespace sim_renderer_test {
+using ::robotd::test_support::kDeg;
 
-using testing::AddPoster;
-using testing::BrightCentroid;
-using testing::MarkerTexture;
-
-constexpr double kDeg = std::numbers::pi / 180.0;
+using fakes::AddPoster;
+using fakes::BrightCentroid;
+using fakes::MarkerTexture;
 
 // OpenCV's pinhole projection with the camera axes spelled out independently of the renderer:
 // x right, y down, z along the optical axis.
@@ -296,5 +295,5 @@ TEST(SimRenderer, SiftFindsAsManyFeaturesInARenderedPhotoAsInThePhoto) {
   EXPECT_GT(good, static_cast<int>(rendered_points.size() / 2)) << good << " of " << rendered_points.size();
 }
 
-}  // namespace
+}  // namespace sim_renderer_test
 }  // namespace robotd::drivers::sim

@@ -1,25 +1,26 @@
 // The simulated base and PTU through their driver interfaces: unicycle kinematics, stalls against
 // walls, odometry drift from noise and slip, PTU limits, finite speed and settling.
-#include "drivers/sim/simulation.h"
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-#include <gtest/gtest.h>
-
 #include "drivers/sim/sim_base.h"
 #include "drivers/sim/sim_pan_tilt.h"
+#include "drivers/sim/simulation.h"
+#include "support/angles.h"
+#include "support/stepping_clock.h"
 #include "tests/drivers/support/sim_test_support.h"
 
 namespace robotd::drivers::sim {
-namespace {
-
-constexpr double kDeg = std::numbers::pi / 180.0;
+namespace sim_simulation_test {
+using ::robotd::test_support::kDeg;
 
 struct Rig {
   explicit Rig(SimulationOptions options = Ideal(), World world = MakeEmptyRoom(10, 10, 2.6))
-      : clock(std::make_shared<testing::SimManualClock>()),
-        simulation(std::make_shared<Simulation>(std::make_shared<const World>(std::move(world)), clock, options)),
+      : clock(std::make_shared<::robotd::test_support::SteppingClock>()),
+        simulation(
+            std::make_shared<Simulation>(std::make_shared<const World>(std::move(world)), clock, options)),
         base(simulation),
         ptu(simulation) {
     base.Open();
@@ -35,7 +36,7 @@ struct Rig {
     return options;
   }
   void Run(double seconds) { clock->Advance(seconds); }
-  std::shared_ptr<testing::SimManualClock> clock;
+  std::shared_ptr<::robotd::test_support::SteppingClock> clock;
   std::shared_ptr<Simulation> simulation;
   SimBase base;
   SimPanTilt ptu;
@@ -180,5 +181,5 @@ TEST(SimPanTilt, HaltStopsMidMove) {
   EXPECT_THROW(rig.ptu.MoveTo({0, 0}), DriverError);
 }
 
-}  // namespace
+}  // namespace sim_simulation_test
 }  // namespace robotd::drivers::sim

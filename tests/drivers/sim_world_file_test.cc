@@ -1,20 +1,19 @@
 // World files: walls with doors, posters, boxes, desks, spots; errors that name file:line:key;
 // missing photographs fall back to procedural textures; the shipped worlds load and their spots
 // are reachable places (clear of obstacles).
-#include "drivers/sim/world_file.h"
+#include <gtest/gtest.h>
 
 #include <filesystem>
 #include <numbers>
 
-#include <gtest/gtest.h>
-
 #include "core/config_reader.h"
 #include "drivers/sim/renderer.h"
+#include "drivers/sim/world_file.h"
+#include "support/angles.h"
 
 namespace robotd::drivers::sim {
-namespace {
-
-constexpr double kDeg = std::numbers::pi / 180.0;
+namespace sim_world_file_test {
+using ::robotd::test_support::kDeg;
 
 const char* kSmallWorld = R"(
 name = "test"
@@ -145,5 +144,5 @@ TEST(SimWorldFile, ShippedWorldsLoadWithSpotsClearOfObstacles) {
   }
 }
 
-}  // namespace
+}  // namespace sim_world_file_test
 }  // namespace robotd::drivers::sim

@@ -5,34 +5,22 @@
 
 #include <atomic>
 #include <functional>
+#include <numeric>
 #include <thread>
 
+#include "support/error_of.h"
+#include "tests/drivers/support/camera_test_support.h"
 #include "tests/drivers/support/v4l2_fake_device.h"
 
 namespace robotd::drivers {
-namespace {
+namespace v4l2_camera_test {
+using ::robotd::test_support::ErrorOf;
+using ::robotd::test_support::InOrder;
 
-using testing::FakeV4l2Device;
-using testing::FakeV4l2Luma;
-using testing::FakeV4l2Spec;
+using fakes::FakeV4l2Device;
+using fakes::FakeV4l2Luma;
+using fakes::FakeV4l2Spec;
 using ::testing::HasSubstr;
-
-bool InOrder(const std::vector<std::string>& calls, const std::vector<std::string>& expected) {
-  size_t next = 0;
-  for (const std::string& call : calls) {
-    if (next < expected.size() && call == expected[next]) ++next;
-  }
-  return next == expected.size();
-}
-
-std::string ErrorOf(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 class V4l2CameraTest : public ::testing::Test {
  protected:
@@ -316,24 +304,15 @@ TEST_F(V4l2CameraTest, StreamsWhileOtherThreadsReadStatus) {
   device_->SetAutoRate(30);
   auto camera = MakeCamera();
   camera->Open();
-  std::atomic<bool> done{false};
-  std::thread reader([&] {
-    while (!done) {
-      (void)camera->Health();
-      (void)camera->Info();
-      (void)camera->BufferCount();
-      (void)camera->BytesPerLine();
-    }
+  const std::vector<uint64_t> sequences = fakes::GrabWhileReadingStatus(*camera, 20, [&] {
+    (void)camera->Health();
+    (void)camera->Info();
+    (void)camera->BufferCount();
+    (void)camera->BytesPerLine();
   });
-  uint64_t last = 0;
-  for (int i = 0; i < 20; ++i) {
-    const auto frame = camera->Grab(Seconds(0.5));
-    ASSERT_TRUE(frame);
-    EXPECT_EQ(frame->sequence, last + 1);
-    last = frame->sequence;
-  }
-  done = true;
-  reader.join();
+  std::vector<uint64_t> expected(20);
+  std::iota(expected.begin(), expected.end(), 1);
+  EXPECT_EQ(sequences, expected);
 }
 
 TEST(V4l2CameraOptionsTest, ReadsTheConfiguration) {
@@ -383,5 +362,5 @@ TEST(V4l2NamesTest, FourCcText) {
   EXPECT_EQ(FourCc(V4l2PixelFormat::kGrey), V4L2_PIX_FMT_GREY);
 }
 
-}  // namespace
+}  // namespace v4l2_camera_test
 }  // namespace robotd::drivers

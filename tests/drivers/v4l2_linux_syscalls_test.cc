@@ -5,20 +5,13 @@
 
 #include "drivers/v4l2/v4l2_camera.h"
 #include "drivers/v4l2/v4l2_syscalls.h"
+#include "support/error_of.h"
 
 namespace robotd::drivers {
-namespace {
+namespace v4l2_linux_syscalls_test {
+using ::robotd::test_support::ErrorOf;
 
 using ::testing::HasSubstr;
-
-std::string ErrorOf(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 // The real system calls on this machine: a file that is not a V4L2 device, and a missing one.
 TEST(LinuxV4l2SyscallsTest, RejectsWhatIsNotACamera) {
@@ -36,5 +29,5 @@ TEST(LinuxV4l2SyscallsTest, RejectsWhatIsNotACamera) {
   }
 }
 
-}  // namespace
+}  // namespace v4l2_linux_syscalls_test
 }  // namespace robotd::drivers

@@ -6,26 +6,20 @@
 #include <future>
 #include <nlohmann/json.hpp>
 
-#include "common/process.h"
-#include "common/temp_dir.h"
-#include "support/robotd_binaries.h"
+#include "tests/integration/support/daemon_under_test.h"
 
 namespace robotd {
-namespace {
+namespace daemon_end_to_end_test {
 
 using nlohmann::json;
 using std::chrono::milliseconds;
 
-using testing::kRobotctl;
-using testing::kRobotd;
+using test_support::kRobotctl;
+using test_support::kRobotd;
 
-class EndToEnd : public ::testing::Test {
+class EndToEnd : public test_support::DaemonTest {
  protected:
-  void SetUp() override {
-    socket_ = (dir_ / "robotd.sock").string();
-    config_ = dir_ / "robotd.toml";
-    WriteConfig("info", true);
-  }
+  void SetUp() override { WriteConfig("info", true); }
 
   void WriteConfig(const std::string& log_level, bool allow_shutdown, const std::string& extra = "") {
     std::ofstream(config_)
@@ -35,31 +29,6 @@ class EndToEnd : public ::testing::Test {
         << "[camera]\ndriver = \"pattern\"\nrate_hz = 30\nwidth_px = 320\nheight_px = 240\n"
         << extra;
   }
-
-  void StartDaemon() {
-    daemon_ = std::make_unique<testing::BackgroundProcess>(
-        std::vector<std::string>{kRobotd, "--config", config_.string(), "--socket", socket_, "--data-dir",
-                                 (dir_ / "data").string(), "--log-target", "stderr"},
-        dir_ / "robotd.log");
-    // Ready when the socket answers.
-    for (int i = 0; i < 500; ++i) {
-      if (Ctl({"status"}).exit_code == 0) return;
-      ASSERT_FALSE(daemon_->Wait(milliseconds(10)).has_value()) << testing::ReadFileText(dir_ / "robotd.log");
-    }
-    FAIL() << "robotd did not come up: " << testing::ReadFileText(dir_ / "robotd.log");
-  }
-
-  testing::CommandResult Ctl(std::vector<std::string> args) {
-    args.insert(args.begin(), {kRobotctl, "--socket", socket_});
-    return testing::RunCommand(args, dir_.path());
-  }
-
-  std::string Log() { return testing::ReadFileText(dir_ / "robotd.log"); }
-
-  testing::TempDir dir_;
-  std::string socket_;
-  std::filesystem::path config_;
-  std::unique_ptr<testing::BackgroundProcess> daemon_;
 };
 
 TEST_F(EndToEnd, StatusInTextAndJson) {
@@ -116,13 +85,13 @@ TEST_F(EndToEnd, BadRequestsAreRefusedAndDaemonKeepsServing) {
 
 TEST_F(EndToEnd, TwentyConcurrentClients) {
   StartDaemon();
-  std::vector<std::future<testing::CommandResult>> results;
+  std::vector<std::future<test_support::CommandResult>> results;
   for (int i = 0; i < 20; ++i) {
     results.push_back(std::async(std::launch::async, [this] { return Ctl({"--json", "status"}); }));
   }
   int ok = 0;
   for (auto& result : results) {
-    testing::CommandResult r = result.get();
+    test_support::CommandResult r = result.get();
     if (r.exit_code == 0 && json::parse(r.out)["ok"].get<bool>()) ++ok;
   }
   EXPECT_EQ(ok, 20);
@@ -200,8 +169,8 @@ TEST_F(EndToEnd, SighupReloadsLogLevelAndNamesRestartKeys) {
 
 TEST_F(EndToEnd, ConfigErrorStopsStartupWithLocation) {
   std::ofstream(config_) << "[camera]\ndriver = \"pattern\"\nrate_hz = \"fast\"\n";
-  testing::BackgroundProcess robotd({kRobotd, "--config", config_.string(), "--socket", socket_},
-                                    dir_ / "robotd.log");
+  test_support::BackgroundProcess robotd({kRobotd, "--config", config_.string(), "--socket", socket_},
+                                         dir_ / "robotd.log");
   auto status = robotd.Wait(milliseconds(5000));
   ASSERT_TRUE(status.has_value());
   EXPECT_EQ(*status, 2);
@@ -211,12 +180,12 @@ TEST_F(EndToEnd, ConfigErrorStopsStartupWithLocation) {
 
 TEST_F(EndToEnd, SecondDaemonOnSameSocketRefusesToStart) {
   StartDaemon();
-  testing::BackgroundProcess second({kRobotd, "--config", config_.string(), "--socket", socket_},
-                                    dir_ / "second.log");
+  test_support::BackgroundProcess second({kRobotd, "--config", config_.string(), "--socket", socket_},
+                                         dir_ / "second.log");
   auto status = second.Wait(milliseconds(5000));
   ASSERT_TRUE(status.has_value());
   EXPECT_EQ(*status, 1);
-  EXPECT_NE(testing::ReadFileText(dir_ / "second.log").find("already listening"), std::string::npos);
+  EXPECT_NE(test_support::ReadFileText(dir_ / "second.log").find("already listening"), std::string::npos);
   EXPECT_EQ(Ctl({"status"}).exit_code, 0);  // the first one is unharmed
 }
 
@@ -267,5 +236,5 @@ TEST_F(EndToEnd, RobotctlWithoutDaemonSaysSo) {
   EXPECT_NE(result.err.find("cannot connect to robotd"), std::string::npos) << result.err;
 }
 
-}  // namespace
+}  // namespace daemon_end_to_end_test
 }  // namespace robotd

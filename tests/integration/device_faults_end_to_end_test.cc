@@ -7,28 +7,25 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "common/process.h"
-#include "common/temp_dir.h"
-#include "support/robotd_binaries.h"
+#include "tests/integration/support/daemon_under_test.h"
 
 namespace robotd {
-namespace {
+namespace device_faults_end_to_end_test {
 
 using nlohmann::json;
 using std::chrono::milliseconds;
 
-using testing::kDeviceSim;
-using testing::kRobotctl;
-using testing::kRobotd;
+using test_support::kDeviceSim;
+using test_support::kRobotctl;
+using test_support::kRobotd;
 
-class DeviceFaults : public ::testing::Test {
+class DeviceFaults : public test_support::DaemonTest {
  protected:
   void SetUp() override {
-    socket_ = (dir_ / "robotd.sock").string();
     for (const char* device : {"ptu", "p2os"}) {
       const auto fifo = dir_ / (std::string(device) + ".in");
       ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-      sims_.push_back(std::make_unique<testing::BackgroundProcess>(
+      sims_.push_back(std::make_unique<test_support::BackgroundProcess>(
           std::vector<std::string>{kDeviceSim, device, "--link", (dir_ / device).string()},
           dir_ / (std::string(device) + ".log"), std::vector<std::string>{}, fifo));
       // Our end of the FIFO: the simulator's fault commands.
@@ -39,32 +36,20 @@ class DeviceFaults : public ::testing::Test {
          i < 500 && !(std::filesystem::exists(dir_ / "ptu") && std::filesystem::exists(dir_ / "p2os")); ++i) {
       std::this_thread::sleep_for(milliseconds(10));
     }
-    ASSERT_TRUE(std::filesystem::exists(dir_ / "ptu")) << testing::ReadFileText(dir_ / "ptu.log");
-    ASSERT_TRUE(std::filesystem::exists(dir_ / "p2os")) << testing::ReadFileText(dir_ / "p2os.log");
-    std::ofstream(dir_ / "robotd.toml")
+    ASSERT_TRUE(std::filesystem::exists(dir_ / "ptu")) << test_support::ReadFileText(dir_ / "ptu.log");
+    ASSERT_TRUE(std::filesystem::exists(dir_ / "p2os")) << test_support::ReadFileText(dir_ / "p2os.log");
+    std::ofstream(config_)
         << "[camera]\ndriver = \"pattern\"\nwidth_px = 160\nheight_px = 120\n"
         << "[ptu]\ndriver = \"ptu46\"\nport = \"" << (dir_ / "ptu").string()
         << "\"\nreply_timeout_s = 0.3\nreconnect_period_s = 0.2\nkeepalive_period_s = 0.2\n"
         << "[base]\ndriver = \"p2os\"\nport = \"" << (dir_ / "p2os").string()
         << "\"\nsip_timeout_s = 0.5\nreconnect_period_s = 0.2\nsync_step_timeout_s = 0.3\n";
-    daemon_ = std::make_unique<testing::BackgroundProcess>(
-        std::vector<std::string>{kRobotd, "--config", (dir_ / "robotd.toml").string(), "--socket", socket_,
-                                 "--data-dir", (dir_ / "data").string(), "--log-target", "stderr"},
-        dir_ / "robotd.log");
-    for (int i = 0; i < 1000; ++i) {
-      if (Ctl({"status"}).exit_code == 0) return;
-      ASSERT_FALSE(daemon_->Wait(milliseconds(10)).has_value()) << testing::ReadFileText(dir_ / "robotd.log");
-    }
-    FAIL() << "robotd did not come up: " << testing::ReadFileText(dir_ / "robotd.log");
+    StartDaemon(/*wait_s=*/60);
   }
   void TearDown() override {
     for (auto& [device, fd] : commands_) ::close(fd);
   }
 
-  testing::CommandResult Ctl(std::vector<std::string> args) {
-    args.insert(args.begin(), {kRobotctl, "--socket", socket_});
-    return testing::RunCommand(args, dir_.path());
-  }
   json Device(const std::string& name) {
     auto result = Ctl({"--json", "status"});
     EXPECT_EQ(result.exit_code, 0) << result.err;
@@ -84,19 +69,16 @@ class DeviceFaults : public ::testing::Test {
     return false;
   }
 
-  testing::TempDir dir_;
-  std::string socket_;
-  std::vector<std::unique_ptr<testing::BackgroundProcess>> sims_;
+  std::vector<std::unique_ptr<test_support::BackgroundProcess>> sims_;
   std::map<std::string, int> commands_;
-  std::unique_ptr<testing::BackgroundProcess> daemon_;
 };
 
 TEST_F(DeviceFaults, PtuUnplugIsReportedAndRecovered) {
-  ASSERT_TRUE(WaitConnected("ptu", true)) << testing::ReadFileText(dir_ / "robotd.log");
+  ASSERT_TRUE(WaitConnected("ptu", true)) << test_support::ReadFileText(dir_ / "robotd.log");
   auto move = Ctl({"ptu", "move", "--pan", "10", "--wait"});
   EXPECT_EQ(move.exit_code, 0) << move.err;
   Inject("ptu", "unplug");
-  ASSERT_TRUE(WaitConnected("ptu", false)) << testing::ReadFileText(dir_ / "robotd.log");
+  ASSERT_TRUE(WaitConnected("ptu", false)) << test_support::ReadFileText(dir_ / "robotd.log");
   json down = Device("ptu");
   EXPECT_FALSE(down["last_error"].get<std::string>().empty());
   EXPECT_GT(down["errors"].get<int>(), 0);
@@ -104,7 +86,7 @@ TEST_F(DeviceFaults, PtuUnplugIsReportedAndRecovered) {
   EXPECT_EQ(refused.exit_code, 1);
   EXPECT_NE(refused.err.find("device_error"), std::string::npos) << refused.err;
   Inject("ptu", "plug");
-  ASSERT_TRUE(WaitConnected("ptu", true)) << testing::ReadFileText(dir_ / "robotd.log");
+  ASSERT_TRUE(WaitConnected("ptu", true)) << test_support::ReadFileText(dir_ / "robotd.log");
   EXPECT_GE(Device("ptu")["reconnects"].get<int>(), 1);
   EXPECT_EQ(Ctl({"ptu", "move", "--pan", "-10", "--wait"}).exit_code, 0);
 }
@@ -121,13 +103,13 @@ TEST_F(DeviceFaults, PtuGarbageAndDroppedRepliesDoNotStopTheDaemon) {
 }
 
 TEST_F(DeviceFaults, BaseUnplugIsReportedAndRecovered) {
-  ASSERT_TRUE(WaitConnected("base", true)) << testing::ReadFileText(dir_ / "robotd.log");
+  ASSERT_TRUE(WaitConnected("base", true)) << test_support::ReadFileText(dir_ / "robotd.log");
   EXPECT_EQ(Ctl({"base", "drive", "--linear", "0.2", "--duration", "0.5"}).exit_code, 0);
   Inject("p2os", "unplug");
-  ASSERT_TRUE(WaitConnected("base", false)) << testing::ReadFileText(dir_ / "robotd.log");
+  ASSERT_TRUE(WaitConnected("base", false)) << test_support::ReadFileText(dir_ / "robotd.log");
   EXPECT_FALSE(Device("base")["last_error"].get<std::string>().empty());
   Inject("p2os", "plug");
-  ASSERT_TRUE(WaitConnected("base", true)) << testing::ReadFileText(dir_ / "robotd.log");
+  ASSERT_TRUE(WaitConnected("base", true)) << test_support::ReadFileText(dir_ / "robotd.log");
   auto status = Ctl({"--json", "base", "status"});
   ASSERT_EQ(status.exit_code, 0) << status.err;
   EXPECT_TRUE(json::parse(status.out)["result"]["connected"].get<bool>());
@@ -150,5 +132,5 @@ TEST_F(DeviceFaults, SigtermStopsTheBaseAndExitsPromptly) {
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
 }
 
-}  // namespace
+}  // namespace device_faults_end_to_end_test
 }  // namespace robotd

@@ -2,12 +2,12 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "common/temp_dir.h"
 #include "core/atomic_file.h"
 #include "perception/evaluation/recognition_evaluation.h"
+#include "support/temp_dir.h"
 
 namespace robotd::perception {
-namespace {
+namespace evaluation_recognition_evaluation_test {
 
 Detection Found(const std::string& object, cv::Rect2d box) {
   Detection detection;
@@ -131,5 +131,5 @@ TEST(EvaluationSequenceFile, EvaluateSequenceReadsFramesAndRunsTheRecognizer) {
   EXPECT_THROW(EvaluateSequence(sequence, recognizer), SequenceFormatError);
 }
 
-}  // namespace
+}  // namespace evaluation_recognition_evaluation_test
 }  // namespace robotd::perception

@@ -3,11 +3,11 @@
 #include <fstream>
 #include <opencv2/imgproc.hpp>
 
-#include "common/temp_dir.h"
 #include "core/atomic_file.h"
 #include "core/binary_format.h"
 #include "perception/sift_recognition/object_database.h"
 #include "perception/support/sift_recognition_scenes.h"
+#include "support/temp_dir.h"
 
 namespace robotd::perception {
 namespace {

@@ -5,7 +5,7 @@
 #include "perception/vocabulary_tree/frame_words.h"
 
 namespace robotd::perception {
-namespace {
+namespace vt_frame_words_test {
 
 // Root with children 1, 2; node 1 with children 3, 4. Centres: every value of node n is kValues[n].
 std::shared_ptr<const VocabularyTree> SmallTree() {
@@ -46,5 +46,5 @@ TEST(FrameWords, CountsOnlyFeaturesInsideHalfOpenWindow) {
   EXPECT_TRUE(CountWordsInWindow(frame, cv::Rect(100, 100, 20, 20)).empty());
 }
 
-}  // namespace
+}  // namespace vt_frame_words_test
 }  // namespace robotd::perception

@@ -5,15 +5,15 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "common/process.h"
-#include "common/temp_dir.h"
 #include "core/atomic_file.h"
 #include "perception/sift_recognition/object_database.h"
+#include "support/process.h"
+#include "support/temp_dir.h"
 
 namespace robotd {
-namespace {
+namespace object_database_tool_test {
 
-using testing::RunCommand;
+using test_support::RunCommand;
 
 const std::string kTool = std::string(ROBOTD_BINARY_DIR) + "/tools/object_database/robotd-objects";
 const std::string kPhotos = ROBOTD_OPENCV_DATA_DIR;
@@ -23,11 +23,11 @@ class ObjectDatabaseTool : public ::testing::Test {
   void SetUp() override {
     if (!std::filesystem::exists(kPhotos + "/box.png")) GTEST_SKIP() << "opencv-doc photos missing";
   }
-  testing::CommandResult Run(std::vector<std::string> args) {
+  test_support::CommandResult Run(std::vector<std::string> args) {
     args.insert(args.begin(), kTool);
     return RunCommand(args, dir_.path());
   }
-  testing::TempDir dir_;
+  test_support::TempDir dir_;
   std::string file_ = (dir_ / "objects.rdb").string();
 };
 
@@ -97,5 +97,5 @@ TEST_F(ObjectDatabaseTool, FailuresSayWhatAndLeaveTheFileUnchanged) {
   EXPECT_EQ(ReadWholeFile(dir_ / "corrupt.rdb"), corrupt);
 }
 
-}  // namespace
+}  // namespace object_database_tool_test
 }  // namespace robotd

@@ -7,22 +7,22 @@
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
 
-#include "common/temp_dir.h"
 #include "perception/evaluation/recognition_evaluation.h"
 #include "perception/sift_recognition/sift_frame_recognizer.h"
 #include "support/small_sequence.h"
+#include "support/temp_dir.h"
 #include "tools/make_sequence/sequence_generator.h"
 
 namespace robotd {
-namespace {
+namespace recognition_sequence_test {
 
 using namespace perception;
 
 TEST(RecognitionSequence, GeneratorWritesFramesModelsAndGroundTruth) {
-  if (!testing::PhotosPresent()) GTEST_SKIP() << "opencv-doc photos missing";
-  testing::TempDir dir;
+  if (!test_support::PhotosPresent()) GTEST_SKIP() << "opencv-doc photos missing";
+  test_support::TempDir dir;
   const AnnotatedSequence written =
-      tools::GenerateSequence(testing::SmallCorridorSequence(12, 3), dir.path());
+      tools::GenerateSequence(test_support::SmallCorridorSequence(12, 3), dir.path());
   const AnnotatedSequence sequence = ReadAnnotatedSequence(dir / "sequence.json");
   ASSERT_EQ(sequence.frames.size(), 12u);
   ASSERT_EQ(sequence.objects.size(), 4u);
@@ -46,9 +46,9 @@ TEST(RecognitionSequence, GeneratorWritesFramesModelsAndGroundTruth) {
   }
   EXPECT_GE(instances, 6u) << "12 frames past 4 posters";
   // The same options give the same sequence.
-  testing::TempDir again;
+  test_support::TempDir again;
   const AnnotatedSequence repeated =
-      tools::GenerateSequence(testing::SmallCorridorSequence(12, 3), again.path());
+      tools::GenerateSequence(test_support::SmallCorridorSequence(12, 3), again.path());
   ASSERT_EQ(repeated.frames.size(), written.frames.size());
   for (size_t f = 0; f < written.frames.size(); ++f) {
     ASSERT_EQ(repeated.frames[f].objects.size(), written.frames[f].objects.size());
@@ -58,10 +58,10 @@ TEST(RecognitionSequence, GeneratorWritesFramesModelsAndGroundTruth) {
 }
 
 TEST(RecognitionSequence, SiftRecognizerScoresWellOnAGeneratedSequence) {
-  if (!testing::PhotosPresent()) GTEST_SKIP() << "opencv-doc photos missing";
-  testing::TempDir dir;
+  if (!test_support::PhotosPresent()) GTEST_SKIP() << "opencv-doc photos missing";
+  test_support::TempDir dir;
   const AnnotatedSequence sequence =
-      tools::GenerateSequence(testing::SmallCorridorSequence(12, 3), dir.path());
+      tools::GenerateSequence(test_support::SmallCorridorSequence(12, 3), dir.path());
   auto database = std::make_shared<SiftObjectDatabase>("D");
   for (const SequenceObject& object : sequence.objects)
     database->AddObject(object.name,
@@ -77,5 +77,5 @@ TEST(RecognitionSequence, SiftRecognizerScoresWellOnAGeneratedSequence) {
   EXPECT_EQ(evaluation.MeanStageMs()[0].stage, "features");
 }
 
-}  // namespace
+}  // namespace recognition_sequence_test
 }  // namespace robotd

@@ -10,15 +10,15 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "common/temp_dir.h"
 #include "perception/evaluation/recognition_evaluation.h"
 #include "perception/vocabulary_tree/vocabulary_recognizer_training.h"
 #include "perception/vocabulary_tree/vocabulary_tree_frame_recognizer.h"
 #include "support/small_sequence.h"
+#include "support/temp_dir.h"
 #include "tools/make_sequence/sequence_generator.h"
 
 namespace robotd {
-namespace {
+namespace recognition_vt_sequence_test {
 
 using namespace perception;
 
@@ -63,13 +63,13 @@ VocabularyTreeRecognizerOptions Recognition(WindowSource windows) {
 class VocabularyTreeSequence : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    if (!testing::PhotosPresent()) return;
-    test_dir_ = new testing::TempDir();
-    background_dir_ = new testing::TempDir();
+    if (!test_support::PhotosPresent()) return;
+    test_dir_ = new test_support::TempDir();
+    background_dir_ = new test_support::TempDir();
     sequence_ = new AnnotatedSequence(
-        tools::GenerateSequence(testing::SmallCorridorSequence(24, 3), test_dir_->path()));
+        tools::GenerateSequence(test_support::SmallCorridorSequence(24, 3), test_dir_->path()));
     background_ = new AnnotatedSequence(
-        tools::GenerateSequence(testing::SmallCorridorSequence(24, 11), background_dir_->path()));
+        tools::GenerateSequence(test_support::SmallCorridorSequence(24, 11), background_dir_->path()));
     trained_ = new Trained(Train(*sequence_, *background_, false));
   }
   static void TearDownTestSuite() {
@@ -80,7 +80,7 @@ class VocabularyTreeSequence : public ::testing::Test {
     delete test_dir_;
   }
   void SetUp() override {
-    if (!testing::PhotosPresent()) GTEST_SKIP() << "opencv-doc photos missing";
+    if (!test_support::PhotosPresent()) GTEST_SKIP() << "opencv-doc photos missing";
   }
 
   static RecognitionEvaluation Evaluate(const TrainedVocabularyRecognizer& trained,
@@ -92,8 +92,8 @@ class VocabularyTreeSequence : public ::testing::Test {
     return static_cast<double>(evaluation.overall().false_positives) / evaluation.frames();
   }
 
-  static inline testing::TempDir* test_dir_ = nullptr;
-  static inline testing::TempDir* background_dir_ = nullptr;
+  static inline test_support::TempDir* test_dir_ = nullptr;
+  static inline test_support::TempDir* background_dir_ = nullptr;
   static inline AnnotatedSequence* sequence_ = nullptr;
   static inline AnnotatedSequence* background_ = nullptr;
   static inline Trained* trained_ = nullptr;
@@ -155,5 +155,5 @@ TEST_F(VocabularyTreeSequence, RotatedLabelsFindAlmostNothing) {
   EXPECT_GT(wrong.overall().false_positives, 0u);
 }
 
-}  // namespace
+}  // namespace recognition_vt_sequence_test
 }  // namespace robotd

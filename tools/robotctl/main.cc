@@ -71,19 +71,18 @@ int WaitForGoal(robotd::Client& client, uint64_t goal_id, const Options& options
   return kRefused;
 }
 
-// Polls ptu.status until the unit is within half a degree of `target` (or 30 s pass).
-int WaitForPtu(robotd::Client& client, const json& target, const Options& options) {
+// Polls ptu.await until the driver reports the move completed and settled (or 30 s pass): a
+// reading near the target is not enough, the unit may still be moving or ringing.
+int WaitForPtu(robotd::Client& client, const Options& options) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   while (std::chrono::steady_clock::now() < deadline) {
-    const json reply = client.Call("ptu.status", json::object(), Timeout(options.timeout_s));
+    const json reply = client.Call("ptu.await", {{"timeout_s", 0.1}}, Timeout(options.timeout_s));
     if (!reply.value("ok", false)) return Report(reply, options, robotctl::PtuText);
-    const json& status = reply["result"];
-    if (status.contains("pan_deg") && std::abs(status["pan_deg"].get<double>() - target["pan_deg"].get<double>()) < 0.5 &&
-        std::abs(status["tilt_deg"].get<double>() - target["tilt_deg"].get<double>()) < 0.5) {
+    if (reply["result"].value("completed", false)) {
       if (!options.json_output) std::cout << "reached\n";
       return 0;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   std::cerr << "robotctl: the pan-tilt unit did not reach its target within 30 s\n";
   return kRefused;
@@ -211,7 +210,7 @@ int main(int argc, char** argv) {
                " deg";
       });
       if (rc != 0 || !ptu_wait) return rc;
-      return WaitForPtu(client, reply["result"]["target"], options);
+      return WaitForPtu(client, options);
     }
     if (*ptu_halt) return Report(client.Call("ptu.halt", json::object(), timeout), options, [](const json&) { return std::string("halted"); });
     if (*base_status) return Report(client.Call("base.status", json::object(), timeout), options, robotctl::BaseText);

@@ -95,30 +95,34 @@ std::string EventText(const json& event) {
   return "[" + stream + "] " + data.dump();
 }
 
-std::string PtuText(const json& s) {
-  std::ostringstream out;
-  out << "ptu " << s.value("driver", "?") << (s.value("connected", false) ? ": connected" : ": NOT CONNECTED");
+// The first line of a device's status: driver, connection, last error, owner.
+void DeviceLine(std::ostringstream& out, const char* device, const json& s) {
+  out << device << " " << s.value("driver", "?")
+      << (s.value("connected", false) ? ": connected" : ": NOT CONNECTED");
   if (!s.value("last_error", std::string()).empty()) out << " (last error: " << s["last_error"].get<std::string>() << ")";
   if (!s.value("owner", std::string()).empty()) out << ", owned by " << s["owner"].get<std::string>();
   out << "\n";
+}
+
+std::string PtuText(const json& s) {
+  std::ostringstream out;
+  DeviceLine(out, "ptu", s);
   if (s.contains("pan_deg")) {
     const json& l = s["limits"];
-    out << "pan  " << Fixed(s["pan_deg"].get<double>(), 2) << " deg in [" << Fixed(l["pan_min_deg"].get<double>(), 1) << ", "
-        << Fixed(l["pan_max_deg"].get<double>(), 1) << "], step " << Fixed(l["pan_resolution_deg"].get<double>(), 4)
-        << " deg, max " << Fixed(l["max_pan_speed_dps"].get<double>(), 1) << " deg/s\n";
-    out << "tilt " << Fixed(s["tilt_deg"].get<double>(), 2) << " deg in [" << Fixed(l["tilt_min_deg"].get<double>(), 1) << ", "
-        << Fixed(l["tilt_max_deg"].get<double>(), 1) << "], step " << Fixed(l["tilt_resolution_deg"].get<double>(), 4)
-        << " deg, max " << Fixed(l["max_tilt_speed_dps"].get<double>(), 1) << " deg/s\n";
+    for (const std::string axis : {"pan", "tilt"}) {
+      auto limit = [&](const std::string& key, int digits) { return Fixed(l[key].get<double>(), digits); };
+      out << (axis == "pan" ? "pan  " : "tilt ") << Fixed(s[axis + "_deg"].get<double>(), 2) << " deg in ["
+          << limit(axis + "_min_deg", 1) << ", " << limit(axis + "_max_deg", 1) << "], step "
+          << limit(axis + "_resolution_deg", 4) << " deg, max " << limit("max_" + axis + "_speed_dps", 1)
+          << " deg/s\n";
+    }
   }
   return out.str();
 }
 
 std::string BaseText(const json& s) {
   std::ostringstream out;
-  out << "base " << s.value("driver", "?") << (s.value("connected", false) ? ": connected" : ": NOT CONNECTED");
-  if (!s.value("last_error", std::string()).empty()) out << " (last error: " << s["last_error"].get<std::string>() << ")";
-  if (!s.value("owner", std::string()).empty()) out << ", owned by " << s["owner"].get<std::string>();
-  out << "\n";
+  DeviceLine(out, "base", s);
   if (s.contains("odometry")) {
     const json& o = s["odometry"];
     out << "odometry x " << Fixed(o["x_m"].get<double>(), 3) << " m, y " << Fixed(o["y_m"].get<double>(), 3) << " m, theta "

@@ -37,7 +37,7 @@ void Ptu46Link::Dispatch(const std::vector<UnitEvent>& events, std::optional<Rep
 void Ptu46Link::DrainStaleInput() {
   // Replies nobody waits for any more (a late answer to a timed-out command) must not pair with
   // the next command; limit tokens among them still count. Drivers flush before each command too
-  // (flir_ptu, devices.md 1.5).
+  // (flir_ptu, docs/hardware.md, PTU-46).
   uint8_t buffer[256];
   while (size_t n = port_->Read(buffer, Seconds(0))) {
     Dispatch(parser_.Feed(std::string_view(reinterpret_cast<const char*>(buffer), n)), nullptr, true);

@@ -5,30 +5,24 @@
 #include <algorithm>
 #include <cmath>
 
-namespace robotd::drivers::testing {
+#include "core/locked_copy.h"
 
-Seconds IidcSteppingClock::Now() const {
-  std::lock_guard lock(mutex_);
-  return now_;
-}
+namespace robotd::drivers::fakes {
 
-void IidcSteppingClock::SleepFor(Seconds duration) const {
-  std::lock_guard lock(mutex_);
-  if (duration.count() > 0) now_ += duration;
+IidcFeatureInfo FakeFeature(IidcFeature id, uint32_t min, uint32_t max, std::vector<IidcFeatureMode> modes) {
+  IidcFeatureInfo info;
+  info.id = id;
+  info.available = true;
+  info.min = min;
+  info.max = max;
+  info.value = min;
+  info.modes = std::move(modes);
+  return info;
 }
 
 FakeIidcCameraSpec DfwVl500() {
   FakeIidcCameraSpec spec;
-  auto feature = [](IidcFeature id, uint32_t min, uint32_t max, std::vector<IidcFeatureMode> modes) {
-    IidcFeatureInfo info;
-    info.id = id;
-    info.available = true;
-    info.min = min;
-    info.max = max;
-    info.value = min;
-    info.modes = std::move(modes);
-    return info;
-  };
+  auto feature = FakeFeature;
   using M = IidcFeatureMode;
   spec.features = {
       feature(IidcFeature::kBrightness, 0, 127, {M::kManual}),
@@ -111,10 +105,7 @@ void FakeIidcWorld::SetWrongFrameSize(bool wrong) {
   wrong_size_ = wrong;
 }
 
-std::vector<std::string> FakeIidcWorld::Calls() const {
-  std::lock_guard lock(mutex_);
-  return calls_;
-}
+std::vector<std::string> FakeIidcWorld::Calls() const { return LockedCopy(mutex_, calls_); }
 bool FakeIidcWorld::Called(const std::string& call) const {
   std::lock_guard lock(mutex_);
   return std::find(calls_.begin(), calls_.end(), call) != calls_.end();
@@ -125,25 +116,14 @@ int FakeIidcWorld::CountCalls(const std::string& prefix) const {
                                         [&](const std::string& c) { return c.rfind(prefix, 0) == 0; }));
 }
 int FakeIidcWorld::LentFrames() const {
-  std::lock_guard lock(mutex_);
-  return static_cast<int>(lent_.size());
+  return UnderLock(mutex_, [&] { return static_cast<int>(lent_.size()); });
 }
 int FakeIidcWorld::QueuedFrames() const {
-  std::lock_guard lock(mutex_);
-  return static_cast<int>(queued_.size());
+  return UnderLock(mutex_, [&] { return static_cast<int>(queued_.size()); });
 }
-bool FakeIidcWorld::Transmitting() const {
-  std::lock_guard lock(mutex_);
-  return transmitting_;
-}
-bool FakeIidcWorld::CaptureRunning() const {
-  std::lock_guard lock(mutex_);
-  return capture_;
-}
-int FakeIidcWorld::buses_created() const {
-  std::lock_guard lock(mutex_);
-  return buses_created_;
-}
+bool FakeIidcWorld::Transmitting() const { return LockedCopy(mutex_, transmitting_); }
+bool FakeIidcWorld::CaptureRunning() const { return LockedCopy(mutex_, capture_); }
+int FakeIidcWorld::buses_created() const { return LockedCopy(mutex_, buses_created_); }
 
 void FakeIidcWorld::ThrowIfGoneLocked(const char* call) const {
   if (unplugged_) throw IidcError(call, -9, "Generic IOCTL failure");  // DC1394_IOCTL_FAILURE
@@ -346,4 +326,4 @@ IidcCamera::BusFactory FakeIidcWorld::BusFactory() {
   };
 }
 
-}  // namespace robotd::drivers::testing
+}  // namespace robotd::drivers::fakes

@@ -12,20 +12,9 @@
 #include "core/clock.h"
 #include "drivers/iidc/iidc_bus.h"
 #include "drivers/iidc/iidc_camera.h"
+#include "support/stepping_clock.h"
 
-namespace robotd::drivers::testing {
-
-// Time moves only when someone sleeps or waits.
-class IidcSteppingClock final : public Clock {
- public:
-  Seconds Now() const override;
-  void SleepFor(Seconds duration) const override;
-  Seconds ToRealTime(Seconds) const override { return Seconds(0); }
-
- private:
-  mutable std::mutex mutex_;
-  mutable Seconds now_{0};
-};
+namespace robotd::drivers::fakes {
 
 struct FakeIidcCameraSpec {
   IidcCameraId id{0x0800460200060121ULL, 0};
@@ -40,6 +29,8 @@ struct FakeIidcCameraSpec {
   };
   std::vector<IidcFeatureInfo> features;  // filled with a DFW-VL500-like set by DfwVl500()
 };
+// An available feature with a range and modes; its value starts at `min`.
+IidcFeatureInfo FakeFeature(IidcFeature id, uint32_t min, uint32_t max, std::vector<IidcFeatureMode> modes);
 FakeIidcCameraSpec DfwVl500();
 
 class FakeIidcWorld {
@@ -48,7 +39,7 @@ class FakeIidcWorld {
 
   explicit FakeIidcWorld(std::vector<FakeIidcCameraSpec> cameras = {DfwVl500()});
 
-  std::shared_ptr<IidcSteppingClock> clock() const { return clock_; }
+  std::shared_ptr<test_support::SteppingClock> clock() const { return clock_; }
   IidcCamera::BusFactory BusFactory();  // defined in the .cc (needs the camera header)
 
   // The camera streams by itself at this rate once transmission is on (0 = only Deliver()).
@@ -103,7 +94,7 @@ class FakeIidcWorld {
 
  private:
   mutable std::mutex mutex_;
-  std::shared_ptr<IidcSteppingClock> clock_ = std::make_shared<IidcSteppingClock>();
+  std::shared_ptr<test_support::SteppingClock> clock_ = std::make_shared<test_support::SteppingClock>();
   std::vector<std::string> calls_;
   friend class FakeIidcDevice;
 };
@@ -111,4 +102,4 @@ class FakeIidcWorld {
 // The gray level (Y) of the n-th frame the fake camera makes (n from 0), so tests can tell frames apart.
 uint8_t FakeFrameLuma(uint64_t n);
 
-}  // namespace robotd::drivers::testing
+}  // namespace robotd::drivers::fakes

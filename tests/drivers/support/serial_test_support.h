@@ -1,16 +1,19 @@
 #pragma once
 // Small helpers shared by the serial driver tests (PTU-46, P2OS).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
 #include <chrono>
 #include <filesystem>
 #include <functional>
+#include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 
-#include <unistd.h>
+#include "core/clock.h"
 
-#include <gtest/gtest.h>
-
-namespace robotd::drivers::testing {
+namespace robotd::drivers::fakes {
 
 // A fresh path in the test's temporary folder for a simulator's pty link.
 inline std::string UniqueLinkPath(const std::string& stem) {
@@ -20,14 +23,34 @@ inline std::string UniqueLinkPath(const std::string& stem) {
       .string();
 }
 
-// Polls `condition` every 5 ms until it holds or `timeout_s` passed.
-inline bool WaitUntil(const std::function<bool()>& condition, double timeout_s) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (condition()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  return condition();
-}
+// A serial driver talking to its byte-level simulator over a pty: Start() brings both up (the
+// driver with `driver_options_` when a test set them, else with `make_driver_options` for the
+// simulator's path); the driver goes before the simulator.
+template <typename Simulator, typename SimulatorOptions, typename Driver, typename DriverOptions>
+class SerialDriverTest : public ::testing::Test {
+ protected:
+  using MakeDriver = std::function<std::unique_ptr<Driver>(const DriverOptions&)>;
+  using MakeOptions = std::function<DriverOptions(const std::string& path)>;
+  SerialDriverTest(MakeOptions make_driver_options, MakeDriver make_driver)
+      : make_driver_options_(std::move(make_driver_options)), make_driver_(std::move(make_driver)) {}
 
-}  // namespace robotd::drivers::testing
+  void StartSimulatorAndDriver(const SimulatorOptions& simulator) {
+    sim_ = std::make_unique<Simulator>(simulator, MakeSteadyClock());
+    driver_ = make_driver_(driver_options_ ? *driver_options_ : make_driver_options_(sim_->Path()));
+    driver_->Open();
+  }
+  void TearDown() override {
+    driver_.reset();
+    sim_.reset();
+  }
+
+  std::optional<DriverOptions> driver_options_;
+  std::unique_ptr<Simulator> sim_;
+  std::unique_ptr<Driver> driver_;
+
+ private:
+  MakeOptions make_driver_options_;
+  MakeDriver make_driver_;
+};
+
+}  // namespace robotd::drivers::fakes

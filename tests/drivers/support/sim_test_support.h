@@ -1,6 +1,6 @@
 #pragma once
-// Helpers shared by the tests of drivers/sim: a clock that only moves when someone sleeps (so
-// simulated time is exact and tests run as fast as the CPU allows), and small marker textures.
+// Helpers shared by the tests of drivers/sim: small marker textures and posters (the clock that
+// only moves when someone sleeps is tests/support/stepping_clock.h).
 #include <atomic>
 #include <memory>
 
@@ -10,24 +10,7 @@
 #include "core/clock.h"
 #include "drivers/sim/world.h"
 
-namespace robotd::drivers::sim::testing {
-
-class SimManualClock final : public Clock {
- public:
-  Seconds Now() const override { return Seconds(now_s_.load()); }
-  void SleepFor(Seconds duration) const override {
-    if (duration.count() > 0) Advance(duration.count());
-  }
-  Seconds ToRealTime(Seconds) const override { return Seconds(0); }
-  void Advance(double seconds) const {
-    double current = now_s_.load();
-    while (!now_s_.compare_exchange_weak(current, current + seconds)) {
-    }
-  }
-
- private:
-  mutable std::atomic<double> now_s_{0};
-};
+namespace robotd::drivers::sim::fakes {
 
 // A dark texture with a bright square of `marker_px` in its centre (power-of-two sides).
 inline Texture MarkerTexture(const std::string& name, int size_px = 64, int marker_px = 8) {
@@ -61,4 +44,4 @@ inline void AddPoster(World& world, int texture, cv::Point2d from, cv::Point2d t
   world.panels.push_back(panel);
 }
 
-}  // namespace robotd::drivers::sim::testing
+}  // namespace robotd::drivers::sim::fakes

@@ -10,20 +10,13 @@
 #include <cstring>
 #include <opencv2/imgcodecs.hpp>
 
-namespace robotd::drivers::testing {
+#include "core/locked_copy.h"
+
+namespace robotd::drivers::fakes {
 namespace {
 constexpr int kFd = 7;
 constexpr int64_t kOffsetStep = 0x100000;
 }  // namespace
-
-Seconds V4l2SteppingClock::Now() const {
-  std::lock_guard lock(mutex_);
-  return now_;
-}
-void V4l2SteppingClock::SleepFor(Seconds duration) const {
-  std::lock_guard lock(mutex_);
-  if (duration.count() > 0) now_ += duration;
-}
 
 uint8_t FakeV4l2Luma(uint32_t n) { return static_cast<uint8_t>(20 + (n * 11) % 200); }
 
@@ -344,10 +337,7 @@ void FakeV4l2Device::Replug() {
   unplugged_ = false;
 }
 
-std::vector<std::string> FakeV4l2Device::Calls() const {
-  std::lock_guard lock(mutex_);
-  return calls_;
-}
+std::vector<std::string> FakeV4l2Device::Calls() const { return LockedCopy(mutex_, calls_); }
 int FakeV4l2Device::CountCalls(const std::string& name) const {
   std::lock_guard lock(mutex_);
   return static_cast<int>(std::count(calls_.begin(), calls_.end(), name));
@@ -362,13 +352,7 @@ int FakeV4l2Device::MappedBuffers() const {
   return static_cast<int>(
       std::count_if(buffers_.begin(), buffers_.end(), [](const Buffer& b) { return b.mapped; }));
 }
-int FakeV4l2Device::OpenDescriptors() const {
-  std::lock_guard lock(mutex_);
-  return open_fds_;
-}
-bool FakeV4l2Device::Streaming() const {
-  std::lock_guard lock(mutex_);
-  return streaming_;
-}
+int FakeV4l2Device::OpenDescriptors() const { return LockedCopy(mutex_, open_fds_); }
+bool FakeV4l2Device::Streaming() const { return LockedCopy(mutex_, streaming_); }
 
-}  // namespace robotd::drivers::testing
+}  // namespace robotd::drivers::fakes

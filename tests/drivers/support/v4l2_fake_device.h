@@ -14,19 +14,9 @@
 
 #include "core/clock.h"
 #include "drivers/v4l2/v4l2_syscalls.h"
+#include "support/stepping_clock.h"
 
-namespace robotd::drivers::testing {
-
-class V4l2SteppingClock final : public Clock {
- public:
-  Seconds Now() const override;
-  void SleepFor(Seconds duration) const override;
-  Seconds ToRealTime(Seconds) const override { return Seconds(0); }
-
- private:
-  mutable std::mutex mutex_;
-  mutable Seconds now_{0};
-};
+namespace robotd::drivers::fakes {
 
 struct FakeV4l2Spec {
   std::string path = "/dev/video0";
@@ -47,7 +37,7 @@ class FakeV4l2Device final : public V4l2Syscalls {
   static constexpr double kMonotonicOffset = 1000;  // CLOCK_MONOTONIC at fake clock 0, s
 
   explicit FakeV4l2Device(FakeV4l2Spec spec = {});
-  std::shared_ptr<V4l2SteppingClock> clock() const { return clock_; }
+  std::shared_ptr<test_support::SteppingClock> clock() const { return clock_; }
 
   // V4l2Syscalls
   int Open(const std::string& path, int flags) override;
@@ -93,7 +83,7 @@ class FakeV4l2Device final : public V4l2Syscalls {
   size_t ImageBytesLocked() const;
 
   const FakeV4l2Spec spec_;
-  std::shared_ptr<V4l2SteppingClock> clock_ = std::make_shared<V4l2SteppingClock>();
+  std::shared_ptr<test_support::SteppingClock> clock_ = std::make_shared<test_support::SteppingClock>();
   mutable std::mutex mutex_;
   std::vector<std::string> calls_;
   int open_fds_ = 0;
@@ -116,4 +106,4 @@ class FakeV4l2Device final : public V4l2Syscalls {
 // The gray level of the frame with driver sequence `n`.
 uint8_t FakeV4l2Luma(uint32_t n);
 
-}  // namespace robotd::drivers::testing
+}  // namespace robotd::drivers::fakes

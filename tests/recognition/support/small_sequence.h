@@ -7,7 +7,7 @@
 
 #include "tools/make_sequence/sequence_generator.h"
 
-namespace robotd::testing {
+namespace robotd::test_support {
 
 inline tools::SequenceGeneratorOptions SmallCorridorSequence(int frames, uint64_t seed) {
   tools::SequenceGeneratorOptions options;
@@ -32,4 +32,4 @@ inline bool PhotosPresent() {
   return std::filesystem::exists(std::string(ROBOTD_OPENCV_DATA_DIR) + "/graf1.png");
 }
 
-}  // namespace robotd::testing
+}  // namespace robotd::test_support

@@ -18,7 +18,7 @@
 #include <thread>
 #include <vector>
 
-namespace robotd::testing {
+namespace robotd::test_support {
 
 inline std::string ReadFileText(const std::filesystem::path& path) {
   std::ifstream in(path);
@@ -103,7 +103,8 @@ inline std::string ShellQuote(const std::string& text) {
 }
 
 // Runs argv to completion, capturing stdout and stderr separately.
-inline CommandResult RunCommand(const std::vector<std::string>& argv, const std::filesystem::path& scratch_dir,
+inline CommandResult RunCommand(const std::vector<std::string>& argv,
+                                const std::filesystem::path& scratch_dir,
                                 const std::string& env_prefix = "") {
   static std::atomic<int> counter = 0;  // tests run commands from several threads
   const std::string tag = std::to_string(::getpid()) + "-" + std::to_string(counter++);
@@ -122,4 +123,4 @@ inline CommandResult RunCommand(const std::vector<std::string>& argv, const std:
   return result;
 }
 
-}  // namespace robotd::testing
+}  // namespace robotd::test_support

@@ -1,10 +1,10 @@
 #pragma once
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <string>
 
-#include <gtest/gtest.h>
-
-namespace robotd::testing {
+namespace robotd::test_support {
 
 // A fresh directory per test, removed afterwards. Short (sockets have a 108-byte path limit).
 class TempDir {
@@ -26,4 +26,4 @@ class TempDir {
   std::filesystem::path path_;
 };
 
-}  // namespace robotd::testing
+}  // namespace robotd::test_support
