@@ -3,18 +3,15 @@
 #include <stdexcept>
 
 #include "core/logging.h"
+#include "core/options_check.h"
 
 namespace robotd {
 
 void CameraFeedOptions::Check() const {
-  if (!(grab_timeout_s > 0 && grab_timeout_s <= 2)) {
-    throw std::invalid_argument("CameraFeedOptions.grab_timeout_s: must be in (0, 2], got " +
-                                std::to_string(grab_timeout_s));
-  }
-  if (!(ptu_poll_period_s >= 0 && ptu_poll_period_s <= 10)) {
-    throw std::invalid_argument("CameraFeedOptions.ptu_poll_period_s: must be in [0, 10], got " +
-                                std::to_string(ptu_poll_period_s));
-  }
+  OptionsCheck("CameraFeedOptions")
+      .That(grab_timeout_s > 0 && grab_timeout_s <= 2, "grab_timeout_s",
+            "must be in (0, 2], got " + FormatOptionNumber(grab_timeout_s))
+      .InRange("ptu_poll_period_s", ptu_poll_period_s, 0, 10);
 }
 
 nlohmann::json ToJson(const CameraFeedStats& stats) {

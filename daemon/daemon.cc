@@ -16,12 +16,6 @@ using protocol::Json;
 
 namespace {
 
-// The navigator's refusals in the protocol's words.
-protocol::CommandError ToCommandError(const GoalError& error) {
-  return protocol::CommandError(
-      error.reason() == GoalError::Reason::kBusy ? protocol::kBusy : protocol::kNotFound, error.what());
-}
-
 Json HealthJson(const drivers::DeviceHealth& health) {
   return {{"connected", health.connected}, {"last_error", health.last_error}, {"errors", health.errors},
           {"reconnects", health.reconnects}};
@@ -41,16 +35,25 @@ Json HeartbeatJson(const Heartbeat& heartbeat) {
 }  // namespace
 
 Daemon::Daemon(LoadedConfig loaded, ConfigOverrides overrides)
-    : config_(std::move(loaded.config)), overrides_(std::move(overrides)), drivers_(std::move(loaded.drivers)) {
+    : config_(std::move(loaded.config)),
+      overrides_(std::move(overrides)),
+      drivers_(std::move(loaded.drivers)),
+      map_(config_.data_dir / "map.rbtmap") {
   server_ = std::make_unique<Server>(config_.server, commands_, events_);
+  camera_feed_ = std::make_unique<CameraFeed>(config_.camera_feed, *drivers_.camera, drivers_.pan_tilt.get(),
+                                              drivers_.base.get(), drivers_.heading.get());
+  std::shared_ptr<FrameMailbox> scheduler_frames = camera_feed_->AddConsumer("scheduler");
+  std::shared_ptr<FrameMailbox> navigator_frames = camera_feed_->AddConsumer("navigator");
   // The per-frame work until the recognizers exist: the cheap attributes the selector will use.
-  scheduler_ = std::make_unique<Scheduler>(config_.scheduler, *drivers_.camera, drivers_.clock,
+  scheduler_ = std::make_unique<Scheduler>(config_.scheduler, *drivers_.camera, *scheduler_frames, drivers_.clock,
                                            [](const drivers::Frame& frame) {
                                              cv::Scalar mean, stddev;
                                              cv::meanStdDev(frame.image, mean, stddev);
                                            });
-  navigator_ = std::make_unique<Navigator>(NavigatorOptions{config_.data_dir / "map.rbtmap"}, events_, ownership_);
+  navigator_ = std::make_unique<Navigator>(events_, ownership_);
   device_commands_ = std::make_unique<DeviceCommands>(drivers_, ownership_);
+  navigation_commands_ = std::make_unique<NavigationCommands>(NavigationCommandsDeps{
+      *navigator_, map_, drivers_, *navigator_frames, ownership_, config_.panorama, config_.data_dir});
   RegisterCommands();
 }
 
@@ -64,8 +67,10 @@ void Daemon::Start() {
   std::filesystem::create_directories(config_.data_dir, ec);
   if (ec) Logger("daemon")->warn("cannot create data directory {}: {}", config_.data_dir.string(), ec.message());
   server_->Bind();
+  map_.Load();
   OpenDrivers();
   running_ = true;
+  camera_feed_->Start();
   scheduler_->Start();
   navigator_->Start();
   server_->Start();
@@ -79,12 +84,14 @@ void Daemon::Stop() {
   // The shutdown order, stated here only: first what commands motion (the navigator's goal, its
   // cancellation takes effect within 0.3 s), then the frame work (recognition), then the base is
   // stopped (a robot must not keep driving while the rest winds down), then the socket (whose
-  // clients could command the base until now: it is stopped again if they did), then the devices.
+  // clients could command the base until now: it is stopped again if they did), then the camera
+  // feed, then the devices.
   navigator_->Stop();
   scheduler_->Stop();
   StopBase();
   server_->Stop();
   StopBase();
+  camera_feed_->Stop();
   CloseDrivers();
   Logger("daemon")->info("stopped");
 }
@@ -128,7 +135,8 @@ void Daemon::CloseDrivers() {
 }
 
 bool Daemon::Healthy(double max_age_s) const {
-  for (const Heartbeat* heartbeat : {&server_->heartbeat(), &scheduler_->heartbeat(), &navigator_->heartbeat()}) {
+  for (const Heartbeat* heartbeat :
+       {&server_->heartbeat(), &camera_feed_->heartbeat(), &scheduler_->heartbeat(), &navigator_->heartbeat()}) {
     if (!heartbeat->running() || heartbeat->SecondsSinceBeat() > max_age_s) return false;
   }
   return true;
@@ -195,7 +203,11 @@ Json Daemon::DriversJson() const {
 }
 
 Json Daemon::StatsJson() const {
-  return {{"scheduler", ToJson(scheduler_->Stats())},
+  const CameraFeedStats camera = camera_feed_->Stats();
+  SchedulerStats scheduler = scheduler_->Stats();
+  scheduler.camera_errors = camera.camera_errors;
+  return {{"scheduler", ToJson(scheduler)},
+          {"camera", ToJson(camera)},
           {"server", {{"clients", server_->client_count()}, {"requests", server_->requests_served()},
                       {"events_dropped", events_.dropped()}}}};
 }
@@ -216,11 +228,20 @@ Json Daemon::Status() const {
           {"drivers", DriversJson()},
           {"threads",
            {{"server", HeartbeatJson(server_->heartbeat())},
+            {"camera", HeartbeatJson(camera_feed_->heartbeat())},
             {"scheduler", HeartbeatJson(scheduler_->heartbeat())},
             {"navigator", HeartbeatJson(navigator_->heartbeat())}}},
           {"healthy", Healthy(2.0)},
-          {"navigator", navigator_->Status()},
+          {"navigator", NavigatorJson()},
           {"stats", StatsJson()}};
+}
+
+Json Daemon::NavigatorJson() const {
+  Json json = navigator_->Status();
+  json["map"] = map_.path().string();
+  json["map_nodes"] = map_.Read([](const navigation::TopologicalMap& map) { return map.nodes().size(); });
+  if (auto error = map_.load_error()) json["map_error"] = *error;
+  return json;
 }
 
 void Daemon::RegisterCommands() {
@@ -257,29 +278,7 @@ void Daemon::RegisterCommands() {
                        server_->Unsubscribe(context.client_id, streams);
                        return Json{{"unsubscribed", streams}};
                      });
-  commands_.Register("goto", "drive to a map node; progress comes as \"nav\" events on this connection",
-                     {{"node", ArgType::kString, true, "name of the destination node"}},
-                     [this](const CommandContext& context, const Json& args) {
-                       const std::string node = args["node"].get<std::string>();
-                       if (node.empty()) throw protocol::CommandError(protocol::kInvalidArgs, "goto: \"node\" is empty");
-                       try {
-                         const uint64_t goal = navigator_->Submit(node, context.client_id);
-                         return Json{{"goal_id", goal}, {"node", node}, {"state", "accepted"}};
-                       } catch (const GoalError& error) {
-                         throw ToCommandError(error);
-                       }
-                     });
-  commands_.Register("cancel", "cancel a running goal", {{"goal_id", ArgType::kInteger, true, "id from goto"}},
-                     [this](const CommandContext&, const Json& args) {
-                       const int64_t goal = args["goal_id"].get<int64_t>();
-                       if (goal <= 0) throw protocol::CommandError(protocol::kNotFound, "no goal " + std::to_string(goal));
-                       try {
-                         navigator_->Cancel(static_cast<uint64_t>(goal));
-                       } catch (const GoalError& error) {
-                         throw ToCommandError(error);
-                       }
-                       return Json{{"goal_id", goal}, {"cancel_requested", true}};
-                     });
+  navigation_commands_->Register(commands_);
   commands_.Register("shutdown", "stop the daemon (if daemon.allow_shutdown)", {},
                      [this](const CommandContext&, const Json&) {
                        if (!config_.allow_shutdown) {

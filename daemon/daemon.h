@@ -1,5 +1,5 @@
 #pragma once
-// The robotd process: owns the drivers, every thread (server, scheduler, navigator) and all
+// The robotd process: owns the drivers, every thread (server, camera feed, scheduler, navigator) and all
 // shared state, and wires the commands of the protocol to them.
 #include <atomic>
 #include <chrono>
@@ -9,11 +9,14 @@
 #include <mutex>
 
 #include "core/version.h"
+#include "daemon/camera_feed.h"
 #include "daemon/command_registry.h"
 #include "daemon/daemon_config.h"
 #include "daemon/device_commands.h"
 #include "daemon/device_ownership.h"
 #include "daemon/event_hub.h"
+#include "daemon/map_store.h"
+#include "daemon/navigation_commands.h"
 #include "daemon/navigator.h"
 #include "daemon/scheduler.h"
 #include "daemon/server.h"
@@ -57,6 +60,7 @@ class Daemon {
   void CloseDrivers();
   nlohmann::json StatsJson() const;
   nlohmann::json DriversJson() const;
+  nlohmann::json NavigatorJson() const;
 
   DaemonConfig config_;
   mutable std::mutex log_level_mutex_;  // config_.log_level: written on SIGHUP, read by `status`
@@ -67,8 +71,11 @@ class Daemon {
   std::unique_ptr<DeviceCommands> device_commands_;
   CommandRegistry commands_;
   std::unique_ptr<Server> server_;
+  std::unique_ptr<CameraFeed> camera_feed_;
   std::unique_ptr<Scheduler> scheduler_;
+  MapStore map_;
   std::unique_ptr<Navigator> navigator_;
+  std::unique_ptr<NavigationCommands> navigation_commands_;
   std::chrono::steady_clock::time_point started_;
   std::chrono::steady_clock::time_point last_stats_;
   std::chrono::steady_clock::time_point last_watchdog_;

@@ -32,6 +32,14 @@ DaemonConfig Read(const std::filesystem::path& path, const ConfigOverrides& over
   config.stats_period_s = scheduler.Number("stats_period_s", 1.0, 0.05, 3600);
   config.scheduler = CheckedOptions(scheduler, config.scheduler);
 
+  ConfigSection navigation = root.Section("navigation");
+  PanoramaTaskOptions& panorama = config.panorama;
+  panorama.panorama.detectors = navigation.String("detectors", panorama.panorama.detectors);
+  panorama.acquisition.sweep.overlap_fraction =
+      navigation.Number("overlap", panorama.acquisition.sweep.overlap_fraction, 0, 0.9);
+  panorama.acquisition.settle_time_s = navigation.Number("settle_time_s", panorama.acquisition.settle_time_s, 0, 10);
+  panorama.focal_length_px = navigation.Number("focal_length_px", 0, 0, 1e5);
+
   if (drivers != nullptr) {
     *drivers = drivers::MakeDrivers(root);
   } else {
@@ -42,6 +50,8 @@ DaemonConfig Read(const std::filesystem::path& path, const ConfigOverrides& over
 
   if (overrides.socket_path) config.server.socket_path = *overrides.socket_path;
   if (overrides.data_dir) config.data_dir = *overrides.data_dir;
+  config.panorama.output_dir = config.data_dir / "panoramas";
+  config.panorama = CheckedOptions(navigation, config.panorama);
   if (overrides.log_level) {
     if (!ParseLogLevel(*overrides.log_level)) {
       throw ConfigError("--log-level: must be one of " + LogLevelList() + ", got \"" + *overrides.log_level +

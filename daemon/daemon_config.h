@@ -7,6 +7,8 @@
 #include <optional>
 #include <string>
 
+#include "daemon/camera_feed.h"
+#include "daemon/panorama_task.h"
 #include "daemon/scheduler.h"
 #include "daemon/server.h"
 #include "drivers/driver_set.h"
@@ -27,6 +29,9 @@ struct DaemonConfig {
   bool allow_shutdown = true;  // whether the `shutdown` command is honoured
   ServerOptions server;
   SchedulerOptions scheduler;
+  CameraFeedOptions camera_feed;
+  // [navigation]: panoramas and map nodes; output_dir is <data_dir>/panoramas.
+  PanoramaTaskOptions panorama;
   double stats_period_s = 1.0;  // period of the "stats" event stream
   std::map<std::string, std::string> flattened;  // every key as loaded, for SIGHUP diffs
 };

@@ -17,13 +17,12 @@ nlohmann::json ToJson(const SchedulerStats& s) {
 
 void SchedulerOptions::Check() const {
   OptionsCheck("SchedulerOptions")
-      .InRange("frame_budget_ms", frame_budget_ms, 0, 10000)
-      .InRange("camera_error_pause_s", camera_error_pause_s, 0, 10);
+      .InRange("frame_budget_ms", frame_budget_ms, 0, 10000);
 }
 
-Scheduler::Scheduler(SchedulerOptions options, drivers::Camera& camera, std::shared_ptr<Clock> clock,
-                     FrameProcessor processor)
-    : options_(options), camera_(camera), clock_(std::move(clock)), processor_(std::move(processor)) {
+Scheduler::Scheduler(SchedulerOptions options, const drivers::Camera& camera, FrameMailbox& frames,
+                     std::shared_ptr<Clock> clock, FrameProcessor processor)
+    : options_(options), camera_(camera), frames_(frames), clock_(std::move(clock)), processor_(std::move(processor)) {
   options_.Check();
 }
 
@@ -33,9 +32,9 @@ void Scheduler::Start() {
   const drivers::CameraInfo info = camera_.Info();
   const double period_s = info.rate_hz > 0 ? 1.0 / info.rate_hz : 0.1;
   budget_ms_ = options_.frame_budget_ms > 0 ? options_.frame_budget_ms : period_s * 1000;
-  // Grab waits at most this long, so the loop notices a stop request and keeps its heartbeat fresh.
-  grab_timeout_ = Seconds(std::min(0.25, 2 * period_s));
-  camera_ok_ = true;
+  // The mailbox wait is at most this long, so the loop notices a stop request and keeps its
+  // heartbeat fresh while no frames come.
+  wait_timeout_ = Seconds(std::min(0.25, 2 * period_s));
   have_sequence_ = false;
   {
     std::lock_guard lock(mutex_);
@@ -58,24 +57,8 @@ SchedulerStats Scheduler::Stats() const {
 }
 
 void Scheduler::Step() {
-  std::optional<drivers::Frame> frame;
-  try {
-    frame = camera_.Grab(grab_timeout_);
-  } catch (const std::exception& error) {
-    // Reported once per outage; the driver reconnects by itself (the next grabs return nothing or
-    // throw until it is back).
-    if (camera_ok_) Logger("scheduler")->error("camera {}: {}", camera_.Kind(), error.what());
-    camera_ok_ = false;
-    {
-      std::lock_guard lock(mutex_);
-      ++stats_.camera_errors;
-    }
-    loop_.WaitFor(Seconds(options_.camera_error_pause_s));
-    return;
-  }
+  const SharedFrame frame = frames_.TakeNext(wait_timeout_);
   if (!frame) return;
-  if (!camera_ok_) Logger("scheduler")->info("camera {} delivers frames again", camera_.Kind());
-  camera_ok_ = true;
   const auto started = std::chrono::steady_clock::now();
   processor_(*frame);
   const double processing_ms =

@@ -1,7 +1,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "daemon/navigator.h"
+#include "daemon/camera_feed.h"
+#include "daemon/panorama_task.h"
 #include "daemon/scheduler.h"
 #include "daemon/server.h"
 #include "drivers/pattern/pattern_camera.h"
@@ -14,10 +15,11 @@ using test_support::ErrorOf;
 
 TEST(DaemonOptionsCheckTest, TheLoopsCheckTheirOptionsWhenBuilt) {
   drivers::PatternCamera camera(drivers::PatternCameraOptions{}, MakeSteadyClock());
+  FrameMailbox frames("scheduler");
   SchedulerOptions scheduler;
   scheduler.frame_budget_ms = -1;
   EXPECT_EQ(ErrorOf<std::invalid_argument>([&] {
-              Scheduler{scheduler, camera, MakeSteadyClock(), [](const drivers::Frame&) {}};
+              Scheduler{scheduler, camera, frames, MakeSteadyClock(), [](const drivers::Frame&) {}};
             }),
             "SchedulerOptions.frame_budget_ms: must be in [0, 10000], got -1");
   CommandRegistry commands;
@@ -33,11 +35,15 @@ TEST(DaemonOptionsCheckTest, TheLoopsCheckTheirOptionsWhenBuilt) {
                 Server{server, commands, events};
               }),
               ::testing::HasSubstr("ServerOptions.max_backlog_bytes"));
-  DeviceOwnership ownership;
+  CameraFeedOptions feed;
+  feed.grab_timeout_s = 0;
   EXPECT_EQ(ErrorOf<std::invalid_argument>([&] {
-              Navigator{NavigatorOptions{}, events, ownership};
+              CameraFeed{feed, camera, nullptr, nullptr, nullptr};
             }),
-            "NavigatorOptions.map_path: must not be empty");
+            "CameraFeedOptions.grab_timeout_s: must be in (0, 2], got 0");
+  PanoramaTaskOptions panorama;
+  EXPECT_EQ(ErrorOf<std::invalid_argument>([&] { panorama.Check(); }),
+            "PanoramaTaskOptions.output_dir: must not be empty");
 }
 
 }  // namespace daemon_options_check_test

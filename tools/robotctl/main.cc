@@ -10,6 +10,8 @@
 
 #include "daemon/client.h"
 #include "daemon/runtime_paths.h"
+#include "tools/robotctl/navigation_cli.h"
+#include "tools/robotctl/output.h"
 #include "tools/robotctl/status_text.h"
 
 namespace {
@@ -17,58 +19,17 @@ namespace {
 using nlohmann::json;
 using std::chrono::milliseconds;
 
-constexpr int kRefused = 1;
-constexpr int kUnreachable = 3;
-
-struct Options {
-  std::string socket;
-  bool json_output = false;
-  double timeout_s = 5;
-};
+using robotctl::kRefused;
+using robotctl::kUnreachable;
+using robotctl::Options;
+using robotctl::Report;
+using robotctl::Timeout;
+using robotctl::WaitForGoal;
 
 std::filesystem::path SocketPath(const Options& options) {
   if (!options.socket.empty()) return options.socket;
   if (const char* env = std::getenv("ROBOTD_SOCKET"); env != nullptr && env[0] != '\0') return env;
   return robotd::DefaultSocketPath();
-}
-
-milliseconds Timeout(double seconds) { return milliseconds(static_cast<int64_t>(seconds * 1000)); }
-
-// Prints the reply's result (or error) and returns the exit status.
-int Report(const json& reply, const Options& options, const std::function<std::string(const json&)>& text) {
-  if (options.json_output) {
-    std::cout << reply.dump() << "\n";
-  } else if (reply.value("ok", false)) {
-    const std::string rendered = text(reply["result"]);
-    if (!rendered.empty()) std::cout << rendered << (rendered.back() == '\n' ? "" : "\n");
-  }
-  if (!reply.value("ok", false)) {
-    std::cerr << "robotctl: " << reply["error"].value("code", "error") << ": " << reply["error"].value("message", "")
-              << "\n";
-    return kRefused;
-  }
-  return 0;
-}
-
-// Follows one goal's "nav" events until it ends; returns the exit status.
-int WaitForGoal(robotd::Client& client, uint64_t goal_id, const Options& options, double wait_s) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
-  while (std::chrono::steady_clock::now() < deadline) {
-    auto message = client.NextMessage(milliseconds(200));
-    if (!message || message->value("event", "") != "nav") continue;
-    const json& data = (*message)["data"];
-    if (data.value("goal_id", uint64_t{0}) != goal_id) continue;
-    if (options.json_output) {
-      std::cout << message->dump() << std::endl;
-    } else {
-      std::cout << robotctl::EventText(*message) << std::endl;
-    }
-    const std::string state = data.value("state", "");
-    if (state == "succeeded") return 0;
-    if (state == "failed" || state == "cancelled") return kRefused;
-  }
-  std::cerr << "robotctl: goal " << goal_id << " did not end within " << wait_s << " s (it keeps running)\n";
-  return kRefused;
 }
 
 // Polls ptu.await until the driver reports the move completed and settled (or 30 s pass): a
@@ -149,11 +110,15 @@ int main(int argc, char** argv) {
   base_drive->add_option("--duration", drive_s, "seconds before the base stops by itself (max 10)")->capture_default_str();
   auto* base_stop = base->add_subcommand("stop", "stop now (always allowed)");
 
+  robotctl::NavigationCli navigation;
+  navigation.Add(app);
+
   CLI11_PARSE(app, argc, argv);
 
   try {
     robotd::Client client(SocketPath(options));
     const milliseconds timeout = Timeout(options.timeout_s);
+    if (std::optional<int> rc = navigation.Run(client, options)) return *rc;
     if (*status) return Report(client.Call("status", json::object(), timeout), options, robotctl::StatusText);
     if (*commands) {
       return Report(client.Call("help", json::object(), timeout), options, [](const json& list) {

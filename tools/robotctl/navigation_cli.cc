@@ -52,7 +52,7 @@ std::string MapShowText(const json& r) {
 
 }  // namespace
 
-std::string PanoramaResultText(const json& result) {
+static std::string PanoramaResultText(const json& result) {
   std::string text = "panorama " + result.value("path", "") + " (" + std::to_string(result.value("width_px", 0)) +
                      "x" + std::to_string(result.value("height_px", 0)) + "), " +
                      std::to_string(result["shots"].size()) + " shots, " +

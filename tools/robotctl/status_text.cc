@@ -30,9 +30,14 @@ std::string Device(const json& device) {
 }
 
 std::string Goal(const json& goal) {
-  std::string text = "goal " + std::to_string(goal.value("goal_id", 0)) + " to \"" + goal.value("node", "") + "\": " +
-                     goal.value("state", "?");
+  const std::string kind = goal.value("kind", "goto");
+  std::string text = "goal " + std::to_string(goal.value("goal_id", 0)) + " (" + kind + ")";
+  if (goal.contains("node")) text += (kind == "goto" ? " to \"" : " \"") + goal.value("node", "") + "\"";
+  text += ": " + goal.value("state", "?");
   if (goal.contains("phase")) text += " (" + goal["phase"].get<std::string>() + ")";
+  if (goal.contains("shot")) {
+    text += " shot " + std::to_string(goal.value("shot", 0)) + "/" + std::to_string(goal.value("shots", 0));
+  }
   if (goal.contains("error")) text += ": " + goal["error"].value("code", "") + ": " + goal["error"].value("message", "");
   return text;
 }

@@ -1,0 +1,34 @@
+#pragma once
+// What every robotctl subcommand shares: the global options, printing a reply (text or --json)
+// with the exit status it means, and following a goal's "nav" events until it ends.
+#include <chrono>
+#include <functional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "daemon/client.h"
+
+namespace robotctl {
+
+inline constexpr int kRefused = 1;      // the daemon refused, or the goal failed
+inline constexpr int kUsage = 2;
+inline constexpr int kUnreachable = 3;  // no daemon answered
+
+struct Options {
+  std::string socket;
+  bool json_output = false;
+  double timeout_s = 5;
+};
+
+using ResultText = std::function<std::string(const nlohmann::json& result)>;
+
+std::chrono::milliseconds Timeout(double seconds);
+// Prints the reply's result (or error) and returns the exit status.
+int Report(const nlohmann::json& reply, const Options& options, const ResultText& text);
+// Follows one goal's "nav" events until it ends or `wait_s` pass; prints each event, and the
+// final result through `result_text` when given. 0 only when the goal succeeded.
+int WaitForGoal(robotd::Client& client, uint64_t goal_id, const Options& options, double wait_s,
+                const ResultText& result_text = {});
+
+}  // namespace robotctl
