@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "support/process.h"
-#include "support/robotd_binaries.h"
+#include "tests/integration/support/robotd_binaries.h"
 #include "support/temp_dir.h"
 
 namespace robotd::test_support {
