@@ -29,8 +29,8 @@ class MapStore {
   void Load();
 
   // Runs `read` on the current map under the lock.
-  template <typename Read>
-  auto Read(Read&& read) const {
+  template <typename Reader>
+  auto Read(Reader&& read) const {
     std::lock_guard lock(mutex_);
     return read(static_cast<const navigation::TopologicalMap&>(map_));
   }

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/logging.h"
+#include "core/units.h"
 #include "drivers/sim/simulation.h"
 #include "navigation/map_path.h"
 #include "navigation/map_render.h"
@@ -14,7 +15,6 @@ using protocol::Json;
 
 namespace {
 
-constexpr double kDegPerRad = 180.0 / M_PI;
 
 CommandError ToCommandError(const GoalError& error) {
   return CommandError(error.reason() == GoalError::Reason::kBusy ? protocol::kBusy : protocol::kNotFound,
@@ -22,7 +22,7 @@ CommandError ToCommandError(const GoalError& error) {
 }
 
 Json PoseJson(const drivers::Pose2D& pose) {
-  return {{"x_m", pose.x_m}, {"y_m", pose.y_m}, {"theta_deg", pose.theta_rad * kDegPerRad}};
+  return {{"x_m", pose.x_m}, {"y_m", pose.y_m}, {"theta_deg", pose.theta_rad / kDegree}};
 }
 
 // `goto <node>` until localization and homing exist: checks the map and the destination, then
@@ -62,7 +62,7 @@ Json NavigationCommands::Accepted(uint64_t goal_id, const std::string& kind, con
 }
 
 Json NavigationCommands::MapList() const {
-  return deps_.map.Read([&](const navigation::TopologicalMap& map) {
+  Json list = deps_.map.Read([&](const navigation::TopologicalMap& map) {
     Json nodes = Json::array();
     for (const navigation::MapNode& node : map.nodes()) {
       Json entry{{"name", node.name}, {"features", node.signature.size()}, {"pose_hint", PoseJson(node.pose_hint)}};
@@ -80,9 +80,11 @@ Json NavigationCommands::MapList() const {
     for (const navigation::MapDamage& d : map.damage()) damage.push_back({{"node", d.node}, {"reason", d.reason}});
     Json result{{"map", deps_.map.path().string()}, {"nodes", nodes}, {"edges", edges}};
     if (!damage.empty()) result["damage"] = damage;
-    if (auto error = deps_.map.load_error()) result["load_error"] = *error;
     return result;
   });
+  // Outside Read: load_error() takes the store's lock too.
+  if (auto error = deps_.map.load_error()) list["load_error"] = *error;
+  return list;
 }
 
 Json NavigationCommands::MapShow(const std::string& name) const {
@@ -104,7 +106,7 @@ Json NavigationCommands::MapShow(const std::string& name) const {
                 {"features", node->signature.size()},
                 {"features_per_detector", per_detector},
                 {"detectors", node->signature.detectors},
-                {"heading_deg", node->heading_rad * kDegPerRad},
+                {"heading_deg", node->heading_rad / kDegree},
                 {"capture_time_s", node->capture_time_s},
                 {"pose_hint", PoseJson(node->pose_hint)},
                 {"thumbnail_bytes", node->thumbnail.size()},
@@ -136,7 +138,7 @@ Json NavigationCommands::SimPlace(const Json& args) {
     }
     pose.x_m = args["x_m"].get<double>();
     pose.y_m = args["y_m"].get<double>();
-    pose.theta_rad = args.value("theta_deg", 0.0) / kDegPerRad;
+    pose.theta_rad = args.value("theta_deg", 0.0) * kDegree;
     if (!std::isfinite(pose.x_m) || !std::isfinite(pose.y_m) || !std::isfinite(pose.theta_rad)) {
       throw CommandError(protocol::kInvalidArgs, "the pose must be finite");
     }
@@ -148,8 +150,11 @@ Json NavigationCommands::SimPlace(const Json& args) {
     throw CommandError(protocol::kBusy, "the base is owned by " + deps_.ownership.Owner("base").value_or("?"));
   }
   sim.PlaceBase(pose);
+  // A teleported robot's odometry would otherwise still say where it was: maps built by placing
+  // the robot get pose hints where the nodes are, as a robot that drove there would.
+  if (args.value("odometry", true)) sim.SetOdometry(pose);
   Logger("sim")->info("robot placed at x {:.2f} m, y {:.2f} m, theta {:.1f} deg", pose.x_m, pose.y_m,
-                      pose.theta_rad * kDegPerRad);
+                      pose.theta_rad / kDegree);
   return PoseJson(sim.TrueBasePose());
 }
 
@@ -294,7 +299,8 @@ void NavigationCommands::Register(CommandRegistry& registry) {
                     {{"spot", ArgType::kString, false, "a spot of the world file"},
                      {"x_m", ArgType::kNumber, false, "x, metres"},
                      {"y_m", ArgType::kNumber, false, "y, metres"},
-                     {"theta_deg", ArgType::kNumber, false, "heading, degrees counter-clockwise from +x"}},
+                     {"theta_deg", ArgType::kNumber, false, "heading, degrees counter-clockwise from +x"},
+                     {"odometry", ArgType::kBool, false, "also set the odometry to the pose (default true)"}},
                     [this, require_sim](const CommandContext&, const Json& args) {
                       require_sim("sim.place");
                       return SimPlace(args);

@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/logging.h"
+#include "core/units.h"
 #include "core/options_check.h"
 #include "navigation/panorama_node.h"
 #include "drivers/sim/simulation.h"
@@ -16,7 +17,6 @@ namespace robotd {
 
 namespace {
 
-constexpr double kDegPerRad = 180.0 / M_PI;
 
 std::string UtcStamp() {
   const std::time_t now = std::time(nullptr);
@@ -136,8 +136,8 @@ void PanoramaTask::CollectResult() {
   nlohmann::json shots = nlohmann::json::array();
   for (size_t i = 0; i < panorama_->shots.size(); ++i) {
     const navigation::PanoramaShot& shot = panorama_->shots[i];
-    shots.push_back({{"commanded_pan_deg", shot.commanded_pan_rad * kDegPerRad},
-                     {"pan_deg", shot.ptu.pan_rad * kDegPerRad},
+    shots.push_back({{"commanded_pan_deg", shot.commanded_pan_rad / kDegree},
+                     {"pan_deg", shot.ptu.pan_rad / kDegree},
                      {"features", panorama_->shot_features[i].size()}});
   }
   nlohmann::json registrations = nlohmann::json::array();
@@ -146,8 +146,8 @@ void PanoramaTask::CollectResult() {
     const std::string method(navigation::RegistrationMethodName(r.method));
     methods[method] = methods[method].get<int>() + 1;
     registrations.push_back({{"method", method},
-                             {"pan_deg", r.pan_rad(panorama_->focal_length_px) * kDegPerRad},
-                             {"reported_pan_deg", r.reported_pan_rad * kDegPerRad},
+                             {"pan_deg", r.pan_rad(panorama_->focal_length_px) / kDegree},
+                             {"reported_pan_deg", r.reported_pan_rad / kDegree},
                              {"inliers", r.feature_inliers}});
   }
   const navigation::PanoramaStageTimes& all = panorama_->all_shots;
@@ -161,7 +161,7 @@ void PanoramaTask::CollectResult() {
              {"features", panorama_->signature.size()},
              {"detectors", panorama_->signature.detectors},
              {"closes_circle", plan.closes_circle},
-             {"uncovered_deg", plan.uncovered_rad * kDegPerRad},
+             {"uncovered_deg", plan.uncovered_rad / kDegree},
              {"timings",
               {{"acquisition_s", acquisition_->elapsed_s()},
                {"total_s", (drivers_.clock->Now() - started_).count()},

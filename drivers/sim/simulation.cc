@@ -169,10 +169,12 @@ void Simulation::PlaceBase(Pose2D pose) {
   stalled_ = false;
 }
 
-void Simulation::ResetOdometry() {
+void Simulation::ResetOdometry() { SetOdometry({}); }
+
+void Simulation::SetOdometry(Pose2D pose) {
   std::lock_guard lock(mutex_);
   AdvanceTo(clock_->Now().count());
-  odometry_ = {};
+  odometry_ = pose;
 }
 
 PanTiltLimits Simulation::PanTiltLimitsNow() const {

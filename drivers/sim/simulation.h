@@ -88,6 +88,8 @@ class Simulation {
   // Moves the robot without driving (tests, `sim` tools); stops it. Odometry is not told.
   void PlaceBase(Pose2D pose);
   void ResetOdometry();
+  // The odometry now reads `pose` (after a PlaceBase, so that it agrees with the truth again).
+  void SetOdometry(Pose2D pose);
 
   // ---- pan-tilt
   PanTiltLimits PanTiltLimitsNow() const;
