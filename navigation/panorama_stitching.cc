@@ -47,14 +47,15 @@ StitchedPanorama StitchPanorama(const Panorama& panorama, const PanoramaStitchin
   for (size_t i = 0; i < n; ++i) {
     const ProjectedShot& shot = panorama.projected[i];
     left = std::max(left, panorama.placements[i].bearing_rad + shot.center_x_px / f);
-    right = std::min(right, panorama.placements[i].bearing_rad - (shot.image.cols - shot.center_x_px) / f);
+    right =
+        std::min(right, panorama.placements[i].bearing_rad - (shot.image.cols - 1 - shot.center_x_px) / f);
     min_y = std::min(min_y, panorama.placements[i].offset_y_px);
     max_y = std::max(max_y, panorama.placements[i].offset_y_px);
   }
   const bool wraps = panorama.closes_circle;
   result.left_bearing_rad = wraps ? M_PI : left;
   const int width = wraps ? static_cast<int>(std::lround(2 * M_PI * f))
-                          : static_cast<int>(std::ceil((left - right) * f)) + 1;
+                          : static_cast<int>(std::lround((left - right) * f)) + 1;
   const int height = shot_rows + static_cast<int>(std::ceil(max_y - min_y));
   cv::Mat sum(height, width, type, cv::Scalar::all(0));
   cv::Mat weight_sum(height, width, CV_32F, cv::Scalar(0));

@@ -157,10 +157,12 @@ MapNode DecodeNode(std::string_view body, const std::string& name, const std::st
     if (encoding == kByteDescriptors) {
       uint8_t bytes[perception::kSiftDimensions];
       reader.GetBytes(bytes, sizeof(bytes));
-      for (int k = 0; k < perception::kSiftDimensions; ++k) values[k] = bytes[k] / kByteDescriptorScale;
       // Back to unit length, as perception's descriptors are.
-      const double norm = cv::norm(signature.descriptors.row(row));
-      if (norm > 0) signature.descriptors.row(row) *= 1.0 / norm;
+      float squares = 0;
+      for (int k = 0; k < perception::kSiftDimensions; ++k)
+        squares += static_cast<float>(bytes[k]) * bytes[k];
+      const float inverse = squares > 0 ? 1.0f / std::sqrt(squares) : 0.0f;
+      for (int k = 0; k < perception::kSiftDimensions; ++k) values[k] = bytes[k] * inverse;
     } else {
       reader.GetBytes(values, perception::kSiftDimensions * sizeof(float));
     }

@@ -22,13 +22,14 @@ std::shared_ptr<const drivers::sim::World> RoomWithMarker() {
   static const auto world = [] {
     drivers::sim::World room = drivers::sim::LoadWorld(std::filesystem::path(ROBOTD_SOURCE_DIR) / "config" /
                                                        "worlds" / "square_room.toml");
-    const int marker = room.AddTexture(drivers::sim::testing::MarkerTexture("marker", 64, 16));
+    const int marker = room.AddTexture(drivers::sim::testing::MarkerTexture("marker", 256, 64));
     drivers::sim::testing::AddPoster(room, marker, {2.6, 0.01}, {1.9, 0.01}, 0.9, 1.6);
     return std::make_shared<const drivers::sim::World>(std::move(room));
   }();
   return world;
 }
 const cv::Point3d kMarkerCentre(2.25, 0.01, 1.25);
+const double kMarkerHalfSide = 0.0875;  // 64 of 256 texels of the 0.7 m poster
 
 struct SimSweep {
   std::vector<PanoramaShot> shots;
@@ -130,6 +131,34 @@ TEST(Panorama, TheMarkerIsAtItsTrueBearingAndElevation) {
   EXPECT_GT(best->scale_px, 10);  // the 0.175 m square, not a speck of noise
   EXPECT_NEAR(best->bearing_rad / kDeg, bearing / kDeg, 0.25);
   EXPECT_NEAR(best->elevation_rad / kDeg, elevation / kDeg, 0.25);
+}
+
+// Bearing and elevation of a world point seen from the pan axis at the optical centre's height.
+cv::Point2d Direction(const SimSweep& run, cv::Point3d point) {
+  const drivers::sim::CameraPose camera = drivers::sim::CameraPoseFor(run.pose, {0, 0}, run.mount);
+  const cv::Point3d to = point - camera.position_m;
+  return {WrapAngle(std::atan2(to.y, to.x) - run.pose.theta_rad), std::atan2(to.z, std::hypot(to.x, to.y))};
+}
+
+TEST(Panorama, TheMarkerCornersAreAtTheirTrueBearingsAndElevations) {
+  const SimSweep& run = Centred();
+  const Panorama panorama = BuildPanorama(run.shots, 772.5, run.plan, Options("HA"));
+  for (double dx : {-kMarkerHalfSide, kMarkerHalfSide}) {
+    for (double dz : {-kMarkerHalfSide, kMarkerHalfSide}) {
+      const cv::Point2d corner = Direction(run, kMarkerCentre + cv::Point3d(dx, 0, dz));
+      // The nearest Harris region to the corner's direction.
+      double nearest = 1e9;
+      const PlaceFeature* best = nullptr;
+      for (const PlaceFeature& feature : panorama.signature.features) {
+        const double distance =
+            std::hypot(WrapAngle(feature.bearing_rad - corner.x), feature.elevation_rad - corner.y);
+        if (distance < nearest) nearest = distance, best = &feature;
+      }
+      ASSERT_NE(best, nullptr);
+      EXPECT_NEAR(best->bearing_rad / kDeg, corner.x / kDeg, 0.3) << "corner " << dx << ", " << dz;
+      EXPECT_NEAR(best->elevation_rad / kDeg, corner.y / kDeg, 0.3) << "corner " << dx << ", " << dz;
+    }
+  }
 }
 
 TEST(Panorama, TheSignatureCoversTheCircleWithoutDuplicates) {
