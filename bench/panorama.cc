@@ -235,6 +235,7 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--features") == 0 && i + 1 < argc)
       features = std::strtoul(argv[++i], nullptr, 10);
   }
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // tables appear as they are measured
   std::printf("# bench_panorama%s\n", quick ? " --quick" : "");
   AcquisitionTable(quick);
   ComputeTable();

@@ -39,7 +39,6 @@ StitchedPanorama StitchPanorama(const Panorama& panorama, const PanoramaStitchin
     throw std::invalid_argument("StitchPanorama: no placed shots");
   const double f = panorama.focal_length_px;
   const int shot_rows = panorama.projected[0].image.rows;
-  const int type = CV_MAKETYPE(CV_32F, panorama.projected[0].image.channels());  // the sums
 
   // Canvas: columns advance clockwise (to the right) from the left bearing.
   StitchedPanorama result;
@@ -57,8 +56,6 @@ StitchedPanorama StitchPanorama(const Panorama& panorama, const PanoramaStitchin
   const int width = wraps ? static_cast<int>(std::lround(2 * M_PI * f))
                           : static_cast<int>(std::lround((left - right) * f)) + 1;
   const int height = shot_rows + static_cast<int>(std::ceil(max_y - min_y));
-  cv::Mat sum(height, width, type, cv::Scalar::all(0));
-  cv::Mat weight_sum(height, width, CV_32F, cv::Scalar(0));
 
   // Gains: chained ratios of the mean levels on each overlap, normalized to a mean gain of 1.
   result.gains.assign(n, 1.0);
@@ -91,54 +88,54 @@ StitchedPanorama StitchPanorama(const Panorama& panorama, const PanoramaStitchin
   }
 
   // Linear blending: each shot weighs by its distance to its own left/right border (a ramp
-  // across every overlap), accumulated and normalized. One pass over each shot's pixels; no
-  // full-size temporaries (page faults of fresh buffers cost more than the arithmetic).
+  // across every overlap). Two passes over the shots' pixels: the weight sums (16 bits: at most
+  // a few shots of a few hundred columns meet), then each shot adds its normalized share straight
+  // into the 8-bit output (at most one grey level of rounding per contribution). No full-size
+  // float buffers: on this machine the page faults of fresh buffers cost more than the arithmetic.
   const int channels = panorama.projected[0].image.channels();
-  for (size_t i = 0; i < n; ++i) {
-    const ProjectedShot& shot = panorama.projected[i];
+  for (const ProjectedShot& shot : panorama.projected) {
     if (shot.image.depth() != CV_8U || shot.image.channels() != channels) {
       throw std::invalid_argument("StitchPanorama: shots must be 8-bit with the same channels");
     }
-    const float gain = static_cast<float>(result.gains[i]);
-    const double column0 =
-        (result.left_bearing_rad - panorama.placements[i].bearing_rad) * f - shot.center_x_px;
-    const int x0 = static_cast<int>(std::lround(column0));
-    const int y0 = static_cast<int>(std::lround(panorama.placements[i].offset_y_px - min_y));
-    for (int y = 0; y < shot.image.rows; ++y) {
-      const int row = y + y0;
-      if (row < 0 || row >= height) continue;
-      const uchar* pixels = shot.image.ptr<uchar>(y);
-      const uchar* inside = shot.mask.ptr<uchar>(y);
-      float* sums = sum.ptr<float>(row);
-      float* weights = weight_sum.ptr<float>(row);
-      for (int x = 0; x < shot.image.cols; ++x) {
-        if (inside[x] == 0) continue;
-        int column = x0 + x;
-        if (wraps) {
-          column %= width;
-          if (column < 0) column += width;
-        } else if (column < 0 || column >= width) {
-          continue;
+  }
+  // Calls visit(shot, row, x, column, weight) for every valid pixel of every shot.
+  auto for_each_pixel = [&](auto&& visit) {
+    for (size_t i = 0; i < n; ++i) {
+      const ProjectedShot& shot = panorama.projected[i];
+      const double column0 =
+          (result.left_bearing_rad - panorama.placements[i].bearing_rad) * f - shot.center_x_px;
+      const int x0 = static_cast<int>(std::lround(column0));
+      const int y0 = static_cast<int>(std::lround(panorama.placements[i].offset_y_px - min_y));
+      for (int y = 0; y < shot.image.rows; ++y) {
+        const int row = y + y0;
+        if (row < 0 || row >= height) continue;
+        const uchar* inside = shot.mask.ptr<uchar>(y);
+        for (int x = 0; x < shot.image.cols; ++x) {
+          if (inside[x] == 0) continue;
+          int column = x0 + x;
+          if (wraps) {
+            column %= width;
+            if (column < 0) column += width;
+          } else if (column < 0 || column >= width) {
+            continue;
+          }
+          visit(i, y, x, row, column, std::min(x + 1, shot.image.cols - x));
         }
-        const float w = static_cast<float>(std::min(x + 1, shot.image.cols - x));
-        for (int c = 0; c < channels; ++c) sums[column * channels + c] += w * gain * pixels[x * channels + c];
-        weights[column] += w;
       }
     }
-  }
+  };
+  cv::Mat weight_sum(height, width, CV_16U, cv::Scalar(0));
+  for_each_pixel([&](size_t, int, int, int row, int column, int weight) {
+    uint16_t& total = weight_sum.at<uint16_t>(row, column);
+    total = static_cast<uint16_t>(std::min(65535, total + weight));
+  });
   result.image = cv::Mat(height, width, panorama.projected[0].image.type(), cv::Scalar::all(0));
-  for (int row = 0; row < height; ++row) {
-    const float* sums = sum.ptr<float>(row);
-    const float* weights = weight_sum.ptr<float>(row);
-    uchar* out = result.image.ptr<uchar>(row);
-    for (int column = 0; column < width; ++column) {
-      if (weights[column] <= 0) continue;
-      const float inverse = 1.0f / weights[column];
-      for (int c = 0; c < channels; ++c) {
-        out[column * channels + c] = cv::saturate_cast<uchar>(sums[column * channels + c] * inverse);
-      }
-    }
-  }
+  for_each_pixel([&](size_t i, int y, int x, int row, int column, int weight) {
+    const float share = static_cast<float>(result.gains[i]) * weight / weight_sum.at<uint16_t>(row, column);
+    const uchar* pixel = panorama.projected[i].image.ptr<uchar>(y) + x * channels;
+    uchar* out = result.image.ptr<uchar>(row) + column * channels;
+    for (int c = 0; c < channels; ++c) out[c] = cv::saturate_cast<uchar>(out[c] + share * pixel[c]);
+  });
   result.focal_length_px = f;
   if (options.height_px > 0 && options.height_px != result.image.rows) {
     const double scale = static_cast<double>(options.height_px) / result.image.rows;
