@@ -6,7 +6,8 @@
 //  3. registration error of neighbouring shots against the true pan, over worlds and spots, with
 //     the optical centre on the pan axis and with the simulated mount's 4 cm offset (parallax);
 //  4. load time and memory of a 1,000-node map.
-//   bench_panorama [--quick] [--nodes N]
+//   bench_panorama [--quick] [--map-only] [--nodes N] [--features N] | --load MAP_FILE
+// (BENCH_PANORAMA_KEEP_MAP=1 keeps the generated map in the temp directory.)
 #include "navigation/panorama.h"
 
 #include <sys/resource.h>
@@ -171,6 +172,12 @@ void RegistrationTable(bool quick) {
               Median(all_parallax));
 }
 
+double CpuSeconds() {
+  timespec now{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &now);
+  return now.tv_sec + now.tv_nsec * 1e-9;
+}
+
 long MaxRssKb() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
@@ -182,7 +189,7 @@ void MapTable(int node_count, size_t features_per_node) {
               node_count, features_per_node);
   const std::filesystem::path path = std::filesystem::temp_directory_path() / "bench_panorama_map.rbd";
   const long rss_before = MaxRssKb();
-  double save_s = 0;
+  double save_s = 0, save_cpu_s = 0;
   size_t memory_per_node = 0;
   {
     navigation::TopologicalMap map;
@@ -207,39 +214,60 @@ void MapTable(int node_count, size_t features_per_node) {
       if (n > 0) map.Link("node" + std::to_string(n - 1), "node" + std::to_string(n));
     }
     const auto start = std::chrono::steady_clock::now();
+    const double cpu_start = CpuSeconds();
     map.Save(path);
     save_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    save_cpu_s = CpuSeconds() - cpu_start;
   }
   const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = CpuSeconds();
   const navigation::TopologicalMap loaded = navigation::TopologicalMap::Load(path);
   const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double load_cpu_s = CpuSeconds() - cpu_start;
   std::printf(
       "| nodes | file MB | bytes/node on disk | bytes/node in memory | save s | load s | max RSS MB |\n"
       "|---|---|---|---|---|---|---|\n");
   const double file_bytes = static_cast<double>(std::filesystem::file_size(path));
-  std::printf("| %zu | %.1f | %.0f | %zu | %.2f | %.2f | %.0f |\n", loaded.nodes().size(), file_bytes / 1e6,
-              file_bytes / node_count, memory_per_node, save_s, load_s,
-              std::max(MaxRssKb(), rss_before) / 1024.0);
-  std::filesystem::remove(path);
+  std::printf("| %zu | %.1f | %.0f | %zu | %.2f (%.2f) | %.2f (%.2f) | %.0f |\n", loaded.nodes().size(),
+              file_bytes / 1e6, file_bytes / node_count, memory_per_node, save_s, save_cpu_s, load_s,
+              load_cpu_s, std::max(MaxRssKb(), rss_before) / 1024.0);
+  if (std::getenv("BENCH_PANORAMA_KEEP_MAP") == nullptr) std::filesystem::remove(path);
+}
+
+// Loads an existing map file only (profiling the loader).
+void LoadOnly(const char* file) {
+  const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = CpuSeconds();
+  const navigation::TopologicalMap loaded = navigation::TopologicalMap::Load(file);
+  std::printf("loaded %zu nodes from %s in %.2f s (%.2f s CPU), max RSS %.0f MB\n", loaded.nodes().size(),
+              file, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+              CpuSeconds() - cpu_start, MaxRssKb() / 1024.0);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool quick = false;
+  bool quick = false, map_only = false;
   int nodes = 1000;
   size_t features = 0;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--quick") == 0) quick = true;
+    if (std::strcmp(argv[i], "--map-only") == 0) map_only = true;
+    if (std::strcmp(argv[i], "--load") == 0 && i + 1 < argc) {
+      LoadOnly(argv[i + 1]);
+      return 0;
+    }
     if (std::strcmp(argv[i], "--nodes") == 0 && i + 1 < argc) nodes = std::atoi(argv[++i]);
     if (std::strcmp(argv[i], "--features") == 0 && i + 1 < argc)
       features = std::strtoul(argv[++i], nullptr, 10);
   }
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // tables appear as they are measured
   std::printf("# bench_panorama%s\n", quick ? " --quick" : "");
-  AcquisitionTable(quick);
-  ComputeTable();
-  RegistrationTable(quick);
+  if (!map_only) {
+    AcquisitionTable(quick);
+    ComputeTable();
+    RegistrationTable(quick);
+  }
   if (features == 0) {
     const auto world = World("square_room");
     features = RunSweep(world, tools::panorama::SpotPose(*world, "center"), 0, "M+HA+HE", true)

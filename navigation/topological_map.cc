@@ -67,8 +67,9 @@ TopologicalMap TopologicalMap::Load(const std::filesystem::path& path) {
   map.loaded_from_ = path;
   internal::ParsedPayload parsed;
   try {
-    const std::string payload = ReadContainer(path, std::string_view(kMapMagic, 8), {kFormatVersion});
-    parsed = internal::ParsePayload(payload, source, false);
+    // Mapped, not copied: a 1,000-node map is several hundred MB.
+    const MappedContainer container(path, std::string_view(kMapMagic, 8), {kFormatVersion});
+    parsed = internal::ParsePayload(container.payload(), source, false);
   } catch (const FileError& error) {
     // A file whose header is sound but whose payload is damaged or cut short: salvage the records
     // that check out. Anything else (missing, not a map, another version) is refused whole.
@@ -87,6 +88,7 @@ TopologicalMap TopologicalMap::Load(const std::filesystem::path& path) {
     if (parsed.damage.empty()) parsed.damage.push_back({"", error.what()});
   }
   map.damage_ = std::move(parsed.damage);
+  map.nodes_.reserve(parsed.nodes.size());
   for (MapNode& node : parsed.nodes) {
     if (map.Find(node.name) != nullptr) {
       map.damage_.push_back({node.name, "stored twice; the first copy was kept"});

@@ -31,6 +31,14 @@ struct NodeSection {
 };
 
 struct MapNode {
+  MapNode() = default;
+  MapNode(const MapNode&) = default;
+  MapNode& operator=(const MapNode&) = default;
+  // cv::Mat's moves do not throw but are not declared noexcept; declaring them here lets
+  // std::vector<MapNode> move instead of copying when it grows.
+  MapNode(MapNode&&) noexcept = default;
+  MapNode& operator=(MapNode&&) noexcept = default;
+
   std::string name;
   PlaceSignature signature;
   std::string thumbnail;      // encoded image of the panorama (JPEG or PNG bytes), may be empty

@@ -1,5 +1,7 @@
 #include "navigation/internal/map_records.h"
 
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -119,10 +121,10 @@ std::string EncodeNode(const MapNode& node, const MapSaveOptions& options) {
   return writer.bytes();
 }
 
-MapNode DecodeNode(std::string_view body, const std::string& name, const std::string& source) {
-  BinaryReader reader(body, source + ": node \"" + name + "\"");
-  MapNode node;
-  node.name = name;
+namespace map_records_cc {
+
+// Everything of a node up to its feature count; the reader is left at the first feature.
+uint64_t DecodeNodeHead(BinaryReader& reader, MapNode& node) {
   node.heading_rad = reader.Get<double>();
   node.capture_time_s = reader.Get<double>();
   node.pose_hint = GetPose(reader);
@@ -139,6 +141,27 @@ MapNode DecodeNode(std::string_view body, const std::string& name, const std::st
   if (count > reader.remaining() / (kFeatureBytes + perception::kSiftDimensions)) {
     reader.Fail("feature count exceeds the record");
   }
+  return count;
+}
+
+}  // namespace map_records_cc
+
+uint64_t PeekFeatureCount(std::string_view body) {
+  try {
+    BinaryReader reader(body, "");
+    MapNode scratch;
+    return DecodeNodeHead(reader, scratch);
+  } catch (const FileError&) {
+    return 0;
+  }
+}
+
+MapNode DecodeNode(std::string_view body, const std::string& name, const std::string& source, cv::Mat rows) {
+  BinaryReader reader(body, source + ": node \"" + name + "\"");
+  MapNode node;
+  node.name = name;
+  const uint64_t count = DecodeNodeHead(reader, node);
+  PlaceSignature& signature = node.signature;
   signature.features.resize(count);
   for (PlaceFeature& feature : signature.features) {
     feature.bearing_rad = reader.Get<double>();
@@ -151,7 +174,12 @@ MapNode DecodeNode(std::string_view body, const std::string& name, const std::st
   const uint8_t encoding = reader.Get<uint8_t>();
   if (encoding != kFloatDescriptors && encoding != kByteDescriptors)
     reader.Fail("unknown descriptor encoding");
-  signature.descriptors = cv::Mat(static_cast<int>(count), perception::kSiftDimensions, CV_32F);
+  if (rows.rows == static_cast<int>(count) && rows.cols == perception::kSiftDimensions &&
+      rows.type() == CV_32F) {
+    signature.descriptors = rows;
+  } else {
+    signature.descriptors = cv::Mat(static_cast<int>(count), perception::kSiftDimensions, CV_32F);
+  }
   for (int row = 0; row < signature.descriptors.rows; ++row) {
     float* values = signature.descriptors.ptr<float>(row);
     if (encoding == kByteDescriptors) {
@@ -211,6 +239,12 @@ std::vector<MapEdge> DecodeEdges(std::string_view body, const std::string& sourc
 
 ParsedPayload ParsePayload(std::string_view payload, const std::string& source, bool verify) {
   ParsedPayload parsed;
+  struct Record {
+    uint32_t kind;
+    std::string name;
+    std::string_view body;
+  };
+  std::vector<Record> records;
   size_t offset = 0;
   while (offset < payload.size()) {
     RecordHeader header;
@@ -237,16 +271,39 @@ ParsedPayload ParsePayload(std::string_view payload, const std::string& source, 
                                                                  : "edge list checksum mismatch"});
       continue;
     }
+    records.push_back({header.kind, std::move(header.name), body});
+  }
+  // All descriptors in one block (each node's signature a row range of it): one allocation
+  // backed by huge pages where the kernel allows, instead of a page fault per 4 KB of every node.
+  uint64_t total_rows = 0, node_count = 0;
+  for (const Record& record : records) {
+    if (record.kind == kNodeRecord) total_rows += PeekFeatureCount(record.body), ++node_count;
+  }
+  cv::Mat all_rows(static_cast<int>(total_rows), perception::kSiftDimensions, CV_32F);
+  if (!all_rows.empty()) {
+    constexpr uintptr_t kHugePage = 2 << 20;
+    const auto begin = reinterpret_cast<uintptr_t>(all_rows.data);
+    const uintptr_t first = (begin + kHugePage - 1) & ~(kHugePage - 1);
+    const uintptr_t last = (begin + all_rows.total() * sizeof(float)) & ~(kHugePage - 1);
+    if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+  }
+  parsed.nodes.reserve(node_count);
+  int next_row = 0;
+  for (const Record& record : records) {
+    const std::string label = record.kind == kNodeRecord ? record.name : "";
     try {
-      if (header.kind == kMetaRecord) {
-        BinaryReader reader(body, source + ": header record");
+      if (record.kind == kMetaRecord) {
+        BinaryReader reader(record.body, source + ": header record");
         parsed.expected_nodes = reader.Get<uint64_t>();
         parsed.expected_edges = reader.Get<uint64_t>();
         parsed.has_meta = true;
-      } else if (header.kind == kNodeRecord) {
-        parsed.nodes.push_back(DecodeNode(body, header.name, source));
+      } else if (record.kind == kNodeRecord) {
+        const int rows = static_cast<int>(PeekFeatureCount(record.body));
+        cv::Mat block = all_rows.rowRange(next_row, next_row + rows);
+        next_row += rows;
+        parsed.nodes.push_back(DecodeNode(record.body, record.name, source, block));
       } else {
-        std::vector<MapEdge> edges = DecodeEdges(body, source);
+        std::vector<MapEdge> edges = DecodeEdges(record.body, source);
         parsed.edges.insert(parsed.edges.end(), edges.begin(), edges.end());
       }
     } catch (const FileError& error) {

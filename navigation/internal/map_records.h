@@ -21,8 +21,13 @@ inline constexpr uint32_t kEdgesRecord = SectionTag("EDGS");
 void AppendRecord(std::string& payload, uint32_t kind, std::string_view name, std::string_view body);
 
 std::string EncodeNode(const MapNode& node, const MapSaveOptions& options);
-// Throws FileError (naming `source`) when the body does not decode.
-MapNode DecodeNode(std::string_view body, const std::string& name, const std::string& source);
+// Throws FileError (naming `source`) when the body does not decode. The descriptors go into
+// `rows` when it has the node's feature count of rows (a slice of a larger block), else into a
+// new matrix.
+MapNode DecodeNode(std::string_view body, const std::string& name, const std::string& source,
+                   cv::Mat rows = {});
+// The feature count a node body announces (0 when it cannot be read).
+uint64_t PeekFeatureCount(std::string_view body);
 std::string EncodeEdges(const std::vector<MapEdge>& edges);
 std::vector<MapEdge> DecodeEdges(std::string_view body, const std::string& source);
 
