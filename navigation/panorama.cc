@@ -76,8 +76,15 @@ Panorama PanoramaBuilder::Finish() {
     panorama_.placements[i].bearing_rad = panorama_.placements[i - 1].bearing_rad + registration.tx_px / f;
     panorama_.placements[i].offset_y_px = panorama_.placements[i - 1].offset_y_px - registration.ty_px;
   }
+  panorama_.signature_placements = panorama_.placements;
+  if (options_.bearings_from == BearingSource::kReportedPan) {
+    // Every shot's rows keep their own horizon: the sweep holds the tilt.
+    for (size_t i = 0; i < panorama_.shots.size(); ++i) {
+      panorama_.signature_placements[i] = {panorama_.shots[i].ptu.pan_rad, 0};
+    }
+  }
   panorama_.signature =
-      BuildPlaceSignature(panorama_.projected, panorama_.shot_features, panorama_.placements,
+      BuildPlaceSignature(panorama_.projected, panorama_.shot_features, panorama_.signature_placements,
                           options_.detectors, covered_from_rad_, covered_to_rad_, &panorama_.signature_stats);
   const double signature_ms = internal::ThreadCpuMs() - start;
   panorama_.all_shots.signature_ms = signature_ms;

@@ -5,6 +5,7 @@
 // Canny edges, else the reported pan); Finish() places the shots on the cylinder by chaining the
 // registrations from the first shot's reported pan and builds the PlaceSignature. The stitched
 // image for people is separate (panorama_stitching.h). Pure: no threads, no device access.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,17 @@
 
 namespace robotd::navigation {
 
+// What places the shots on the cylinder for the place features' bearings.
+enum class BearingSource : uint8_t {
+  // The pan the unit reports for each shot: absolute, no drift (the PTU-46 repeats to a motor
+  // step, 0.05 deg).
+  kReportedPan,
+  // The chain of registrations from the first shot's reported pan (thesis ch. 3.1): seamless,
+  // but every pair adds its parallax when the optical centre is off the pan axis (0.1-0.7 deg per
+  // pair in the simulated rooms with the 4 cm mount; docs/navigation.md).
+  kRegistration,
+};
+
 struct PanoramaOptions {
   // Detector combination of the place features (labels of perception::ParseDetectorCombination).
   // "M+HA+HE": the combination chosen for localization (thesis Table 3.1; issue 13).
@@ -26,6 +38,9 @@ struct PanoramaOptions {
   // Features closer to the edge of a projected shot than this many of their scales are dropped
   // (the black surround makes regions of its own; chosen).
   double border_scales = 1.5;
+  // Bearings of the place features from the reported pans (default: they stay true with
+  // parallax) or from the registrations. The stitched image always follows the registrations.
+  BearingSource bearings_from = BearingSource::kReportedPan;
   void Check() const;
 };
 
@@ -40,7 +55,8 @@ struct Panorama {
   std::vector<ProjectedShot> projected;               // one per shot
   std::vector<perception::FeatureSet> shot_features;  // in each projected shot's pixels
   std::vector<ShotRegistration> registrations;        // registrations[i]: shot i+1 against shot i
-  std::vector<ShotPlacement> placements;              // on the cylinder
+  std::vector<ShotPlacement> placements;              // by the registrations (the stitched image)
+  std::vector<ShotPlacement> signature_placements;    // what the place features' bearings used
   PlaceSignature signature;
   PlaceSignatureStats signature_stats;
   double focal_length_px = 0;

@@ -109,14 +109,22 @@ TEST(Panorama, NeighboursRegisterToTheTruePan) {
   EXPECT_LE(*std::max_element(errors_deg.begin(), errors_deg.end()), 0.5);
 }
 
+// Bearing and elevation of a world point seen from the pan axis at the optical centre's height.
+cv::Point2d Direction(const SimSweep& run, cv::Point3d point) {
+  const drivers::sim::CameraMount& mount = run.mount;
+  const double c = std::cos(run.pose.theta_rad), s = std::sin(run.pose.theta_rad);
+  const cv::Point3d axis(run.pose.x_m + mount.axes_m.x * c - mount.axes_m.y * s,
+                         run.pose.y_m + mount.axes_m.x * s + mount.axes_m.y * c,
+                         mount.axes_m.z + mount.optical_up_m);
+  const cv::Point3d to = point - axis;
+  return {WrapAngle(std::atan2(to.y, to.x) - run.pose.theta_rad), std::atan2(to.z, std::hypot(to.x, to.y))};
+}
+
 TEST(Panorama, TheMarkerIsAtItsTrueBearingAndElevation) {
   const SimSweep& run = Centred();
   const Panorama panorama = BuildPanorama(run.shots, 772.5, run.plan, Options("HE"));
-  // Seen from the pan axis (the optical centre here) at the optical centre's height.
-  const drivers::sim::CameraPose camera = drivers::sim::CameraPoseFor(run.pose, {0, 0}, run.mount);
-  const cv::Point3d to = kMarkerCentre - camera.position_m;
-  const double bearing = WrapAngle(std::atan2(to.y, to.x) - run.pose.theta_rad);
-  const double elevation = std::atan2(to.z, std::hypot(to.x, to.y));
+  const cv::Point2d direction = Direction(run, kMarkerCentre);
+  const double bearing = direction.x, elevation = direction.y;
   ASSERT_NEAR(bearing / kDeg, -84.9, 0.5);  // between shots 3 and 4: the overlap is exercised
   // The marker's blob: the largest Hessian region within 1 deg of the marker's direction.
   const PlaceFeature* best = nullptr;
@@ -131,13 +139,6 @@ TEST(Panorama, TheMarkerIsAtItsTrueBearingAndElevation) {
   EXPECT_GT(best->scale_px, 10);  // the 0.175 m square, not a speck of noise
   EXPECT_NEAR(best->bearing_rad / kDeg, bearing / kDeg, 0.25);
   EXPECT_NEAR(best->elevation_rad / kDeg, elevation / kDeg, 0.25);
-}
-
-// Bearing and elevation of a world point seen from the pan axis at the optical centre's height.
-cv::Point2d Direction(const SimSweep& run, cv::Point3d point) {
-  const drivers::sim::CameraPose camera = drivers::sim::CameraPoseFor(run.pose, {0, 0}, run.mount);
-  const cv::Point3d to = point - camera.position_m;
-  return {WrapAngle(std::atan2(to.y, to.x) - run.pose.theta_rad), std::atan2(to.z, std::hypot(to.x, to.y))};
 }
 
 TEST(Panorama, TheMarkerCornersAreAtTheirTrueBearingsAndElevations) {
@@ -195,6 +196,32 @@ TEST(Panorama, TheSignatureCoversTheCircleWithoutDuplicates) {
   EXPECT_GT(panorama.all_shots.features_ms, 0);
   EXPECT_GT(panorama.after_last_shot.total_ms(), 0);
   EXPECT_LT(panorama.after_last_shot.total_ms(), panorama.all_shots.total_ms());
+}
+
+// The marker blob's bearing error (deg): the largest Hessian region within 3 deg of its direction.
+double MarkerBearingError(const SimSweep& run, const Panorama& panorama) {
+  const cv::Point2d marker = Direction(run, kMarkerCentre);
+  const PlaceFeature* best = nullptr;
+  for (const PlaceFeature& feature : panorama.signature.features) {
+    if (std::abs(WrapAngle(feature.bearing_rad - marker.x)) < 3 * kDeg &&
+        std::abs(feature.elevation_rad - marker.y) < 1 * kDeg &&
+        (best == nullptr || feature.scale_px > best->scale_px)) {
+      best = &feature;
+    }
+  }
+  return best == nullptr ? 1e9 : std::abs(WrapAngle(best->bearing_rad - marker.x)) / kDeg;
+}
+
+TEST(Panorama, WithParallaxTheReportedPansKeepBearingsTrueWhereTheRegistrationChainDrifts) {
+  // The simulated mount puts the optical centre 4 cm in front of the pan axis: each registration
+  // then overstates the pan by the parallax of the overlap (about 0.6 deg at 2 m).
+  static const SimSweep run = Acquire(true);
+  PanoramaOptions options = Options("HE");
+  const double from_pans = MarkerBearingError(run, BuildPanorama(run.shots, 772.5, run.plan, options));
+  options.bearings_from = BearingSource::kRegistration;
+  const double from_chain = MarkerBearingError(run, BuildPanorama(run.shots, 772.5, run.plan, options));
+  EXPECT_LT(from_pans, 0.5);   // the marker's own parallax in its shot, r / D sin(12.7 deg) = 0.3 deg
+  EXPECT_GT(from_chain, 0.8);  // three pairs of drift from the first shot
 }
 
 TEST(Panorama, OptionsAreChecked) {
