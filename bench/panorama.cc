@@ -134,6 +134,7 @@ void ComputeTable() {
 
 void RegistrationTable(bool quick) {
   std::printf("\n## 3. Registration error of neighbouring shots vs the true pan (deg)\n\n");
+  std::printf("(median and max over the pairs registered by features or edges)\n\n");
   std::printf("| world | spot | mount | features/edges/ptu | median | max |\n|---|---|---|---|---|---|\n");
   struct Place {
     const char* world;
@@ -158,11 +159,15 @@ void RegistrationTable(bool quick) {
       int methods[3] = {0, 0, 0};
       const auto& p = sweep.panorama;
       for (size_t i = 0; i < p.registrations.size(); ++i) {
+        ++methods[static_cast<int>(p.registrations[i].method)];
+        // Pairs left to the reported pan are exact here by construction (the simulated unit
+        // reports the truth): only the image registrations count.
+        if (p.registrations[i].method == navigation::RegistrationMethod::kPanTilt) continue;
         const double truth = p.shots[i + 1].ptu.pan_rad - p.shots[i].ptu.pan_rad;
         errors.push_back(std::abs(p.registrations[i].pan_rad(p.focal_length_px) - truth) / kDeg);
-        ++methods[static_cast<int>(p.registrations[i].method)];
         (parallax ? all_parallax : all_centred).push_back(errors.back());
       }
+      if (errors.empty()) errors.push_back(NAN);
       std::printf("| %s | %s | %s | %d/%d/%d | %.3f | %.3f |\n", place.world, place.spot,
                   parallax ? "4 cm offset" : "on axis", methods[0], methods[1], methods[2], Median(errors),
                   *std::max_element(errors.begin(), errors.end()));
@@ -225,7 +230,8 @@ void MapTable(int node_count, size_t features_per_node) {
   const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double load_cpu_s = CpuSeconds() - cpu_start;
   std::printf(
-      "| nodes | file MB | bytes/node on disk | bytes/node in memory | save s | load s | max RSS MB |\n"
+      "| nodes | file MB | bytes/node on disk | bytes/node in memory | save s (CPU s) | load s (CPU s) | max "
+      "RSS MB |\n"
       "|---|---|---|---|---|---|---|\n");
   const double file_bytes = static_cast<double>(std::filesystem::file_size(path));
   std::printf("| %zu | %.1f | %.0f | %zu | %.2f (%.2f) | %.2f (%.2f) | %.0f |\n", loaded.nodes().size(),
