@@ -6,10 +6,11 @@
 //  3. registration error of neighbouring shots against the true pan, over worlds and spots, with
 //     the optical centre on the pan axis and with the simulated mount's 4 cm offset (parallax);
 //  4. load time and memory of a 1,000-node map.
-//   bench_panorama [--quick] [--map-only] [--nodes N] [--features N] | --load MAP_FILE
+//   bench_panorama [--quick] [--map-only | --compute-only] [--nodes N] [--features N] | --load MAP_FILE
 // (BENCH_PANORAMA_KEEP_MAP=1 keeps the generated map in the temp directory.)
 #include "navigation/panorama.h"
 
+#include <malloc.h>
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -253,12 +254,17 @@ void LoadOnly(const char* file) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool quick = false, map_only = false;
+  // As the daemon does (daemon/main.cc): large blocks (image pyramids) stay in the heap instead
+  // of being mapped and faulted in afresh for every shot.
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  bool quick = false, map_only = false, compute_only = false;
   int nodes = 1000;
   size_t features = 0;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--quick") == 0) quick = true;
     if (std::strcmp(argv[i], "--map-only") == 0) map_only = true;
+    if (std::strcmp(argv[i], "--compute-only") == 0) compute_only = true;
     if (std::strcmp(argv[i], "--load") == 0 && i + 1 < argc) {
       LoadOnly(argv[i + 1]);
       return 0;
@@ -269,6 +275,10 @@ int main(int argc, char** argv) {
   }
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // tables appear as they are measured
   std::printf("# bench_panorama%s\n", quick ? " --quick" : "");
+  if (compute_only) {
+    ComputeTable();
+    return 0;
+  }
   if (!map_only) {
     AcquisitionTable(quick);
     ComputeTable();
