@@ -122,6 +122,8 @@ void ComputeTable() {
       "| all shots (features) | signature size |\n|---|---|---|---|---|---|---|---|---|\n");
   const auto world = World("square_room");
   const drivers::Pose2D pose = tools::panorama::SpotPose(*world, "center");
+  // A first sweep warms the heap (a daemon runs many), so the rows do not depend on their order.
+  RunSweep(world, pose, 0, "M+HA+HE", true);
   for (const char* detectors : {"M+HA+HE", "D", "M", "HA", "HE"}) {
     const Sweep sweep = RunSweep(world, pose, 0, detectors, true);
     const navigation::PanoramaStageTimes& last = sweep.panorama.after_last_shot;
