@@ -54,13 +54,17 @@ TopologicalMap ThreeNodes() {
   return map;
 }
 
+void Overwrite(const std::filesystem::path& path, const std::string& contents) {
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << contents;
+}
+
 // Flips one byte inside the stored descriptors of node `name` (after its record header).
 void CorruptNode(const std::filesystem::path& path, const std::string& name) {
   std::string contents = ReadWholeFile(path);
   const size_t at = contents.find(name);
   ASSERT_NE(at, std::string::npos);
   contents[at + name.size() + 16 + 200] ^= 0x5a;
-  std::ofstream(path, std::ios::binary | std::ios::trunc) << contents;
+  Overwrite(path, contents);
 }
 
 TEST(TopologicalMap, EditsNodesAndEdges) {
@@ -167,7 +171,7 @@ TEST(TopologicalMap, ATruncatedFileLoadsTheNodesBeforeTheCut) {
   std::string contents = ReadWholeFile(path);
   const size_t office = contents.find("office");
   contents.resize(office + 300);  // inside the last node
-  std::ofstream(path, std::ios::binary | std::ios::trunc) << contents;
+  Overwrite(path, contents);
   const TopologicalMap loaded = TopologicalMap::Load(path);
   EXPECT_EQ(loaded.List(), (std::vector<std::string>{"kitchen", "hall"}));
   ASSERT_FALSE(loaded.damage().empty());
@@ -175,7 +179,7 @@ TEST(TopologicalMap, ATruncatedFileLoadsTheNodesBeforeTheCut) {
   EXPECT_NE(loaded.damage()[0].reason.find("truncated"), std::string::npos);
   // Cut inside the file header: nothing to salvage.
   contents.resize(10);
-  std::ofstream(path, std::ios::binary | std::ios::trunc) << contents;
+  Overwrite(path, contents);
   try {
     TopologicalMap::Load(path);
     FAIL();
@@ -191,7 +195,7 @@ TEST(TopologicalMap, AnotherVersionOrKindIsRefusedWhole) {
   ThreeNodes().Save(path);
   std::string contents = ReadWholeFile(path);
   contents[8] = 7;  // the version field follows the 8-byte magic
-  std::ofstream(path, std::ios::binary | std::ios::trunc) << contents;
+  Overwrite(path, contents);
   try {
     TopologicalMap::Load(path);
     FAIL();
@@ -212,7 +216,7 @@ TEST(TopologicalMap, DamagedHeaderBytesAreSkippedToTheNextRecord) {
   std::string contents = ReadWholeFile(path);
   const size_t hall = contents.find("hall");
   contents[hall] = 'X';  // the record header of "hall" no longer checks out
-  std::ofstream(path, std::ios::binary | std::ios::trunc) << contents;
+  Overwrite(path, contents);
   const TopologicalMap loaded = TopologicalMap::Load(path);
   EXPECT_EQ(loaded.List(), (std::vector<std::string>{"kitchen", "office"}));
   ASSERT_FALSE(loaded.damage().empty());
