@@ -6,9 +6,11 @@
 //  3. registration error of neighbouring shots against the true pan, over worlds and spots, with
 //     the optical centre on the pan axis and with the simulated mount's 4 cm offset (parallax);
 //  4. load time and memory of a 1,000-node map.
-//   bench_panorama [--quick] [--nodes N]
+//   bench_panorama [--quick] [--map-only | --compute-only] [--nodes N] [--features N] | --load MAP_FILE
+// (BENCH_PANORAMA_KEEP_MAP=1 keeps the generated map in the temp directory.)
 #include "navigation/panorama.h"
 
+#include <malloc.h>
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -120,6 +122,8 @@ void ComputeTable() {
       "| all shots (features) | signature size |\n|---|---|---|---|---|---|---|---|---|\n");
   const auto world = World("square_room");
   const drivers::Pose2D pose = tools::panorama::SpotPose(*world, "center");
+  // A first sweep warms the heap (a daemon runs many), so the rows do not depend on their order.
+  RunSweep(world, pose, 0, "M+HA+HE", true);
   for (const char* detectors : {"M+HA+HE", "D", "M", "HA", "HE"}) {
     const Sweep sweep = RunSweep(world, pose, 0, detectors, true);
     const navigation::PanoramaStageTimes& last = sweep.panorama.after_last_shot;
@@ -133,6 +137,7 @@ void ComputeTable() {
 
 void RegistrationTable(bool quick) {
   std::printf("\n## 3. Registration error of neighbouring shots vs the true pan (deg)\n\n");
+  std::printf("(median and max over the pairs registered by features or edges)\n\n");
   std::printf("| world | spot | mount | features/edges/ptu | median | max |\n|---|---|---|---|---|---|\n");
   struct Place {
     const char* world;
@@ -157,11 +162,15 @@ void RegistrationTable(bool quick) {
       int methods[3] = {0, 0, 0};
       const auto& p = sweep.panorama;
       for (size_t i = 0; i < p.registrations.size(); ++i) {
+        ++methods[static_cast<int>(p.registrations[i].method)];
+        // Pairs left to the reported pan are exact here by construction (the simulated unit
+        // reports the truth): only the image registrations count.
+        if (p.registrations[i].method == navigation::RegistrationMethod::kPanTilt) continue;
         const double truth = p.shots[i + 1].ptu.pan_rad - p.shots[i].ptu.pan_rad;
         errors.push_back(std::abs(p.registrations[i].pan_rad(p.focal_length_px) - truth) / kDeg);
-        ++methods[static_cast<int>(p.registrations[i].method)];
         (parallax ? all_parallax : all_centred).push_back(errors.back());
       }
+      if (errors.empty()) errors.push_back(NAN);
       std::printf("| %s | %s | %s | %d/%d/%d | %.3f | %.3f |\n", place.world, place.spot,
                   parallax ? "4 cm offset" : "on axis", methods[0], methods[1], methods[2], Median(errors),
                   *std::max_element(errors.begin(), errors.end()));
@@ -169,6 +178,12 @@ void RegistrationTable(bool quick) {
   }
   std::printf("| all | | on axis | | %.3f | |\n| all | | 4 cm offset | | %.3f | |\n", Median(all_centred),
               Median(all_parallax));
+}
+
+double CpuSeconds() {
+  timespec now{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &now);
+  return now.tv_sec + now.tv_nsec * 1e-9;
 }
 
 long MaxRssKb() {
@@ -182,7 +197,7 @@ void MapTable(int node_count, size_t features_per_node) {
               node_count, features_per_node);
   const std::filesystem::path path = std::filesystem::temp_directory_path() / "bench_panorama_map.rbd";
   const long rss_before = MaxRssKb();
-  double save_s = 0;
+  double save_s = 0, save_cpu_s = 0;
   size_t memory_per_node = 0;
   {
     navigation::TopologicalMap map;
@@ -207,38 +222,70 @@ void MapTable(int node_count, size_t features_per_node) {
       if (n > 0) map.Link("node" + std::to_string(n - 1), "node" + std::to_string(n));
     }
     const auto start = std::chrono::steady_clock::now();
+    const double cpu_start = CpuSeconds();
     map.Save(path);
     save_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    save_cpu_s = CpuSeconds() - cpu_start;
   }
   const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = CpuSeconds();
   const navigation::TopologicalMap loaded = navigation::TopologicalMap::Load(path);
   const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double load_cpu_s = CpuSeconds() - cpu_start;
   std::printf(
-      "| nodes | file MB | bytes/node on disk | bytes/node in memory | save s | load s | max RSS MB |\n"
+      "| nodes | file MB | bytes/node on disk | bytes/node in memory | save s (CPU s) | load s (CPU s) | max "
+      "RSS MB |\n"
       "|---|---|---|---|---|---|---|\n");
   const double file_bytes = static_cast<double>(std::filesystem::file_size(path));
-  std::printf("| %zu | %.1f | %.0f | %zu | %.2f | %.2f | %.0f |\n", loaded.nodes().size(), file_bytes / 1e6,
-              file_bytes / node_count, memory_per_node, save_s, load_s,
-              std::max(MaxRssKb(), rss_before) / 1024.0);
-  std::filesystem::remove(path);
+  std::printf("| %zu | %.1f | %.0f | %zu | %.2f (%.2f) | %.2f (%.2f) | %.0f |\n", loaded.nodes().size(),
+              file_bytes / 1e6, file_bytes / node_count, memory_per_node, save_s, save_cpu_s, load_s,
+              load_cpu_s, std::max(MaxRssKb(), rss_before) / 1024.0);
+  if (std::getenv("BENCH_PANORAMA_KEEP_MAP") == nullptr) std::filesystem::remove(path);
+}
+
+// Loads an existing map file only (profiling the loader).
+void LoadOnly(const char* file) {
+  const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = CpuSeconds();
+  const navigation::TopologicalMap loaded = navigation::TopologicalMap::Load(file);
+  std::printf("loaded %zu nodes from %s in %.2f s (%.2f s CPU), max RSS %.0f MB\n", loaded.nodes().size(),
+              file, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+              CpuSeconds() - cpu_start, MaxRssKb() / 1024.0);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool quick = false;
+  // As the daemon does (daemon/main.cc): large blocks (image pyramids) stay in the heap instead
+  // of being mapped and faulted in afresh for every shot.
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  bool quick = false, map_only = false, compute_only = false;
   int nodes = 1000;
   size_t features = 0;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--quick") == 0) quick = true;
+    if (std::strcmp(argv[i], "--map-only") == 0) map_only = true;
+    if (std::strcmp(argv[i], "--compute-only") == 0) compute_only = true;
+    if (std::strcmp(argv[i], "--load") == 0 && i + 1 < argc) {
+      LoadOnly(argv[i + 1]);
+      return 0;
+    }
     if (std::strcmp(argv[i], "--nodes") == 0 && i + 1 < argc) nodes = std::atoi(argv[++i]);
     if (std::strcmp(argv[i], "--features") == 0 && i + 1 < argc)
       features = std::strtoul(argv[++i], nullptr, 10);
   }
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // tables appear as they are measured
   std::printf("# bench_panorama%s\n", quick ? " --quick" : "");
-  AcquisitionTable(quick);
-  ComputeTable();
-  RegistrationTable(quick);
+  if (compute_only) {
+    ComputeTable();
+    return 0;
+  }
+  if (!map_only) {
+    AcquisitionTable(quick);
+    ComputeTable();
+    RegistrationTable(quick);
+  }
   if (features == 0) {
     const auto world = World("square_room");
     features = RunSweep(world, tools::panorama::SpotPose(*world, "center"), 0, "M+HA+HE", true)
