@@ -1,0 +1,116 @@
+#include "navigation/place_matching.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "navigation/support/localization_synthetic_places.h"
+
+namespace robotd::navigation {
+namespace place_matching_test {
+
+using testing::FloorPose;
+
+double AngleError(double a, double b) { return std::abs(WrapAngle(a - b)); }
+
+TEST(PlaceMatchingTest, RecoversYawAndTranslationDirection) {
+  const auto room = testing::MakeRoom(400, 4.0, 1);
+  const FloorPose reference{0, 0, 0.3};
+  for (const FloorPose query :
+       {FloorPose{0.6, -1.2, 2.0}, FloorPose{-1.5, 0.4, -2.8}, FloorPose{0.0, 0.2, 0.31}}) {
+    testing::ViewOptions view;
+    view.seed = 5;
+    const PlaceSignature r = testing::ViewRoom(room, reference, view);
+    view.seed = 6;
+    const PlaceSignature q = testing::ViewRoom(room, query, view);
+    const RelativePose pose = EstimateRelativePose(q, r);
+    ASSERT_TRUE(pose.found);
+    EXPECT_GT(pose.inliers, 200);
+    EXPECT_LE(pose.inliers, pose.matches);
+    EXPECT_LT(AngleError(pose.yaw_rad, testing::TrueYaw(query, reference)), 0.01);
+    EXPECT_LT(AngleError(pose.translation_direction_rad, testing::TrueTranslationDirection(query, reference)),
+              0.05);
+    for (int i : pose.inlier_matches) {
+      const PlaceMatch& m = pose.descriptor_matches[static_cast<size_t>(i)];
+      EXPECT_EQ(q.features[static_cast<size_t>(m.query)].detector,
+                r.features[static_cast<size_t>(m.reference)].detector);
+    }
+  }
+}
+
+TEST(PlaceMatchingTest, AnotherRoomHasFewInliers) {
+  const auto room = testing::MakeRoom(400, 4.0, 1);
+  const auto other = testing::MakeRoom(400, 4.0, 2);
+  const PlaceSignature a = testing::ViewRoom(room, {0, 0, 0}, {});
+  const PlaceSignature b = testing::ViewRoom(other, {0, 0, 0}, {});
+  testing::ViewOptions view;
+  view.seed = 3;
+  const PlaceSignature a_again = testing::ViewRoom(room, {0.5, 0.5, 1}, view);
+  const int wrong = EstimateRelativePose(a, b).inliers;
+  const int right = EstimateRelativePose(a_again, a).inliers;
+  EXPECT_GT(right, 200);
+  EXPECT_LT(wrong, right / 8);
+}
+
+TEST(PlaceMatchingTest, ReciprocalMatchingOnlyRemovesMatches) {
+  const auto room = testing::MakeRoom(300, 4.0, 3);
+  const PlaceSignature a = testing::ViewRoom(room, {0, 0, 0}, {});
+  testing::ViewOptions view;
+  view.seed = 9;
+  view.clutter = 300;
+  const PlaceSignature b = testing::ViewRoom(room, {1, 1, 1}, view);
+  PlaceMatchOptions options;
+  options.search.kind = perception::NeighborSearchKind::kExact;
+  options.reciprocal = false;
+  const IndexedPlace ia(a, options), ib(b, options);
+  const auto one_way = MatchPlaces(ia, ib, options);
+  options.reciprocal = true;
+  const auto both_ways = MatchPlaces(ia, ib, options);
+  EXPECT_LE(both_ways.size(), one_way.size());
+  EXPECT_GT(both_ways.size(), 150u);
+  // Every reciprocal match is a one-way match.
+  for (const PlaceMatch& m : both_ways) {
+    bool found = false;
+    for (const PlaceMatch& o : one_way) found = found || (o.query == m.query && o.reference == m.reference);
+    EXPECT_TRUE(found);
+  }
+}
+
+TEST(PlaceMatchingTest, DetectorAndSectorSelection) {
+  const auto room = testing::MakeRoom(300, 4.0, 4);
+  const PlaceSignature full = testing::ViewRoom(room, {0, 0, 0}, {});
+  const PlaceSignature mser = SelectDetectors(full, {perception::DetectorKind::kMser});
+  EXPECT_EQ(mser.detectors, "M");
+  EXPECT_GT(mser.size(), 50u);
+  EXPECT_LT(mser.size(), full.size());
+  for (size_t i = 0; i < mser.size(); ++i)
+    EXPECT_EQ(mser.features[i].detector, perception::DetectorKind::kMser);
+  ASSERT_EQ(mser.descriptors.rows, static_cast<int>(mser.size()));
+  const PlaceSignature sector = SelectSector(full, 3.0, M_PI / 4);  // wraps through pi
+  EXPECT_GT(sector.size(), 10u);
+  for (const auto& f : sector.features) {
+    EXPECT_TRUE(f.bearing_rad >= 3.0 || f.bearing_rad < 3.0 + M_PI / 4 - 2 * M_PI) << f.bearing_rad;
+  }
+  EXPECT_NEAR(sector.covered_from_rad, 3.0, 1e-12);
+  // A 45-degree view still gives the yaw (single-image mode).
+  testing::ViewOptions view;
+  view.seed = 2;
+  const PlaceSignature query = SelectSector(testing::ViewRoom(room, {0.5, 0.3, 1.0}, view), -0.4, M_PI / 4);
+  const RelativePose pose = EstimateRelativePose(query, full);
+  ASSERT_TRUE(pose.found);
+  EXPECT_LT(AngleError(pose.yaw_rad, 1.0), 0.02);
+}
+
+TEST(PlaceMatchingTest, RejectsBadInput) {
+  PlaceSignature broken;
+  broken.features.resize(3);
+  EXPECT_THROW(EstimateRelativePose(broken, broken), std::invalid_argument);
+  PlaceMatchOptions options;
+  options.max_distance_ratio = 0;
+  EXPECT_THROW(options.Check(), std::invalid_argument);
+  const PlaceSignature empty;
+  EXPECT_FALSE(EstimateRelativePose(empty, empty).found);
+}
+
+}  // namespace place_matching_test
+}  // namespace robotd::navigation
