@@ -9,3 +9,7 @@ foreach(source IN LISTS bench_sources)
   target_compile_definitions(bench_${name} PRIVATE ROBOTD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              ROBOTD_OPENCV_DATA_DIR="${ROBOTD_OPENCV_DATA_DIR}")
 endforeach()
+# The localization benchmark reads the signatures evaluate_localization caches.
+if(TARGET bench_localization)
+  target_link_libraries(bench_localization PRIVATE robotd_localization_evaluation)
+endif()

@@ -138,10 +138,14 @@ Localizer::Localizer(std::vector<MapPlace> nodes,
       Logger("navigation")->warn("localization: {}", construction_warnings_.back());
       nodes_.push_back(std::move(node));
       indexed_.push_back(nullptr);
+      corrupt_.push_back(true);
       continue;
     }
     if (!detectors_.empty()) node.signature = SelectDetectors(node.signature, detectors_);
-    indexed_.push_back(std::make_unique<IndexedPlace>(node.signature, options_.matching));
+    indexed_.push_back(options_.index_nodes_up_front
+                           ? std::make_unique<IndexedPlace>(node.signature, options_.matching)
+                           : nullptr);
+    corrupt_.push_back(false);
     nodes_.push_back(std::move(node));
   }
 }
@@ -168,7 +172,15 @@ void Localizer::RebuildVocabulary() { vocabulary_ = BuildPlaceVocabulary(nodes_,
 double Localizer::MemoryBytesPerNode() const {
   if (nodes_.empty()) return 0;
   double bytes = 0;
-  for (const auto& indexed : indexed_) bytes += indexed ? static_cast<double>(indexed->MemoryBytes()) : 0;
+  for (size_t i = 0; i < nodes_.size(); ++i) {
+    if (indexed_[i]) {
+      bytes += static_cast<double>(indexed_[i]->MemoryBytes());
+    } else {
+      const PlaceSignature& s = nodes_[i].signature;
+      bytes += static_cast<double>(s.features.size() * sizeof(PlaceFeature) +
+                                   s.descriptors.total() * sizeof(float));
+    }
+  }
   if (vocabulary_) {
     const perception::DatabaseMemory memory = vocabulary_->memory();
     bytes +=
@@ -180,9 +192,14 @@ double Localizer::MemoryBytesPerNode() const {
 NodeEvidence Localizer::Verify(const IndexedPlace& query, int node, LocalizationTimings& timings) const {
   NodeEvidence evidence;
   evidence.node = node;
+  if (corrupt_[static_cast<size_t>(node)]) return evidence;
   const auto& indexed = indexed_[static_cast<size_t>(node)];
-  if (!indexed) return evidence;
-  const RelativePose pose = EstimateRelativePose(query, *indexed, options_.matching);
+  const auto start = std::chrono::steady_clock::now();
+  std::unique_ptr<IndexedPlace> built;
+  if (!indexed)
+    built = std::make_unique<IndexedPlace>(nodes_[static_cast<size_t>(node)].signature, options_.matching);
+  timings.matching_s += localization::SecondsSince(start);
+  const RelativePose pose = EstimateRelativePose(query, indexed ? *indexed : *built, options_.matching);
   timings.matching_s += pose.matching_s;
   timings.verification_s += pose.verification_s;
   evidence.matches = pose.matches;

@@ -67,6 +67,9 @@ struct LocalizerOptions {
   // Inliers at which the confidence's support factor b / (b + scale) is one half.
   double confidence_inlier_scale = 10;
   PlaceVocabularyOptions vocabulary;  // for RebuildVocabulary()
+  // true: every node's nearest-neighbour indices are built by the constructor (fast queries);
+  // false: a node's are built when it is verified (maps too large to index in memory).
+  bool index_nodes_up_front = true;
 
   void Check() const;  // throws std::invalid_argument naming the field
 };
@@ -141,7 +144,8 @@ class Localizer {
   LocalizerOptions options_;
   std::vector<perception::DetectorKind> detectors_;
   std::vector<MapPlace> nodes_;                         // the selected detectors only
-  std::vector<std::unique_ptr<IndexedPlace>> indexed_;  // null for a corrupt node
+  std::vector<std::unique_ptr<IndexedPlace>> indexed_;  // null for a corrupt or not yet indexed node
+  std::vector<bool> corrupt_;
   std::shared_ptr<const perception::VocabularyDatabase> vocabulary_;
   std::vector<std::string> construction_warnings_;
 };

@@ -1,5 +1,6 @@
 #include "navigation/place_matching.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -182,6 +183,15 @@ RelativePose EstimateRelativePose(const PlaceSignature& query, const PlaceSignat
 PlaceSignature SelectDetectors(const PlaceSignature& signature,
                                const std::vector<perception::DetectorKind>& detectors) {
   CheckSignature(signature, "SelectDetectors");
+  const bool all_selected =
+      std::all_of(signature.features.begin(), signature.features.end(), [&](const auto& f) {
+        return std::find(detectors.begin(), detectors.end(), f.detector) != detectors.end();
+      });
+  if (all_selected) {  // no copy: the descriptor rows stay shared
+    PlaceSignature same = signature;
+    same.detectors = perception::FormatDetectorCombination(detectors);
+    return same;
+  }
   std::vector<int> rows;
   for (size_t i = 0; i < signature.features.size(); ++i) {
     for (auto kind : detectors) {
