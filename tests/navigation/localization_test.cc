@@ -9,30 +9,30 @@
 namespace robotd::navigation {
 namespace localization_test {
 
-using testing::FloorPose;
+using synthetic_places::FloorPose;
 
 struct World {
-  std::vector<testing::SyntheticRoom> rooms;
+  std::vector<synthetic_places::SyntheticRoom> rooms;
   std::vector<MapPlace> nodes;
 };
 
 World MakeWorld(int rooms) {
   World world;
   for (int i = 0; i < rooms; ++i) {
-    world.rooms.push_back(testing::MakeRoom(250, 3.0 + 0.3 * i, 100 + static_cast<uint64_t>(i)));
-    testing::ViewOptions view;
+    world.rooms.push_back(synthetic_places::MakeRoom(250, 3.0 + 0.3 * i, 100 + static_cast<uint64_t>(i)));
+    synthetic_places::ViewOptions view;
     view.seed = 200 + static_cast<uint64_t>(i);
     world.nodes.push_back(
-        {"room" + std::to_string(i), testing::ViewRoom(world.rooms.back(), {0, 0, 0.1 * i}, view)});
+        {"room" + std::to_string(i), synthetic_places::ViewRoom(world.rooms.back(), {0, 0, 0.1 * i}, view)});
   }
   return world;
 }
 
 PlaceSignature Query(const World& world, int room, const FloorPose& pose, uint64_t seed) {
-  testing::ViewOptions view;
+  synthetic_places::ViewOptions view;
   view.seed = seed;
   view.clutter = 80;
-  return testing::ViewRoom(world.rooms[static_cast<size_t>(room)], pose, view);
+  return synthetic_places::ViewRoom(world.rooms[static_cast<size_t>(room)], pose, view);
 }
 
 LocalizerOptions SmallTreeOptions() {
@@ -135,13 +135,14 @@ TEST(LocalizationTest, AnyTimeStopsAtAConvincingNode) {
 TEST(LocalizationTest, UnknownPlaceHasLowConfidenceAndSingleViewsLocalize) {
   World world;
   for (int i = 0; i < 6; ++i) {
-    world.rooms.push_back(testing::MakeRoom(800, 3.5, 500 + static_cast<uint64_t>(i)));
-    world.nodes.push_back({"room" + std::to_string(i), testing::ViewRoom(world.rooms.back(), {0, 0, 0}, {})});
+    world.rooms.push_back(synthetic_places::MakeRoom(800, 3.5, 500 + static_cast<uint64_t>(i)));
+    world.nodes.push_back(
+        {"room" + std::to_string(i), synthetic_places::ViewRoom(world.rooms.back(), {0, 0, 0}, {})});
   }
   Localizer localizer(world.nodes, nullptr, SmallTreeOptions());
   localizer.RebuildVocabulary();
-  const auto elsewhere = testing::MakeRoom(250, 3.0, 999);
-  const LocalizationResult unknown = localizer.Localize(testing::ViewRoom(elsewhere, {0, 0, 0}, {}));
+  const auto elsewhere = synthetic_places::MakeRoom(250, 3.0, 999);
+  const LocalizationResult unknown = localizer.Localize(synthetic_places::ViewRoom(elsewhere, {0, 0, 0}, {}));
   EXPECT_LT(unknown.confidence, 0.3);
   int correct = 0;
   for (int room = 0; room < 6; ++room) {

@@ -9,26 +9,27 @@
 namespace robotd::navigation {
 namespace place_matching_test {
 
-using testing::FloorPose;
+using synthetic_places::FloorPose;
 
 double AngleError(double a, double b) { return std::abs(WrapAngle(a - b)); }
 
 TEST(PlaceMatchingTest, RecoversYawAndTranslationDirection) {
-  const auto room = testing::MakeRoom(400, 4.0, 1);
+  const auto room = synthetic_places::MakeRoom(400, 4.0, 1);
   const FloorPose reference{0, 0, 0.3};
   for (const FloorPose query :
        {FloorPose{0.6, -1.2, 2.0}, FloorPose{-1.5, 0.4, -2.8}, FloorPose{0.0, 0.2, 0.31}}) {
-    testing::ViewOptions view;
+    synthetic_places::ViewOptions view;
     view.seed = 5;
-    const PlaceSignature r = testing::ViewRoom(room, reference, view);
+    const PlaceSignature r = synthetic_places::ViewRoom(room, reference, view);
     view.seed = 6;
-    const PlaceSignature q = testing::ViewRoom(room, query, view);
+    const PlaceSignature q = synthetic_places::ViewRoom(room, query, view);
     const RelativePose pose = EstimateRelativePose(q, r);
     ASSERT_TRUE(pose.found);
     EXPECT_GT(pose.inliers, 200);
     EXPECT_LE(pose.inliers, pose.matches);
-    EXPECT_LT(AngleError(pose.yaw_rad, testing::TrueYaw(query, reference)), 0.01);
-    EXPECT_LT(AngleError(pose.translation_direction_rad, testing::TrueTranslationDirection(query, reference)),
+    EXPECT_LT(AngleError(pose.yaw_rad, synthetic_places::TrueYaw(query, reference)), 0.01);
+    EXPECT_LT(AngleError(pose.translation_direction_rad,
+                         synthetic_places::TrueTranslationDirection(query, reference)),
               0.05);
     for (int i : pose.inlier_matches) {
       const PlaceMatch& m = pose.descriptor_matches[static_cast<size_t>(i)];
@@ -39,13 +40,13 @@ TEST(PlaceMatchingTest, RecoversYawAndTranslationDirection) {
 }
 
 TEST(PlaceMatchingTest, AnotherRoomHasFewInliers) {
-  const auto room = testing::MakeRoom(400, 4.0, 1);
-  const auto other = testing::MakeRoom(400, 4.0, 2);
-  const PlaceSignature a = testing::ViewRoom(room, {0, 0, 0}, {});
-  const PlaceSignature b = testing::ViewRoom(other, {0, 0, 0}, {});
-  testing::ViewOptions view;
+  const auto room = synthetic_places::MakeRoom(400, 4.0, 1);
+  const auto other = synthetic_places::MakeRoom(400, 4.0, 2);
+  const PlaceSignature a = synthetic_places::ViewRoom(room, {0, 0, 0}, {});
+  const PlaceSignature b = synthetic_places::ViewRoom(other, {0, 0, 0}, {});
+  synthetic_places::ViewOptions view;
   view.seed = 3;
-  const PlaceSignature a_again = testing::ViewRoom(room, {0.5, 0.5, 1}, view);
+  const PlaceSignature a_again = synthetic_places::ViewRoom(room, {0.5, 0.5, 1}, view);
   const int wrong = EstimateRelativePose(a, b).inliers;
   const int right = EstimateRelativePose(a_again, a).inliers;
   EXPECT_GT(right, 200);
@@ -53,12 +54,12 @@ TEST(PlaceMatchingTest, AnotherRoomHasFewInliers) {
 }
 
 TEST(PlaceMatchingTest, ReciprocalMatchingOnlyRemovesMatches) {
-  const auto room = testing::MakeRoom(300, 4.0, 3);
-  const PlaceSignature a = testing::ViewRoom(room, {0, 0, 0}, {});
-  testing::ViewOptions view;
+  const auto room = synthetic_places::MakeRoom(300, 4.0, 3);
+  const PlaceSignature a = synthetic_places::ViewRoom(room, {0, 0, 0}, {});
+  synthetic_places::ViewOptions view;
   view.seed = 9;
   view.clutter = 300;
-  const PlaceSignature b = testing::ViewRoom(room, {1, 1, 1}, view);
+  const PlaceSignature b = synthetic_places::ViewRoom(room, {1, 1, 1}, view);
   PlaceMatchOptions options;
   options.search.kind = perception::NeighborSearchKind::kExact;
   options.reciprocal = false;
@@ -77,8 +78,8 @@ TEST(PlaceMatchingTest, ReciprocalMatchingOnlyRemovesMatches) {
 }
 
 TEST(PlaceMatchingTest, DetectorAndSectorSelection) {
-  const auto room = testing::MakeRoom(300, 4.0, 4);
-  const PlaceSignature full = testing::ViewRoom(room, {0, 0, 0}, {});
+  const auto room = synthetic_places::MakeRoom(300, 4.0, 4);
+  const PlaceSignature full = synthetic_places::ViewRoom(room, {0, 0, 0}, {});
   const PlaceSignature mser = SelectDetectors(full, {perception::DetectorKind::kMser});
   EXPECT_EQ(mser.detectors, "M");
   EXPECT_GT(mser.size(), 50u);
@@ -93,9 +94,10 @@ TEST(PlaceMatchingTest, DetectorAndSectorSelection) {
   }
   EXPECT_NEAR(sector.covered_from_rad, 3.0, 1e-12);
   // A 45-degree view still gives the yaw (single-image mode).
-  testing::ViewOptions view;
+  synthetic_places::ViewOptions view;
   view.seed = 2;
-  const PlaceSignature query = SelectSector(testing::ViewRoom(room, {0.5, 0.3, 1.0}, view), -0.4, M_PI / 4);
+  const PlaceSignature query =
+      SelectSector(synthetic_places::ViewRoom(room, {0.5, 0.3, 1.0}, view), -0.4, M_PI / 4);
   const RelativePose pose = EstimateRelativePose(query, full);
   ASSERT_TRUE(pose.found);
   EXPECT_LT(AngleError(pose.yaw_rad, 1.0), 0.02);

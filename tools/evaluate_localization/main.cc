@@ -315,12 +315,15 @@ void PrintMain(const Dataset& data, const navigation::LocalizerOptions& base, in
       reranked.MemoryBytesPerNode() / 1024, features / static_cast<double>(data.nodes.size()));
 }
 
-void PrintTable31(const Dataset& data, const navigation::LocalizerOptions& base) {
+void PrintTable31(const Dataset& data, const navigation::LocalizerOptions& base, int stride) {
+  std::vector<Panorama> queries;
+  for (size_t i = 0; i < data.queries.size(); i += static_cast<size_t>(stride))
+    queries.push_back(data.queries[i]);
   const std::vector<std::string> combinations = {"HA", "HE", "M", "HA+HE", "M+HE", "M+HA", "M+HA+HE"};
   std::printf(
       "## Table 3.1 analogue: %% correctly localized panoramas, mean and std over %zu sequences "
-      "(exhaustive verification, SIFT descriptor; GLOH not implemented)\n\n",
-      kSequences.size());
+      "(exhaustive verification, SIFT descriptor; GLOH not implemented; every %d. query panorama: %zu)\n\n",
+      kSequences.size(), stride, queries.size());
   std::printf(
       "| combination | 8-point mean | std | 4-point mean | std | 4-point + reciprocal mean | std |\n"
       "|---|---|---|---|---|---|---|\n");
@@ -336,7 +339,7 @@ void PrintTable31(const Dataset& data, const navigation::LocalizerOptions& base)
       if (method == 0)
         options.matching.ransac.max_iterations = 2000;  // 8-point samples are all-inlier less often
       const navigation::Localizer localizer(data.nodes, nullptr, options);
-      const RunResult run = Run(data, localizer, data.queries);
+      const RunResult run = Run(data, localizer, queries);
       const MeanStd ms = CorrectOverSequences(run.outcomes, static_cast<int>(kSequences.size()));
       std::printf(" %s | %s |", Percent(ms.mean).c_str(), Percent(ms.std).c_str());
       std::fflush(stdout);
@@ -399,7 +402,7 @@ int main(int argc, char** argv) {
   std::string tables = "main,table31,single";
   std::string detectors = "M+HA+HE";
   double max_length_m = 4.0, step_m = 0.2;
-  int top_k = 5, repetitions = 3;
+  int top_k = 5, repetitions = 3, stride = 1;
   PanoramaRendering rendering;
   sim->add_option("--worlds-dir", worlds_dir, "Folder of the world files");
   sim->add_option("--cache", cache_dir, "Folder for the rendered panoramas' signatures ('' = none)");
@@ -408,6 +411,8 @@ int main(int argc, char** argv) {
   sim->add_option("--max-length", max_length_m, "Longest sequence, metres");
   sim->add_option("--step", step_m, "Distance between query panoramas, metres");
   sim->add_option("--top-k", top_k, "Nodes verified after re-ranking");
+  sim->add_option("--table31-stride", stride, "Use every n-th query panorama for Table 3.1")
+      ->check(CLI::PositiveNumber);
   sim->add_option("--repetitions", repetitions, "Single-image repetitions (thesis: 10)");
   std::string prepare;
   sim->add_option("--prepare", prepare, "K/N: only render and cache every N-th panorama (from K), then exit");
@@ -450,7 +455,7 @@ int main(int argc, char** argv) {
         rendering.shots);
     if (wanted.count("main")) PrintMain(data, base, top_k);
     if (wanted.count("single")) PrintSingleImage(data, base, repetitions);
-    if (wanted.count("table31")) PrintTable31(data, base);
+    if (wanted.count("table31")) PrintTable31(data, base, stride);
   } catch (const std::exception& e) {
     std::cerr << "evaluate_localization: " << e.what() << "\n";
     return 1;

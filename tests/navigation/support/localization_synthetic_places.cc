@@ -3,7 +3,7 @@
 #include <cmath>
 #include <random>
 
-namespace robotd::navigation::testing {
+namespace robotd::navigation::synthetic_places {
 
 namespace localization_synthetic_places {
 
@@ -93,4 +93,4 @@ double TrueTranslationDirection(const FloorPose& query, const FloorPose& referen
   return WrapAngle(std::atan2(query.x_m - reference.x_m, query.z_m - reference.z_m) - reference.heading_rad);
 }
 
-}  // namespace robotd::navigation::testing
+}  // namespace robotd::navigation::synthetic_places

@@ -8,7 +8,7 @@
 
 #include "navigation/place_signature.h"
 
-namespace robotd::navigation::testing {
+namespace robotd::navigation::synthetic_places {
 
 // Floor frame: x and z horizontal, y up; a heading h turns the robot's z axis (bearing 0) by h
 // counter-clockwise, so a landmark at world azimuth a = atan2(x, z) has bearing a - h.
@@ -42,4 +42,4 @@ PlaceSignature ViewRoom(const SyntheticRoom& room, const FloorPose& pose, const 
 double TrueYaw(const FloorPose& query, const FloorPose& reference);
 double TrueTranslationDirection(const FloorPose& query, const FloorPose& reference);
 
-}  // namespace robotd::navigation::testing
+}  // namespace robotd::navigation::synthetic_places
