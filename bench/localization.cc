@@ -8,13 +8,14 @@
 // (`evaluate_localization sim` first). The 10,000-node map reuses them: each synthetic node is a
 // contiguous window of one cached signature's rows (sharing its memory), so every node is a
 // distinct document for the vocabulary tree while memory stays that of the cached panoramas.
-//   bench_localization [CACHE_DIR=build/localization_cache]
+//   bench_localization [CACHE_DIR=build/localization_cache] [QUERIES=20]
 #include "navigation/localization.h"
 
 #include <sys/resource.h>
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <random>
 #include <vector>
@@ -43,6 +44,7 @@ navigation::PlaceSignature Window(const navigation::PlaceSignature& base, int fr
 
 int main(int argc, char** argv) {
   const std::filesystem::path cache = argc > 1 ? argv[1] : "build/localization_cache";
+  const size_t query_count = argc > 2 ? static_cast<size_t>(std::max(1, std::atoi(argv[2]))) : 20;
   std::vector<std::filesystem::path> files;
   if (std::filesystem::is_directory(cache)) {
     for (const auto& entry : std::filesystem::directory_iterator(cache)) files.push_back(entry.path());
@@ -67,7 +69,7 @@ int main(int argc, char** argv) {
   for (size_t i = 0; i < panoramas.size(); ++i) {
     if (i % 2 == 0 && nodes.size() < 100) {
       nodes.push_back({"n" + std::to_string(i), panoramas[i]});
-    } else if (queries.size() < 20) {
+    } else if (queries.size() < query_count) {
       queries.push_back(panoramas[i]);
     }
   }

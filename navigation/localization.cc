@@ -298,7 +298,7 @@ LocalizationResult Localizer::Localize(const PlaceSignature& query_signature) co
     result.yaw_rad = best->yaw_rad;
     result.translation_direction_rad = best->translation_direction_rad;
   }
-  if (second) {
+  if (second && result.localized) {
     result.runner_up = second->node;
     result.runner_up_name = nodes_[static_cast<size_t>(second->node)].name;
     result.runner_up_inliers = second->inliers;

@@ -96,7 +96,7 @@ struct LocalizationResult {
   bool localized = false;  // the best node passed the essential-matrix test (min_inliers)
   int node = -1;           // index into the map's nodes; -1 when not localized
   std::string node_name;
-  int runner_up = -1;  // the verified node with the second most inliers; -1 if none
+  int runner_up = -1;  // the verified node with the second most inliers; -1 if none or not localized
   std::string runner_up_name;
   int inliers = 0;
   int runner_up_inliers = 0;

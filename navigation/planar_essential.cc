@@ -41,28 +41,21 @@ bool Triangulate(const cv::Matx33d& rotation, const cv::Vec3d& translation, cons
   return true;
 }
 
-// Correspondences in front of both cameras for (R, t) minus those in front for (R, -t) (the
-// latter have both depths negative).
-int CheiralityBalance(const cv::Matx33d& rotation, const cv::Vec3d& translation,
+// Correspondences that triangulate in front of both cameras for (R, t), and those in front for
+// (R, -t) (both depths negative for (R, t)).
+struct SideCounts {
+  int front = 0, behind = 0;
+};
+SideCounts CountSides(const cv::Matx33d& rotation, const cv::Vec3d& translation,
                       std::span<const BearingCorrespondence> correspondences) {
-  int balance = 0;
+  SideCounts counts;
   for (const auto& c : correspondences) {
     double lr = 0, lq = 0;
     if (!Triangulate(rotation, translation, c, &lr, &lq)) continue;
-    if (lr > 0 && lq > 0) ++balance;
-    if (lr < 0 && lq < 0) --balance;
+    if (lr > 0 && lq > 0) ++counts.front;
+    if (lr < 0 && lq < 0) ++counts.behind;
   }
-  return balance;
-}
-
-int CountInFront(const cv::Matx33d& rotation, const cv::Vec3d& translation,
-                 std::span<const BearingCorrespondence> correspondences) {
-  int count = 0;
-  for (const auto& c : correspondences) {
-    double lr = 0, lq = 0;
-    if (Triangulate(rotation, translation, c, &lr, &lq) && lr > 0 && lq > 0) ++count;
-  }
-  return count;
+  return counts;
 }
 
 // For planar motion both cameras are at the same height, so a point above (below) one horizon is
@@ -199,7 +192,8 @@ PlanarMotion DisambiguateTranslation(const PlanarMotion& motion,
   const cv::Matx33d rotation = planar_essential::RotationAboutVertical(motion.yaw_rad);
   const double phi = motion.translation_direction_rad;
   const cv::Vec3d t(std::sin(phi), 0, std::cos(phi));
-  if (planar_essential::CheiralityBalance(rotation, t, correspondences) >= 0) return motion;
+  const planar_essential::SideCounts sides = planar_essential::CountSides(rotation, t, correspondences);
+  if (sides.front >= sides.behind) return motion;
   return {motion.yaw_rad, WrapAngle(phi + M_PI)};
 }
 
@@ -224,7 +218,7 @@ PlanarMotion DecomposeGeneralEssential(const cv::Matx33d& essential,
       for (int j = 0; j < 3; ++j) r(i, j) = r_eigen(i, j);
     for (double sign : {1.0, -1.0}) {
       const cv::Vec3d translation(sign * t[0], sign * t[1], sign * t[2]);
-      const int count = planar_essential::CountInFront(r, translation, correspondences);
+      const int count = planar_essential::CountSides(r, translation, correspondences).front;
       if (count > best_count) {
         best_count = count;
         // Yaw of the rotation's projection on R_y: R_y has (0,2) = sin, (2,0) = -sin, cos on (0,0), (2,2).
