@@ -13,9 +13,10 @@
 //   panorama column and y the height on the cylinder of radius 1, is CylinderPoint() below:
 //   2 pi x = bearing, y = tan(elevation).
 #include <cmath>
-#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
+
+#include <opencv2/core.hpp>
 
 #include "perception/features/feature.h"
 
@@ -33,8 +34,8 @@ struct PlaceFeature {
 struct PlaceSignature {
   std::vector<PlaceFeature> features;
   cv::Mat descriptors = cv::Mat(0, perception::kSiftDimensions, CV_32F);
-  std::string detectors;            // the combination they were detected with, e.g. "M+HA+HE"
-  double focal_length_px = 0;       // of the shots the features were measured in
+  std::string detectors;          // the combination they were detected with, e.g. "M+HA+HE"
+  double focal_length_px = 0;     // of the shots the features were measured in
   double covered_from_rad = -M_PI;  // the sector of bearings the panorama covers (a full circle
   double covered_to_rad = M_PI;     // when the sweep closed it)
 
