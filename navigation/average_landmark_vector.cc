@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 #include "core/binary_format.h"
 
@@ -37,6 +38,10 @@ void AlvOptions::Check() const {
     throw std::invalid_argument(
         fmt::format("AlvOptions.band_half_width_rad: must be in (0, pi/2], got {}", band_half_width_rad));
   }
+  if (!(bearing_bin_rad >= 0 && bearing_bin_rad <= M_PI / 4)) {
+    throw std::invalid_argument(
+        fmt::format("AlvOptions.bearing_bin_rad: must be in [0, pi/4], got {}", bearing_bin_rad));
+  }
   if (min_features < 1) {
     throw std::invalid_argument(fmt::format("AlvOptions.min_features: must be >= 1, got {}", min_features));
   }
@@ -60,15 +65,34 @@ AverageLandmarkVector ComputeAlv(const PlaceSignature& signature, const AlvOptio
   options.Check();
   AverageLandmarkVector alv;
   double sum_x = 0, sum_y = 0;
+  int landmarks = 0;
+  std::vector<bool> occupied;
+  const int bins =
+      options.bearing_bin_rad > 0 ? static_cast<int>(std::ceil(2 * M_PI / options.bearing_bin_rad)) : 0;
+  if (bins > 0) occupied.assign(bins, false);
   for (const PlaceFeature& feature : signature.features) {
     if (!PassesElevationFilter(feature, options)) continue;
+    ++alv.feature_count;
+    if (bins > 0) {
+      const int bin =
+          std::min(bins - 1, static_cast<int>((WrapAngle(feature.bearing_rad) + M_PI) / (2 * M_PI) * bins));
+      occupied[bin] = true;
+      continue;
+    }
     // eq. 4.1 with the feature's direction only (no depth; ch. 4.3.3: vectors normalised to 1),
     // x and z of the thesis' cylinder point = the floor plane (flat-world assumption, ch. 4.1).
     sum_x += std::cos(feature.bearing_rad);
     sum_y += std::sin(feature.bearing_rad);
-    ++alv.feature_count;
+    ++landmarks;
   }
-  if (alv.feature_count > 0) alv.vector = {sum_x / alv.feature_count, sum_y / alv.feature_count};
+  for (int bin = 0; bin < bins; ++bin) {
+    if (!occupied[bin]) continue;
+    const double centre = -M_PI + (bin + 0.5) * 2 * M_PI / bins;
+    sum_x += std::cos(centre);
+    sum_y += std::sin(centre);
+    ++landmarks;
+  }
+  if (landmarks > 0) alv.vector = {sum_x / landmarks, sum_y / landmarks};
   return alv;
 }
 
@@ -83,7 +107,7 @@ std::string_view AlignmentSourceName(AlignmentSource source) {
 
 namespace {
 constexpr uint32_t kHomeAlvTag = 0x564c4148;  // "HALV"
-constexpr uint32_t kHomeAlvVersion = 1;
+constexpr uint32_t kHomeAlvVersion = 1;       // this session's first format
 }  // namespace
 
 std::string HomeAlv::Encode() const {
@@ -97,6 +121,7 @@ std::string HomeAlv::Encode() const {
   writer.Put<uint8_t>(static_cast<uint8_t>(options.filter));
   writer.Put<double>(options.band_half_width_rad);
   writer.Put<int32_t>(options.min_features);
+  writer.Put<double>(options.bearing_bin_rad);
   return writer.bytes();
 }
 
@@ -117,6 +142,7 @@ HomeAlv HomeAlv::Decode(std::string_view bytes, const std::string& source) {
   home.options.filter = static_cast<ElevationFilter>(filter);
   home.options.band_half_width_rad = reader.Get<double>();
   home.options.min_features = reader.Get<int32_t>();
+  home.options.bearing_bin_rad = reader.Get<double>();
   if (reader.remaining() != 0) reader.Fail("home ALV record: trailing bytes");
   try {
     home.options.Check();

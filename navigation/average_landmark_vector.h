@@ -33,6 +33,11 @@ struct AlvOptions {
   // Fewer features than this after the filter make the ALV meaningless (a "lost view", ch. 4.3.1
   // limit 2: the projection of the world should not be empty); 1 = only an empty view is lost.
   int min_features = 1;
+  // 0: every feature is one landmark (eq. 4.1 as in the thesis). > 0: the circle is cut into
+  // sectors of this width and every sector holding at least one feature counts once, at its
+  // centre bearing, so a richly textured poster weighs as much as a plain door edge
+  // (a 1D occupancy profile, like the edge profiles of Moller et al 2001, ch. 4.2). Radians.
+  double bearing_bin_rad = 0;
 
   void Check() const;
 };

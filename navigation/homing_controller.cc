@@ -82,12 +82,16 @@ HomingController::HomingController(HomeAlv home, const HomingOptions& options, A
       arrival_check_(std::move(arrival_check)),
       random_(options.seed) {
   options_.Check();
-  if (home_.options.filter != options_.alv.filter ||
-      (options_.alv.filter == ElevationFilter::kAroundHorizon &&
-       home_.options.band_half_width_rad != options_.alv.band_half_width_rad)) {
+  const bool same_band = options_.alv.filter != ElevationFilter::kAroundHorizon ||
+                         home_.options.band_half_width_rad == options_.alv.band_half_width_rad;
+  if (home_.options.filter != options_.alv.filter || !same_band ||
+      home_.options.bearing_bin_rad != options_.alv.bearing_bin_rad) {
     throw std::invalid_argument(fmt::format(
-        "HomingController: the home ALV was computed with filter \"{}\", the options ask for \"{}\"",
-        ElevationFilterName(home_.options.filter), ElevationFilterName(options_.alv.filter)));
+        "HomingController: the home ALV was computed with filter \"{}\" (band {:g} rad, bins {:g} rad), the "
+        "options ask for \"{}\" (band {:g} rad, bins {:g} rad)",
+        ElevationFilterName(home_.options.filter), home_.options.band_half_width_rad,
+        home_.options.bearing_bin_rad, ElevationFilterName(options_.alv.filter),
+        options_.alv.band_half_width_rad, options_.alv.bearing_bin_rad));
   }
   step_m_ = options_.step_m;
 }

@@ -78,6 +78,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> detectors{"M", "D"};
   std::vector<std::string> filters{"full", "lower", "upper"};
   double band_deg = 20;
+  std::vector<double> bin_degs{0, 3};
   tools::WorldGridOptions grid;
   std::vector<double> region;
   double horizon_row = -1, vertical_scale = -1, forward_column = -1;
@@ -96,6 +97,11 @@ int main(int argc, char** argv) {
   app.add_option("--band-deg", band_deg,
                  "Half width of the band filter around the horizon, degrees (ch. 4.3.3)")
       ->check(CLI::Range(1.0, 90.0));
+  app.add_option(
+         "--bin-deg", bin_degs,
+         "Bearing sectors counted once (AlvOptions.bearing_bin_rad), degrees, one row each; 0: every feature "
+         "(the thesis' ALV); default 0 and 3 (3 tuned on the square room)")
+      ->check(CLI::Range(0.0, 45.0));
   app.add_option("--spacing", grid.spacing_m, "Grid spacing in metres (default per world: 0.5, lab 1.0)");
   app.add_option("--margin", grid.margin_m, "Least clearance of grid points from obstacles, metres");
   app.add_option("--region", region, "Grid region X0 Y0 X1 Y1 in metres (default per world)")->expected(4);
@@ -207,37 +213,43 @@ int main(int argc, char** argv) {
       features /= signatures.size();
 
       for (const std::string& filter_name : filters) {
-        navigation::AlvOptions alv_options;
-        alv_options.filter = navigation::ParseElevationFilter(filter_name);
-        alv_options.band_half_width_rad = band_deg * M_PI / 180;
-        std::vector<navigation::GridAlv> grid_alvs;
-        for (size_t i = 0; i < panoramas.size(); ++i) {
-          grid_alvs.push_back(
-              {positions[i], panoramas[i].heading_rad, navigation::ComputeAlv(signatures[i], alv_options)});
-        }
-        const std::vector<navigation::GridHomeVector> vectors = navigation::HomeVectorsOnGrid(grid_alvs);
-        Row row{dataset, FilterLabel(alv_options.filter, band_deg), DetectorLabel(detector),
-                navigation::ScoreHomingGrid(vectors, static_cast<int>(panoramas.size()))};
-        rows.push_back(row);
-        if (!out_dir.empty()) {
-          int home = row.score.best_home;
+        for (const double bin_deg : bin_degs) {
+          navigation::AlvOptions alv_options;
+          alv_options.filter = navigation::ParseElevationFilter(filter_name);
+          alv_options.band_half_width_rad = band_deg * M_PI / 180;
+          alv_options.bearing_bin_rad = bin_deg * M_PI / 180;
+          std::vector<navigation::GridAlv> grid_alvs;
           for (size_t i = 0; i < panoramas.size(); ++i) {
-            if (!home_label.empty() && panoramas[i].label == home_label) home = static_cast<int>(i);
+            grid_alvs.push_back(
+                {positions[i], panoramas[i].heading_rad, navigation::ComputeAlv(signatures[i], alv_options)});
           }
-          tools::FieldPlotInput plot;
-          plot.world = world ? &*world : nullptr;
-          plot.positions_m = positions;
-          plot.vectors = vectors;
-          plot.home = home;
-          plot.title =
-              fmt::format("{} - {} - {}: home {} ({}), mean error {:.1f} deg over all homes", dataset,
-                          row.detector, row.filter, home, panoramas[home].label, row.score.mean_deg);
-          std::filesystem::create_directories(out_dir);
-          const std::filesystem::path png =
-              std::filesystem::path(out_dir) /
-              (FileSafe(dataset + "_" + row.detector + "_" + filter_name) + ".png");
-          if (!cv::imwrite(png.string(), tools::DrawHomeVectorField(plot))) {
-            throw FileError(fmt::format("{}: cannot write", png.string()));
+          const std::vector<navigation::GridHomeVector> vectors = navigation::HomeVectorsOnGrid(grid_alvs);
+          std::string type = FilterLabel(alv_options.filter, band_deg);
+          if (bin_deg > 0) type += fmt::format(", bins {:g}", bin_deg);
+          Row row{dataset, type, DetectorLabel(detector),
+                  navigation::ScoreHomingGrid(vectors, static_cast<int>(panoramas.size()))};
+          rows.push_back(row);
+          if (!out_dir.empty()) {
+            int home = row.score.best_home;
+            for (size_t i = 0; i < panoramas.size(); ++i) {
+              if (!home_label.empty() && panoramas[i].label == home_label) home = static_cast<int>(i);
+            }
+            tools::FieldPlotInput plot;
+            plot.world = world ? &*world : nullptr;
+            plot.positions_m = positions;
+            plot.vectors = vectors;
+            plot.home = home;
+            plot.title =
+                fmt::format("{} - {} - {}: home {} ({}), mean error {:.1f} deg over all homes", dataset,
+                            row.detector, row.filter, home, panoramas[home].label, row.score.mean_deg);
+            std::filesystem::create_directories(out_dir);
+            const std::filesystem::path png =
+                std::filesystem::path(out_dir) /
+                (FileSafe(fmt::format("{}_{}_{}_bins{:g}", dataset, row.detector, filter_name, bin_deg)) +
+                 ".png");
+            if (!cv::imwrite(png.string(), tools::DrawHomeVectorField(plot))) {
+              throw FileError(fmt::format("{}: cannot write", png.string()));
+            }
           }
         }
       }
