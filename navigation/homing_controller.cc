@@ -164,6 +164,9 @@ HomingAction HomingController::Step(const HomingObservation& observation) {
           HomingActionKind::kFailed, HomingLimit::kStalled,
           fmt::format("stalled {} times in a row (limit {} retries)", stalls_, options_.max_stall_retries));
     }
+    // The side is drawn at the first stall of an episode and kept for the next ones, so repeated
+    // detours walk along the obstacle instead of dithering in front of it.
+    if (stalls_ == 1) stall_turn_sign_ = std::bernoulli_distribution(0.5)(random_) ? 1.0 : -1.0;
     stall_phase_ = StallPhase::kBackingOff;
     return MoveAlong(0, -options_.back_off_m, MoveReason::kBackOff);
   }
@@ -171,8 +174,7 @@ HomingAction HomingController::Step(const HomingObservation& observation) {
     stall_phase_ = StallPhase::kTurning;
     HomingAction action;
     action.kind = HomingActionKind::kTurn;
-    action.turn_rad =
-        std::bernoulli_distribution(0.5)(random_) ? options_.stall_turn_rad : -options_.stall_turn_rad;
+    action.turn_rad = stall_turn_sign_ * options_.stall_turn_rad;
     action.reason = MoveReason::kStallTurn;
     action.alignment = alignment_;
     action.message = fmt::format("stall_turn: {:.0f} deg", action.turn_rad * 180 / M_PI);

@@ -31,7 +31,8 @@ struct HomingOptions {
   // unit vectors). 0.02 ~ 4 cm at 2 m from the landmarks; noise keeps real runs above it, so the
   // reversal criterion usually decides.
   double arrival_magnitude = 0.02;
-  // A home vector shorter than this is "zero" (ch. 4.1): the robot makes a random move instead.
+  // A home vector shorter than this is "zero" (ch. 4.1). Shorter than arrival_magnitude it is first
+  // an arrival candidate; when the localization check refuses, the robot makes a random move.
   double zero_magnitude = 1e-4;
   double random_step_m = 0.15;  // length of a random move (ch. 4.1: "a small distance")
   // Limits of ch. 4.3.1.
@@ -44,8 +45,9 @@ struct HomingOptions {
   // so that the first short steps cannot trip the limit.
   double straight_distance_m = 0;
   double min_straight_distance_m = 0.5;
-  // Stall handling: back off, turn by +-stall_turn_rad (random sign), drive detour_m, then home
-  // again; more than max_stall_retries stalls without a clean homing step in between fail.
+  // Stall handling: back off, turn by +-stall_turn_rad, drive detour_m, then home again; the side
+  // is random at the first stall and kept while the stalls repeat (so the detours follow the
+  // obstacle); more than max_stall_retries stalls without a clean homing step in between fail.
   double back_off_m = 0.2;
   double stall_turn_rad = 60.0 * M_PI / 180.0;
   double detour_m = 0.3;
@@ -140,6 +142,7 @@ class HomingController {
   int lost_views_ = 0;
   int stalls_ = 0;
   StallPhase stall_phase_ = StallPhase::kNone;
+  double stall_turn_sign_ = 1;
   // The last home vector's direction in the odometry frame (robot direction + odometry yaw), so it
   // can be compared with or reused after the robot turned.
   std::optional<double> previous_direction_odom_rad_;

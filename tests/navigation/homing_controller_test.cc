@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 
 #include "navigation/support/synthetic_landmarks.h"
 
@@ -226,6 +227,61 @@ TEST(HomingController, CleanStepResetsTheStallCount) {
     EXPECT_EQ(controller.Step(Blind({0, 0, 0}, &away)).reason, MoveReason::kHomeVector);  // retry
     EXPECT_EQ(controller.Step(Blind({0, 0, 0}, &away)).reason, MoveReason::kHomeVector);  // clean step
   }
+}
+
+// Where the straight drive from `from` to `to` first meets the wall segment a-b, as a fraction of
+// the drive; nullopt when it does not.
+std::optional<double> CrossingFraction(cv::Point2d from, cv::Point2d to, cv::Point2d a, cv::Point2d b) {
+  const cv::Point2d d = to - from, e = b - a;
+  const double denominator = d.x * e.y - d.y * e.x;
+  if (std::abs(denominator) < 1e-12) return std::nullopt;
+  const double t = ((a.x - from.x) * e.y - (a.y - from.y) * e.x) / denominator;
+  const double u = ((a.x - from.x) * d.y - (a.y - from.y) * d.x) / denominator;
+  if (t < 0 || t > 1 || u < 0 || u > 1) return std::nullopt;
+  return t;
+}
+
+TEST(HomingController, GetsAroundAnObstacleThatStallsTheBase) {
+  // A 0.6 m box side across the straight path home; the base stalls 5 cm before it.
+  const std::vector<Landmark> landmarks = LandmarksOnWalls(4.0, 3.4, 600, 5);
+  const drivers::Pose2D home{1.0, 1.0, 0};
+  const cv::Point2d wall_a(1.9, 2.1), wall_b(2.3, 1.65);
+  int stalls = 0, arrivals = 0;
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    HomingOptions options;
+    options.seed = seed;
+    HomingController controller(MakeHomeAlv(SignatureSeenFrom(landmarks, home), 0, {}), options);
+    drivers::Pose2D pose{3.2, 2.9, 0};
+    bool stalled = false;
+    HomingAction action;
+    for (int i = 0; i < 300 && !action.finished(); ++i) {
+      const PlaceSignature seen = SignatureSeenFrom(landmarks, pose);
+      HomingObservation observation{&seen, {AlignmentSource::kHeading, pose.theta_rad}, pose, stalled};
+      action = controller.Step(observation);
+      if (action.finished()) break;
+      const drivers::Pose2D target = Execute(pose, action);
+      stalled = false;
+      const std::optional<double> hit =
+          CrossingFraction({pose.x_m, pose.y_m}, {target.x_m, target.y_m}, wall_a, wall_b);
+      if (hit && action.kind == HomingActionKind::kMove) {
+        const double length = std::abs(action.distance_m);
+        const double fraction = std::max(0.0, *hit - 0.05 / length);
+        pose.theta_rad = target.theta_rad;
+        pose.x_m += fraction * (target.x_m - pose.x_m);
+        pose.y_m += fraction * (target.y_m - pose.y_m);
+        stalled = true;
+        ++stalls;
+      } else {
+        pose = target;
+      }
+    }
+    if (action.kind == HomingActionKind::kArrived &&
+        std::hypot(pose.x_m - home.x_m, pose.y_m - home.y_m) < 0.3) {
+      ++arrivals;
+    }
+  }
+  EXPECT_GT(stalls, 0);    // the box was in the way
+  EXPECT_GE(arrivals, 4);  // and the stall handling got around it (5 seeds)
 }
 
 TEST(HomingController, OptionsAreCheckedAndMustMatchTheHome) {
