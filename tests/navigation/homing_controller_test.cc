@@ -94,6 +94,13 @@ TEST(HomingController, StepCapFails) {
   EXPECT_EQ(run.steps, 5);
 }
 
+// Two panoramas of the synthetic room: home at (1, 1), the robot at (3, 3).
+struct TwoPlaces {
+  std::vector<Landmark> landmarks = LandmarksOnWalls(4.0, 3.4, 300, 5);
+  PlaceSignature home = SignatureSeenFrom(landmarks, {1, 1, 0});
+  PlaceSignature away = SignatureSeenFrom(landmarks, {3, 3, 0});
+};
+
 HomingObservation Blind(drivers::Pose2D odometry, const PlaceSignature* signature = nullptr) {
   HomingObservation observation;
   observation.signature = signature;
@@ -102,9 +109,9 @@ HomingObservation Blind(drivers::Pose2D odometry, const PlaceSignature* signatur
 }
 
 TEST(HomingController, PathLongerThanTenTimesTheStraightDistanceFails) {
-  const std::vector<Landmark> landmarks = LandmarksOnWalls(4.0, 3.4, 300, 5);
-  const PlaceSignature home = SignatureSeenFrom(landmarks, {1, 1, 0});
-  const PlaceSignature away = SignatureSeenFrom(landmarks, {3, 3, 0});
+  const TwoPlaces places;
+  const PlaceSignature& home = places.home;
+  const PlaceSignature& away = places.away;
   HomingOptions options;
   options.straight_distance_m = 1.0;
   HomingController controller(MakeHomeAlv(home, 0, {}), options);
@@ -130,9 +137,9 @@ TEST(HomingController, PathLongerThanTenTimesTheStraightDistanceFails) {
 }
 
 TEST(HomingController, LostViewReusesThePreviousVectorThenFails) {
-  const std::vector<Landmark> landmarks = LandmarksOnWalls(4.0, 3.4, 300, 5);
-  const PlaceSignature home = SignatureSeenFrom(landmarks, {1, 1, 0});
-  const PlaceSignature away = SignatureSeenFrom(landmarks, {3, 3, 0});
+  const TwoPlaces places;
+  const PlaceSignature& home = places.home;
+  const PlaceSignature& away = places.away;
   HomingOptions options;
   options.alv.min_features = 10;
   HomingController controller(MakeHomeAlv(home, 0, options.alv), options);
@@ -155,8 +162,8 @@ TEST(HomingController, LostViewReusesThePreviousVectorThenFails) {
 }
 
 TEST(HomingController, LostViewWithoutHistoryAndZeroVectorMoveRandomlyBySeed) {
-  const std::vector<Landmark> landmarks = LandmarksOnWalls(4.0, 3.4, 300, 5);
-  const PlaceSignature home = SignatureSeenFrom(landmarks, {1, 1, 0});
+  const TwoPlaces places;
+  const PlaceSignature& home = places.home;
   auto directions = [&](uint64_t seed) {
     HomingOptions options;
     options.seed = seed;
@@ -182,9 +189,9 @@ TEST(HomingController, LostViewWithoutHistoryAndZeroVectorMoveRandomlyBySeed) {
 }
 
 TEST(HomingController, StallBacksOffTurnsDetoursAndGivesUpAfterBoundedRetries) {
-  const std::vector<Landmark> landmarks = LandmarksOnWalls(4.0, 3.4, 300, 5);
-  const PlaceSignature home = SignatureSeenFrom(landmarks, {1, 1, 0});
-  const PlaceSignature away = SignatureSeenFrom(landmarks, {3, 3, 0});
+  const TwoPlaces places;
+  const PlaceSignature& home = places.home;
+  const PlaceSignature& away = places.away;
   HomingOptions options;
   options.max_stall_retries = 2;
   HomingController controller(MakeHomeAlv(home, 0, {}), options);
@@ -212,9 +219,9 @@ TEST(HomingController, StallBacksOffTurnsDetoursAndGivesUpAfterBoundedRetries) {
 }
 
 TEST(HomingController, CleanStepResetsTheStallCount) {
-  const std::vector<Landmark> landmarks = LandmarksOnWalls(4.0, 3.4, 300, 5);
-  const PlaceSignature home = SignatureSeenFrom(landmarks, {1, 1, 0});
-  const PlaceSignature away = SignatureSeenFrom(landmarks, {3, 3, 0});
+  const TwoPlaces places;
+  const PlaceSignature& home = places.home;
+  const PlaceSignature& away = places.away;
   HomingOptions options;
   options.max_stall_retries = 1;
   HomingController controller(MakeHomeAlv(home, 0, {}), options);
