@@ -6,6 +6,8 @@
 #include <fstream>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
+#include <stdexcept>
+#include <string_view>
 
 #include "core/atomic_file.h"
 
@@ -26,12 +28,25 @@ cv::Rect2d DefaultRegion(const drivers::sim::World& world) {
   return {min_x, min_y, max_x - min_x, max_y - min_y};
 }
 
+void WorldGridOptions::Check() const {
+  auto fail = [](std::string_view field, std::string_view range, double value) {
+    throw std::invalid_argument(fmt::format("WorldGridOptions.{}: must be {}, got {}", field, range, value));
+  };
+  if (!(spacing_m <= 0 || spacing_m >= 0.05)) fail("spacing_m", "<= 0 (default) or >= 0.05", spacing_m);
+  if (!(margin_m >= 0 && margin_m < 5)) fail("margin_m", "in [0, 5)", margin_m);
+  if (!(camera_height_m > 0 && camera_height_m < 10)) fail("camera_height_m", "in (0, 10)", camera_height_m);
+  if (region && !(region->width > 0 && region->height > 0))
+    fail("region", "non-empty (x1 > x0, y1 > y0)", region->width);
+  view.Check();
+}
+
 double DefaultSpacingM(const drivers::sim::World& world) {
   return world.name == "robotics laboratory" ? 1.0 : 0.5;
 }
 
 std::vector<cv::Point2d> WorldGridPositions(const drivers::sim::World& world,
                                             const WorldGridOptions& options) {
+  options.Check();
   const cv::Rect2d region = options.region.value_or(DefaultRegion(world));
   const double spacing = options.spacing_m > 0 ? options.spacing_m : DefaultSpacingM(world);
   // Centre the lattice in the region so both borders get the same free band.

@@ -22,6 +22,8 @@ struct WorldGridOptions {
   double camera_height_m = 1.10;     // optical centre above the floor: CameraMount's 1.05 m + 0.05 m
   double heading_rad = 0;            // every panorama taken facing +x (constant orientation, ch. 4.3.2)
   drivers::sim::PanoramaViewOptions view;
+
+  void Check() const;
 };
 
 // The part of a shipped world the thesis' grids covered: the free western half of the robotics
