@@ -24,6 +24,16 @@ double Diagonal(const std::vector<cv::Point2d>& polygon) {
   return std::hypot(max_x - min_x, max_y - min_y);
 }
 
+cv::Rect2d BoundingBox(const std::vector<cv::Point2d>& polygon) {
+  if (polygon.empty()) return {};
+  double min_x = polygon[0].x, max_x = min_x, min_y = polygon[0].y, max_y = min_y;
+  for (const cv::Point2d& p : polygon) {
+    min_x = std::min(min_x, p.x), max_x = std::max(max_x, p.x);
+    min_y = std::min(min_y, p.y), max_y = std::max(max_y, p.y);
+  }
+  return {min_x, min_y, max_x - min_x, max_y - min_y};
+}
+
 }  // namespace
 
 std::string_view HeuristicVerdictName(HeuristicVerdict verdict) {
@@ -87,7 +97,9 @@ std::vector<int> SuppressRepeatedObjects(std::span<const PlacedHypothesis> hypot
       if (other.object != h.object) continue;
       const double limit =
           options.min_center_distance_fraction * std::min(Diagonal(h.outline), Diagonal(other.outline));
-      if (cv::norm(center - Centroid(other.outline)) < limit) {
+      const cv::Rect2d box = BoundingBox(h.outline);
+      const double inside = box.area() > 0 ? (box & BoundingBox(other.outline)).area() / box.area() : 1.0;
+      if (cv::norm(center - Centroid(other.outline)) < limit || inside > options.max_overlap_fraction) {
         repeated = true;
         break;
       }

@@ -20,6 +20,10 @@ struct HeuristicOptions {
   // Two detections of one object whose outline centres are closer than this fraction of the
   // smaller outline's diagonal are one object seen twice: the weaker one is dropped (thesis ch. 5).
   double min_center_distance_fraction = 0.5;
+  // Near duplicates (issue 18): a weaker detection of the same object whose bounding box lies
+  // this much (intersection / its own area) inside a stronger one's is the same object again,
+  // e.g. a second Hough bin with a handful of inliers on one part of it (ours).
+  double max_overlap_fraction = 0.5;
 };
 
 enum class HeuristicVerdict {

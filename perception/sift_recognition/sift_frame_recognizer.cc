@@ -12,6 +12,7 @@ std::vector<Detection> SiftFrameRecognizer::Recognize(const cv::Mat& frame, uint
   stages.push_back({"ransac", statistics.ransac_ms});
   stages.push_back({"irls", statistics.irls_ms});
   stages.push_back({"heuristics", statistics.heuristics_ms});
+  stages.push_back({"homography", statistics.homography_ms});
   return detections;
 }
 

@@ -1,6 +1,6 @@
 #pragma once
 // The SIFT recognizer as a FrameRecognizer for the evaluation harness: stages "features",
-// "matching", "hough", "ransac", "irls", "heuristics".
+// "matching", "hough", "ransac", "irls", "heuristics", "homography".
 #include <string>
 
 #include "perception/evaluation/frame_recognizer.h"

@@ -23,10 +23,19 @@ constexpr TableRow kTable52[] = {
     {"config5", 0.8f, "D", false, 5, true, true},    {"config6", 0.8f, "HEL", false, 10, true, true},
 };
 
+// Issue 18, bench_sift_real_pairs: the combination with the best recall on real and synthetic
+// viewpoint changes for its cost per frame (docs/sift_recognition.md "Real photographs").
+constexpr const char* kViewpointDetectors = "D+HE";
+
 }  // namespace
 
 SiftRecognizerOptions SiftRecognitionPreset(std::string_view name) {
   if (name == "default") return SiftRecognizerOptions{};
+  if (name == "viewpoint") {
+    SiftRecognizerOptions options;
+    options.detectors = kViewpointDetectors;
+    return options;
+  }
   for (const TableRow& row : kTable52) {
     if (name != row.name) continue;
     SiftRecognizerOptions options;
@@ -46,7 +55,7 @@ SiftRecognizerOptions SiftRecognitionPreset(std::string_view name) {
 }
 
 std::vector<std::string> SiftRecognitionPresetNames() {
-  std::vector<std::string> names{"default"};
+  std::vector<std::string> names{"default", "viewpoint"};
   for (const TableRow& row : kTable52) names.emplace_back(row.name);
   return names;
 }

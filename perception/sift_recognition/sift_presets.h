@@ -11,7 +11,9 @@
 namespace robotd::perception {
 
 // "config1" .. "config6" (Table 5.2) and "default" (SiftRecognizerOptions{}: per-detector ratio,
-// min. matches 3, NMS, IRLS, heuristics, no RANSAC). Throws std::invalid_argument naming the
+// min. matches 3, NMS, IRLS, heuristics, no RANSAC), "viewpoint" (the default pipeline on the
+// detector combination with the best recall per frame cost on real viewpoint changes, issue 18;
+// docs/sift_recognition.md "Real photographs"). Throws std::invalid_argument naming the
 // known presets for any other name.
 SiftRecognizerOptions SiftRecognitionPreset(std::string_view name);
 std::vector<std::string> SiftRecognitionPresetNames();

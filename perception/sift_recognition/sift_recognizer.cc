@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <stdexcept>
+#include <string>
 
 #include "perception/features/detect_features.h"
 
@@ -28,13 +29,25 @@ std::vector<cv::Point2d> ProjectOutline(const cv::Matx23d& a, const std::vector<
 // A fitted pose that passed its checks, before the repeated-object rule.
 struct Hypothesis {
   uint32_t object = 0;
+  uint32_t view = 0;
   cv::Matx23d affine;
+  cv::Matx33d homography = cv::Matx33d::eye();
+  PoseModel pose_model = PoseModel::kAffine;
   std::vector<cv::Point2d> outline;
   int inliers = 0;
   double rms_px = 0;
 };
 
 }  // namespace
+
+void FrameAdaptationOptions::Check() const {
+  if (!(reference_contrast > 0))
+    throw std::invalid_argument("FrameAdaptationOptions.reference_contrast: must be positive, got " +
+                                std::to_string(reference_contrast));
+  if (!(min_threshold_scale > 0 && min_threshold_scale <= 1))
+    throw std::invalid_argument("FrameAdaptationOptions.min_threshold_scale: must be in (0, 1], got " +
+                                std::to_string(min_threshold_scale));
+}
 
 float DefaultDistanceRatio(DetectorKind detector) {
   switch (detector) {
@@ -69,6 +82,8 @@ SiftRecognizer::SiftRecognizer(std::shared_ptr<const SiftObjectDatabase> databas
     throw std::invalid_argument("SiftRecognizer: min_matches must be at least 3 (affine pose)");
   if (!(options_.inlier_threshold_fraction >= 0) || !(options_.min_inlier_threshold_px > 0))
     throw std::invalid_argument("SiftRecognizer: inlier thresholds must be positive");
+  options_.homography.Check();
+  options_.frame_adaptation.Check();
   options_.hough.min_votes = options_.min_matches;
   options_.irls.min_inliers = options_.min_matches;
   options_.ransac.min_inliers = options_.min_matches;
@@ -96,10 +111,25 @@ SiftRecognizer::SiftRecognizer(std::shared_ptr<const SiftObjectDatabase> databas
 std::vector<Detection> SiftRecognizer::Recognize(const cv::Mat& frame, uint64_t frame_sequence,
                                                  SiftRecognitionStatistics* statistics) const {
   const Clock::time_point start = Clock::now();
-  const FeatureSet features = DetectFeatures(frame, database_->detectors(), database_->feature_options());
+  FeatureOptions feature_options = database_->feature_options();
+  double threshold_scale = 1;
+  if (options_.frame_adaptation.enabled && !frame.empty()) {
+    cv::Mat grey = frame;
+    if (frame.channels() == 3) cv::cvtColor(frame, grey, cv::COLOR_BGR2GRAY);
+    cv::Scalar mean, deviation;
+    cv::meanStdDev(grey, mean, deviation);
+    threshold_scale = std::clamp(deviation[0] / options_.frame_adaptation.reference_contrast,
+                                 options_.frame_adaptation.min_threshold_scale, 1.0);
+    feature_options.dog.contrast_threshold *= threshold_scale;
+    feature_options.covariant.hessian_peak_threshold *= threshold_scale * threshold_scale;
+  }
+  const FeatureSet features = DetectFeatures(frame, database_->detectors(), feature_options);
   const double features_ms = MillisecondsSince(start);
   std::vector<Detection> detections = RecognizeFeatures(features, frame.size(), frame_sequence, statistics);
-  if (statistics != nullptr) statistics->features_ms = features_ms;
+  if (statistics != nullptr) {
+    statistics->features_ms = features_ms;
+    statistics->threshold_scale = threshold_scale;
+  }
   return detections;
 }
 
@@ -155,6 +185,12 @@ std::vector<Detection> SiftRecognizer::RecognizeFeatures(const FeatureSet& frame
   stats.clusters = clusters.size();
   stats.hough_ms = MillisecondsSince(stage);
 
+  // Every match of each view, for the homography refinement (a slanted object's matches spread
+  // over several Hough bins; NMS keeps one).
+  std::vector<std::vector<PointCorrespondence>> view_matches(views_.size());
+  for (const PoseVote& vote : votes)
+    view_matches[vote.view].push_back({cv::Point2d(vote.model_position), cv::Point2d(vote.frame_position)});
+
   std::vector<Hypothesis> hypotheses;
   std::vector<PointCorrespondence> points;
   for (size_t c = 0; c < clusters.size(); ++c) {
@@ -196,8 +232,27 @@ std::vector<Detection> SiftRecognizer::RecognizeFeatures(const FeatureSet& frame
         continue;
       }
     }
-    hypotheses.push_back({views_[cluster.view].object, fit.affine, ProjectOutline(fit.affine, view.outline),
-                          static_cast<int>(fit.inliers.size()), fit.rms_error_px});
+    Hypothesis hypothesis{
+        views_[cluster.view].object,          cluster.view,       fit.affine,
+        AffineAsHomography(fit.affine),       PoseModel::kAffine, ProjectOutline(fit.affine, view.outline),
+        static_cast<int>(fit.inliers.size()), fit.rms_error_px};
+    if (options_.homography.enabled) {
+      stage = Clock::now();
+      const HomographyRefinement refined = RefineHomography(view_matches[cluster.view], fit.affine,
+                                                            view.outline, threshold_px, options_.homography);
+      if (refined.verdict == HomographyVerdict::kUsed) {
+        hypothesis.homography = refined.fit.homography;
+        hypothesis.pose_model = PoseModel::kHomography;
+        hypothesis.outline.clear();
+        for (const cv::Point2f& corner : view.outline)
+          hypothesis.outline.push_back(*ProjectPoint(refined.fit.homography, cv::Point2d(corner)));
+        hypothesis.inliers = static_cast<int>(refined.fit.inliers.size());
+        hypothesis.rms_px = refined.fit.rms_error_px;
+        ++stats.homographies;
+      }
+      stats.homography_ms += MillisecondsSince(stage);
+    }
+    hypotheses.push_back(std::move(hypothesis));
   }
 
   std::vector<int> kept(hypotheses.size());
@@ -227,11 +282,14 @@ std::vector<Detection> SiftRecognizer::RecognizeFeatures(const FeatureSet& frame
     detection.box = cv::Rect2d(min_x, min_y, max_x - min_x, max_y - min_y) & frame_rect;
     detection.affine = h.affine;
     detection.has_affine = true;
+    detection.homography = h.homography;
+    detection.pose_model = h.pose_model;
     detection.inliers = h.inliers;
     detection.score = h.inliers;
     detection.method = RecognitionMethod::kSift;
     detection.frame_sequence = frame_sequence;
     detections.push_back(std::move(detection));
+    if (statistics != nullptr) stats.detection_matches.push_back(view_matches[h.view]);
   }
   stats.detections = detections.size();
   if (statistics != nullptr) *statistics = stats;

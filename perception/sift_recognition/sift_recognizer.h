@@ -14,6 +14,7 @@
 #include "perception/features/feature.h"
 #include "perception/matching/nearest_neighbors.h"
 #include "perception/sift_recognition/affine_estimation.h"
+#include "perception/sift_recognition/homography_estimation.h"
 #include "perception/sift_recognition/hough_clustering.h"
 #include "perception/sift_recognition/hypothesis_heuristics.h"
 #include "perception/sift_recognition/object_database.h"
@@ -23,6 +24,19 @@ namespace robotd::perception {
 // Thesis 5.2 ("Distance Ratio", Fig. 5.7.a): best f-measure at 0.6 for Harris/Hessian detectors,
 // 0.7 for DoG (0.8 for SURF, which we do not have). MSER is not in that figure: 0.7 (ours).
 float DefaultDistanceRatio(DetectorKind detector);
+
+// Per-frame detector thresholds from the frame's contrast (issue 18). A dark or over-exposed frame
+// (thesis Table 5.5 "illumination") scales every DoG value |D| with its grey-level spread, so the
+// database's fixed contrast threshold drops most of its features; the threshold is scaled the
+// same way for that frame (DoG linearly, the Hessian-based detectors' det(H) quadratically).
+struct FrameAdaptationOptions {
+  bool enabled = false;
+  // Grey-level standard deviation (0..255) at or above which the database's thresholds apply;
+  // ours: typical of the 640 px model photos and of normally exposed corridor frames (45-65).
+  double reference_contrast = 45;
+  double min_threshold_scale = 0.35;  // never below this share of the database threshold (ours)
+  void Check() const;
+};
 
 struct SiftRecognizerOptions {
   // Detector combination of the frames; must equal the database's (checked at construction).
@@ -46,19 +60,29 @@ struct SiftRecognizerOptions {
   double min_inlier_threshold_px = 3;
   bool use_heuristics = true;  // thesis ch. 5 heuristics (Table 5.2 "Heuristics")
   HeuristicOptions heuristics;
+  // After the affine pose passed the heuristics (which assume it), a homography refined on the
+  // view's matches gives the outline when it is well supported and conditioned (issue 18).
+  HomographyRefinementOptions homography;
+  FrameAdaptationOptions frame_adaptation;
 };
 
 // What one Recognize call did and how long each stage took (wall time, milliseconds).
 struct SiftRecognitionStatistics {
   double features_ms = 0, matching_ms = 0, hough_ms = 0, ransac_ms = 0, irls_ms = 0, heuristics_ms = 0;
+  double homography_ms = 0;
   size_t frame_features = 0;
-  size_t matches = 0;       // after the ratio test
-  size_t clusters = 0;      // Hough bins accepted
-  size_t poses_fitted = 0;  // clusters that gave a valid pose
+  double threshold_scale = 1;  // per-frame detector threshold scale (FrameAdaptationOptions)
+  size_t matches = 0;          // after the ratio test
+  size_t clusters = 0;         // Hough bins accepted
+  size_t poses_fitted = 0;     // clusters that gave a valid pose
   size_t rejected_by_heuristics = 0;
+  size_t homographies = 0;  // hypotheses whose outline comes from the refined homography
   size_t detections = 0;
+  // Per detection (same order): every ratio-test match of the detected model view, model -> frame
+  // pixels, i.e. the matches the homography was refined on (for baselines and diagnostics).
+  std::vector<std::vector<PointCorrespondence>> detection_matches;
   double TotalMs() const {
-    return features_ms + matching_ms + hough_ms + ransac_ms + irls_ms + heuristics_ms;
+    return features_ms + matching_ms + hough_ms + ransac_ms + irls_ms + heuristics_ms + homography_ms;
   }
 };
 

@@ -45,5 +45,19 @@ TEST(HypothesisHeuristics, RepeatedObjectsWithTooCloseCentresKeepTheStrongest) {
   EXPECT_EQ(SuppressRepeatedObjects(hypotheses), (std::vector<int>{1, 2, 3}));
 }
 
+TEST(HypothesisHeuristics, ANearDuplicateInsideAStrongerDetectionIsDropped) {
+  // A second hypothesis with a handful of inliers on one part of the object: its centre is far
+  // from the full detection's (beyond half the smaller diagonal) but it lies inside it.
+  const std::vector<PlacedHypothesis> hypotheses{
+      {0, Square(100, 100, 300), 80},
+      {0, Square(300, 300, 90), 6},
+      {0, Square(420, 100, 100), 7},  // beside it: another instance
+  };
+  EXPECT_EQ(SuppressRepeatedObjects(hypotheses), (std::vector<int>{0, 2}));
+  HeuristicOptions lenient;
+  lenient.max_overlap_fraction = 1.0;
+  EXPECT_EQ(SuppressRepeatedObjects(hypotheses, lenient), (std::vector<int>{0, 2, 1}));
+}
+
 }  // namespace
 }  // namespace robotd::perception

@@ -6,7 +6,7 @@ namespace robotd::perception {
 namespace {
 
 TEST(SiftPresets, Table52ConfigurationsByName) {
-  EXPECT_EQ(SiftRecognitionPresetNames().size(), 7u);
+  EXPECT_EQ(SiftRecognitionPresetNames().size(), 8u);
   for (int i = 1; i <= 6; ++i) {
     const SiftRecognizerOptions options = SiftRecognitionPreset("config" + std::to_string(i));
     EXPECT_FLOAT_EQ(options.distance_ratio, 0.8f);

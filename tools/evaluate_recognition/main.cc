@@ -22,7 +22,10 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "core/atomic_file.h"
+#include "perception/evaluation/detections_json.h"
 #include "perception/evaluation/recognition_evaluation.h"
+#include "perception/sift_recognition/blurred_model_views.h"
 #include "perception/sift_recognition/sift_frame_recognizer.h"
 #include "perception/sift_recognition/sift_presets.h"
 #include "perception/vocabulary_tree/vocabulary_recognizer_training.h"
@@ -44,6 +47,9 @@ struct ToolOptions {
   bool ransac = false;
   bool no_ransac = false;
   bool no_heuristics = false;
+  bool no_homography = false;
+  bool adapt_thresholds = false;
+  std::vector<double> blurred_views;  // motion blur lengths of extra model views, model pixels
   // Vocabulary tree (--method vt).
   std::string windows = "floodcanny";
   bool no_ratio_filter = false;
@@ -66,7 +72,14 @@ struct ToolOptions {
   uint64_t seed = 1;
 };
 
-SiftObjectDatabase TrainFromSequence(const AnnotatedSequence& sequence, const std::string& detectors) {
+std::string Shortest(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
+
+SiftObjectDatabase TrainFromSequence(const AnnotatedSequence& sequence, const std::string& detectors,
+                                     const BlurredViewOptions& blurred) {
   SiftObjectDatabase database(detectors);
   for (const SequenceObject& object : sequence.objects) {
     std::vector<ModelImage> images;
@@ -81,7 +94,7 @@ SiftObjectDatabase TrainFromSequence(const AnnotatedSequence& sequence, const st
       continue;
     }
     try {
-      database.AddObject(object.name, images);
+      database.AddObject(object.name, WithBlurredViews(images, blurred));
     } catch (const std::invalid_argument& error) {  // e.g. an untextured model without features
       std::cerr << "evaluate_recognition: object \"" << object.name << "\" not trained: " << error.what()
                 << "\n";
@@ -99,9 +112,13 @@ std::unique_ptr<FrameRecognizer> MakeSift(const AnnotatedSequence& sequence, con
   if (tool.ransac) options.use_ransac = true;
   if (tool.no_ransac) options.use_ransac = false;
   if (tool.no_heuristics) options.use_heuristics = false;
-  auto database = std::make_shared<SiftObjectDatabase>(tool.database_file.empty()
-                                                           ? TrainFromSequence(sequence, options.detectors)
-                                                           : SiftObjectDatabase::Load(tool.database_file));
+  if (tool.no_homography) options.homography.enabled = false;
+  if (tool.adapt_thresholds) options.frame_adaptation.enabled = true;
+  BlurredViewOptions blurred;
+  blurred.lengths_px = tool.blurred_views;
+  auto database = std::make_shared<SiftObjectDatabase>(
+      tool.database_file.empty() ? TrainFromSequence(sequence, options.detectors, blurred)
+                                 : SiftObjectDatabase::Load(tool.database_file));
   if (!tool.save_database_file.empty()) database->Save(tool.save_database_file);
   std::cerr << "database: " << database->objects().size() << " objects, " << database->FeatureCount()
             << " features (" << database->detectors() << ")\n";
@@ -112,6 +129,9 @@ std::unique_ptr<FrameRecognizer> MakeSift(const AnnotatedSequence& sequence, con
   if (tool.ransac) name += " +RANSAC";
   if (tool.no_ransac) name += " no-RANSAC";
   if (tool.no_heuristics) name += " no-heuristics";
+  if (tool.no_homography) name += " affine-only";
+  if (tool.adapt_thresholds) name += " adaptive-thresholds";
+  for (double length : tool.blurred_views) name += " blur-view " + Shortest(length);
   return std::make_unique<SiftFrameRecognizer>(SiftRecognizer(database, options), name);
 }
 
@@ -146,12 +166,6 @@ std::vector<BackgroundImage> BackgroundImagesOf(const AnnotatedSequence& sequenc
     backgrounds.push_back(std::move(background));
   }
   return backgrounds;
-}
-
-std::string Shortest(double value) {
-  std::ostringstream out;
-  out << value;
-  return out.str();
 }
 
 std::unique_ptr<FrameRecognizer> MakeVocabularyTree(const AnnotatedSequence& sequence,
@@ -262,8 +276,9 @@ std::map<std::string, RecognizerFactory> MakeRecognizers() {
 }
 
 // Options that only one method reads; naming one with the other method is a usage error.
-const std::vector<std::string> kSiftOnly{"--preset", "--exact",     "--ratio",        "--min-matches",
-                                         "--ransac", "--no-ransac", "--no-heuristics"};
+const std::vector<std::string> kSiftOnly{
+    "--preset",    "--exact",         "--ratio",         "--min-matches",   "--ransac",
+    "--no-ransac", "--no-heuristics", "--no-homography", "--blurred-views", "--adapt-thresholds"};
 const std::vector<std::string> kVocabularyTreeOnly{"--windows",
                                                    "--no-ratio-filter",
                                                    "--uint8",
@@ -359,6 +374,16 @@ int main(int argc, char** argv) {
   app.add_flag("--ransac", tool.ransac, "Override: RANSAC before IRLS");
   app.add_flag("--no-ransac", tool.no_ransac, "Override: no RANSAC");
   app.add_flag("--no-heuristics", tool.no_heuristics, "Override: no heuristics");
+  app.add_flag("--no-homography", tool.no_homography,
+               "Override: report the affine outline (no homography refinement)");
+  app.add_option("--blurred-views", tool.blurred_views,
+                 "Train extra model views motion-blurred by these lengths, model pixels (e.g. 18 27)")
+      ->check(CLI::Range(1.01, 200.0));
+  app.add_flag("--adapt-thresholds", tool.adapt_thresholds,
+               "Override: scale the detector thresholds per frame with its contrast (dark frames)");
+  std::string detections_out;
+  app.add_option("--detections-out", detections_out,
+                 "Write every frame's detections here as JSON (docs/sift_recognition.md)");
   // Vocabulary tree.
   app.add_option("--windows", tool.windows, "vt: window source (thesis 6.2)")
       ->check(CLI::IsMember({"floodcanny", "sliding"}));
@@ -465,9 +490,12 @@ int main(int argc, char** argv) {
     std::unique_ptr<FrameRecognizer> recognizer = recognizers.at(method)(sequence, tool);
     const auto* vocabulary = dynamic_cast<const VocabularyTreeFrameRecognizer*>(recognizer.get());
     ProposalSummary proposals;
+    std::vector<FrameDetections> exported;
     const RecognitionEvaluation evaluation = EvaluateSequence(
         sequence, *recognizer, evaluation_options,
         [&](const AnnotatedFrame& frame, const std::vector<Detection>& detections, const FrameScore& score) {
+          if (!detections_out.empty())
+            exported.push_back({exported.size(), frame.image, frame.sequence, detections});
           if (vocabulary != nullptr) proposals.Add(frame, *vocabulary);
           if (!draw_dir.empty()) DrawFrame(sequence, frame, detections, score, draw_dir);
           if (!per_frame) return;
@@ -484,6 +512,12 @@ int main(int argc, char** argv) {
               std::cout << " missed:" << frame.objects[t].object;
           std::cout << "\n";
         });
+    if (!detections_out.empty()) {
+      robotd::WriteFileAtomically(detections_out,
+                                  FormatDetectionsFile(recognizer->Name(), sequence_file, exported));
+      std::cerr << "evaluate_recognition: wrote " << exported.size() << " frames' detections to "
+                << detections_out << "\n";
+    }
     std::cout << evaluation.FormatTables();
     if (vocabulary != nullptr) std::cout << proposals.Format();
   } catch (const std::exception& error) {

@@ -1,0 +1,271 @@
+// Object recognition on real photographs of planar scenes (issue 18): how many objects each
+// detector combination finds under real and synthetic viewpoint changes, and how far the reported
+// outline's corners land from the ground truth: our outline (homography refined after the affine
+// stage, or the affine when the refinement declines), the affine outline of the same detection,
+// and plain OpenCV findHomography (RANSAC, 3 px) on the same matches, all in the same run.
+//
+// Sets (12 opencv-doc photos in the database at 640 px, thesis 5.2):
+//   real: graf3.png, a photograph of the graffiti wall from a viewpoint ~40-50 degrees from
+//         graf1.png's (the model), ground truth H1to3p.xml; at full size (640x512) and shrunk
+//         to 0.75 and 0.55 onto a cluttered 640x480 frame (real viewpoint, synthetic scale);
+//   slant S: every database photo warped as a pinhole camera (f = 525 px) sees a poster turned by
+//         S = 20, 40 or 60 degrees about its vertical axis and +-10 about its horizontal one,
+//         pasted onto a cluttered frame (synthetic warps of real photos, exact ground truth).
+//
+//   bench_sift_real_pairs [--detectors D,HA,HE,...] [--default-malloc]
+#include <malloc.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <map>
+#include <memory>
+#include <numbers>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "perception/evaluation/detection_scoring.h"
+#include "perception/evaluation/planar_scenes.h"
+#include "perception/features/detect_features.h"
+#include "perception/sift_recognition/sift_presets.h"
+#include "perception/sift_recognition/sift_recognizer.h"
+
+namespace {
+
+using namespace robotd::perception;
+
+double ThreadCpuMs() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return now.tv_sec * 1e3 + now.tv_nsec / 1e6;
+}
+
+const char* kObjects[] = {"graf1.png",  "box.png",    "starry_night.jpg", "building.jpg",
+                          "fruits.jpg", "baboon.jpg", "aero1.jpg",        "butterfly.jpg",
+                          "home.jpg",   "board.jpg",  "smarties.png",     "HappyFish.jpg"};
+const char* kBackgrounds[] = {"pic1.png", "pic3.png", "pic5.png", "pic6.png", "blox.jpg", "left.jpg"};
+
+cv::Mat ReadPhoto(const std::string& name) {
+  const cv::Mat image = cv::imread(std::string(ROBOTD_OPENCV_DATA_DIR) + "/" + name, cv::IMREAD_COLOR);
+  if (image.empty()) {
+    std::fprintf(stderr, "bench_sift_real_pairs: cannot read %s\n", name.c_str());
+    std::exit(1);
+  }
+  return image;
+}
+
+cv::Mat Resized(const cv::Mat& image, double factor) {
+  cv::Mat resized;
+  cv::resize(image, resized, cv::Size(), factor, factor, factor < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+  return resized;
+}
+
+cv::Matx33d Scaling(double s) { return cv::Matx33d(s, 0, 0, 0, s, 0, 0, 0, 1); }
+
+// A 640x480 crop of a background photo at its own resolution, dimmed to 70% contrast.
+cv::Mat Clutter(int index) {
+  cv::Mat source = ReadPhoto(kBackgrounds[index % std::size(kBackgrounds)]);
+  if (source.cols < 640 || source.rows < 480)
+    source = Resized(source, std::max(640.0 / source.cols, 480.0 / source.rows) + 1e-3);
+  cv::Mat crop = source(cv::Rect((source.cols - 640) / 2, (source.rows - 480) / 2, 640, 480)).clone();
+  crop.convertTo(crop, -1, 0.7, 40);
+  return crop;
+}
+
+void AddNoise(cv::Mat& image, cv::RNG& rng) {
+  cv::Mat noise(image.size(), CV_16SC3), noisy;
+  rng.fill(noise, cv::RNG::NORMAL, 0, 2);
+  image.convertTo(noisy, CV_16S);
+  noisy += noise;
+  noisy.convertTo(image, CV_8U);
+}
+
+struct Scene {
+  std::string set;  // "real", "slant 20", ...
+  cv::Mat frame;
+  int object = 0;     // index into kObjects
+  cv::Matx33d truth;  // model -> frame
+};
+
+std::vector<Scene> MakeScenes(const std::vector<cv::Mat>& models, double model_scale_graf) {
+  std::vector<Scene> scenes;
+  const std::optional<GraffitiPair> graffiti = LoadGraffitiPair(ROBOTD_OPENCV_DATA_DIR);
+  if (!graffiti) {
+    std::fprintf(stderr, "bench_sift_real_pairs: graf1/graf3/H1to3p.xml missing\n");
+    std::exit(1);
+  }
+  // model pixels -> graf1 pixels -> graf3 pixels -> frame pixels.
+  const cv::Matx33d model_to_graf3 = graffiti->graf1_to_graf3 * Scaling(1 / model_scale_graf);
+  scenes.push_back({"real", Resized(graffiti->graf3, 0.8), 0, Scaling(0.8) * model_to_graf3});
+  int background = 0;
+  for (const double s : {0.6, 0.45}) {
+    cv::Mat frame = Clutter(background++);
+    const cv::Mat small = Resized(graffiti->graf3, s);
+    const cv::Point offset((640 - small.cols) / 2 + (s < 0.5 ? 60 : -20), (480 - small.rows) / 2);
+    small.copyTo(frame(cv::Rect(offset, small.size())));
+    const cv::Matx33d shift(1, 0, offset.x, 0, 1, offset.y, 0, 0, 1);
+    scenes.push_back({"real", frame, 0, shift * Scaling(s) * model_to_graf3});
+  }
+  cv::RNG rng(20261215);
+  for (const double slant_deg : {20.0, 40.0, 60.0}) {
+    for (size_t o = 0; o < models.size(); ++o) {
+      SlantedView view;
+      const double sign = (o % 2 == 0) ? 1 : -1;
+      view.yaw_rad = sign * slant_deg * std::numbers::pi / 180;
+      view.pitch_rad = rng.uniform(-10.0, 10.0) * std::numbers::pi / 180;
+      view.roll_rad = rng.uniform(-8.0, 8.0) * std::numbers::pi / 180;
+      view.width_px = rng.uniform(280.0, 360.0);
+      view.center_px = cv::Point2d(320 + rng.uniform(-60.0, 60.0), 240 + rng.uniform(-40.0, 40.0));
+      Scene scene;
+      scene.set = "slant " + std::to_string(static_cast<int>(slant_deg));
+      scene.object = static_cast<int>(o);
+      scene.truth = SlantedPosterHomography(models[o].size(), view);
+      scene.frame = Clutter(background++);
+      PastePerspective(scene.frame, models[o], scene.truth);
+      cv::GaussianBlur(scene.frame, scene.frame, cv::Size(0, 0), 0.6);
+      scenes.push_back(std::move(scene));
+    }
+  }
+  for (Scene& scene : scenes) AddNoise(scene.frame, rng);
+  return scenes;
+}
+
+double Median(std::vector<double> values) {
+  if (values.empty()) return std::nan("");
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
+}
+
+struct SetResult {
+  int instances = 0, true_positives = 0, false_positives = 0, homography_used = 0;
+  std::vector<double> ours_px, affine_px, opencv_px;
+  double features_cpu_ms = 0, rest_cpu_ms = 0;
+  int frames = 0;
+};
+
+std::string Fixed(double value, int digits) {
+  if (std::isnan(value)) return "-";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.*f", digits, value);
+  return text;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> combinations{"D",    "HA",   "HE",    "M",      "HEL",
+                                        "D+HA", "D+HE", "HA+HE", "D+HE+M", "M+HA+HE"};
+  bool default_malloc = false;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--default-malloc") == 0) {
+      default_malloc = true;
+    } else if (std::strcmp(argv[i], "--detectors") == 0 && i + 1 < argc) {
+      combinations.clear();
+      std::stringstream list(argv[++i]);
+      for (std::string item; std::getline(list, item, ',');) combinations.push_back(item);
+    } else {
+      std::fprintf(stderr, "usage: bench_sift_real_pairs [--detectors D,HA,...] [--default-malloc]\n");
+      return 2;
+    }
+  }
+  if (!default_malloc) {
+    mallopt(M_MMAP_THRESHOLD, 64 << 20);
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  }
+  cv::setNumThreads(1);
+  std::vector<cv::Mat> models;
+  for (const char* name : kObjects) {
+    const cv::Mat photo = ReadPhoto(name);
+    models.push_back(Resized(photo, 640.0 / std::max(photo.cols, photo.rows)));
+  }
+  const double graf_scale = 640.0 / 800.0;
+  const std::vector<Scene> scenes = MakeScenes(models, graf_scale);
+  const std::vector<std::string> sets{"real", "slant 20", "slant 40", "slant 60"};
+
+  std::printf(
+      "| detectors | set | found / instances | FP | recall | precision | homography used | corner px: ours "
+      "| affine | OpenCV findHomography | features ms | rest ms |\n");
+  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (const std::string& detectors : combinations) {
+    SiftRecognizerOptions options = SiftRecognitionPreset("default");
+    options.detectors = detectors;
+    auto database = std::make_shared<SiftObjectDatabase>(detectors);
+    for (size_t i = 0; i < models.size(); ++i)
+      database->AddObject(kObjects[i], {ModelImage{models[i], {}, {}}});
+    const SiftRecognizer recognizer(database, options);
+    std::map<std::string, SetResult> results;
+    for (size_t s = 0; s < scenes.size(); ++s) {
+      const Scene& scene = scenes[s];
+      SetResult& result = results[scene.set];
+      const double cpu_start = ThreadCpuMs();
+      const FeatureSet features =
+          DetectFeatures(scene.frame, database->detectors(), database->feature_options());
+      const double cpu_features = ThreadCpuMs();
+      SiftRecognitionStatistics stats;
+      const std::vector<Detection> detections =
+          recognizer.RecognizeFeatures(features, scene.frame.size(), s, &stats);
+      result.features_cpu_ms += cpu_features - cpu_start;
+      result.rest_cpu_ms += ThreadCpuMs() - cpu_features;
+      ++result.frames;
+      ++result.instances;
+      // The view's outline (the model image's corners), as the recognizer projects it.
+      const std::vector<cv::Point2f>& corners = database->objects()[scene.object].views[0].outline;
+      const std::vector<cv::Point2d> truth_corners = ProjectCorners(scene.truth, corners);
+      std::vector<cv::Point2f> truth_f(truth_corners.begin(), truth_corners.end());
+      const cv::Rect2d truth_box =
+          cv::Rect2d(cv::boundingRect(truth_f)) & cv::Rect2d(0, 0, scene.frame.cols, scene.frame.rows);
+      bool found = false;
+      for (size_t d = 0; d < detections.size(); ++d) {
+        const Detection& detection = detections[d];
+        if (found || detection.object != kObjects[scene.object] ||
+            IntersectionOverUnion(truth_box, detection.box) < 0.5) {
+          ++result.false_positives;
+          continue;
+        }
+        found = true;
+        ++result.true_positives;
+        result.homography_used += detection.pose_model == PoseModel::kHomography;
+        for (double e : CornerErrorsPx(detection.outline, scene.truth, corners)) result.ours_px.push_back(e);
+        for (double e : CornerErrorsPx(ProjectCorners(AffineAsHomography(detection.affine), corners),
+                                       scene.truth, corners))
+          result.affine_px.push_back(e);
+        std::vector<cv::Point2f> model_points, frame_points;
+        for (const PointCorrespondence& p : stats.detection_matches[d]) {
+          model_points.emplace_back(p.model);
+          frame_points.emplace_back(p.frame);
+        }
+        if (model_points.size() >= 4) {
+          const cv::Mat h = cv::findHomography(model_points, frame_points, cv::RANSAC, 3.0);
+          if (!h.empty()) {
+            cv::Matx33d opencv;
+            h.convertTo(cv::Mat(3, 3, CV_64F, opencv.val), CV_64F);
+            for (double e : CornerErrorsPx(ProjectCorners(opencv, corners), scene.truth, corners))
+              result.opencv_px.push_back(e);
+          }
+        }
+      }
+    }
+    for (const std::string& set : sets) {
+      const SetResult& r = results[set];
+      const int reported = r.true_positives + r.false_positives;
+      std::printf("| %s | %s | %d / %d | %d | %s | %s | %d | %s | %s | %s | %s | %s |\n", detectors.c_str(),
+                  set.c_str(), r.true_positives, r.instances, r.false_positives,
+                  Fixed(static_cast<double>(r.true_positives) / std::max(r.instances, 1), 2).c_str(),
+                  reported ? Fixed(static_cast<double>(r.true_positives) / reported, 2).c_str() : "-",
+                  r.homography_used, Fixed(Median(r.ours_px), 2).c_str(),
+                  Fixed(Median(r.affine_px), 2).c_str(), Fixed(Median(r.opencv_px), 2).c_str(),
+                  Fixed(r.features_cpu_ms / std::max(r.frames, 1), 0).c_str(),
+                  Fixed(r.rest_cpu_ms / std::max(r.frames, 1), 1).c_str());
+    }
+    std::fflush(stdout);
+  }
+  return 0;
+}
