@@ -228,11 +228,17 @@ int main(int argc, char** argv) {
         if (found || detection.object != kObjects[scene.object] ||
             IntersectionOverUnion(truth_box, detection.box) < 0.5) {
           ++result.false_positives;
+          std::fprintf(stderr, "%s %s frame %zu: false positive %s (%d inliers, truth %s)\n",
+                       detectors.c_str(), scene.set.c_str(), s, detection.object.c_str(), detection.inliers,
+                       kObjects[scene.object]);
           continue;
         }
         found = true;
         ++result.true_positives;
         result.homography_used += detection.pose_model == PoseModel::kHomography;
+        if (detection.pose_model != PoseModel::kHomography)
+          std::fprintf(stderr, "%s %s frame %zu: affine kept (%s)\n", detectors.c_str(), scene.set.c_str(), s,
+                       std::string(HomographyVerdictName(stats.detection_verdicts[d])).c_str());
         for (double e : CornerErrorsPx(detection.outline, scene.truth, corners)) result.ours_px.push_back(e);
         for (double e : CornerErrorsPx(ProjectCorners(AffineAsHomography(detection.affine), corners),
                                        scene.truth, corners))

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <opencv2/imgproc.hpp>
+#include <random>
 #include <stdexcept>
 #include <string>
 
@@ -80,6 +81,16 @@ void HomographyRefinementOptions::Check() const {
   homography_estimation::Require(
       gather_rounds >= 1,
       "HomographyRefinementOptions.gather_rounds: must be at least 1, got " + std::to_string(gather_rounds));
+  homography_estimation::Require(ransac_iterations >= 0,
+                                 "HomographyRefinementOptions.ransac_iterations: must not be negative, got " +
+                                     std::to_string(ransac_iterations));
+  homography_estimation::Require(
+      ransac_radius_fraction > 0,
+      "HomographyRefinementOptions.ransac_radius_fraction: must be positive, got " +
+          std::to_string(ransac_radius_fraction));
+  homography_estimation::Require(final_threshold_px > 0,
+                                 "HomographyRefinementOptions.final_threshold_px: must be positive, got " +
+                                     std::to_string(final_threshold_px));
   homography_estimation::Require(max_depth_ratio >= 1,
                                  "HomographyRefinementOptions.max_depth_ratio: must be at least 1, got " +
                                      std::to_string(max_depth_ratio));
@@ -163,6 +174,81 @@ std::vector<int> InliersOf(const cv::Matx33d& h, std::span<const PointCorrespond
 
 }  // namespace homography_estimation
 
+namespace homography_estimation {
+
+// Levenberg-Marquardt on the weighted transfer error (the DLT minimizes an algebraic error, which
+// under strong perspective weights points by their projective depth; Hartley & Zisserman 4.2.1),
+// in Hartley-normalized coordinates with h33 = 1.
+cv::Matx33d PolishGeometric(std::span<const PointCorrespondence> points, std::span<const double> weights,
+                            const cv::Matx33d& start, int iterations) {
+  std::vector<cv::Point2d> model, frame;
+  for (const PointCorrespondence& p : points) model.push_back(p.model), frame.push_back(p.frame);
+  const Eigen::Matrix3d tm = Normalization(model, weights), tf = Normalization(frame, weights);
+  Eigen::Matrix3d h0;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) h0(r, c) = start(r, c);
+  Eigen::Matrix3d hn = tf * h0 * tm.inverse();
+  if (!(std::abs(hn(2, 2)) > 1e-12)) return start;
+  hn /= hn(2, 2);
+  std::vector<Eigen::Vector2d> m(points.size()), f(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    m[i] = (tm * Eigen::Vector3d(model[i].x, model[i].y, 1)).hnormalized();
+    f[i] = (tf * Eigen::Vector3d(frame[i].x, frame[i].y, 1)).hnormalized();
+  }
+  const auto cost_of = [&](const Eigen::Matrix3d& h) {
+    double cost = 0;
+    for (size_t i = 0; i < m.size(); ++i) {
+      if (!(weights[i] > 0)) continue;
+      const Eigen::Vector3d p = h * m[i].homogeneous();
+      if (!(p.z() > 1e-12)) return std::numeric_limits<double>::infinity();
+      cost += weights[i] * (p.hnormalized() - f[i]).squaredNorm();
+    }
+    return cost;
+  };
+  double cost = cost_of(hn), lambda = 1e-3;
+  for (int iteration = 0; iteration < iterations && std::isfinite(cost); ++iteration) {
+    Eigen::Matrix<double, 8, 8> jtj = Eigen::Matrix<double, 8, 8>::Zero();
+    Eigen::Matrix<double, 8, 1> jtr = Eigen::Matrix<double, 8, 1>::Zero();
+    for (size_t i = 0; i < m.size(); ++i) {
+      if (!(weights[i] > 0)) continue;
+      const double x = m[i].x(), y = m[i].y();
+      const Eigen::Vector3d p = hn * Eigen::Vector3d(x, y, 1);
+      const double w = p.z(), u = p.x() / w, v = p.y() / w;
+      Eigen::Matrix<double, 8, 1> ju, jv;
+      ju << x / w, y / w, 1 / w, 0, 0, 0, -u * x / w, -u * y / w;
+      jv << 0, 0, 0, x / w, y / w, 1 / w, -v * x / w, -v * y / w;
+      const double ru = u - f[i].x(), rv = v - f[i].y();
+      jtj += weights[i] * (ju * ju.transpose() + jv * jv.transpose());
+      jtr += weights[i] * (ju * ru + jv * rv);
+    }
+    bool improved = false;
+    for (int attempt = 0; attempt < 8 && !improved; ++attempt) {
+      Eigen::Matrix<double, 8, 8> damped = jtj;
+      damped.diagonal() *= 1 + lambda;
+      const Eigen::Matrix<double, 8, 1> step = damped.ldlt().solve(-jtr);
+      if (!step.allFinite()) break;
+      Eigen::Matrix3d candidate = hn;
+      for (int k = 0; k < 8; ++k) candidate(k / 3, k % 3) += step(k);
+      const double candidate_cost = cost_of(candidate);
+      if (candidate_cost < cost) {
+        const bool converged = cost - candidate_cost < 1e-12 * (1 + cost);
+        hn = candidate, cost = candidate_cost, lambda = std::max(lambda / 10, 1e-9), improved = true;
+        if (converged) iteration = iterations;
+      } else {
+        lambda *= 10;
+      }
+    }
+    if (!improved) break;
+  }
+  Eigen::Matrix3d result = tf.inverse() * hn * tm;
+  if (!(std::abs(result(2, 2)) > 1e-12) || !result.allFinite()) return start;
+  result /= result(2, 2);
+  return cv::Matx33d(result(0, 0), result(0, 1), result(0, 2), result(1, 0), result(1, 1), result(1, 2),
+                     result(2, 0), result(2, 1), 1.0);
+}
+
+}  // namespace homography_estimation
+
 HomographyFit FitHomographyIrls(std::span<const PointCorrespondence> points,
                                 const HomographyIrlsOptions& options,
                                 const std::optional<cv::Matx33d>& initial) {
@@ -184,8 +270,10 @@ HomographyFit FitHomographyIrls(std::span<const PointCorrespondence> points,
       const double u = residuals[i] / cutoff;
       weights[i] = u < 1 ? (1 - u * u) * (1 - u * u) : 0.0;
     }
-    const std::optional<cv::Matx33d> next = FitHomographyLeastSquares(points, weights);
+    std::optional<cv::Matx33d> next = FitHomographyLeastSquares(points, weights);
     if (!next) break;
+    if (options.geometric_iterations > 0)
+      next = homography_estimation::PolishGeometric(points, weights, *next, options.geometric_iterations);
     // Convergence on the motion of the unit square's corners, pixels.
     double change = 0;
     for (const cv::Point2d corner :
@@ -221,6 +309,32 @@ std::string_view HomographyVerdictName(HomographyVerdict verdict) {
   return "unknown";
 }
 
+namespace homography_estimation {
+
+// The 4-point sample homography with most inliers (seeded), or nullopt with fewer than 4 points.
+std::optional<cv::Matx33d> RansacHomography(std::span<const PointCorrespondence> points, double threshold_px,
+                                            int iterations, uint64_t seed) {
+  const int n = static_cast<int>(points.size());
+  if (n < 4) return std::nullopt;
+  std::mt19937_64 random(seed);
+  std::uniform_int_distribution<int> pick(0, n - 1);
+  std::optional<cv::Matx33d> best;
+  size_t best_count = 0;
+  for (int iteration = 0; iteration < iterations; ++iteration) {
+    const int a = pick(random), b = pick(random), c = pick(random), d = pick(random);
+    if (a == b || a == c || a == d || b == c || b == d || c == d) continue;
+    const PointCorrespondence sample[4] = {points[a], points[b], points[c], points[d]};
+    const std::optional<cv::Matx33d> h = FitHomographyLeastSquares(sample);
+    if (!h) continue;
+    size_t count = 0;
+    for (const PointCorrespondence& p : points) count += HomographyResidualPx(*h, p) <= threshold_px;
+    if (count > best_count) best_count = count, best = h;
+  }
+  return best;
+}
+
+}  // namespace homography_estimation
+
 HomographyRefinement RefineHomography(std::span<const PointCorrespondence> points, const cv::Matx23d& affine,
                                       std::span<const cv::Point2f> outline, double inlier_threshold_px,
                                       const HomographyRefinementOptions& options) {
@@ -238,26 +352,66 @@ HomographyRefinement RefineHomography(std::span<const PointCorrespondence> point
   HomographyIrlsOptions irls = options.irls;
   irls.inlier_threshold_px = inlier_threshold_px;
   irls.min_inliers = std::max(irls.min_inliers, 4);
-  cv::Matx33d current = AffineAsHomography(affine);
-  std::vector<PointCorrespondence> gathered;
-  for (int round = 0; round < options.gather_rounds; ++round) {
-    gathered.clear();
+  // Gather-and-fit rounds from a starting pose; nullopt with too few gathered points or a
+  // degenerate fit.
+  const auto grow = [&](cv::Matx33d current, bool from_dlt) -> std::optional<cv::Matx33d> {
+    std::vector<PointCorrespondence> gathered;
+    for (int round = 0; round < options.gather_rounds; ++round) {
+      gathered.clear();
+      for (const PointCorrespondence& p : points)
+        if (HomographyResidualPx(current, p) <= options.gather_thresholds * inlier_threshold_px)
+          gathered.push_back(p);
+      if (static_cast<int>(gathered.size()) < options.min_inliers) return std::nullopt;
+      // From the affine, the first round starts from the plain DLT of the gathered points: the
+      // affine pose would cap the Tukey cutoff before the far side of a slanted object could
+      // pull the fit.
+      const HomographyFit fit = FitHomographyIrls(
+          gathered, irls, round == 0 && from_dlt ? std::nullopt : std::optional<cv::Matx33d>(current));
+      if (!fit.valid) return std::nullopt;
+      current = fit.homography;
+    }
+    return current;
+  };
+  const auto support_of = [&](const std::optional<cv::Matx33d>& h) {
+    return h ? homography_estimation::InliersOf(*h, points, inlier_threshold_px, nullptr).size() : size_t{0};
+  };
+  std::optional<cv::Matx33d> best = grow(AffineAsHomography(affine), true);
+  // Under a strong slant (60 degrees) the affine is tens of pixels off at the far side and the
+  // gathered points are too few or one-sided: a seeded 4-point RANSAC over the view's matches
+  // near this hypothesis (within a quarter of its outline's diagonal of the affine) starts again.
+  if (options.ransac_iterations > 0 && static_cast<int>(support_of(best)) < 2 * options.min_inliers) {
+    std::vector<cv::Point2d> projected;
+    for (const cv::Point2f& corner : outline)
+      projected.emplace_back(affine(0, 0) * corner.x + affine(0, 1) * corner.y + affine(0, 2),
+                             affine(1, 0) * corner.x + affine(1, 1) * corner.y + affine(1, 2));
+    const cv::Rect2d box = cv::boundingRect(std::vector<cv::Point2f>(projected.begin(), projected.end()));
+    const double radius = options.ransac_radius_fraction * std::hypot(box.width, box.height);
+    std::vector<PointCorrespondence> nearby;
     for (const PointCorrespondence& p : points)
-      if (HomographyResidualPx(current, p) <= options.gather_thresholds * inlier_threshold_px)
-        gathered.push_back(p);
-    if (static_cast<int>(gathered.size()) < options.min_inliers) {
-      result.verdict = HomographyVerdict::kTooFewInliers;
-      return result;
+      if (AffineResidualPx(affine, p) <= radius) nearby.push_back(p);
+    const std::optional<cv::Matx33d> sampled = homography_estimation::RansacHomography(
+        nearby, inlier_threshold_px, options.ransac_iterations, options.ransac_seed);
+    if (sampled) {
+      const std::optional<cv::Matx33d> grown = grow(*sampled, false);
+      if (support_of(grown) > support_of(best)) best = grown;
     }
-    // The first round starts from the plain DLT of the gathered points: the affine pose would
-    // cap the Tukey cutoff before the far side of a slanted object could pull the fit.
-    const HomographyFit fit =
-        FitHomographyIrls(gathered, irls, round == 0 ? std::nullopt : std::optional<cv::Matx33d>(current));
-    if (!fit.valid) {
-      result.verdict = HomographyVerdict::kIllConditioned;
-      return result;
+  }
+  if (!best) {
+    result.verdict = HomographyVerdict::kTooFewInliers;
+    return result;
+  }
+  // Gold standard (Hartley & Zisserman alg. 4.3): equal weights on the inliers within
+  // final_threshold_px, Levenberg-Marquardt on their transfer error.
+  cv::Matx33d current = *best;
+  if (options.irls.geometric_iterations > 0) {
+    const double tight = std::min(inlier_threshold_px, options.final_threshold_px);
+    const std::vector<int> tight_inliers = homography_estimation::InliersOf(current, points, tight, nullptr);
+    if (static_cast<int>(tight_inliers.size()) >= options.min_inliers) {
+      std::vector<double> weights(points.size(), 0.0);
+      for (int i : tight_inliers) weights[i] = 1;
+      current = homography_estimation::PolishGeometric(points, weights, current,
+                                                       2 * options.irls.geometric_iterations);
     }
-    current = fit.homography;
   }
   HomographyFit& fit = result.fit;
   fit.homography = current;

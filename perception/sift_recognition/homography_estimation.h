@@ -2,10 +2,11 @@
 // Perspective refinement of an object pose (issue 18): SIFT recognition fits an affine pose per
 // Hough cluster (thesis ch. 5), which is exact only for a planar object far from the camera. Under
 // strong perspective its projected corners land several pixels off. After the affine stage, a
-// homography is fitted robustly (IRLS with Tukey's biweight on normalized weighted DLT, started
-// from the affine pose) on the view's matches that agree with the pose, and kept only when the
-// inliers are numerous and well spread, the homography well conditioned over the outline and its
+// homography is fitted robustly (IRLS with Tukey's biweight on a normalized weighted DLT polished
+// by Levenberg-Marquardt on the transfer error) on the view's matches that agree with the pose, and kept only
+// when the inliers are numerous and well spread, the homography well conditioned over the outline and its
 // support at least as good as the affine's. Pure.
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <span>
@@ -41,6 +42,9 @@ struct HomographyIrlsOptions {
   double inlier_threshold_px = 3;      // final inlier test (the recognizer passes its affine threshold)
   double max_cutoff_thresholds = 2.0;  // Tukey cutoff at most this many inlier thresholds
   int min_inliers = 4;                 // a homography has 8 degrees of freedom
+  // Levenberg-Marquardt steps on the weighted transfer error after each DLT (0 = DLT only); the
+  // DLT's algebraic error is biased under strong perspective (Hartley & Zisserman 4.2).
+  int geometric_iterations = 5;
   void Check() const;
 };
 
@@ -60,6 +64,16 @@ struct HomographyRefinementOptions {
   // affine pose is several thresholds off at the far side of a slanted object (ours).
   double gather_thresholds = 4.0;
   int gather_rounds = 3;  // re-gather with the refined homography this many times (ours)
+  // When the rounds from the affine end with under 2 x min_inliers inliers: 4-point RANSAC
+  // samples (0 = none) over the view's matches within ransac_radius_fraction x the affine
+  // outline's diagonal of the affine pose (the same instance, not another copy; ours).
+  int ransac_iterations = 200;
+  double ransac_radius_fraction = 0.25;
+  uint64_t ransac_seed = 1;
+  // The final fit: equal weights on the matches within this distance (at most the inlier
+  // threshold), Levenberg-Marquardt on the transfer error (H&Z alg. 4.3; OpenCV's findHomography
+  // default threshold is 3 px).
+  double final_threshold_px = 3;
   // Ratio of the largest to the smallest projective depth (h31 x + h32 y + 1) over the outline
   // corners; above it the homography is ill-conditioned (a view over ~75 degrees off the normal).
   double max_depth_ratio = 4.0;

@@ -36,6 +36,7 @@ struct Hypothesis {
   std::vector<cv::Point2d> outline;
   int inliers = 0;
   double rms_px = 0;
+  HomographyVerdict verdict = HomographyVerdict::kDisabled;
 };
 
 }  // namespace
@@ -240,6 +241,7 @@ std::vector<Detection> SiftRecognizer::RecognizeFeatures(const FeatureSet& frame
       stage = Clock::now();
       const HomographyRefinement refined = RefineHomography(view_matches[cluster.view], fit.affine,
                                                             view.outline, threshold_px, options_.homography);
+      hypothesis.verdict = refined.verdict;
       if (refined.verdict == HomographyVerdict::kUsed) {
         hypothesis.homography = refined.fit.homography;
         hypothesis.pose_model = PoseModel::kHomography;
@@ -289,7 +291,10 @@ std::vector<Detection> SiftRecognizer::RecognizeFeatures(const FeatureSet& frame
     detection.method = RecognitionMethod::kSift;
     detection.frame_sequence = frame_sequence;
     detections.push_back(std::move(detection));
-    if (statistics != nullptr) stats.detection_matches.push_back(view_matches[h.view]);
+    if (statistics != nullptr) {
+      stats.detection_matches.push_back(view_matches[h.view]);
+      stats.detection_verdicts.push_back(h.verdict);
+    }
   }
   stats.detections = detections.size();
   if (statistics != nullptr) *statistics = stats;

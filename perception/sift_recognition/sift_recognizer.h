@@ -30,7 +30,9 @@ float DefaultDistanceRatio(DetectorKind detector);
 // database's fixed contrast threshold drops most of its features; the threshold is scaled the
 // same way for that frame (DoG linearly, the Hessian-based detectors' det(H) quadratically).
 struct FrameAdaptationOptions {
-  bool enabled = false;
+  // On by default: tuned on the generated sequence of seed 1 (recall 0.73 -> 0.80, precision 1.00;
+  // docs/sift_recognition.md "Blur and illumination").
+  bool enabled = true;
   // Grey-level standard deviation (0..255) at or above which the database's thresholds apply;
   // ours: typical of the 640 px model photos and of normally exposed corridor frames (45-65).
   double reference_contrast = 45;
@@ -81,6 +83,7 @@ struct SiftRecognitionStatistics {
   // Per detection (same order): every ratio-test match of the detected model view, model -> frame
   // pixels, i.e. the matches the homography was refined on (for baselines and diagnostics).
   std::vector<std::vector<PointCorrespondence>> detection_matches;
+  std::vector<HomographyVerdict> detection_verdicts;  // per detection: why its outline model was chosen
   double TotalMs() const {
     return features_ms + matching_ms + hough_ms + ransac_ms + irls_ms + heuristics_ms + homography_ms;
   }

@@ -51,7 +51,8 @@ TEST(HomographyEstimation, LeastSquaresRejectsCollinearAndTooFewPoints) {
   std::vector<PointCorrespondence> line;
   for (int i = 0; i < 10; ++i) line.push_back({{10.0 * i, 5.0 * i}, Map(kTruth, {10.0 * i, 5.0 * i})});
   EXPECT_FALSE(FitHomographyLeastSquares(line));
-  EXPECT_FALSE(FitHomographyLeastSquares(std::span(Matches(3, 0, 0, 2))));
+  const std::vector<PointCorrespondence> three = Matches(3, 0, 0, 2);
+  EXPECT_FALSE(FitHomographyLeastSquares(three));
 }
 
 TEST(HomographyEstimation, IrlsIgnoresOutliers) {

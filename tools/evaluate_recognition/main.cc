@@ -48,7 +48,7 @@ struct ToolOptions {
   bool no_ransac = false;
   bool no_heuristics = false;
   bool no_homography = false;
-  bool adapt_thresholds = false;
+  bool fixed_thresholds = false;
   std::vector<double> blurred_views;  // motion blur lengths of extra model views, model pixels
   // Vocabulary tree (--method vt).
   std::string windows = "floodcanny";
@@ -113,7 +113,7 @@ std::unique_ptr<FrameRecognizer> MakeSift(const AnnotatedSequence& sequence, con
   if (tool.no_ransac) options.use_ransac = false;
   if (tool.no_heuristics) options.use_heuristics = false;
   if (tool.no_homography) options.homography.enabled = false;
-  if (tool.adapt_thresholds) options.frame_adaptation.enabled = true;
+  if (tool.fixed_thresholds) options.frame_adaptation.enabled = false;
   BlurredViewOptions blurred;
   blurred.lengths_px = tool.blurred_views;
   auto database = std::make_shared<SiftObjectDatabase>(
@@ -130,7 +130,7 @@ std::unique_ptr<FrameRecognizer> MakeSift(const AnnotatedSequence& sequence, con
   if (tool.no_ransac) name += " no-RANSAC";
   if (tool.no_heuristics) name += " no-heuristics";
   if (tool.no_homography) name += " affine-only";
-  if (tool.adapt_thresholds) name += " adaptive-thresholds";
+  if (tool.fixed_thresholds) name += " fixed-thresholds";
   for (double length : tool.blurred_views) name += " blur-view " + Shortest(length);
   return std::make_unique<SiftFrameRecognizer>(SiftRecognizer(database, options), name);
 }
@@ -278,7 +278,7 @@ std::map<std::string, RecognizerFactory> MakeRecognizers() {
 // Options that only one method reads; naming one with the other method is a usage error.
 const std::vector<std::string> kSiftOnly{
     "--preset",    "--exact",         "--ratio",         "--min-matches",   "--ransac",
-    "--no-ransac", "--no-heuristics", "--no-homography", "--blurred-views", "--adapt-thresholds"};
+    "--no-ransac", "--no-heuristics", "--no-homography", "--blurred-views", "--fixed-thresholds"};
 const std::vector<std::string> kVocabularyTreeOnly{"--windows",
                                                    "--no-ratio-filter",
                                                    "--uint8",
@@ -379,8 +379,9 @@ int main(int argc, char** argv) {
   app.add_option("--blurred-views", tool.blurred_views,
                  "Train extra model views motion-blurred by these lengths, model pixels (e.g. 18 27)")
       ->check(CLI::Range(1.01, 200.0));
-  app.add_flag("--adapt-thresholds", tool.adapt_thresholds,
-               "Override: scale the detector thresholds per frame with its contrast (dark frames)");
+  app.add_flag("--fixed-thresholds", tool.fixed_thresholds,
+               "Override: the database's detector thresholds on every frame (by default they are scaled "
+               "down on low-contrast frames)");
   std::string detections_out;
   app.add_option("--detections-out", detections_out,
                  "Write every frame's detections here as JSON (docs/sift_recognition.md)");
