@@ -88,9 +88,6 @@ void HomographyRefinementOptions::Check() const {
       ransac_radius_fraction > 0,
       "HomographyRefinementOptions.ransac_radius_fraction: must be positive, got " +
           std::to_string(ransac_radius_fraction));
-  homography_estimation::Require(final_threshold_px > 0,
-                                 "HomographyRefinementOptions.final_threshold_px: must be positive, got " +
-                                     std::to_string(final_threshold_px));
   homography_estimation::Require(max_depth_ratio >= 1,
                                  "HomographyRefinementOptions.max_depth_ratio: must be at least 1, got " +
                                      std::to_string(max_depth_ratio));
@@ -400,19 +397,7 @@ HomographyRefinement RefineHomography(std::span<const PointCorrespondence> point
     result.verdict = HomographyVerdict::kTooFewInliers;
     return result;
   }
-  // Gold standard (Hartley & Zisserman alg. 4.3): equal weights on the inliers within
-  // final_threshold_px, Levenberg-Marquardt on their transfer error.
-  cv::Matx33d current = *best;
-  if (options.irls.geometric_iterations > 0) {
-    const double tight = std::min(inlier_threshold_px, options.final_threshold_px);
-    const std::vector<int> tight_inliers = homography_estimation::InliersOf(current, points, tight, nullptr);
-    if (static_cast<int>(tight_inliers.size()) >= options.min_inliers) {
-      std::vector<double> weights(points.size(), 0.0);
-      for (int i : tight_inliers) weights[i] = 1;
-      current = homography_estimation::PolishGeometric(points, weights, current,
-                                                       2 * options.irls.geometric_iterations);
-    }
-  }
+  const cv::Matx33d current = *best;
   HomographyFit& fit = result.fit;
   fit.homography = current;
   fit.inliers = homography_estimation::InliersOf(current, points, inlier_threshold_px, &fit.rms_error_px);

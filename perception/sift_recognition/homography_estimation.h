@@ -55,8 +55,9 @@ HomographyFit FitHomographyIrls(std::span<const PointCorrespondence> points,
 
 struct HomographyRefinementOptions {
   bool enabled = true;  // refine a homography after the affine/IRLS stage (issue 18)
-  // Fewer inliers keep the affine: 8 parameters need a margin over the 4-point minimum (ours).
-  int min_inliers = 12;
+  // Fewer inliers keep the affine: 8 parameters need a margin over the 4-point minimum (ours;
+  // 12 left most 60-degree DoG views affine, bench_sift_real_pairs "slant 60").
+  int min_inliers = 8;
   // Convex hull of the inliers' model points over the model outline's area; a homography fitted
   // on a small patch extrapolates its perspective terms badly to the corners (ours).
   double min_spread_fraction = 0.10;
@@ -70,10 +71,6 @@ struct HomographyRefinementOptions {
   int ransac_iterations = 200;
   double ransac_radius_fraction = 0.25;
   uint64_t ransac_seed = 1;
-  // The final fit: equal weights on the matches within this distance (at most the inlier
-  // threshold), Levenberg-Marquardt on the transfer error (H&Z alg. 4.3; OpenCV's findHomography
-  // default threshold is 3 px).
-  double final_threshold_px = 3;
   // Ratio of the largest to the smallest projective depth (h31 x + h32 y + 1) over the outline
   // corners; above it the homography is ill-conditioned (a view over ~75 degrees off the normal).
   double max_depth_ratio = 4.0;

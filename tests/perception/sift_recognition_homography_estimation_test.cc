@@ -80,12 +80,12 @@ TEST(HomographyEstimation, RefinementKeepsTheAffineWhenSupportIsNarrowOrThin) {
   const std::vector<PointCorrespondence> corner = Matches(40, 0, 0.5, 5, 0.2);
   EXPECT_EQ(RefineHomography(corner, AffineOf(corner, 40), kOutline, 3.0).verdict,
             HomographyVerdict::kNarrowSupport);
-  const std::vector<PointCorrespondence> few = Matches(8, 0, 0.5, 6);
-  EXPECT_EQ(RefineHomography(few, AffineOf(few, 8), kOutline, 3.0).verdict,
+  const std::vector<PointCorrespondence> few = Matches(6, 0, 0.5, 6);
+  EXPECT_EQ(RefineHomography(few, AffineOf(few, 6), kOutline, 3.0).verdict,
             HomographyVerdict::kTooFewInliers);
   HomographyRefinementOptions off;
   off.enabled = false;
-  EXPECT_EQ(RefineHomography(few, AffineOf(few, 8), kOutline, 3.0, off).verdict,
+  EXPECT_EQ(RefineHomography(few, AffineOf(few, 6), kOutline, 3.0, off).verdict,
             HomographyVerdict::kDisabled);
 }
 

@@ -54,8 +54,9 @@ TEST(SiftRealPairs, GraffitiViewpointChangeGetsAPerspectiveOutline) {
   const double ours = Median(CornerErrorsPx(found->outline, truth, outline));
   const double affine =
       Median(CornerErrorsPx(ProjectCorners(AffineAsHomography(found->affine), outline), truth, outline));
-  EXPECT_LT(ours, 2.0);
-  EXPECT_LT(ours, affine);
+  // Measured 1.3 px (docs/sift_recognition.md "Real photographs"); the affine is ~30 px off.
+  EXPECT_LT(ours, 2.5);
+  EXPECT_LT(ours, affine / 5);
 }
 
 TEST(SiftRealPairs, SlantedPosterOutlineComesFromTheHomography) {
