@@ -73,7 +73,7 @@ TEST(RecognitionSequence, SiftRecognizerScoresWellOnAGeneratedSequence) {
   EXPECT_GE(overall.true_positives + overall.false_negatives, 6u);
   EXPECT_GE(overall.Precision(), 0.8);
   EXPECT_GE(overall.Recall(), 0.4);
-  ASSERT_EQ(evaluation.MeanStageMs().size(), 6u);
+  ASSERT_EQ(evaluation.MeanStageMs().size(), 7u);  // features .. heuristics, homography
   EXPECT_EQ(evaluation.MeanStageMs()[0].stage, "features");
 }
 
