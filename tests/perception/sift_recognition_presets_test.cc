@@ -29,6 +29,12 @@ TEST(SiftPresets, Table52ConfigurationsByName) {
   EXPECT_EQ(config6.detectors, "HEL");
   EXPECT_EQ(config6.min_matches, 10);
   EXPECT_NE(DescribeSiftPreset("config1").find("for SURF"), std::string::npos);
+  // Issue 18: DoG + Hessian-Affine for viewpoint changes; every preset refines the homography.
+  const SiftRecognizerOptions viewpoint = SiftRecognitionPreset("viewpoint");
+  EXPECT_EQ(viewpoint.detectors, "D+HE");
+  EXPECT_TRUE(viewpoint.homography.enabled);
+  EXPECT_TRUE(config1.homography.enabled);
+  EXPECT_TRUE(config1.frame_adaptation.enabled);
 }
 
 TEST(SiftPresets, UnknownNameListsTheKnownOnes) {
