@@ -1,24 +1,39 @@
 // Local-feature benchmark (issue 5): per detector and for M+HA+HE, features per 640x480 image and
 // milliseconds per image (median over real photos and over rendered frames, single thread), and
 // the repeatability / match correctness on graf1 -> graf3 with its ground-truth homography,
-// compared with OpenCV's SIFT defaults. Prints markdown tables.
+// compared with OpenCV's SIFT defaults. Prints markdown tables. Issue 15 added the DoG speed rows
+// (first octave doubled vs not, thread CPU time), the recognition recall of each DoG variant on
+// an annotated sequence, and the cost of OpenCV's own threads.
 //
-//   bench_features [--repeat N]   (N detections per image, the fastest kept; default 1)
+//   bench_features [--repeat N]        N detections per image, the fastest kept; default 1
+//                  [--dog-only]        only the DoG rows (skips MSER and the covariant detectors)
+//                  [--sequence FILE]   also: recall of each DoG variant on a make_sequence sequence
+//                  [--contrast-sweep]  with --sequence: also lower DoG contrast thresholds
+//                  [--threads]         also: DoG CPU and wall time with OpenCV threads 1 / 2 and
+//                                      one or two frames at a time
+#include <malloc.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
+#include <memory>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "perception/evaluation/recognition_evaluation.h"
 #include "perception/features/detect_features.h"
 #include "perception/matching/descriptor_matching.h"
+#include "perception/sift_recognition/sift_frame_recognizer.h"
+#include "perception/sift_recognition/sift_presets.h"
 
 namespace {
 
@@ -66,6 +81,19 @@ double Milliseconds(std::chrono::steady_clock::duration d) {
   return std::chrono::duration<double, std::milli>(d).count();
 }
 
+// CPU time of the calling thread (the machine is shared: wall time includes other sessions' work).
+double ThreadCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
+double ProcessCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
 double Median(std::vector<double> values) {
   if (values.empty()) return 0;
   std::sort(values.begin(), values.end());
@@ -75,7 +103,7 @@ double Median(std::vector<double> values) {
 
 struct Measured {
   double features = 0;
-  double ms = 0;
+  double ms = 0;  // thread CPU time
 };
 
 struct Variant {
@@ -90,9 +118,9 @@ Measured MeasureOn(const std::vector<cv::Mat>& images, const Variant& variant, i
     double best = 1e30;
     size_t count = 0;
     for (int r = 0; r < repeat; ++r) {
-      const auto start = std::chrono::steady_clock::now();
+      const double start = ThreadCpuMs();
       const FeatureSet set = DetectFeatures(image, variant.combination, variant.options);
-      best = std::min(best, Milliseconds(std::chrono::steady_clock::now() - start));
+      best = std::min(best, ThreadCpuMs() - start);
       count = set.size();
     }
     counts.push_back(static_cast<double>(count));
@@ -143,13 +171,126 @@ std::vector<cv::Point2f> Positions(const FeatureSet& set) {
   return points;
 }
 
+// The DoG variants of issue 15, old default first (the same rows in every table).
+std::vector<Variant> DogVariants() {
+  std::vector<Variant> variants;
+  robotd::perception::FeatureOptions doubled;
+  doubled.dog.first_octave_scale = 2;
+  variants.push_back({"D, first octave -1 (doubled; OpenCV's mode)", "D", doubled});
+  robotd::perception::FeatureOptions scale15;
+  scale15.dog.first_octave_scale = 1.5;
+  variants.push_back({"D, first octave scale 1.5", "D", scale15});
+  robotd::perception::FeatureOptions single;
+  single.dog.first_octave_scale = 1;
+  variants.push_back({"D, first octave 0 (no upscaling)", "D", single});
+  return variants;
+}
+
+// First octave 0 with lower contrast thresholds (more, weaker regions at the larger scales): the
+// tuning rows of issue 15, run on a tuning sequence (seed 3), not the reported one.
+std::vector<Variant> ContrastSweep() {
+  std::vector<Variant> variants;
+  for (double contrast : {0.03, 0.02}) {
+    for (double scale : {1.0, 1.5}) {
+      robotd::perception::FeatureOptions options;
+      options.dog.first_octave_scale = scale;
+      options.dog.contrast_threshold = contrast;
+      char name[96];
+      std::snprintf(name, sizeof name, "D, first octave scale %.1f, contrast %.2f", scale, contrast);
+      variants.push_back({name, "D", options});
+    }
+  }
+  return variants;
+}
+
+// Recall of the default SIFT recognizer (sift_presets "default") with each DoG variant, the
+// database trained from the sequence's model images with that variant (as evaluate_recognition
+// does), plus the frames' DoG CPU time and feature count.
+void RecallOnSequence(const std::string& file, const std::vector<Variant>& variants) {
+  using namespace robotd::perception;
+  const AnnotatedSequence sequence = ReadAnnotatedSequence(file);
+  std::vector<cv::Mat> frames;
+  for (const AnnotatedFrame& frame : sequence.frames) {
+    frames.push_back(cv::imread(sequence.Resolve(frame.image).string(), cv::IMREAD_GRAYSCALE));
+  }
+  std::printf("\n## Recognition on %s (%zu frames, preset default, database trained per variant)\n\n",
+              file.c_str(), frames.size());
+  std::printf(
+      "| DoG variant | database features | frame features (mean) | frame DoG CPU ms (mean) | TP | FP | FN | "
+      "recall | precision |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (const Variant& variant : variants) {
+    auto database = std::make_shared<SiftObjectDatabase>(variant.combination, variant.options);
+    for (const SequenceObject& object : sequence.objects) {
+      std::vector<ModelImage> images;
+      for (const std::string& model : object.model_images) {
+        images.push_back({cv::imread(sequence.Resolve(model).string(), cv::IMREAD_COLOR), {}, {}});
+      }
+      try {
+        if (!images.empty()) database->AddObject(object.name, images);
+      } catch (const std::invalid_argument&) {  // an untextured model without features (as the tool)
+      }
+    }
+    double cpu_ms = 0, features = 0;
+    for (const cv::Mat& frame : frames) {
+      const double start = ThreadCpuMs();
+      features += static_cast<double>(DetectFeatures(frame, variant.combination, variant.options).size());
+      cpu_ms += ThreadCpuMs() - start;
+    }
+    SiftFrameRecognizer recognizer(SiftRecognizer(database, SiftRecognitionPreset("default")), variant.name);
+    const RecognitionEvaluation evaluation = EvaluateSequence(sequence, recognizer);
+    const DetectionCounts& counts = evaluation.overall();
+    const double n = std::max<size_t>(1, frames.size());
+    std::printf("| %s | %zu | %.0f | %.1f | %zu | %zu | %zu | %.3f | %.3f |\n", variant.name.c_str(),
+                database->FeatureCount(), features / n, cpu_ms / n, counts.true_positives,
+                counts.false_positives, counts.false_negatives, counts.Recall(), counts.Precision());
+    std::fflush(stdout);
+  }
+}
+
+// DoG on every frame by `workers` threads at once (each takes every `workers`-th frame, `rounds`
+// times over), with cv::setNumThreads(opencv_threads): wall and process CPU time per frame.
+void ThreadRow(const std::vector<cv::Mat>& frames, const Variant& variant, int opencv_threads, int workers,
+               int rounds) {
+  cv::setNumThreads(opencv_threads);
+  const auto wall_start = std::chrono::steady_clock::now();
+  const double cpu_start = ProcessCpuMs();
+  std::vector<std::thread> threads;
+  for (int w = 0; w < workers; ++w) {
+    threads.emplace_back([&, w] {
+      for (int r = 0; r < rounds; ++r) {
+        for (size_t i = static_cast<size_t>(w); i < frames.size(); i += static_cast<size_t>(workers)) {
+          DetectFeatures(frames[i], variant.combination, variant.options);
+        }
+      }
+    });
+  }
+  for (std::thread& thread : threads) thread.join();
+  const double n = static_cast<double>(frames.size()) * rounds;
+  std::printf("| %s | %d | %d | %.1f | %.1f |\n", variant.name.c_str(), opencv_threads, workers,
+              Milliseconds(std::chrono::steady_clock::now() - wall_start) / n,
+              (ProcessCpuMs() - cpu_start) / n);
+  std::fflush(stdout);
+  cv::setNumThreads(1);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   int repeat = 1;
-  for (int i = 1; i + 1 < argc; ++i) {
-    if (std::strcmp(argv[i], "--repeat") == 0) repeat = std::max(1, std::atoi(argv[i + 1]));
+  bool dog_only = false, threads = false, sweep = false;
+  std::string sequence;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--repeat") == 0 && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
+    if (std::strcmp(argv[i], "--sequence") == 0 && i + 1 < argc) sequence = argv[++i];
+    if (std::strcmp(argv[i], "--dog-only") == 0) dog_only = true;
+    if (std::strcmp(argv[i], "--threads") == 0) threads = true;
+    if (std::strcmp(argv[i], "--contrast-sweep") == 0) sweep = true;
   }
+  // As the recognition tools (docs/sift_recognition.md): keep the DoG pyramids' memory instead of
+  // mmapping and faulting it in again at every frame.
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   cv::setNumThreads(1);
   const std::string data = ROBOTD_OPENCV_DATA_DIR;
 
@@ -170,21 +311,23 @@ int main(int argc, char** argv) {
     return 1;
   }
 
-  std::printf("## Detectors on 640x480 frames (single thread, median per image)\n\n");
+  std::printf("## Detectors on 640x480 frames (single thread, thread CPU ms, median per image)\n\n");
   std::printf(
       "%zu real photos (opencv-doc, scaled/cropped), %zu rendered frames (perspective warp, blur, noise)\n\n",
       photos.size(), rendered.size());
   std::printf("| detector | photos: features | photos: ms | rendered: features | rendered: ms |\n");
   std::printf("|---|---:|---:|---:|---:|\n");
   // Thesis defaults, then the covariant detectors (and MSER's description) on a doubled image.
-  std::vector<Variant> variants;
-  for (const char* combination : {"D", "M", "HA", "HE", "HL", "HEL", "M+HA+HE"}) {
-    variants.push_back({combination, combination, {}});
-  }
-  robotd::perception::FeatureOptions upscaled;
-  upscaled.covariant.first_octave = -1;
-  for (const char* combination : {"M", "HA", "HE", "M+HA+HE"}) {
-    variants.push_back({std::string(combination) + " (first octave -1)", combination, upscaled});
+  std::vector<Variant> variants = DogVariants();
+  if (!dog_only) {
+    for (const char* combination : {"M", "HA", "HE", "HL", "HEL", "M+HA+HE"}) {
+      variants.push_back({combination, combination, {}});
+    }
+    robotd::perception::FeatureOptions upscaled;
+    upscaled.covariant.first_octave = -1;
+    for (const char* combination : {"M", "HA", "HE", "M+HA+HE"}) {
+      variants.push_back({std::string(combination) + " (first octave -1)", combination, upscaled});
+    }
   }
   for (const Variant& variant : variants) {
     const Measured on_photos = MeasureOn(photos, variant, repeat);
@@ -192,6 +335,30 @@ int main(int argc, char** argv) {
     std::printf("| %s | %.0f | %.1f | %.0f | %.1f |\n", variant.name.c_str(), on_photos.features,
                 on_photos.ms, on_rendered.features, on_rendered.ms);
     std::fflush(stdout);
+  }
+
+  if (threads) {
+    std::vector<cv::Mat> frames = photos;
+    frames.insert(frames.end(), rendered.begin(), rendered.end());
+    std::printf(
+        "\n## OpenCV threads (cv::setNumThreads) x frames processed at once, DoG per 640x480 frame\n\n");
+    std::printf(
+        "| DoG variant | OpenCV threads | frames at once | wall ms per frame | process CPU ms per frame |\n");
+    std::printf("|---|---:|---:|---:|---:|\n");
+    for (const Variant& variant : DogVariants()) {
+      for (const auto& [opencv_threads, workers] :
+           std::vector<std::pair<int, int>>{{1, 1}, {2, 1}, {1, 2}, {2, 2}}) {
+        ThreadRow(frames, variant, opencv_threads, workers, repeat);
+      }
+    }
+  }
+  if (!sequence.empty()) {
+    std::vector<Variant> dog = DogVariants();
+    if (sweep) {
+      const std::vector<Variant> more = ContrastSweep();
+      dog.insert(dog.end(), more.begin(), more.end());
+    }
+    RecallOnSequence(sequence, dog);
   }
 
   const cv::Mat graf1 = cv::imread(data + "/graf1.png", cv::IMREAD_GRAYSCALE);

@@ -27,27 +27,7 @@ std::string Normalized(std::string_view label) {
 
 }  // namespace
 
-void ValidateFeatureOptions(const FeatureOptions& options) {
-  auto require = [](bool condition, const char* what) {
-    if (!condition) throw std::invalid_argument(std::string("DetectFeatures: invalid option ") + what);
-  };
-  require(options.dog.octave_layers >= 1, "dog.octave_layers (must be >= 1)");
-  require(options.dog.sigma > 0, "dog.sigma (must be > 0)");
-  require(options.mser.delta >= 1, "mser.delta (must be >= 1)");
-  require(options.mser.min_area_px >= 1, "mser.min_area_px (must be >= 1)");
-  require(options.mser.max_area_fraction > 0 && options.mser.max_area_fraction <= 1,
-          "mser.max_area_fraction (must be in (0, 1])");
-  require(options.mser.measurement_region_scale > 0, "mser.measurement_region_scale (must be > 0)");
-  require(options.covariant.first_octave >= -3, "covariant.first_octave (must be >= -3)");
-  require(options.covariant.octave_resolution >= 1, "covariant.octave_resolution (must be >= 1)");
-  require(options.covariant.base_scale > 0, "covariant.base_scale (must be > 0)");
-  require(options.covariant.max_orientations >= 1, "covariant.max_orientations (must be >= 1)");
-  require(options.descriptor.patch_resolution >= 4, "descriptor.patch_resolution (must be >= 4)");
-  require(options.descriptor.patch_extent > 0, "descriptor.patch_extent (must be > 0)");
-  require(options.descriptor.clip_threshold > 0 && options.descriptor.clip_threshold <= 1,
-          "descriptor.clip_threshold (must be in (0, 1])");
-  require(options.max_features_per_detector >= 0, "max_features_per_detector (must be >= 0)");
-}
+void ValidateFeatureOptions(const FeatureOptions& options) { options.Check(); }
 
 std::vector<DetectorKind> ParseDetectorCombination(std::string_view combination) {
   std::vector<DetectorKind> detectors;

@@ -4,13 +4,21 @@
 // the 0..1 scale for the VLFeat covariant detectors, which is what their thresholds refer to.
 namespace robotd::perception {
 
-// DoG via OpenCV SIFT (Lowe 2004). OpenCV always doubles the image first (first octave -1,
-// Lowe 2004 sec. 3.3); it has no switch to turn that off.
+// DoG via OpenCV SIFT (Lowe 2004). OpenCV always doubles the image it is given (first octave -1,
+// Lowe 2004 sec. 3.3) and has no switch to turn that off; `first_octave_scale` < 2 therefore
+// hands it a smoothed, reduced copy of the image so that its doubled octave lands at that scale,
+// and maps the keypoints back (docs/features.md, "DoG speed").
 struct DogOptions {
   int octave_layers = 3;             // scales sampled per octave; Lowe 2004 sec. 3.2
   double contrast_threshold = 0.04;  // |D| threshold (OpenCV scaling of Lowe's 0.03); low-contrast rejection
   double edge_threshold = 10;        // principal curvature ratio r; Lowe 2004 sec. 4.1
   double sigma = 1.6;                // base smoothing, pixels; Lowe 2004 sec. 3.3
+  // Sampling of the first octave relative to the input image, in [1, 2]: 2 = doubled image
+  // (first octave -1, Lowe 2004 sec. 3.3, OpenCV's only mode), 1 = the image's own resolution
+  // (first octave 0: no regions below sigma ~1.6 px, about 1/4 of the pyramid work).
+  double first_octave_scale = 2.0;
+
+  void Check() const;  // throws std::invalid_argument naming the field
 };
 
 // MSER via OpenCV (Matas et al 2002), on both polarities (MSER+ and MSER-), thesis 2.4.1.
@@ -59,6 +67,8 @@ struct FeatureOptions {
   DescriptorOptions descriptor;
   // Cap per detector kind, strongest |response| first; 0 keeps all (the thesis sets no cap).
   int max_features_per_detector = 0;
+
+  void Check() const;  // throws std::invalid_argument naming the first out-of-range field
 };
 
 }  // namespace robotd::perception
