@@ -110,6 +110,9 @@ struct Variant {
   std::string name;
   std::string combination;
   robotd::perception::FeatureOptions options;
+  // Recognition only: the models' features come from these options while the database (and so
+  // the frames) says `options`, as when a database file written before a default changed is read.
+  std::optional<robotd::perception::FeatureOptions> model_options;
 };
 
 Measured MeasureOn(const std::vector<cv::Mat>& images, const Variant& variant, int repeat) {
@@ -176,13 +179,13 @@ std::vector<Variant> DogVariants() {
   std::vector<Variant> variants;
   robotd::perception::FeatureOptions doubled;
   doubled.dog.first_octave_scale = 2;
-  variants.push_back({"D, first octave -1 (doubled; OpenCV's mode)", "D", doubled});
+  variants.push_back({"D, first octave -1 (doubled: OpenCV's mode, old default)", "D", doubled, {}});
   robotd::perception::FeatureOptions scale15;
   scale15.dog.first_octave_scale = 1.5;
-  variants.push_back({"D, first octave scale 1.5", "D", scale15});
+  variants.push_back({"D, first octave scale 1.5", "D", scale15, {}});
   robotd::perception::FeatureOptions single;
   single.dog.first_octave_scale = 1;
-  variants.push_back({"D, first octave 0 (no upscaling)", "D", single});
+  variants.push_back({"D, first octave 0 (no upscaling: default)", "D", single, {}});
   return variants;
 }
 
@@ -197,7 +200,7 @@ std::vector<Variant> ContrastSweep() {
       options.dog.contrast_threshold = contrast;
       char name[96];
       std::snprintf(name, sizeof name, "D, first octave scale %.1f, contrast %.2f", scale, contrast);
-      variants.push_back({name, "D", options});
+      variants.push_back({name, "D", options, {}});
     }
   }
   return variants;
@@ -222,12 +225,14 @@ void RecallOnSequence(const std::string& file, const std::vector<Variant>& varia
   for (const Variant& variant : variants) {
     auto database = std::make_shared<SiftObjectDatabase>(variant.combination, variant.options);
     for (const SequenceObject& object : sequence.objects) {
-      std::vector<ModelImage> images;
-      for (const std::string& model : object.model_images) {
-        images.push_back({cv::imread(sequence.Resolve(model).string(), cv::IMREAD_COLOR), {}, {}});
+      ObjectModel model{object.name, {}};
+      for (const std::string& file : object.model_images) {
+        const ModelImage image{cv::imread(sequence.Resolve(file).string(), cv::IMREAD_COLOR), {}, {}};
+        model.views.push_back(
+            MakeObjectView(image, variant.combination, variant.model_options.value_or(variant.options)));
       }
       try {
-        if (!images.empty()) database->AddObject(object.name, images);
+        database->AddObject(std::move(model));
       } catch (const std::invalid_argument&) {  // an untextured model without features (as the tool)
       }
     }
@@ -321,12 +326,12 @@ int main(int argc, char** argv) {
   std::vector<Variant> variants = DogVariants();
   if (!dog_only) {
     for (const char* combination : {"M", "HA", "HE", "HL", "HEL", "M+HA+HE"}) {
-      variants.push_back({combination, combination, {}});
+      variants.push_back({combination, combination, {}, {}});
     }
     robotd::perception::FeatureOptions upscaled;
     upscaled.covariant.first_octave = -1;
     for (const char* combination : {"M", "HA", "HE", "M+HA+HE"}) {
-      variants.push_back({std::string(combination) + " (first octave -1)", combination, upscaled});
+      variants.push_back({std::string(combination) + " (first octave -1)", combination, upscaled, {}});
     }
   }
   for (const Variant& variant : variants) {
@@ -354,6 +359,10 @@ int main(int argc, char** argv) {
   }
   if (!sequence.empty()) {
     std::vector<Variant> dog = DogVariants();
+    Variant old_database = dog.back();
+    old_database.name = "D, first octave 0 frames, database built with first octave -1";
+    old_database.model_options = dog.front().options;
+    dog.push_back(old_database);
     if (sweep) {
       const std::vector<Variant> more = ContrastSweep();
       dog.insert(dog.end(), more.begin(), more.end());
