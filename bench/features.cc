@@ -179,13 +179,13 @@ std::vector<Variant> DogVariants() {
   std::vector<Variant> variants;
   robotd::perception::FeatureOptions doubled;
   doubled.dog.first_octave_scale = 2;
-  variants.push_back({"D, first octave -1 (doubled: OpenCV's mode, old default)", "D", doubled, {}});
+  variants.push_back({"D, first octave -1 (doubled: OpenCV's mode, default)", "D", doubled, {}});
   robotd::perception::FeatureOptions scale15;
   scale15.dog.first_octave_scale = 1.5;
   variants.push_back({"D, first octave scale 1.5", "D", scale15, {}});
   robotd::perception::FeatureOptions single;
   single.dog.first_octave_scale = 1;
-  variants.push_back({"D, first octave 0 (no upscaling: default)", "D", single, {}});
+  variants.push_back({"D, first octave 0 (no upscaling)", "D", single, {}});
   return variants;
 }
 
@@ -360,7 +360,7 @@ int main(int argc, char** argv) {
   if (!sequence.empty()) {
     std::vector<Variant> dog = DogVariants();
     Variant old_database = dog.back();
-    old_database.name = "D, first octave 0 frames, database built with first octave -1";
+    old_database.name = "D, first octave 0 frames, database features from first octave -1";
     old_database.model_options = dog.front().options;
     dog.push_back(old_database);
     if (sweep) {

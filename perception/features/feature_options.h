@@ -13,11 +13,12 @@ struct DogOptions {
   double contrast_threshold = 0.04;  // |D| threshold (OpenCV scaling of Lowe's 0.03); low-contrast rejection
   double edge_threshold = 10;        // principal curvature ratio r; Lowe 2004 sec. 4.1
   double sigma = 1.6;                // base smoothing, pixels; Lowe 2004 sec. 3.3
-  // Sampling of the first octave relative to the input image, in [1, 2]: 1 = the image's own
-  // resolution (first octave 0: no regions below sigma ~1.6 px, ~1/4 of the pyramid work; issue
-  // 15 measured the same recall at 2.6x less CPU), 2 = doubled image (first octave -1, Lowe 2004
-  // sec. 3.3, OpenCV's only mode and the default before issue 15).
-  double first_octave_scale = 1.0;
+  // Sampling of the first octave relative to the input image, in [1, 2]: 2 = doubled image
+  // (first octave -1, Lowe 2004 sec. 3.3, OpenCV's only mode; the default, which object databases
+  // and vocabulary trees were built with), 1 = the image's own resolution (first octave 0: no
+  // regions below sigma ~1.6 px, ~1/4 of the pyramid work; issue 15 measured 3.9x less CPU at
+  // recall within 0.01 for the SIFT recognizer, docs/features.md "DoG speed").
+  double first_octave_scale = 2.0;
 
   void Check() const;  // throws std::invalid_argument naming the field
 };

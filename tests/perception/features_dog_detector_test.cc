@@ -6,6 +6,8 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "perception/features/detect_features.h"
 #include "perception/matching/descriptor_matching.h"
@@ -90,12 +92,14 @@ TEST(DogDetector, FindsTheSameBlobsWithAndWithoutTheDoubledOctave) {
   const FeatureSet single = DetectFeatures(image, "D", WithFirstOctaveScale(1));
   const FeatureSet between = DetectFeatures(image, "D", WithFirstOctaveScale(1.5));
   for (const Blob& blob : blobs) {
-    for (const FeatureSet* set : {&doubled, &single, &between}) {
+    // OpenCV's doubled octave reports positions 0.25 px right of and below the truth (resize's
+    // pixel-centre convention; kept in the old path); the reduced path removes that offset.
+    for (const auto& [set, tolerance_px] : {std::pair{&doubled, 0.5}, {&single, 0.2}, {&between, 0.2}}) {
       const Feature* f = Nearest(*set, blob.centre);
       ASSERT_NE(f, nullptr);
-      EXPECT_LT(cv::norm(f->position - blob.centre), 0.5) << "blob sigma " << blob.sigma_px;
+      EXPECT_LT(cv::norm(f->position - blob.centre), tolerance_px) << "blob sigma " << blob.sigma_px;
       // A Gaussian blob of sigma s peaks in the scale-normalized DoG at sigma ~ s.
-      EXPECT_NEAR(f->scale / blob.sigma_px, 1.0, 0.2) << "blob sigma " << blob.sigma_px;
+      EXPECT_NEAR(f->scale / blob.sigma_px, 1.0, 0.15) << "blob sigma " << blob.sigma_px;
     }
     const Feature* a = Nearest(doubled, blob.centre);
     const Feature* b = Nearest(single, blob.centre);
@@ -110,14 +114,16 @@ TEST(DogDetector, WithoutTheDoubledOctaveIsRepeatableUnderRotationAndScaling) {
   const double scale = 0.8;
   const cv::Matx33d h = testing::TestHomography(photo.size(), 0.5, scale, 0);
   const cv::Mat warped = testing::Warp(photo, h);
+  std::vector<double> repeatability;
   for (double first_octave_scale : {2.0, 1.0}) {
     const FeatureOptions options = WithFirstOctaveScale(first_octave_scale);
     const FeatureSet a = DetectFeatures(photo, "D", options);
     const FeatureSet b = DetectFeatures(warped, "D", options);
-    ASSERT_GE(a.size(), 50u);
-    EXPECT_GE(Repeatability(a, b, h, scale, warped.size(), 2.0), 0.4)
-        << "first_octave_scale " << first_octave_scale;
+    ASSERT_GE(a.size(), 100u);
+    repeatability.push_back(Repeatability(a, b, h, scale, warped.size(), 2.0));
+    EXPECT_GE(repeatability.back(), 0.5) << "first_octave_scale " << first_octave_scale;
   }
+  EXPECT_GE(repeatability[1], repeatability[0] - 0.1);
 }
 
 TEST(DogDetector, DescriptorsMatchAcrossARotationWithoutTheDoubledOctave) {
@@ -129,7 +135,7 @@ TEST(DogDetector, DescriptorsMatchAcrossARotationWithoutTheDoubledOctave) {
   const FeatureSet a = DetectFeatures(photo, "D", options);
   const FeatureSet b = DetectFeatures(rotated, "D", options);
   const std::vector<FeatureMatch> matches = MatchDescriptors(a.descriptors, b.descriptors);
-  ASSERT_GE(matches.size(), 30u);
+  ASSERT_GE(matches.size(), 100u);
   int correct = 0;
   for (const FeatureMatch& match : matches) {
     const cv::Point2f expected = Apply(h, a.features[match.query].position);
