@@ -8,7 +8,7 @@
 #include <fstream>
 #include <memory>
 
-#include "common/temp_dir.h"
+#include "support/temp_dir.h"
 #include "drivers/sim/camera_mount.h"
 #include "navigation/localization_map.h"
 #include "navigation/panorama.h"
@@ -38,7 +38,7 @@ PlaceSignature Acquire(const std::shared_ptr<const drivers::sim::World>& world, 
 TEST(LocalizationSimTest, MapFileOfThreeRoomsLocalizesAQueryAndGivesTheYaw) {
   const auto world = std::make_shared<const drivers::sim::World>(
       drivers::sim::LoadWorld(std::filesystem::path(ROBOTD_SOURCE_DIR) / "config/worlds/multi_room.toml"));
-  robotd::testing::TempDir dir;
+  test_support::TempDir dir;
   const auto map_file = dir / "map.rbdmap";
   TopologicalMap map;
   for (const char* spot : {"office", "lab", "kitchen"}) {

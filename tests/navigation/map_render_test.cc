@@ -7,7 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/atomic_file.h"
-#include "tests/common/temp_dir.h"
+#include "support/temp_dir.h"
 
 namespace robotd::navigation {
 namespace map_render_test {
@@ -42,7 +42,7 @@ TEST(MapRender, DrawsNodesEdgesAndThumbnails) {
   cv::Mat edge;
   cv::inRange(image, cv::Scalar(50, 110, 30), cv::Scalar(70, 130, 50), edge);
   EXPECT_GT(cv::countNonZero(edge), 500);
-  testing::TempDir dir;
+  test_support::TempDir dir;
   WriteMapPng(map, dir / "map.png", options);
   EXPECT_EQ(cv::imread((dir / "map.png").string()).size(), image.size());
 }

@@ -11,7 +11,7 @@
 
 #include "core/atomic_file.h"
 #include "core/binary_format.h"
-#include "tests/common/temp_dir.h"
+#include "support/temp_dir.h"
 
 namespace robotd::navigation {
 namespace topological_map_test {
@@ -91,7 +91,7 @@ TEST(TopologicalMap, EditsNodesAndEdges) {
 }
 
 TEST(TopologicalMap, RoundTripKeepsEverything) {
-  testing::TempDir dir;
+  test_support::TempDir dir;
   TopologicalMap map = ThreeNodes();
   map.Find("office")->true_pose = drivers::Pose2D{3.1, 4.2, -0.3};
   map.Find("office")->SetSection(SectionTag("ALVH"), std::string("\x01\x02\x00\x03", 4));
@@ -127,7 +127,7 @@ TEST(TopologicalMap, RoundTripKeepsEverything) {
 }
 
 TEST(TopologicalMap, QuantizedDescriptorsStayClose) {
-  testing::TempDir dir;
+  test_support::TempDir dir;
   TopologicalMap map = ThreeNodes();
   map.Save(dir / "map.rbd");
   const TopologicalMap loaded = TopologicalMap::Load(dir / "map.rbd");
@@ -140,7 +140,7 @@ TEST(TopologicalMap, QuantizedDescriptorsStayClose) {
 }
 
 TEST(TopologicalMap, ACorruptNodeIsSkippedNamedAndTheFileKeptAsideBeforeARewrite) {
-  testing::TempDir dir;
+  test_support::TempDir dir;
   const std::filesystem::path path = dir / "map.rbd";
   ThreeNodes().Save(path);
   CorruptNode(path, "hall");
@@ -165,7 +165,7 @@ TEST(TopologicalMap, ACorruptNodeIsSkippedNamedAndTheFileKeptAsideBeforeARewrite
 }
 
 TEST(TopologicalMap, ATruncatedFileLoadsTheNodesBeforeTheCut) {
-  testing::TempDir dir;
+  test_support::TempDir dir;
   const std::filesystem::path path = dir / "map.rbd";
   ThreeNodes().Save(path);
   std::string contents = ReadWholeFile(path);
@@ -190,7 +190,7 @@ TEST(TopologicalMap, ATruncatedFileLoadsTheNodesBeforeTheCut) {
 }
 
 TEST(TopologicalMap, AnotherVersionOrKindIsRefusedWhole) {
-  testing::TempDir dir;
+  test_support::TempDir dir;
   const std::filesystem::path path = dir / "map.rbd";
   ThreeNodes().Save(path);
   std::string contents = ReadWholeFile(path);
@@ -210,7 +210,7 @@ TEST(TopologicalMap, AnotherVersionOrKindIsRefusedWhole) {
 }
 
 TEST(TopologicalMap, DamagedHeaderBytesAreSkippedToTheNextRecord) {
-  testing::TempDir dir;
+  test_support::TempDir dir;
   const std::filesystem::path path = dir / "map.rbd";
   ThreeNodes().Save(path);
   std::string contents = ReadWholeFile(path);

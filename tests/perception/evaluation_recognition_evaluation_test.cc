@@ -72,7 +72,7 @@ TEST(EvaluationReport, ConditionNamesFollowTable55) {
 }
 
 TEST(EvaluationSequenceFile, RoundTripsAndNamesBadFields) {
-  robotd::testing::TempDir dir;
+  test_support::TempDir dir;
   const AnnotatedSequence sequence = TwoObjectSequence();
   WriteAnnotatedSequence(dir / "sequence.json", sequence);
   const AnnotatedSequence loaded = ReadAnnotatedSequence(dir / "sequence.json");
@@ -111,7 +111,7 @@ class EchoRecognizer : public FrameRecognizer {
 };
 
 TEST(EvaluationSequenceFile, EvaluateSequenceReadsFramesAndRunsTheRecognizer) {
-  robotd::testing::TempDir dir;
+  test_support::TempDir dir;
   AnnotatedSequence sequence = TwoObjectSequence();
   sequence.base_dir = dir.path();
   cv::imwrite((dir / "f0.png").string(), cv::Mat(60, 80, CV_8UC3, cv::Scalar::all(90)));

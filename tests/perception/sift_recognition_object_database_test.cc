@@ -60,7 +60,7 @@ TEST(SiftObjectDatabase, RoundTripsThroughItsFileAndRejectsACorruptOne) {
   if (photo.empty()) GTEST_SKIP() << "opencv-doc photos missing";
   SiftObjectDatabase database("D");
   database.AddObject("box", {ModelImage{photo, {}, {}}, ModelImage{photo, {}, cv::Rect(0, 0, 100, 80)}});
-  robotd::testing::TempDir dir;
+  test_support::TempDir dir;
   const auto file = dir / "objects.rdb";
   database.Save(file);
   const SiftObjectDatabase loaded = SiftObjectDatabase::Load(file);
@@ -102,7 +102,7 @@ TEST(SiftObjectDatabase, StoresTheFeatureOptionsItWasBuiltWith) {
   SiftObjectDatabase database("D", options);
   database.AddObject("box", {ModelImage{photo, {}, {}}});
   EXPECT_LE(database.FeatureCount(), 50u);
-  robotd::testing::TempDir dir;
+  test_support::TempDir dir;
   database.Save(dir / "objects.rdb");
   const SiftObjectDatabase loaded = SiftObjectDatabase::Load(dir / "objects.rdb");
   EXPECT_EQ(loaded.feature_options().max_features_per_detector, 50);
@@ -121,7 +121,7 @@ TEST(SiftObjectDatabase, ReadsVersionOneFilesWithDefaultOptions) {
   BinaryWriter writer;
   writer.PutString("D");
   writer.Put<uint64_t>(0);
-  robotd::testing::TempDir dir;
+  test_support::TempDir dir;
   WriteContainer(dir / "v1.rdb", "RDSIFTDB", 1, writer.bytes());
   const SiftObjectDatabase loaded = SiftObjectDatabase::Load(dir / "v1.rdb");
   EXPECT_EQ(loaded.detectors(), "D");
