@@ -39,6 +39,11 @@ Daemon::Daemon(LoadedConfig loaded, ConfigOverrides overrides)
       overrides_(std::move(overrides)),
       drivers_(std::move(loaded.drivers)),
       map_(config_.data_dir / "map.rbtmap") {
+  // OpenCV's own pool (TBB on Debian) would put its threads beside the daemon's loops and workers
+  // on a 2-core laptop: the work is split by the daemon instead (measured: a second OpenCV thread
+  // shortens a DoG frame by at most 1.3-1.5x and costs as much CPU; docs/features.md "DoG speed").
+  // It also keeps ThreadSanitizer off TBB's uninstrumented hand-offs.
+  cv::setNumThreads(1);
   server_ = std::make_unique<Server>(config_.server, commands_, events_);
   camera_feed_ = std::make_unique<CameraFeed>(config_.camera_feed, *drivers_.camera, drivers_.pan_tilt.get(),
                                               drivers_.base.get(), drivers_.heading.get());

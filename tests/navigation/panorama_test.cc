@@ -22,8 +22,8 @@ std::shared_ptr<const drivers::sim::World> RoomWithMarker() {
   static const auto world = [] {
     drivers::sim::World room = drivers::sim::LoadWorld(std::filesystem::path(ROBOTD_SOURCE_DIR) / "config" /
                                                        "worlds" / "square_room.toml");
-    const int marker = room.AddTexture(drivers::sim::testing::MarkerTexture("marker", 256, 64));
-    drivers::sim::testing::AddPoster(room, marker, {2.6, 0.01}, {1.9, 0.01}, 0.9, 1.6);
+    const int marker = room.AddTexture(drivers::sim::fakes::MarkerTexture("marker", 256, 64));
+    drivers::sim::fakes::AddPoster(room, marker, {2.6, 0.01}, {1.9, 0.01}, 0.9, 1.6);
     return std::make_shared<const drivers::sim::World>(std::move(room));
   }();
   return world;

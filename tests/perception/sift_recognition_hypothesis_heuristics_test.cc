@@ -3,7 +3,7 @@
 #include "perception/sift_recognition/hypothesis_heuristics.h"
 
 namespace robotd::perception {
-namespace {
+namespace hypothesis_heuristics_test {
 
 const std::vector<cv::Point2f> kOutline{{0, 0}, {199, 0}, {199, 149}, {0, 149}};
 const cv::Size kFrame(640, 480);
