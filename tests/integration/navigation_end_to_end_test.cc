@@ -29,14 +29,15 @@ class NavigationEndToEnd : public ::testing::Test {
     WriteConfig();
   }
 
-  // The simulated robot in the square room, four times faster than real time; DoG place
+  // The simulated robot in the square room in real time (faster, the sanitizer builds cannot render
+  // frames as fast as the simulated clock runs, and shots time out); DoG place
   // features keep the sweeps cheap under the sanitizers.
   void WriteConfig(const std::string& ptu = "[ptu]\ndriver = \"sim\"\n") {
     std::ofstream(config_) << "[daemon]\nlog_level = \"info\"\n"
                            << "[camera]\ndriver = \"sim\"\n"
                            << ptu << "[base]\ndriver = \"sim\"\n[heading]\ndriver = \"sim\"\n"
                            << "[sim]\nworld = \"" << ROBOTD_SOURCE_DIR
-                           << "/config/worlds/square_room.toml\"\ntime_scale = 4.0\n"
+                           << "/config/worlds/square_room.toml\"\ntime_scale = 1.0\n"
                            << "[navigation]\ndetectors = \"D\"\n";
   }
 
