@@ -34,6 +34,7 @@
 
 #include "perception/evaluation/detection_scoring.h"
 #include "perception/evaluation/planar_scenes.h"
+#include "bench/support/opencv_photos.h"
 #include "perception/features/detect_features.h"
 #include "perception/sift_recognition/sift_presets.h"
 #include "perception/sift_recognition/sift_recognizer.h"
@@ -53,14 +54,7 @@ const char* kObjects[] = {"graf1.png",  "box.png",    "starry_night.jpg", "build
                           "home.jpg",   "board.jpg",  "smarties.png",     "HappyFish.jpg"};
 const char* kBackgrounds[] = {"pic1.png", "pic3.png", "pic5.png", "pic6.png", "blox.jpg", "left.jpg"};
 
-cv::Mat ReadPhoto(const std::string& name) {
-  const cv::Mat image = cv::imread(std::string(ROBOTD_OPENCV_DATA_DIR) + "/" + name, cv::IMREAD_COLOR);
-  if (image.empty()) {
-    std::fprintf(stderr, "bench_sift_real_pairs: cannot read %s\n", name.c_str());
-    std::exit(1);
-  }
-  return image;
-}
+cv::Mat ReadPhoto(const std::string& name) { return robotd::bench::ReadOpenCvPhoto("bench_sift_real_pairs", name); }
 
 cv::Mat Resized(const cv::Mat& image, double factor) {
   cv::Mat resized;

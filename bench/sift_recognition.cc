@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "perception/evaluation/recognition_evaluation.h"
+#include "bench/support/opencv_photos.h"
 #include "perception/features/detect_features.h"
 #include "perception/sift_recognition/sift_presets.h"
 #include "perception/sift_recognition/sift_recognizer.h"
@@ -62,14 +63,7 @@ const char* kBackgrounds[] = {"pic1.png", "pic3.png", "pic5.png", "pic6.png", "e
                               "left.jpg"};
 // clang-format on
 
-cv::Mat ReadPhoto(const std::string& name) {
-  const cv::Mat image = cv::imread(std::string(ROBOTD_OPENCV_DATA_DIR) + "/" + name, cv::IMREAD_COLOR);
-  if (image.empty()) {
-    std::fprintf(stderr, "bench_sift_recognition: cannot read %s\n", name.c_str());
-    std::exit(1);
-  }
-  return image;
-}
+cv::Mat ReadPhoto(const std::string& name) { return robotd::bench::ReadOpenCvPhoto("bench_sift_recognition", name); }
 
 cv::Mat ResizeLongerSide(const cv::Mat& image, int side) {
   const double factor = static_cast<double>(side) / std::max(image.cols, image.rows);
