@@ -110,6 +110,10 @@ void Navigator::Finish(GoalRecord& goal, GoalState state, std::string code, std:
   goal.state = state;
   goal.error_code = std::move(code);
   goal.message = std::move(message);
+}
+
+void Navigator::PublishEnd(const GoalRecord& goal) {
+  const GoalState state = goal.state;
   nlohmann::json extra = nlohmann::json::object();
   if (state == GoalState::kSucceeded) extra["result"] = goal.result;
   if (state == GoalState::kCancelled && !goal.message.empty()) extra["message"] = goal.message;
@@ -136,10 +140,15 @@ void Navigator::Step() {
     loop_.WaitFor(std::chrono::milliseconds(250));
     return;
   }
-  Run(goal, factory);
-  std::lock_guard lock(mutex_);
-  last_ = goal;
-  active_.reset();
+  Run(goal, factory);  // returns with the task gone and its device claims released
+  {
+    std::lock_guard lock(mutex_);
+    last_ = goal;
+    active_.reset();
+  }
+  // Only now does the client hear the end: a command it sends on that event finds the navigator
+  // idle and the devices free.
+  PublishEnd(goal);
 }
 
 void Navigator::Run(GoalRecord& goal, const GoalTaskFactory& factory) {

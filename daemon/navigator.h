@@ -70,7 +70,9 @@ class Navigator {
   void Run(GoalRecord& goal, const GoalTaskFactory& factory);
   bool CancelRequested() const;
   void Publish(const GoalRecord& goal, nlohmann::json extra = nlohmann::json::object());
+  // Records how the goal ended; PublishEnd tells the client once the goal is no longer active.
   void Finish(GoalRecord& goal, GoalState state, std::string code, std::string message);
+  void PublishEnd(const GoalRecord& goal);
 
   EventHub& events_;
   DeviceOwnership& ownership_;
