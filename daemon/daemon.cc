@@ -57,8 +57,10 @@ Daemon::Daemon(LoadedConfig loaded, ConfigOverrides overrides)
                                            });
   navigator_ = std::make_unique<Navigator>(events_, ownership_);
   device_commands_ = std::make_unique<DeviceCommands>(drivers_, ownership_);
-  navigation_commands_ = std::make_unique<NavigationCommands>(NavigationCommandsDeps{
-      *navigator_, map_, drivers_, *navigator_frames, ownership_, config_.panorama, config_.data_dir});
+  localization_ = std::make_unique<LocalizationService>(map_, config_.localizer);
+  navigation_commands_ = std::make_unique<NavigationCommands>(
+      NavigationCommandsDeps{*navigator_, map_, drivers_, *navigator_frames, ownership_, *localization_,
+                             config_.panorama, config_.goto_options, config_.data_dir});
   RegisterCommands();
 }
 

@@ -15,6 +15,7 @@
 #include "daemon/device_commands.h"
 #include "daemon/device_ownership.h"
 #include "daemon/event_hub.h"
+#include "daemon/localization_service.h"
 #include "daemon/map_store.h"
 #include "daemon/navigation_commands.h"
 #include "daemon/navigator.h"
@@ -74,6 +75,7 @@ class Daemon {
   std::unique_ptr<CameraFeed> camera_feed_;
   std::unique_ptr<Scheduler> scheduler_;
   MapStore map_;
+  std::unique_ptr<LocalizationService> localization_;
   std::unique_ptr<Navigator> navigator_;
   std::unique_ptr<NavigationCommands> navigation_commands_;
   std::chrono::steady_clock::time_point started_;

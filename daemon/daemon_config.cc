@@ -1,11 +1,50 @@
 #include "daemon/daemon_config.h"
 
+#include <cstdint>
+
 #include "core/logging.h"
+#include "core/units.h"
 #include "daemon/runtime_paths.h"
 
 namespace robotd {
 
 namespace daemon_config {
+
+void ReadLocalization(ConfigSection section, const std::string& detectors, navigation::LocalizerOptions& options) {
+  options.detectors = detectors;  // the place features the panoramas have
+  const std::string mode = section.Choice("mode", "top_k", {"top_k", "any_time", "exhaustive"});
+  options.mode = mode == "top_k"      ? navigation::VerificationMode::kTopK
+                 : mode == "any_time" ? navigation::VerificationMode::kAnyTime
+                                      : navigation::VerificationMode::kExhaustive;
+  options.top_k = static_cast<int>(section.Integer("top_k", options.top_k, 1, 10000));
+  options.time_budget_s = section.Number("time_budget_s", options.time_budget_s, 0.01, 600);
+  options.accept_inliers = static_cast<int>(section.Integer("accept_inliers", options.accept_inliers, 1, 100000));
+}
+
+void ReadHoming(ConfigSection section, GotoOptions& options) {
+  navigation::HomingOptions& homing = options.homing;
+  homing.step_m = section.Number("step_m", homing.step_m, 0.01, 5);
+  homing.max_steps = static_cast<int>(section.Integer("max_steps", homing.max_steps, 1, 100000));
+  homing.max_path_ratio = section.Number("max_path_ratio", homing.max_path_ratio, 1, 1000);
+  homing.alv.filter = navigation::ParseElevationFilter(
+      section.Choice("filter", "full", {"full", "lower", "upper", "band"}));
+  homing.seed = static_cast<uint64_t>(section.Integer("seed", 1, 0, INT64_MAX));
+  options.homing_detectors = section.String("detectors", options.homing_detectors);
+  const std::string alignment = section.Choice("alignment", "auto", {"auto", "heading", "visual_compass"});
+  options.alignment = alignment == "auto"      ? AlignmentMode::kAuto
+                      : alignment == "heading" ? AlignmentMode::kHeading
+                                               : AlignmentMode::kVisualCompass;
+  options.approach = section.Bool("approach", options.approach);
+  options.vector_source = section.Choice("home_vector", "essential", {"essential", "alv"}) == "alv"
+                              ? GotoOptions::VectorSource::kAlv
+                              : GotoOptions::VectorSource::kEssential;
+  options.timeout_s = section.Number("timeout_s", options.timeout_s, 1, 86400);
+  options.min_confidence = section.Number("min_confidence", options.min_confidence, 0, 1);
+  options.replan_confidence = section.Number("replan_confidence", options.replan_confidence, 0, 1);
+  options.motion.linear_speed_mps = section.Number("speed_mps", options.motion.linear_speed_mps, 0.01, 2);
+  options.motion.angular_speed_radps =
+      section.Number("turn_rate_deg_s", options.motion.angular_speed_radps / kDegree, 3, 340) * kDegree;
+}
 
 // Reads and checks the whole file; constructs the drivers into `drivers` when given, else only
 // checks their sections.
@@ -39,6 +78,8 @@ DaemonConfig Read(const std::filesystem::path& path, const ConfigOverrides& over
       navigation.Number("overlap", panorama.acquisition.sweep.overlap_fraction, 0, 0.9);
   panorama.acquisition.settle_time_s = navigation.Number("settle_time_s", panorama.acquisition.settle_time_s, 0, 10);
   panorama.focal_length_px = navigation.Number("focal_length_px", 0, 0, 1e5);
+  ReadLocalization(navigation.Section("localization"), panorama.panorama.detectors, config.localizer);
+  ReadHoming(navigation.Section("homing"), config.goto_options);
 
   if (drivers != nullptr) {
     *drivers = drivers::MakeDrivers(root);
@@ -52,6 +93,9 @@ DaemonConfig Read(const std::filesystem::path& path, const ConfigOverrides& over
   if (overrides.data_dir) config.data_dir = *overrides.data_dir;
   config.panorama.output_dir = config.data_dir / "panoramas";
   config.panorama = CheckedOptions(navigation, config.panorama);
+  config.goto_options.picture_path = config.data_dir / "goto" / "last-goto.png";
+  config.localizer = CheckedOptions(navigation.Section("localization"), config.localizer);
+  config.goto_options = CheckedOptions(navigation.Section("homing"), config.goto_options);
   if (overrides.log_level) {
     if (!ParseLogLevel(*overrides.log_level)) {
       throw ConfigError("--log-level: must be one of " + LogLevelList() + ", got \"" + *overrides.log_level +

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "daemon/camera_feed.h"
+#include "daemon/goto_task.h"
 #include "daemon/panorama_task.h"
 #include "daemon/scheduler.h"
 #include "daemon/server.h"
@@ -32,6 +33,9 @@ struct DaemonConfig {
   CameraFeedOptions camera_feed;
   // [navigation]: panoramas and map nodes; output_dir is <data_dir>/panoramas.
   PanoramaTaskOptions panorama;
+  // [navigation.localization] and [navigation.homing]: the `localize` and `goto` goals.
+  navigation::LocalizerOptions localizer;
+  GotoOptions goto_options;
   double stats_period_s = 1.0;  // period of the "stats" event stream
   std::map<std::string, std::string> flattened;  // every key as loaded, for SIGHUP diffs
 };

@@ -8,6 +8,7 @@ namespace robotd {
 void MapStore::Load() {
   auto log = Logger("navigator");
   std::lock_guard lock(mutex_);
+  ++revision_;
   try {
     map_ = navigation::TopologicalMap::LoadIfExists(path_);
     load_error_.reset();
@@ -35,6 +36,12 @@ void MapStore::Modify(const std::function<void(navigation::TopologicalMap&)>& ch
   change(copy);
   copy.Save(path_);
   map_ = std::move(copy);
+  ++revision_;
+}
+
+uint64_t MapStore::revision() const {
+  std::lock_guard lock(mutex_);
+  return revision_;
 }
 
 std::optional<std::string> MapStore::load_error() const {

@@ -40,6 +40,8 @@ class MapStore {
   void Modify(const std::function<void(navigation::TopologicalMap&)>& change);
 
   const std::filesystem::path& path() const { return path_; }
+  // Changes with every Load() and Modify(): what caches of the map (the localizer) compare.
+  uint64_t revision() const;
   // Why the file could not be loaded, when it could not.
   std::optional<std::string> load_error() const;
 
@@ -48,6 +50,7 @@ class MapStore {
   mutable std::mutex mutex_;
   navigation::TopologicalMap map_;       // guarded by mutex_
   std::optional<std::string> load_error_;  // guarded by mutex_
+  uint64_t revision_ = 0;                  // guarded by mutex_
 };
 
 }  // namespace robotd

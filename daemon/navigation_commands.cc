@@ -4,6 +4,7 @@
 
 #include "core/logging.h"
 #include "core/units.h"
+#include "daemon/goto_task.h"
 #include "drivers/sim/simulation.h"
 #include "navigation/map_path.h"
 #include "navigation/map_render.h"
@@ -21,31 +22,6 @@ CommandError ToCommandError(const GoalError& error) {
                       error.what());
 }
 
-Json PoseJson(const drivers::Pose2D& pose) {
-  return {{"x_m", pose.x_m}, {"y_m", pose.y_m}, {"theta_deg", pose.theta_rad / kDegree}};
-}
-
-// `goto <node>` until localization and homing exist: checks the map and the destination, then
-// fails saying what is missing. Moves nothing.
-class GotoTask : public GoalTask {
- public:
-  GotoTask(MapStore& map, std::string node) {
-    if (auto error = map.load_error()) throw GoalFailure("map_error", *error);
-    const auto [nodes, known] = map.Read([&](const navigation::TopologicalMap& m) {
-      return std::pair{m.nodes().size(), m.Find(node) != nullptr};
-    });
-    if (nodes == 0) {
-      throw GoalFailure("no_map", "no topological map at " + map.path().string() +
-                                      " (build one with map.add_node); the robot cannot localize or plan");
-    }
-    if (!known) throw GoalFailure("no_path", "the map " + map.path().string() + " has no node \"" + node + "\"");
-    throw GoalFailure("not_supported",
-                      "this build has no global localization and homing yet, so it cannot drive to \"" + node + "\"");
-  }
-  std::vector<std::string> Devices() const override { return {"ptu", "base"}; }
-  bool Step(const GoalFeedback&) override { return false; }
-  void Abort() override {}
-};
 
 void RequireName(const Json& args, const char* key) {
   if (args[key].get<std::string>().empty()) {
@@ -169,13 +145,32 @@ void NavigationCommands::Register(CommandRegistry& registry) {
                       try {
                         const uint64_t id = deps_.navigator.Submit(
                             "goto", node, context.client_id,
-                            [this, node] { return std::make_unique<GotoTask>(deps_.map, node); });
+                            [this, node] {
+                              return std::make_unique<GotoTask>(node, deps_.goto_options, deps_.panorama, deps_.drivers,
+                                                                deps_.frames, deps_.map, deps_.localization);
+                            });
                         return Accepted(id, "goto", node);
                       } catch (const GoalError& error) {
                         throw ToCommandError(error);
                       }
                     });
-  registry.Register("cancel", "cancel a running goal (goto, panorama, map.add_node)",
+  registry.Register("localize",
+                    "which map node the robot is at (panorama, or one view with single: true); the result "
+                    "comes as a \"nav\" event",
+                    {{"single", ArgType::kBool, false, "one camera view instead of a panorama (thesis 3.4.2)"}},
+                    [this](const CommandContext& context, const Json& args) {
+                      const bool single = args.value("single", false);
+                      try {
+                        const uint64_t id = deps_.navigator.Submit("localize", "", context.client_id, [this, single] {
+                          return std::make_unique<LocalizeTask>(single, deps_.panorama, deps_.drivers, deps_.frames,
+                                                                deps_.map, deps_.localization);
+                        });
+                        return Accepted(id, "localize", "");
+                      } catch (const GoalError& error) {
+                        throw ToCommandError(error);
+                      }
+                    });
+  registry.Register("cancel", "cancel a running goal (goto, localize, panorama, map.add_node)",
                     {{"goal_id", ArgType::kInteger, true, "id from the goal's reply"}},
                     [this](const CommandContext&, const Json& args) {
                       const int64_t goal = args["goal_id"].get<int64_t>();
@@ -212,7 +207,8 @@ void NavigationCommands::Register(CommandRegistry& registry) {
         }
         try {
           const uint64_t id = deps_.navigator.Submit("map.add_node", name, context.client_id, [this, name, replace] {
-            return std::make_unique<AddNodeTask>(name, replace, deps_.panorama, deps_.drivers, deps_.frames, deps_.map);
+            return std::make_unique<AddNodeTask>(name, replace, deps_.panorama, deps_.drivers, deps_.frames, deps_.map,
+                                                 deps_.goto_options.homing_detectors, deps_.goto_options.homing.alv);
           });
           return Accepted(id, "map.add_node", name);
         } catch (const GoalError& error) {

@@ -1,11 +1,13 @@
 #pragma once
-// The commands of navigation: `goto`, `cancel`, `panorama`, `map.add_node`, `map.link`,
+// The commands of navigation: `goto`, `localize`, `cancel`, `panorama`, `map.add_node`, `map.link`,
 // `map.unlink`, `map.remove`, `map.list`, `map.show`, `map.render`, and, with the simulated
 // drivers only, `sim.place` and `sim.pose` (docs/protocol.md). Long commands are navigator goals:
 // their reply is "accepted" with a goal id, their progress and result come as "nav" events.
 #include "daemon/command_registry.h"
 #include "daemon/device_ownership.h"
 #include "daemon/frame_mailbox.h"
+#include "daemon/goto_task.h"
+#include "daemon/localization_service.h"
 #include "daemon/map_store.h"
 #include "daemon/navigator.h"
 #include "daemon/panorama_task.h"
@@ -19,7 +21,9 @@ struct NavigationCommandsDeps {
   drivers::DriverSet& drivers;
   FrameMailbox& frames;  // the navigator's mailbox of the camera feed
   DeviceOwnership& ownership;
+  LocalizationService& localization;
   PanoramaTaskOptions panorama;
+  GotoOptions goto_options;
   std::filesystem::path data_dir;
 };
 

@@ -9,6 +9,7 @@
 #include "core/logging.h"
 #include "core/units.h"
 #include "core/options_check.h"
+#include "navigation/node_homing.h"
 #include "navigation/panorama_node.h"
 #include "drivers/sim/simulation.h"
 #include "navigation/shot_registration.h"
@@ -86,7 +87,7 @@ void PanoramaTask::StartWorker() {
     finishing_ = true;
     worker_ = std::async(std::launch::async, [this] {
       panorama_ = builder_->Finish();
-      stitched_ = navigation::StitchPanorama(*panorama_, options_.stitching);
+      if (options_.stitch) stitched_ = navigation::StitchPanorama(*panorama_, options_.stitching);
     });
   }
 }
@@ -126,11 +127,14 @@ void PanoramaTask::Abort() {
 }
 
 void PanoramaTask::CollectResult() {
-  std::error_code ec;
-  std::filesystem::create_directories(options_.output_dir, ec);
-  const std::filesystem::path path = options_.output_dir / ("panorama-" + UtcStamp() + ".png");
-  if (!cv::imwrite(path.string(), stitched_->image)) {
-    throw GoalFailure("io_error", "cannot write the panorama to " + path.string());
+  std::filesystem::path path;
+  if (stitched_) {
+    std::error_code ec;
+    std::filesystem::create_directories(options_.output_dir, ec);
+    path = options_.output_dir / ("panorama-" + UtcStamp() + ".png");
+    if (!cv::imwrite(path.string(), stitched_->image)) {
+      throw GoalFailure("io_error", "cannot write the panorama to " + path.string());
+    }
   }
   const navigation::SweepPlan& plan = acquisition_->plan();
   nlohmann::json shots = nlohmann::json::array();
@@ -152,10 +156,8 @@ void PanoramaTask::CollectResult() {
   }
   const navigation::PanoramaStageTimes& all = panorama_->all_shots;
   const navigation::PanoramaStageTimes& last = panorama_->after_last_shot;
-  result_ = {{"path", path.string()},
-             {"width_px", stitched_->image.cols},
-             {"height_px", stitched_->image.rows},
-             {"shots", shots},
+  const double stitching_ms = stitched_ ? stitched_->cpu_ms : 0.0;
+  result_ = {{"shots", shots},
              {"registrations", registrations},
              {"methods", methods},
              {"features", panorama_->signature.size()},
@@ -170,18 +172,27 @@ void PanoramaTask::CollectResult() {
                  {"features", all.features_ms},
                  {"registration", all.registration_ms},
                  {"signature", all.signature_ms},
-                 {"stitching", stitched_->cpu_ms}}},
-               {"after_last_shot_cpu_ms", last.total_ms() + stitched_->cpu_ms}}}};
+                 {"stitching", stitching_ms}}},
+               {"after_last_shot_cpu_ms", last.total_ms() + stitching_ms}}}};
+  if (stitched_) {
+    result_["path"] = path.string();
+    result_["width_px"] = stitched_->image.cols;
+    result_["height_px"] = stitched_->image.rows;
+  }
 }
 
 AddNodeTask::AddNodeTask(std::string name, bool replace, const PanoramaTaskOptions& options,
-                         drivers::DriverSet& drivers, FrameMailbox& frames, MapStore& map)
+                         drivers::DriverSet& drivers, FrameMailbox& frames, MapStore& map, std::string alv_detectors,
+                         navigation::AlvOptions alv)
     : name_(std::move(name)),
       replace_(replace),
       thumbnail_width_px_(options.thumbnail_width_px),
+      alv_detectors_(std::move(alv_detectors)),
+      alv_(alv),
       drivers_(drivers),
       map_(map),
       panorama_(options, drivers, frames) {
+  if (!options.stitch) throw std::invalid_argument("AddNodeTask: a map node needs the stitched panorama (stitch)");
   if (auto error = map_.load_error()) throw GoalFailure("map_error", "the map cannot be changed: " + *error);
   const bool exists = map_.Read([&](const navigation::TopologicalMap& m) { return m.Find(name_) != nullptr; });
   if (exists && !replace_) {
@@ -200,6 +211,7 @@ bool AddNodeTask::Step(const GoalFeedback& feedback) {
                                                           odometry_at_start_, WallSecondsSinceEpoch(), true_pose,
                                                           thumbnail_width_px_);
   if (heading_at_start_) node.heading_rad = *heading_at_start_;
+  navigation::StoreHomeAlv(node, alv_detectors_, alv_);
   try {
     map_.Modify([&](navigation::TopologicalMap& map) { map.AddNode(std::move(node), replace_); });
   } catch (const MapUnavailable& error) {

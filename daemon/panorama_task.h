@@ -16,6 +16,7 @@
 #include "daemon/goal_task.h"
 #include "daemon/map_store.h"
 #include "drivers/driver_set.h"
+#include "navigation/average_landmark_vector.h"
 #include "navigation/frame_source.h"
 #include "navigation/panorama.h"
 #include "navigation/panorama_acquisition.h"
@@ -32,6 +33,9 @@ struct PanoramaTaskOptions {
   double focal_length_px = 0;
   std::filesystem::path output_dir;  // stitched panoramas are written here
   int thumbnail_width_px = 480;      // of a map node's thumbnail
+  // false: no stitched image is made or written (the panoramas of localization and homing steps,
+  // of which only the place signature is used).
+  bool stitch = true;
   void Check() const;
 };
 
@@ -59,7 +63,7 @@ class PanoramaTask : public GoalTask {
 
   // Once Step() returned false.
   const navigation::Panorama& panorama() const { return *panorama_; }
-  const navigation::StitchedPanorama& stitched() const { return *stitched_; }
+  const navigation::StitchedPanorama& stitched() const { return *stitched_; }  // when options.stitch
 
  private:
   void StartWorker();
@@ -80,11 +84,13 @@ class PanoramaTask : public GoalTask {
   Seconds started_{0};
 };
 
-// `map.add_node`: a panorama, then a node named `name` in the map.
+// `map.add_node`: a panorama, then a node named `name` in the map, with its home ALV (of the
+// `alv_detectors` features, navigation/node_homing.h) for homing to it later.
 class AddNodeTask : public GoalTask {
  public:
   AddNodeTask(std::string name, bool replace, const PanoramaTaskOptions& options, drivers::DriverSet& drivers,
-              FrameMailbox& frames, MapStore& map);
+              FrameMailbox& frames, MapStore& map, std::string alv_detectors = "M",
+              navigation::AlvOptions alv = {});
   std::vector<std::string> Devices() const override { return {"ptu"}; }
   bool Step(const GoalFeedback& feedback) override;
   void Abort() override { panorama_.Abort(); }
@@ -94,6 +100,8 @@ class AddNodeTask : public GoalTask {
   std::string name_;
   bool replace_;
   int thumbnail_width_px_;
+  std::string alv_detectors_;
+  navigation::AlvOptions alv_;
   drivers::DriverSet& drivers_;
   MapStore& map_;
   drivers::Pose2D odometry_at_start_;

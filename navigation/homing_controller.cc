@@ -208,7 +208,8 @@ HomingAction HomingController::Step(const HomingObservation& observation) {
   }
   lost_views_ = 0;
 
-  const HomeVector vector = ComputeHomeVector(alv, home_, observation.alignment);
+  const HomeVector vector =
+      observation.home_vector ? *observation.home_vector : ComputeHomeVector(alv, home_, observation.alignment);
 
   // Arrival criteria: a reversal of the home vector halves the step; a small step or a small vector
   // means home, if the localization check agrees.

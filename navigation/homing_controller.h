@@ -63,6 +63,10 @@ struct HomingObservation {
   Alignment alignment;                        // heading or visual-compass yaw of this panorama
   drivers::Pose2D odometry;                   // base odometry at capture
   bool stalled = false;                       // the base stalled during the previous action
+  // A home vector found by other means (e.g. the direction of the essential matrix between this
+  // panorama and home's, thesis ch. 3.2), in the current robot frame: used instead of the ALV's
+  // when set. `signature` must still be set (nullptr remains a lost view).
+  std::optional<HomeVector> home_vector;
 };
 
 enum class HomingActionKind {

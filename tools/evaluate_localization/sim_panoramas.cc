@@ -7,6 +7,7 @@
 
 #include "core/atomic_file.h"
 #include "drivers/sim/renderer.h"
+#include "navigation/view_signature.h"
 #include "perception/features/detect_features.h"
 
 namespace robotd::tools::evaluate_localization {
@@ -37,15 +38,8 @@ void AppendFeatures(const perception::FeatureSet& set, double pan_rad, double ke
 
 navigation::PlaceSignature SignatureOfImage(const cv::Mat& image, double horizontal_fov_rad,
                                             const std::string& detectors) {
-  const perception::FeatureSet set = perception::DetectFeatures(image, detectors);
   const double f = (image.cols / 2.0) / std::tan(horizontal_fov_rad / 2);
-  navigation::PlaceSignature signature;
-  signature.detectors = detectors;
-  signature.focal_length_px = f;
-  AppendFeatures(set, 0, M_PI, (image.cols - 1) / 2.0, (image.rows - 1) / 2.0, f, &signature);
-  signature.covered_from_rad = -horizontal_fov_rad / 2;
-  signature.covered_to_rad = horizontal_fov_rad / 2;
-  return signature;
+  return navigation::SignatureOfView(image, f, detectors);
 }
 
 navigation::PlaceSignature SimPanorama(const drivers::sim::World& world, const std::string& world_key,

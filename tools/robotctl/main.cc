@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
   auto* go = app.add_subcommand("goto", "drive to a map node");
   std::string node;
   bool wait = false;
-  double wait_s = 600;
+  double wait_s = 1800;
   go->add_option("node", node, "destination node")->required();
   go->add_flag("--wait", wait, "follow the goal's progress until it ends (exit 1 unless it succeeds)");
   go->add_option("--wait-timeout", wait_s, "seconds --wait waits at most")->capture_default_str();
@@ -139,7 +139,8 @@ int main(int argc, char** argv) {
         return "goal " + std::to_string(result.value("goal_id", 0)) + " to \"" + result.value("node", "") + "\" accepted";
       });
       if (rc != 0 || !wait) return rc;
-      return WaitForGoal(client, reply["result"]["goal_id"].get<uint64_t>(), options, wait_s);
+      return WaitForGoal(client, reply["result"]["goal_id"].get<uint64_t>(), options, wait_s,
+                         robotctl::GotoResultText);
     }
     if (*cancel) {
       return Report(client.Call("cancel", {{"goal_id", goal_id}}, timeout), options, [](const json& result) {

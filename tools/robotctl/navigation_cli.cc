@@ -72,7 +72,51 @@ static std::string PanoramaResultText(const json& result) {
   return text;
 }
 
+static std::string LocalizeResultText(const json& r) {
+  std::string text = r["node"].is_string() ? "at \"" + r["node"].get<std::string>() + "\"" : std::string("not localized");
+  text += " (confidence " + Fixed(r.value("confidence", 0.0), 2) + ", " + std::to_string(r.value("inliers", 0)) +
+          " inliers";
+  if (r["runner_up"].is_string()) {
+    text += "; runner-up \"" + r["runner_up"].get<std::string>() + "\" " +
+            std::to_string(r.value("runner_up_inliers", 0));
+  }
+  text += ")";
+  if (r.contains("yaw_deg")) text += ", yaw " + Fixed(r.value("yaw_deg", 0.0), 1) + " deg";
+  const json& t = r["timings"];
+  text += "\n  " + r.value("mode", "") + ": capture " + Fixed(r["capture"].value("capture_s", 0.0), 2) +
+          " s, re-ranking " + Fixed(t.value("reranking_s", 0.0) * 1000, 1) + " ms, matching " +
+          Fixed(t.value("matching_s", 0.0) * 1000, 1) + " ms, verification " +
+          Fixed(t.value("verification_s", 0.0) * 1000, 1) + " ms (" + std::to_string(r.value("verified", 0)) +
+          " nodes verified" + (r.value("reranked", false) ? ", re-ranked" : ", exhaustive") + ")";
+  if (r.contains("true_pose")) text += "\n  true pose " + PoseText(r["true_pose"]);
+  if (r.contains("node_true_pose")) text += "; the node's " + PoseText(r["node_true_pose"]);
+  if (r.contains("warnings")) {
+    for (const json& w : r["warnings"]) text += "\n  warning: " + w.get<std::string>();
+  }
+  return text;
+}
+
+std::string GotoResultText(const json& r) {
+  std::string text = "arrived at \"" + r.value("node", "") + "\" after " + std::to_string(r.value("homing_steps", 0)) +
+                     " homing steps, " + Fixed(r.value("path_length_m", 0.0), 2) + " m driven, " +
+                     Fixed(r.value("time_s", 0.0), 1) + " s (" + r.value("alignment", "") + " alignment)";
+  if (r.contains("path")) {
+    text += "\n  path";
+    for (const json& n : r["path"]) text += " " + n.get<std::string>();
+  }
+  if (r.contains("true_error_m")) {
+    text += "\n  true pose " + PoseText(r["true_pose"]) + ", " + Fixed(r.value("true_error_m", 0.0), 2) +
+            " m from the node";
+  }
+  if (r.contains("picture")) text += "\n  picture " + r.value("picture", "");
+  return text;
+}
+
 void NavigationCli::Add(CLI::App& app) {
+  localize_ = app.add_subcommand("localize", "which map node the robot is at (a panorama, or --single view)");
+  localize_->add_flag("--single", single_, "one camera view instead of a panorama (thesis 3.4.2)");
+  localize_->add_flag("--no-wait", no_wait_, "print the goal id and return at once");
+  localize_->add_option("--wait-timeout", wait_s_, "seconds to wait for the result")->capture_default_str();
   panorama_ = app.add_subcommand("panorama", "sweep the pan-tilt unit and write a stitched panorama here");
   panorama_->add_flag("--no-wait", no_wait_, "print the goal id and return at once");
   panorama_->add_option("--wait-timeout", wait_s_, "seconds to wait for the result")->capture_default_str();
@@ -109,19 +153,22 @@ void NavigationCli::Add(CLI::App& app) {
   sim_pose_ = sim->add_subcommand("pose", "the robot's true pose");
 }
 
-int NavigationCli::RunGoal(robotd::Client& client, const Options& options, const std::string& cmd, const json& args) {
+int NavigationCli::RunGoal(robotd::Client& client, const Options& options, const std::string& cmd, const json& args,
+                           const ResultText& text) {
   // The goal's events reach the client that sent it without a subscription.
   const json reply = client.Call(cmd, args, Timeout(options.timeout_s));
   const int rc = Report(reply, options, [&](const json& result) {
     return no_wait_ ? "goal " + std::to_string(result.value("goal_id", 0)) + " (" + cmd + ") accepted" : std::string();
   });
   if (rc != 0 || no_wait_) return rc;
-  return WaitForGoal(client, reply["result"]["goal_id"].get<uint64_t>(), options, wait_s_, PanoramaResultText);
+  return WaitForGoal(client, reply["result"]["goal_id"].get<uint64_t>(), options, wait_s_,
+                     text ? text : ResultText(PanoramaResultText));
 }
 
 std::optional<int> NavigationCli::Run(robotd::Client& client, const Options& options) {
   const auto timeout = Timeout(options.timeout_s);
   if (*panorama_) return RunGoal(client, options, "panorama", json::object());
+  if (*localize_) return RunGoal(client, options, "localize", {{"single", single_}}, LocalizeResultText);
   if (*add_node_) return RunGoal(client, options, "map.add_node", {{"name", name_}, {"replace", replace_}});
   if (*link_) {
     json args{{"from", from_}, {"to", to_}};

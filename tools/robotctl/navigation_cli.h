@@ -1,5 +1,5 @@
 #pragma once
-// robotctl's navigation subcommands: panorama, map (add-node, link, unlink, remove, list, show,
+// robotctl's navigation subcommands: localize, panorama, map (add-node, link, unlink, remove, list, show,
 // render), sim (place, pose). Goals (panorama, map add-node) follow their "nav" events until they
 // end unless --no-wait is given.
 #include <optional>
@@ -12,6 +12,9 @@
 
 namespace robotctl {
 
+// The final line(s) `robotctl goto --wait` prints.
+std::string GotoResultText(const nlohmann::json& result);
+
 class NavigationCli {
  public:
   void Add(CLI::App& app);
@@ -19,9 +22,11 @@ class NavigationCli {
   std::optional<int> Run(robotd::Client& client, const Options& options);
 
  private:
-  int RunGoal(robotd::Client& client, const Options& options, const std::string& cmd, const nlohmann::json& args);
+  int RunGoal(robotd::Client& client, const Options& options, const std::string& cmd, const nlohmann::json& args,
+              const ResultText& text = {});
 
-  CLI::App* panorama_ = nullptr;
+  CLI::App *panorama_ = nullptr, *localize_ = nullptr;
+  bool single_ = false;
   CLI::App *add_node_ = nullptr, *link_ = nullptr, *unlink_ = nullptr, *remove_ = nullptr, *list_ = nullptr,
            *show_ = nullptr, *render_ = nullptr;
   CLI::App *sim_place_ = nullptr, *sim_pose_ = nullptr;

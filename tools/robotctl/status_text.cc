@@ -38,6 +38,30 @@ std::string Goal(const json& goal) {
   if (goal.contains("shot")) {
     text += " shot " + std::to_string(goal.value("shot", 0)) + "/" + std::to_string(goal.value("shots", 0));
   }
+  const std::string phase = goal.value("phase", "");
+  if (phase == "localized" || phase == "localize") {
+    if (goal.contains("confidence")) {
+      text += goal["node"].is_string() ? " at \"" + goal["node"].get<std::string>() + "\"" : " nowhere";
+      text += ", confidence " + Fixed(goal.value("confidence", 0.0), 2) + ", " +
+              std::to_string(goal.value("inliers", 0)) + " inliers";
+      if (goal.contains("yaw_deg")) text += ", yaw " + Fixed(goal.value("yaw_deg", 0.0), 1) + " deg";
+    }
+  } else if (phase == "homing" && goal.contains("next_node")) {
+    text += " to \"" + goal.value("next_node", "") + "\"";
+    if (goal.contains("action")) {
+      const json& hv = goal["home_vector"];
+      text += ", step " + std::to_string(goal.value("step", 0)) + ": " + goal.value("action", "") + " (" +
+              goal.value("reason", "") + "), home vector " + Fixed(hv.value("magnitude", 0.0), 3) + " at " +
+              Fixed(hv.value("direction_deg", 0.0), 0) + " deg, " + goal.value("alignment", "");
+    }
+  } else if (phase == "approach" && goal.contains("distance_m")) {
+    text += " to \"" + goal.value("next_node", "") + "\": turn " + Fixed(goal.value("turn_deg", 0.0), 0) +
+            " deg, drive " + Fixed(goal.value("distance_m", 0.0), 2) + " m";
+  } else if (phase == "arrived") {
+    text += " at \"" + goal.value("node", "") + "\" after " + std::to_string(goal.value("steps", 0)) + " steps";
+  } else if (phase == "replan") {
+    text += ": the robot is at \"" + goal.value("at", "") + "\", not \"" + goal.value("expected", "") + "\"";
+  }
   if (goal.contains("error")) text += ": " + goal["error"].value("code", "") + ": " + goal["error"].value("message", "");
   return text;
 }
