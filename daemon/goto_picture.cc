@@ -41,7 +41,7 @@ void WriteGotoPicture(const std::filesystem::path& path, const navigation::Topol
   };
   if (simulation) {
     for (const auto& panel : simulation->world().panels) {
-      const cv::Scalar colour = panel.obstacle ? cv::Scalar(70, 70, 70) : cv::Scalar(200, 150, 90);
+      const cv::Scalar colour = panel.obstacle ? cv::Scalar(70, 70, 70) : cv::Scalar(150, 200, 225);
       cv::line(canvas, at(panel.from.x, panel.from.y), at(panel.to.x, panel.to.y), colour, panel.obstacle ? 2 : 3,
                cv::LINE_AA);
     }
@@ -58,7 +58,7 @@ void WriteGotoPicture(const std::filesystem::path& path, const navigation::Topol
     if (!a || !b) continue;
     const bool used = on_plan(edge.from, edge.to);
     cv::line(canvas, at(a->pose_hint.x_m, a->pose_hint.y_m), at(b->pose_hint.x_m, b->pose_hint.y_m),
-             used ? cv::Scalar(230, 160, 60) : cv::Scalar(215, 215, 215), used ? 6 : 2, cv::LINE_AA);
+             used ? cv::Scalar(40, 165, 250) : cv::Scalar(215, 215, 215), used ? 6 : 2, cv::LINE_AA);
   }
   auto polyline = [&](const std::vector<drivers::Pose2D>& poses, const cv::Scalar& colour) {
     std::vector<cv::Point> points;
@@ -76,7 +76,7 @@ void WriteGotoPicture(const std::filesystem::path& path, const navigation::Topol
     cv::putText(canvas, node.name, p + cv::Point(7, -6), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(30, 30, 30), 1,
                 cv::LINE_AA);
   }
-  cv::putText(canvas, "green: true path   red: odometry   orange: planned edges   grey: walls",
+  cv::putText(canvas, "green: true path   red: odometry   orange: planned edges   grey: map edges   dark: walls   tan: posters",
               {margin, height - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
   std::vector<uchar> png;
   cv::imencode(".png", canvas, png);

@@ -5,6 +5,7 @@
 // reads the base state, asks Step() for the setpoint and sends it, every few tens of milliseconds.
 // Stops on completion, on a stall (the base reports one, or odometry shows no progress while
 // driving) and on a timeout.
+#include <cmath>
 #include <string_view>
 
 #include "drivers/base.h"
@@ -15,7 +16,7 @@ struct BaseMotionOptions {
   // Pioneer 2-AT cruise values well below its limits (1.2 m/s, 300 deg/s), slow enough that the
   // P2OS 100 ms command cycle overshoots by at most a centimetre or a degree.
   double linear_speed_mps = 0.3;
-  double angular_speed_radps = 0.8;
+  double angular_speed_radps = 45.0 * M_PI / 180.0;
   // Below these remaining errors the setpoint is scaled down in proportion (no overshoot).
   double slow_down_m = 0.12;
   double slow_down_rad = 0.3;

@@ -263,7 +263,7 @@ TEST(HomingController, GetsAroundAnObstacleThatStallsTheBase) {
     HomingAction action;
     for (int i = 0; i < 300 && !action.finished(); ++i) {
       const PlaceSignature seen = SignatureSeenFrom(landmarks, pose);
-      HomingObservation observation{&seen, {AlignmentSource::kHeading, pose.theta_rad}, pose, stalled};
+      HomingObservation observation{&seen, {AlignmentSource::kHeading, pose.theta_rad}, pose, stalled, std::nullopt};
       action = controller.Step(observation);
       if (action.finished()) break;
       const drivers::Pose2D target = Execute(pose, action);
