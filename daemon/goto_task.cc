@@ -326,7 +326,7 @@ bool GotoTask::StepPhase(const GoalFeedback& feedback) {
 
 void GotoTask::Conclude(Thought thought, const GoalFeedback& feedback) {
   auto log = Logger("navigator");
-  for (const std::string& note : thought.notes) log->info("goto: {}", note);
+  if (!thought.notes.empty()) feedback({{"phase", "notes"}, {"warnings", thought.notes}});  // logged already
   if (thought.purpose == Purpose::kLocalize) {
     const navigation::LocalizationResult& where = thought.localization;
     nlohmann::json event = LocalizationJson(where);

@@ -144,10 +144,10 @@ TEST_F(NavigationEndToEnd, MapBuiltByCommandsSurvivesARestart) {
   EXPECT_EQ(Ctl({"map", "unlink", "corner", "middle"}).exit_code, 0);
   EXPECT_EQ(Ctl({"map", "remove", "corner"}).exit_code, 0);
   EXPECT_EQ(Ctl({"map", "remove", "corner"}).exit_code, 1);
-  // goto now finds a map; without localization and homing it says what is missing.
-  auto go = Ctl({"goto", "middle", "--wait"});
+  // goto finds the map and refuses a node it does not have (driving is GotoEndToEnd's).
+  auto go = Ctl({"goto", "corner", "--wait"});
   EXPECT_EQ(go.exit_code, 1);
-  EXPECT_NE(go.out.find("not_supported"), std::string::npos) << go.out;
+  EXPECT_NE(go.out.find("no_path"), std::string::npos) << go.out;
 }
 
 TEST_F(NavigationEndToEnd, CancelMidSweepStopsThePanTiltUnitAndLeavesTheMapAlone) {
