@@ -10,17 +10,12 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "support/process.h"
-#include "support/robotd_binaries.h"
-#include "support/temp_dir.h"
+#include "tests/integration/support/daemon_under_test.h"
 
 namespace robotd {
 namespace goto_end_to_end_test {
 
 using nlohmann::json;
-using std::chrono::milliseconds;
-using test_support::kRobotctl;
-using test_support::kRobotd;
 
 struct Place {
   const char* name;
@@ -32,11 +27,9 @@ constexpr Place kNodes[] = {
     {"west", 0.9, 2.9, 90}, {"middle", 1.9, 2.9, 90}, {"east", 2.9, 2.9, 90}, {"east_north", 2.9, 3.9, 90},
     {"centre_north", 1.9, 3.9, 90}};
 
-class GotoEndToEnd : public ::testing::Test {
+class GotoEndToEnd : public test_support::DaemonTest {
  protected:
   void SetUp() override {
-    socket_ = (dir_ / "robotd.sock").string();
-    config_ = dir_ / "robotd.toml";
     // The default world with a smaller camera image (a quarter of the pixels to render and
     // describe, for the sanitizer builds), MSER place features (the homing features), a brisk
     // pan-tilt unit, a 10 Hz camera (fewer frames rendered while nobody needs them) and the simulated
@@ -48,27 +41,10 @@ class GotoEndToEnd : public ::testing::Test {
                            << "[sim]\nworld = \"" << ROBOTD_SOURCE_DIR
                            << "/config/worlds/multi_room.toml\"\ntime_scale = 3.0\n"
                            << "[navigation]\ndetectors = \"M\"\n";
-    daemon_ = std::make_unique<test_support::BackgroundProcess>(
-        std::vector<std::string>{kRobotd, "--config", config_.string(), "--socket", socket_, "--data-dir",
-                                 (dir_ / "data").string(), "--log-target", "stderr"},
-        dir_ / "robotd.log");
-    for (int i = 0; i < 1000; ++i) {
-      if (Ctl({"status"}).exit_code == 0) return;
-      ASSERT_FALSE(daemon_->Wait(milliseconds(10)).has_value()) << Log();
-    }
-    FAIL() << "robotd did not come up: " << Log();
+    StartDaemon();
   }
 
-  void TearDown() override {
-    if (!daemon_) return;
-    daemon_->Signal(SIGTERM);
-    EXPECT_TRUE(daemon_->Wait(std::chrono::seconds(10)).has_value());
-  }
-
-  test_support::CommandResult Ctl(std::vector<std::string> args) {
-    args.insert(args.begin(), {kRobotctl, "--socket", socket_});
-    return test_support::RunCommand(args, dir_.path());
-  }
+  void TearDown() override { StopDaemon(); }
 
   void Place(double x_m, double y_m, double theta_deg) {
     auto placed = Ctl({"sim", "place", "--x", std::to_string(x_m), "--y", std::to_string(y_m), "--theta",
@@ -76,23 +52,6 @@ class GotoEndToEnd : public ::testing::Test {
     ASSERT_EQ(placed.exit_code, 0) << placed.err;
   }
 
-  // The final "nav" event of a `--json` goal command.
-  static json LastEvent(const std::string& out) {
-    json last;
-    std::istringstream lines(out);
-    for (std::string line; std::getline(lines, line);) {
-      json message = json::parse(line, nullptr, false);
-      if (!message.is_discarded() && message.value("event", "") == "nav") last = message["data"];
-    }
-    return last;
-  }
-
-  std::string Log() { return test_support::ReadFileText(dir_ / "robotd.log"); }
-
-  test_support::TempDir dir_;
-  std::string socket_;
-  std::filesystem::path config_;
-  std::unique_ptr<test_support::BackgroundProcess> daemon_;
 };
 
 TEST_F(GotoEndToEnd, LocalizesThenDrivesToANodeThreeHopsAway) {

@@ -9,25 +9,17 @@
 #include <opencv2/imgcodecs.hpp>
 #include <thread>
 
-#include "support/process.h"
-#include "support/robotd_binaries.h"
-#include "support/temp_dir.h"
+#include "tests/integration/support/daemon_under_test.h"
 
 namespace robotd {
 namespace navigation_end_to_end_test {
 
 using nlohmann::json;
 using std::chrono::milliseconds;
-using test_support::kRobotctl;
-using test_support::kRobotd;
 
-class NavigationEndToEnd : public ::testing::Test {
+class NavigationEndToEnd : public test_support::DaemonTest {
  protected:
-  void SetUp() override {
-    socket_ = (dir_ / "robotd.sock").string();
-    config_ = dir_ / "robotd.toml";
-    WriteConfig();
-  }
+  void SetUp() override { WriteConfig(); }
 
   // The simulated robot in the square room in real time (faster, the sanitizer builds cannot render
   // frames as fast as the simulated clock runs, and shots time out); DoG place
@@ -41,46 +33,6 @@ class NavigationEndToEnd : public ::testing::Test {
                            << "[navigation]\ndetectors = \"D\"\n";
   }
 
-  void StartDaemon() {
-    daemon_ = std::make_unique<test_support::BackgroundProcess>(
-        std::vector<std::string>{kRobotd, "--config", config_.string(), "--socket", socket_, "--data-dir",
-                                 (dir_ / "data").string(), "--log-target", "stderr"},
-        dir_ / "robotd.log");
-    for (int i = 0; i < 1000; ++i) {
-      if (Ctl({"status"}).exit_code == 0) return;
-      ASSERT_FALSE(daemon_->Wait(milliseconds(10)).has_value()) << Log();
-    }
-    FAIL() << "robotd did not come up: " << Log();
-  }
-
-  void StopDaemon() {
-    daemon_->Signal(SIGTERM);
-    ASSERT_TRUE(daemon_->Wait(std::chrono::seconds(10)).has_value());
-    daemon_.reset();
-  }
-
-  test_support::CommandResult Ctl(std::vector<std::string> args) {
-    args.insert(args.begin(), {kRobotctl, "--socket", socket_});
-    return test_support::RunCommand(args, dir_.path());
-  }
-
-  // The last "nav" event a `--json` goal command printed.
-  static json LastEvent(const std::string& out) {
-    json last;
-    std::istringstream lines(out);
-    for (std::string line; std::getline(lines, line);) {
-      json message = json::parse(line, nullptr, false);
-      if (!message.is_discarded() && message.value("event", "") == "nav") last = message["data"];
-    }
-    return last;
-  }
-
-  std::string Log() { return test_support::ReadFileText(dir_ / "robotd.log"); }
-
-  test_support::TempDir dir_;
-  std::string socket_;
-  std::filesystem::path config_;
-  std::unique_ptr<test_support::BackgroundProcess> daemon_;
 };
 
 TEST_F(NavigationEndToEnd, PanoramaWritesASeamlessImageAndReportsRegistration) {

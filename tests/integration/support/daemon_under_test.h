@@ -4,7 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <csignal>
 #include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -31,6 +34,25 @@ class DaemonTest : public ::testing::Test {
       ASSERT_FALSE(daemon_->Wait(std::chrono::milliseconds(10)).has_value()) << Log();
     }
     FAIL() << "robotd did not come up: " << Log();
+  }
+
+  // SIGTERM; the daemon must exit within 10 s.
+  void StopDaemon() {
+    if (!daemon_) return;
+    daemon_->Signal(SIGTERM);
+    EXPECT_TRUE(daemon_->Wait(std::chrono::seconds(10)).has_value());
+    daemon_.reset();
+  }
+
+  // The data of the last "nav" event a `robotctl --json` goal command printed.
+  static nlohmann::json LastEvent(const std::string& out) {
+    nlohmann::json last;
+    std::istringstream lines(out);
+    for (std::string line; std::getline(lines, line);) {
+      nlohmann::json message = nlohmann::json::parse(line, nullptr, false);
+      if (!message.is_discarded() && message.value("event", "") == "nav") last = message["data"];
+    }
+    return last;
   }
 
   // robotctl with these arguments, on this daemon's socket.
