@@ -77,6 +77,8 @@ DaemonConfig Read(const std::filesystem::path& path, const ConfigOverrides& over
   panorama.acquisition.sweep.overlap_fraction =
       navigation.Number("overlap", panorama.acquisition.sweep.overlap_fraction, 0, 0.9);
   panorama.acquisition.settle_time_s = navigation.Number("settle_time_s", panorama.acquisition.settle_time_s, 0, 10);
+  panorama.acquisition.frame_timeout_s =
+      navigation.Number("frame_timeout_s", panorama.acquisition.frame_timeout_s, 0.01, 60);
   panorama.focal_length_px = navigation.Number("focal_length_px", 0, 0, 1e5);
   ReadLocalization(navigation.Section("localization"), panorama.panorama.detectors, config.localizer);
   ReadHoming(navigation.Section("homing"), config.goto_options);

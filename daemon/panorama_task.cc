@@ -1,5 +1,6 @@
 #include "daemon/panorama_task.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -45,7 +46,9 @@ void PanoramaTaskOptions::Check() const {
 }
 
 std::optional<drivers::Frame> MailboxFrameSource::FrameExposedAfter(Seconds after, Seconds timeout) {
-  SharedFrame frame = mailbox_.FirstExposedAfter(after, clock_.ToRealTime(timeout));
+  // A simulated clock may run faster than real time, but the camera still renders (or reads) its
+  // frames in real time: never wait less than the timeout's real-time length.
+  SharedFrame frame = mailbox_.FirstExposedAfter(after, std::max(clock_.ToRealTime(timeout), timeout));
   if (!frame) return std::nullopt;
   return *frame;  // the image is shared, not copied
 }

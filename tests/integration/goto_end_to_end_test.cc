@@ -9,6 +9,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <thread>
 
 #include "tests/integration/support/daemon_under_test.h"
 
@@ -33,14 +34,15 @@ class GotoEndToEnd : public test_support::DaemonTest {
     // The default world with a smaller camera image (a quarter of the pixels to render and
     // describe, for the sanitizer builds), MSER place features (the homing features), a brisk
     // pan-tilt unit, a 10 Hz camera (fewer frames rendered while nobody needs them) and the simulated
-    // clock at three times real time.
+    // clock at three times real time (a shot may wait 6 simulated seconds, 2 real ones, for its
+    // frame: a sanitizer build renders slowly).
     std::ofstream(config_) << "[daemon]\nlog_level = \"info\"\n"
                            << "[camera]\ndriver = \"sim\"\nrate_hz = 10\nwidth_px = 320\nheight_px = 240\nfocal_length_px = 386.25\n"
                            << "[ptu]\ndriver = \"sim\"\nspeed_steps_s = 2500\nacceleration_steps_s2 = 8000\n"
                            << "[base]\ndriver = \"sim\"\n[heading]\ndriver = \"sim\"\n"
                            << "[sim]\nworld = \"" << ROBOTD_SOURCE_DIR
                            << "/config/worlds/multi_room.toml\"\ntime_scale = 3.0\n"
-                           << "[navigation]\ndetectors = \"M\"\n";
+                           << "[navigation]\ndetectors = \"M\"\nframe_timeout_s = 6\n";
     StartDaemon();
   }
 
@@ -105,6 +107,25 @@ TEST_F(GotoEndToEnd, GotoFailsClearlyWithoutAMapOrAPath) {
   auto unknown = Ctl({"goto", "kitchen", "--wait"});
   EXPECT_EQ(unknown.exit_code, 1);
   EXPECT_NE(unknown.out.find("no_path"), std::string::npos) << unknown.out;
+
+  // A goto can be cancelled at any step: the goal ends cancelled, the base stands still, and the
+  // devices are free again.
+  Place(1.4, 3.3, 0);
+  auto accepted = Ctl({"--json", "goto", "alone"});
+  ASSERT_EQ(accepted.exit_code, 0) << accepted.err;
+  const uint64_t goal = json::parse(accepted.out)["result"]["goal_id"].get<uint64_t>();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  ASSERT_EQ(Ctl({"cancel", std::to_string(goal)}).exit_code, 0);
+  json navigator;
+  for (int i = 0; i < 200; ++i) {
+    navigator = json::parse(Ctl({"--json", "status"}).out)["result"]["navigator"];
+    if (navigator["state"] == "idle") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_EQ(navigator["last_goal"]["state"], "cancelled") << navigator.dump();
+  const json base = json::parse(Ctl({"--json", "base", "status"}).out)["result"];
+  EXPECT_NEAR(base["linear_mps"].get<double>(), 0.0, 1e-3) << base.dump();
+  EXPECT_EQ(Ctl({"base", "drive", "--linear", "0", "--duration", "0.1"}).exit_code, 0);
 }
 
 }  // namespace goto_end_to_end_test
