@@ -11,7 +11,6 @@
 //                  [--contrast-sweep]  with --sequence: also lower DoG contrast thresholds
 //                  [--threads]         also: DoG CPU and wall time with OpenCV threads 1 / 2 and
 //                                      one or two frames at a time
-#include <malloc.h>
 
 #include <algorithm>
 #include <chrono>
@@ -29,6 +28,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/heap_settings.h"
 #include "perception/evaluation/recognition_evaluation.h"
 #include "perception/features/detect_features.h"
 #include "perception/matching/descriptor_matching.h"
@@ -292,10 +292,8 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--threads") == 0) threads = true;
     if (std::strcmp(argv[i], "--contrast-sweep") == 0) sweep = true;
   }
-  // As the recognition tools (docs/sift_recognition.md): keep the DoG pyramids' memory instead of
-  // mmapping and faulting it in again at every frame.
-  mallopt(M_MMAP_THRESHOLD, 64 << 20);
-  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  // As the daemon does.
+  robotd::KeepImageBuffersInHeap();
   cv::setNumThreads(1);
   const std::string data = ROBOTD_OPENCV_DATA_DIR;
 

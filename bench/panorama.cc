@@ -10,7 +10,6 @@
 // (BENCH_PANORAMA_KEEP_MAP=1 keeps the generated map in the temp directory.)
 #include "navigation/panorama.h"
 
-#include <malloc.h>
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -23,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "core/heap_settings.h"
 #include "drivers/sim/axis_profile.h"
 #include "navigation/panorama_acquisition.h"
 #include "navigation/panorama_stitching.h"
@@ -97,17 +97,22 @@ double Median(std::vector<double> values) {
   return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
+// The sweeps of tables 1 and 2 and of the map table's feature count: from the centre of square_room.
+Sweep SweepAtSquareRoomCentre(double time_scale, const char* detectors) {
+  static const auto world = World("square_room");
+  static const drivers::Pose2D pose = tools::panorama::SpotPose(*world, "center");
+  return RunSweep(world, pose, time_scale, detectors, true);
+}
+
 void AcquisitionTable(bool quick) {
   std::printf("\n## 1. Acquisition time vs PTU motion + settling (square_room, center)\n\n");
   std::printf(
       "| clock | detectors | shots | acquisition s | motion+settle s | ratio | wall s "
       "|\n|---|---|---|---|---|---|---|\n");
-  const auto world = World("square_room");
-  const drivers::Pose2D pose = tools::panorama::SpotPose(*world, "center");
   for (double scale : quick ? std::vector<double>{0} : std::vector<double>{0, 1}) {
     for (const char* detectors : {"M+HA+HE", "D"}) {
       if (quick && std::strcmp(detectors, "D") == 0) continue;
-      const Sweep sweep = RunSweep(world, pose, scale, detectors, true);
+      const Sweep sweep = SweepAtSquareRoomCentre(scale, detectors);
       std::printf("| %s | %s | %zu | %.2f | %.2f | %.3f | %.1f |\n", scale == 0 ? "stepped" : "real time",
                   detectors, sweep.panorama.shots.size(), sweep.elapsed_s, sweep.expected_s,
                   sweep.elapsed_s / sweep.expected_s, sweep.wall_s);
@@ -120,12 +125,10 @@ void ComputeTable() {
   std::printf(
       "| detectors | projection | features | registration | signature | stitching | total after last shot "
       "| all shots (features) | signature size |\n|---|---|---|---|---|---|---|---|---|\n");
-  const auto world = World("square_room");
-  const drivers::Pose2D pose = tools::panorama::SpotPose(*world, "center");
   // A first sweep warms the heap (a daemon runs many), so the rows do not depend on their order.
-  RunSweep(world, pose, 0, "M+HA+HE", true);
+  SweepAtSquareRoomCentre(0, "M+HA+HE");
   for (const char* detectors : {"M+HA+HE", "D", "M", "HA", "HE"}) {
-    const Sweep sweep = RunSweep(world, pose, 0, detectors, true);
+    const Sweep sweep = SweepAtSquareRoomCentre(0, detectors);
     const navigation::PanoramaStageTimes& last = sweep.panorama.after_last_shot;
     const navigation::PanoramaStageTimes& all = sweep.panorama.all_shots;
     std::printf("| %s | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.0f (%.0f) | %zu |\n", detectors,
@@ -256,10 +259,8 @@ void LoadOnly(const char* file) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // As the daemon does (daemon/main.cc): large blocks (image pyramids) stay in the heap instead
-  // of being mapped and faulted in afresh for every shot.
-  mallopt(M_MMAP_THRESHOLD, 64 << 20);
-  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  // As the daemon does.
+  robotd::KeepImageBuffersInHeap();
   bool quick = false, map_only = false, compute_only = false;
   int nodes = 1000;
   size_t features = 0;
@@ -287,9 +288,7 @@ int main(int argc, char** argv) {
     RegistrationTable(quick);
   }
   if (features == 0) {
-    const auto world = World("square_room");
-    features = RunSweep(world, tools::panorama::SpotPose(*world, "center"), 0, "M+HA+HE", true)
-                   .panorama.signature.size();
+    features = SweepAtSquareRoomCentre(0, "M+HA+HE").panorama.signature.size();
   }
   MapTable(nodes, features);
   return 0;

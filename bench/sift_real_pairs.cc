@@ -13,7 +13,6 @@
 //         pasted onto a cluttered frame (synthetic warps of real photos, exact ground truth).
 //
 //   bench_sift_real_pairs [--detectors D,HA,HE,...] [--default-malloc]
-#include <malloc.h>
 
 #include <algorithm>
 #include <chrono>
@@ -32,9 +31,10 @@
 #include <string>
 #include <vector>
 
+#include "bench/support/opencv_photos.h"
+#include "core/heap_settings.h"
 #include "perception/evaluation/detection_scoring.h"
 #include "perception/evaluation/planar_scenes.h"
-#include "bench/support/opencv_photos.h"
 #include "perception/features/detect_features.h"
 #include "perception/sift_recognition/sift_presets.h"
 #include "perception/sift_recognition/sift_recognizer.h"
@@ -170,10 +170,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (!default_malloc) {
-    mallopt(M_MMAP_THRESHOLD, 64 << 20);
-    mallopt(M_TRIM_THRESHOLD, 256 << 20);
-  }
+  if (!default_malloc) robotd::KeepImageBuffersInHeap();
   cv::setNumThreads(1);
   std::vector<cv::Mat> models;
   for (const char* name : kObjects) {

@@ -12,7 +12,6 @@
 // with its defaults, the image pyramids of DoG extraction (tens of MB per frame) are mmapped and
 // returned to the kernel on every frame, and faulting them back in costs up to 5x the DoG time on
 // this (virtualized) machine. --default-malloc measures glibc's defaults.
-#include <malloc.h>
 
 #include <algorithm>
 #include <chrono>
@@ -28,8 +27,9 @@
 #include <string>
 #include <vector>
 
-#include "perception/evaluation/recognition_evaluation.h"
 #include "bench/support/opencv_photos.h"
+#include "core/heap_settings.h"
+#include "perception/evaluation/recognition_evaluation.h"
 #include "perception/features/detect_features.h"
 #include "perception/sift_recognition/sift_presets.h"
 #include "perception/sift_recognition/sift_recognizer.h"
@@ -305,10 +305,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (!default_malloc) {
-    mallopt(M_MMAP_THRESHOLD, 64 << 20);
-    mallopt(M_TRIM_THRESHOLD, 256 << 20);
-  }
+  if (!default_malloc) robotd::KeepImageBuffersInHeap();
   cv::setNumThreads(1);
   std::vector<cv::Mat> models;
   for (const char* name : kObjects) models.push_back(ResizeLongerSide(ReadPhoto(name), 640));

@@ -28,6 +28,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/clock.h"
 #include "perception/features/detect_features.h"
 #include "perception/vocabulary_tree/descriptor_encoding.h"
 #include "perception/vocabulary_tree/floodcanny.h"
@@ -38,14 +39,11 @@
 #include "perception/vocabulary_tree/word_integral_images.h"
 
 using namespace robotd::perception;
+using robotd::MillisecondsSince;
 namespace fs = std::filesystem;
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double MillisecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
 // Process CPU time: for the single-threaded parts it is what the wall time would be on an idle
 // machine (the bench machine is often shared).
 double CpuMillisecondsSince(std::clock_t start) {
@@ -85,7 +83,7 @@ void QueryTimeTable(int documents) {
   VocabularyTrainingOptions training;
   training.shape = {10, 4};
   training.num_threads = 2;
-  auto start = Clock::now();
+  auto start = std::chrono::steady_clock::now();
   auto tree =
       std::make_shared<VocabularyTree>(TrainVocabularyTree(Draw(centers, all, 20, 10.0, rng), training));
   const double train_ms = MillisecondsSince(start);
@@ -97,7 +95,7 @@ void QueryTimeTable(int documents) {
   for (auto& mixture : mixtures) {
     for (int i = 0; i < 25; ++i) mixture.push_back(static_cast<int>(rng() % kClusters));
   }
-  start = Clock::now();
+  start = std::chrono::steady_clock::now();
   std::vector<WordHistogram> histograms;
   VocabularyDatabase words_only(tree);
   for (const auto& mixture : mixtures)
@@ -106,7 +104,7 @@ void QueryTimeTable(int documents) {
   constexpr int kQueries = 200;
   std::vector<WordHistogram> queries;
   std::vector<uint32_t> truth;
-  start = Clock::now();
+  start = std::chrono::steady_clock::now();
   for (int q = 0; q < kQueries; ++q) {
     const uint32_t d = static_cast<uint32_t>(rng() % documents);
     truth.push_back(d);
@@ -141,7 +139,7 @@ void QueryTimeTable(int documents) {
     for (const ScoringMethod method : {ScoringMethod::kInvertedFiles, ScoringMethod::kBruteForce}) {
       const int count = method == ScoringMethod::kBruteForce ? kQueries / 4 : kQueries;
       int correct = 0;
-      start = Clock::now();
+      start = std::chrono::steady_clock::now();
       const std::clock_t cpu_start = std::clock();
       for (int q = 0; q < count; ++q) {
         const auto results = database.Query(queries[q], 5, method);
@@ -180,19 +178,19 @@ void LoadTimeTable() {
     const uint64_t bits = rng();
     std::memcpy(&centers[i], &bits, 8);
   }
-  auto start = Clock::now();
+  auto start = std::chrono::steady_clock::now();
   const VocabularyTree tree =
       VocabularyTree::FromNodes({k, depth}, first_child, child_count, std::move(centers));
   const double build_ms = MillisecondsSince(start);
   const fs::path path =
       fs::temp_directory_path() / ("robotd-bench-vtree-" + std::to_string(::getpid()) + ".bin");
-  start = Clock::now();
+  start = std::chrono::steady_clock::now();
   tree.Write(path);
   const double write_ms = MillisecondsSince(start);
   std::vector<double> loads, load_cpu;
   size_t leaves = 0;
   for (int trial = 0; trial < 3; ++trial) {
-    start = Clock::now();
+    start = std::chrono::steady_clock::now();
     const std::clock_t cpu_start = std::clock();
     const VocabularyTree loaded = VocabularyTree::Read(path);
     load_cpu.push_back(1000.0 * static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC);
@@ -202,7 +200,7 @@ void LoadTimeTable() {
   // Quantization on the big tree: 60 comparisons per descriptor.
   cv::Mat queries(2000, 128, CV_8U);
   cv::randu(queries, 0, 256);
-  start = Clock::now();
+  start = std::chrono::steady_clock::now();
   const auto words = tree.QuantizeToLeaves(queries);
   const double quantize_us = MillisecondsSince(start) * 1000 / queries.rows;
   std::printf("\n## 2. Tree persistence (complete 10 x 6 tree, %zu leaves, %zu nodes, uint8 centres)\n\n",
@@ -356,7 +354,7 @@ void SceneTables(int scene_count) {
     std::string label;
   };
   std::vector<Document> documents;
-  auto start = Clock::now();
+  auto start = std::chrono::steady_clock::now();
   for (const SceneObject& object : objects) {
     for (double side : {150.0, 190.0, 240.0, 300.0}) {
       for (double angle : {-8.0, 8.0})
@@ -376,7 +374,7 @@ void SceneTables(int scene_count) {
   VocabularyTrainingOptions training_options;
   training_options.shape = {9, 4};  // thesis 6.2.1 selected configuration
   training_options.num_threads = 2;
-  start = Clock::now();
+  start = std::chrono::steady_clock::now();
   auto tree = std::make_shared<VocabularyTree>(TrainVocabularyTree(training, training_options));
   const double train_ms = MillisecondsSince(start);
   auto database = std::make_shared<VocabularyDatabase>(tree);
@@ -409,16 +407,16 @@ void SceneTables(int scene_count) {
   size_t histogram_windows = 0;
   for (const FrameFeatures& frame : frames) {
     const FrameWords words = QuantizeFrame(*database, frame.positions, frame.descriptors);
-    start = Clock::now();
+    start = std::chrono::steady_clock::now();
     const WordIntegralImages integral(words, {640, 480}, sliding.sliding.step_px);
     build_ms += MillisecondsSince(start);
     size_t checksum = 0;
-    start = Clock::now();
+    start = std::chrono::steady_clock::now();
     std::clock_t cpu_start = std::clock();
     for (const cv::Rect& w : windows) checksum += integral.Count(w).size();
     integral_ms += MillisecondsSince(start);
     integral_cpu += CpuMillisecondsSince(cpu_start);
-    start = Clock::now();
+    start = std::chrono::steady_clock::now();
     cpu_start = std::clock();
     for (const cv::Rect& w : windows) checksum -= CountWordsInWindow(words, w).size();
     direct_ms += MillisecondsSince(start);
@@ -439,7 +437,7 @@ void SceneTables(int scene_count) {
       const std::string key = std::string(use_integral ? "integral" : "direct") + (ratio ? "+delta" : "");
       for (size_t s = 0; s < scenes.size(); ++s) {
         DetectionStatistics stats;
-        start = Clock::now();
+        start = std::chrono::steady_clock::now();
         const std::clock_t cpu_start = std::clock();
         const auto detections =
             detector.Detect(scenes[s].image, frames[s].positions, frames[s].descriptors, s, &stats);
@@ -477,7 +475,7 @@ void SceneTables(int scene_count) {
   constexpr int kRepeats = 10;
   for (int r = 0; r < kRepeats; ++r) {
     for (const Scene& scene : scenes) {
-      start = Clock::now();
+      start = std::chrono::steady_clock::now();
       const std::clock_t cpu_start = std::clock();
       const FloodCannySegmentation segmentation = SegmentFloodCanny(scene.image, flood);
       const auto proposed = FloodCannyWindows(segmentation, scene.image.size(), flood);
@@ -494,7 +492,7 @@ void SceneTables(int scene_count) {
     options.use_ratio_filter = ratio;
     const VocabularyTreeDetector detector(database, options);
     for (size_t s = 0; s < scenes.size(); ++s) {
-      start = Clock::now();
+      start = std::chrono::steady_clock::now();
       const auto detections = detector.Detect(scenes[s].image, frames[s].positions, frames[s].descriptors, s);
       detect_ms[ratio ? "flood+delta" : "flood"] += MillisecondsSince(start);
       Evaluate(detections, scenes[s], scores[std::string("floodcanny") + (ratio ? " + delta 0.8" : "")]);

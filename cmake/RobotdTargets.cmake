@@ -24,18 +24,15 @@ function(robotd_precompile target set)
 endfunction()
 
 # Unity builds: each library and test program compiles its sources in batches of 16 per
-# translation unit, which roughly halves the build (CI builds three configurations). A file whose
-# file-local names (anonymous namespace, static) clash with another file's is listed with
-# robotd_no_unity(); ROBOTD_UNITY_BUILD=OFF builds file by file.
+# translation unit, which roughly halves the build (CI builds three configurations). No two files
+# of a target may therefore define the same file-local name (anonymous namespace, static): put
+# file-local helpers in a namespace named after the file (`namespace sweep_plan_cc { ... }`).
+# ROBOTD_UNITY_BUILD=OFF builds file by file.
 option(ROBOTD_UNITY_BUILD "Compile sources in batches (unity build)" ON)
 function(robotd_unity target)
   if(ROBOTD_UNITY_BUILD)
     set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 16)
   endif()
-endfunction()
-# robotd_no_unity(FILE...): compile these files on their own (paths relative to the current dir).
-function(robotd_no_unity)
-  set_source_files_properties(${ARGN} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 endfunction()
 
 function(robotd_library name)

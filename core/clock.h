@@ -24,4 +24,10 @@ class Clock {
 std::shared_ptr<Clock> MakeSteadyClock();
 std::shared_ptr<Clock> MakeScaledClock(double time_scale);
 
+// Real milliseconds since `start` on the steady clock: what a computation took (stage timings,
+// benchmarks), which is CPU work and not the robot's (possibly simulated) time above.
+inline double MillisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
 }  // namespace robotd

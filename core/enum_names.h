@@ -11,8 +11,9 @@ namespace robotd {
 template <typename Enum>
 using EnumName = std::pair<Enum, const char*>;
 
+// The names are string literals, so the result may be kept as a std::string_view.
 template <typename Enum, size_t N>
-std::string NameIn(const EnumName<Enum> (&table)[N], Enum value, const char* unknown = "unknown") {
+const char* NameIn(const EnumName<Enum> (&table)[N], Enum value, const char* unknown = "unknown") {
   for (const auto& [entry, name] : table) {
     if (entry == value) return name;
   }

@@ -5,22 +5,19 @@
 // never starves the systemd watchdog. The algorithms a task calls live in navigation/; a task is
 // the daemon's glue between them, the devices and the goal's events.
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
+#include "core/coded_error.h"
 
 namespace robotd {
 
 // A goal ends in failure with a machine-readable reason (`no_map`, `device_error`, ...).
-class GoalFailure : public std::runtime_error {
+class GoalFailure : public CodedError {
  public:
-  GoalFailure(std::string code, const std::string& message) : std::runtime_error(message), code_(std::move(code)) {}
-  const std::string& code() const { return code_; }
-
- private:
-  std::string code_;
+  using CodedError::CodedError;
 };
 
 // Publishes a feedback event of the running goal (merged into the goal's "nav" event).

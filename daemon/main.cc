@@ -1,5 +1,4 @@
 // robotd: the robot's vision and navigation daemon. See README.md and docs/.
-#include <malloc.h>
 #include <signal.h>
 
 #include <CLI/CLI.hpp>
@@ -7,7 +6,9 @@
 #include <cstdio>
 #include <iostream>
 
+#include "core/clock.h"
 #include "core/config_reader.h"
+#include "core/heap_settings.h"
 #include "core/logging.h"
 #include "daemon/daemon.h"
 #include "daemon/systemd_notify.h"
@@ -33,11 +34,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", robotd::Version());
   CLI11_PARSE(app, argc, argv);
 
-  // Image pyramids (tens of MB per 640x480 frame) would otherwise be mmapped and returned to the
-  // kernel at every frame, then faulted in again: measured up to 5x the DoG extraction time
-  // (docs/sift_recognition.md, "Measured"). Keep them in the heap; trim only above 256 MB.
-  mallopt(M_MMAP_THRESHOLD, 64 << 20);
-  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  robotd::KeepImageBuffersInHeap();
 
   robotd::ConfigOverrides overrides;
   if (!socket.empty()) overrides.socket_path = socket;
@@ -98,8 +95,7 @@ int main(int argc, char** argv) {
   const auto stopping = std::chrono::steady_clock::now();
   robotd::NotifyStopping();
   daemon.Stop();
-  log->info("shutdown took {:.0f} ms",
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - stopping).count());
+  log->info("shutdown took {:.0f} ms", robotd::MillisecondsSince(stopping));
   robotd::FlushLogs();
   return 0;
 }

@@ -12,6 +12,8 @@
 #include <variant>
 #include <vector>
 
+#include "core/coded_error.h"
+
 namespace robotd::protocol {
 
 using Json = nlohmann::json;
@@ -35,13 +37,9 @@ inline constexpr const char* kDetectionsStream = "detections";  // recognized ob
 const std::vector<std::string>& StreamNames();
 
 // A request that failed with a code from the list above; the server turns it into an error reply.
-class CommandError : public std::runtime_error {
+class CommandError : public CodedError {
  public:
-  CommandError(std::string code, const std::string& message) : std::runtime_error(message), code_(std::move(code)) {}
-  const std::string& code() const { return code_; }
-
- private:
-  std::string code_;
+  using CodedError::CodedError;
 };
 
 struct Request {

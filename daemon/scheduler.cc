@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "core/clock.h"
 #include "core/logging.h"
 #include "core/options_check.h"
 
@@ -61,8 +62,7 @@ void Scheduler::Step() {
   if (!frame) return;
   const auto started = std::chrono::steady_clock::now();
   processor_(*frame);
-  const double processing_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+  const double processing_ms = MillisecondsSince(started);
   const double latency_ms = (clock_->Now() - frame->timestamp).count() * 1000;
   std::lock_guard lock(mutex_);
   ++stats_.frames_seen;

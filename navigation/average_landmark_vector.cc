@@ -7,28 +7,23 @@
 #include <vector>
 
 #include "core/binary_format.h"
+#include "core/enum_names.h"
 
 namespace robotd::navigation {
 
+namespace {
+constexpr EnumName<ElevationFilter> kElevationFilterNames[] = {{ElevationFilter::kFull, "full"},
+                                                               {ElevationFilter::kLowerHalf, "lower"},
+                                                               {ElevationFilter::kUpperHalf, "upper"},
+                                                               {ElevationFilter::kAroundHorizon, "band"}};
+}  // namespace
+
 std::string_view ElevationFilterName(ElevationFilter filter) {
-  switch (filter) {
-    case ElevationFilter::kFull:
-      return "full";
-    case ElevationFilter::kLowerHalf:
-      return "lower";
-    case ElevationFilter::kUpperHalf:
-      return "upper";
-    case ElevationFilter::kAroundHorizon:
-      return "band";
-  }
-  return "?";
+  return NameIn(kElevationFilterNames, filter, "?");
 }
 
 ElevationFilter ParseElevationFilter(std::string_view name) {
-  for (ElevationFilter filter : {ElevationFilter::kFull, ElevationFilter::kLowerHalf,
-                                 ElevationFilter::kUpperHalf, ElevationFilter::kAroundHorizon}) {
-    if (name == ElevationFilterName(filter)) return filter;
-  }
+  if (const auto filter = ValueIn(kElevationFilterNames, name)) return *filter;
   throw std::invalid_argument(
       fmt::format("elevation filter: unknown \"{}\" (full, lower, upper, band)", name));
 }

@@ -10,7 +10,7 @@ namespace robotd::navigation {
 void PanoramaOptions::Check() const {
   try {
     perception::ParseDetectorCombination(detectors);
-    perception::ValidateFeatureOptions(features);
+    features.Check();
   } catch (const std::invalid_argument& error) {
     throw std::invalid_argument(std::string("PanoramaOptions.detectors/features: ") + error.what());
   }

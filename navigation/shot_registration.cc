@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/enum_names.h"
 #include "perception/matching/descriptor_matching.h"
 
 namespace robotd::navigation {
@@ -67,15 +68,10 @@ double ParabolaPeak(float left, float centre, float right) {
 using namespace shot_registration_cc;
 
 std::string_view RegistrationMethodName(RegistrationMethod method) {
-  switch (method) {
-    case RegistrationMethod::kFeatures:
-      return "features";
-    case RegistrationMethod::kEdges:
-      return "edges";
-    case RegistrationMethod::kPanTilt:
-      return "ptu";
-  }
-  return "?";
+  static constexpr EnumName<RegistrationMethod> kNames[] = {{RegistrationMethod::kFeatures, "features"},
+                                                            {RegistrationMethod::kEdges, "edges"},
+                                                            {RegistrationMethod::kPanTilt, "ptu"}};
+  return NameIn(kNames, method, "?");
 }
 
 void ShotRegistrationOptions::Check() const {

@@ -24,7 +24,7 @@ double UnwrappedPanoramaGeometry::ElevationRad(double row_px, int width_px, int 
 
 void UnwrappedFeatureOptions::Check() const {
   perception::ParseDetectorCombination(detectors);  // throws naming the bad label
-  perception::ValidateFeatureOptions(features);
+  features.Check();
   if (wrap_margin_px < 0) {
     throw std::invalid_argument(
         fmt::format("UnwrappedFeatureOptions.wrap_margin_px: must be >= 0, got {}", wrap_margin_px));

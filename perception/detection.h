@@ -7,24 +7,21 @@
 #include <string_view>
 #include <vector>
 
+#include "core/enum_names.h"
+
 namespace robotd::perception {
 
 enum class RecognitionMethod { kSift, kVocabularyTree };
+// The names detection files and logs use.
+inline constexpr EnumName<RecognitionMethod> kRecognitionMethodNames[] = {
+    {RecognitionMethod::kSift, "sift"}, {RecognitionMethod::kVocabularyTree, "vocabulary_tree"}};
 
 // Which model -> frame mapping produced the outline: none (a window, e.g. the vocabulary tree),
 // the affine pose of thesis ch. 5, or the homography refined on it (issue 18).
 enum class PoseModel { kNone, kAffine, kHomography };
-inline std::string_view PoseModelName(PoseModel model) {
-  switch (model) {
-    case PoseModel::kAffine:
-      return "affine";
-    case PoseModel::kHomography:
-      return "homography";
-    case PoseModel::kNone:
-      break;
-  }
-  return "none";
-}
+inline constexpr EnumName<PoseModel> kPoseModelNames[] = {
+    {PoseModel::kNone, "none"}, {PoseModel::kAffine, "affine"}, {PoseModel::kHomography, "homography"}};
+inline std::string_view PoseModelName(PoseModel model) { return NameIn(kPoseModelNames, model, "none"); }
 
 struct Detection {
   std::string object;                       // name of the object in the database

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "core/options_check.h"
+
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -288,18 +290,21 @@ BinLists BuildBins(const std::vector<Item>& items, const FrameSetup& setup, cons
   return lists;
 }
 
-void ValidateOptions(const RenderOptions& options) {
-  if (options.width_px < 8 || options.width_px > 8192 || options.height_px < 8 || options.height_px > 8192) {
-    throw std::invalid_argument("render size must be in [8, 8192] pixels, got " + std::to_string(options.width_px) +
-                                "x" + std::to_string(options.height_px));
-  }
-  if (!(options.focal_length_px >= 1 && options.focal_length_px <= 1e5)) {
-    throw std::invalid_argument("focal length must be in [1, 1e5] pixels");
-  }
-  if (!(options.brightness >= 0 && options.brightness <= 100)) throw std::invalid_argument("brightness must be in [0, 100]");
-}
-
 }  // namespace
+
+void RenderOptions::Check() const {
+  OptionsCheck("RenderOptions")
+      .InRange("width_px", width_px, 8, 8192)
+      .InRange("height_px", height_px, 8, 8192)
+      .InRange("focal_length_px", focal_length_px, 1, 1e5)
+      .That(
+          principal_x_px < 0 || principal_x_px <= width_px - 1, "principal_x_px",
+          "must be negative (the centre) or in [0, width_px - 1], got " + FormatOptionNumber(principal_x_px))
+      .That(
+          principal_y_px < 0 || principal_y_px <= height_px - 1, "principal_y_px",
+          "must be negative (the centre) or in [0, height_px - 1], got " + FormatOptionNumber(principal_y_px))
+      .InRange("brightness", brightness, 0, 100);
+}
 
 bool ProjectPoint(const CameraPose& pose, const RenderOptions& options, cv::Point3d point, cv::Point2d* pixel) {
   const double cx = options.principal_x_px < 0 ? (options.width_px - 1) / 2.0 : options.principal_x_px;
@@ -345,7 +350,7 @@ double DistanceAlongRay(const World& world, cv::Point3d origin, cv::Vec3d direct
 }
 
 cv::Mat RenderView(const World& world, const CameraPose& pose, const RenderOptions& options) {
-  ValidateOptions(options);
+  options.Check();
   const int width = options.width_px, height = options.height_px;
   const double f = options.focal_length_px;
   const double cx = options.principal_x_px < 0 ? (width - 1) / 2.0 : options.principal_x_px;

@@ -28,6 +28,8 @@ struct RenderOptions {
   double brightness = 1;           // exposure x gain x lighting factor applied to every pixel (1 = reference)
   bool bilinear = true;            // bilinear texture filtering (false: nearest texel, faster, blockier)
   std::optional<Lighting> lighting;  // replaces the world's lighting (a lighting change) when set
+
+  void Check() const;  // throws std::invalid_argument naming the field
 };
 
 // Throws std::invalid_argument when the options are out of range or the camera looks so steeply

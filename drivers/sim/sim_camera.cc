@@ -16,6 +16,7 @@ void SimCameraOptions::Check() const {
       .InRange("exposure_s", exposure_s, 1e-5, 10)
       .InRange("gain_db", gain_db, -20, 40)
       .InRange("noise_sigma_dn", noise_sigma_dn, 0, 100);
+  render.Check();
 }
 
 SimCamera::SimCamera(std::shared_ptr<Simulation> simulation, SimCameraOptions options, bool reports_ptu)

@@ -3,7 +3,15 @@
 #include <algorithm>
 #include <numeric>
 
+#include "core/options_check.h"
+
 namespace robotd::perception {
+
+void ScoringOptions::Check() const {
+  OptionsCheck("ScoringOptions")
+      .That(min_overlap > 0 && min_overlap <= 1, "min_overlap",
+            "must be in (0, 1], got " + FormatOptionNumber(min_overlap));
+}
 
 double IntersectionOverUnion(const cv::Rect2d& ground_truth, const cv::Rect2d& detected) {
   if (ground_truth.area() <= 0 || detected.area() <= 0) return 0;
@@ -25,6 +33,7 @@ double DetectionOverlap(const GroundTruthObject& truth, const cv::Rect2d& detect
 
 FrameScore ScoreFrame(const AnnotatedFrame& frame, const std::vector<Detection>& detections,
                       const ScoringOptions& options) {
+  options.Check();
   FrameScore score;
   score.outcomes.assign(detections.size(), DetectionOutcome::kFalsePositive);
   score.matched_truth.assign(detections.size(), -1);

@@ -20,6 +20,8 @@ double IntersectionOverGroundTruth(const cv::Rect2d& ground_truth, const cv::Rec
 struct ScoringOptions {
   double min_overlap = 0.5;                // thesis eq. 5.3 / 5.4
   bool occluded_uses_ground_truth = true;  // eq. 5.4 for instances flagged occluded
+
+  void Check() const;  // throws std::invalid_argument naming the field
 };
 
 // The overlap measure that applies to `truth` (eq. 5.3 or 5.4).

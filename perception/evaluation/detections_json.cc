@@ -1,15 +1,20 @@
 #include "perception/evaluation/detections_json.h"
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <stdexcept>
+#include <string>
 
 namespace robotd::perception {
 namespace detections_json {
 
 using nlohmann::json;
 
-const char* MethodName(RecognitionMethod method) {
-  return method == RecognitionMethod::kSift ? "sift" : "vocabulary_tree";
+// The value of `table` that `name` names; throws std::invalid_argument naming it otherwise.
+template <typename Enum, size_t N>
+Enum ParseName(const EnumName<Enum> (&table)[N], const std::string& name, const char* what) {
+  if (const std::optional<Enum> value = ValueIn(table, name)) return *value;
+  throw std::invalid_argument(std::string("unknown ") + what + " \"" + name + "\"");
 }
 
 template <int Rows>
@@ -49,7 +54,7 @@ nlohmann::json DetectionToJson(const Detection& d) {
        d.pose_model == PoseModel::kHomography ? detections_json::MatrixRows<3>(d.homography) : json(nullptr)},
       {"inliers", d.inliers},
       {"score", d.score},
-      {"method", detections_json::MethodName(d.method)},
+      {"method", NameIn(kRecognitionMethodNames, d.method)},
       {"frame_sequence", d.frame_sequence}};
 }
 
@@ -78,15 +83,8 @@ Detection DetectionFromJson(const nlohmann::json& j) {
       d.outline.emplace_back(p[0].get<double>(), p[1].get<double>());
     }
     field = "pose_model";
-    const std::string model = j.at("pose_model").get<std::string>();
-    if (model == "affine")
-      d.pose_model = PoseModel::kAffine;
-    else if (model == "homography")
-      d.pose_model = PoseModel::kHomography;
-    else if (model == "none")
-      d.pose_model = PoseModel::kNone;
-    else
-      throw std::invalid_argument("unknown model \"" + model + "\"");
+    d.pose_model =
+        detections_json::ParseName(kPoseModelNames, j.at("pose_model").get<std::string>(), "model");
     field = "affine";
     if (j.contains("affine") && !j.at("affine").is_null()) {
       d.affine = detections_json::MatrixFromRows<2>(j.at("affine"), "affine");
@@ -100,13 +98,8 @@ Detection DetectionFromJson(const nlohmann::json& j) {
     field = "score";
     d.score = j.at("score").get<double>();
     field = "method";
-    const std::string method = j.at("method").get<std::string>();
-    if (method == "sift")
-      d.method = RecognitionMethod::kSift;
-    else if (method == "vocabulary_tree")
-      d.method = RecognitionMethod::kVocabularyTree;
-    else
-      throw std::invalid_argument("unknown method \"" + method + "\"");
+    d.method =
+        detections_json::ParseName(kRecognitionMethodNames, j.at("method").get<std::string>(), "method");
     field = "frame_sequence";
     d.frame_sequence = j.value("frame_sequence", uint64_t{0});
     return d;

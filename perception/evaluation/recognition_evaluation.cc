@@ -6,6 +6,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "core/clock.h"
+
 namespace robotd::perception {
 namespace {
 
@@ -62,7 +64,11 @@ std::string ConditionName(const ImageConditions& c) {
 
 RecognitionEvaluation::RecognitionEvaluation(const AnnotatedSequence& sequence, std::string recognizer_name,
                                              ScoringOptions scoring)
-    : sequence_(&sequence), recognizer_name_(std::move(recognizer_name)), scoring_(scoring) {}
+    : sequence_(&sequence), recognizer_name_(std::move(recognizer_name)), scoring_(scoring) {
+  scoring_.Check();
+}
+
+void SequenceEvaluationOptions::Check() const { scoring.Check(); }
 
 FrameScore RecognitionEvaluation::AddFrame(const AnnotatedFrame& frame,
                                            const std::vector<Detection>& detections,
@@ -152,6 +158,7 @@ RecognitionEvaluation EvaluateSequence(
     const AnnotatedSequence& sequence, FrameRecognizer& recognizer, const SequenceEvaluationOptions& options,
     const std::function<void(const AnnotatedFrame&, const std::vector<Detection>&, const FrameScore&)>&
         on_frame) {
+  options.Check();
   RecognitionEvaluation evaluation(sequence, recognizer.Name(), options.scoring);
   size_t count = 0;
   for (const AnnotatedFrame& frame : sequence.frames) {
@@ -162,8 +169,7 @@ RecognitionEvaluation EvaluateSequence(
     std::vector<StageTime> stages;
     const auto start = std::chrono::steady_clock::now();
     const std::vector<Detection> detections = recognizer.Recognize(image, frame.sequence, stages);
-    const double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    const double ms = MillisecondsSince(start);
     const FrameScore score = evaluation.AddFrame(frame, detections, stages, ms);
     if (on_frame) on_frame(frame, detections, score);
   }

@@ -68,6 +68,8 @@ class RecognitionEvaluation {
 struct SequenceEvaluationOptions {
   ScoringOptions scoring;
   size_t max_frames = 0;  // 0 = all
+
+  void Check() const;  // throws std::invalid_argument naming the field
 };
 
 // Reads each frame image (throws SequenceFormatError naming an unreadable one), runs the

@@ -27,7 +27,14 @@ std::string Normalized(std::string_view label) {
 
 }  // namespace
 
-void ValidateFeatureOptions(const FeatureOptions& options) { options.Check(); }
+std::string DetectorCombinationProblem(std::string_view combination) {
+  try {
+    ParseDetectorCombination(combination);
+    return "";
+  } catch (const std::invalid_argument& error) {
+    return error.what();
+  }
+}
 
 std::vector<DetectorKind> ParseDetectorCombination(std::string_view combination) {
   std::vector<DetectorKind> detectors;
@@ -88,7 +95,7 @@ std::string FormatDetectorCombination(const std::vector<DetectorKind>& detectors
 FeatureSet DetectFeatures(const cv::Mat& image, const std::vector<DetectorKind>& detectors,
                           const FeatureOptions& options) {
   const cv::Mat gray = ToGray8(image, "DetectFeatures");
-  ValidateFeatureOptions(options);
+  options.Check();
   FeatureSet all;
   // MSER regions are described on a Gaussian scale space. VLFeat's level layout depends on the
   // method, so MSER always uses a Hessian-Laplace one (reused when a Hessian detector built it),

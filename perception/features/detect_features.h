@@ -21,9 +21,9 @@ std::vector<DetectorKind> ParseDetectorCombination(std::string_view combination)
 // Inverse of ParseDetectorCombination: {kMser, kHarrisAffine} -> "M+HA".
 std::string FormatDetectorCombination(const std::vector<DetectorKind>& detectors);
 
-// Throws std::invalid_argument naming the first out-of-range option (DetectFeatures checks the
-// same; stores of features, like the object database, check options they read back).
-void ValidateFeatureOptions(const FeatureOptions& options);
+// For an options struct's Check(): what is wrong with `combination` (ParseDetectorCombination's
+// message), or "" when it names detectors.
+std::string DetectorCombinationProblem(std::string_view combination);
 
 // Detects features with every listed detector and describes them with SIFT on each region's
 // normalized patch (DoG uses OpenCV's own SIFT descriptor, as the thesis used Lowe's). The image

@@ -2,6 +2,7 @@
 
 #include <cassert>
 #include <cmath>
+#include <iterator>
 
 namespace robotd::perception {
 
@@ -81,40 +82,36 @@ FeatureSet FeatureSet::OfDetector(DetectorKind kind) const {
   return subset;
 }
 
+namespace {
+
+// Name and short label of each detector, indexed by DetectorKind (numbered 0 .. count - 1).
+struct DetectorNames {
+  const char* name;
+  const char* label;
+};
+constexpr DetectorNames kDetectorNames[] = {{"DoG", "D"},
+                                            {"MSER", "M"},
+                                            {"Harris-Affine", "HA"},
+                                            {"Hessian-Affine", "HE"},
+                                            {"Harris-Laplace", "HL"},
+                                            {"Hessian-Laplace", "HEL"}};
+static_assert(std::size(kDetectorNames) == kDetectorKindCount, "one entry per DetectorKind");
+
+const DetectorNames* NamesOf(DetectorKind kind) {
+  const auto index = static_cast<size_t>(kind);
+  return index < std::size(kDetectorNames) ? &kDetectorNames[index] : nullptr;
+}
+
+}  // namespace
+
 std::string_view DetectorName(DetectorKind kind) {
-  switch (kind) {
-    case DetectorKind::kDoG:
-      return "DoG";
-    case DetectorKind::kMser:
-      return "MSER";
-    case DetectorKind::kHarrisAffine:
-      return "Harris-Affine";
-    case DetectorKind::kHessianAffine:
-      return "Hessian-Affine";
-    case DetectorKind::kHarrisLaplace:
-      return "Harris-Laplace";
-    case DetectorKind::kHessianLaplace:
-      return "Hessian-Laplace";
-  }
-  return "unknown";
+  const DetectorNames* names = NamesOf(kind);
+  return names != nullptr ? names->name : "unknown";
 }
 
 std::string_view DetectorLabel(DetectorKind kind) {
-  switch (kind) {
-    case DetectorKind::kDoG:
-      return "D";
-    case DetectorKind::kMser:
-      return "M";
-    case DetectorKind::kHarrisAffine:
-      return "HA";
-    case DetectorKind::kHessianAffine:
-      return "HE";
-    case DetectorKind::kHarrisLaplace:
-      return "HL";
-    case DetectorKind::kHessianLaplace:
-      return "HEL";
-  }
-  return "?";
+  const DetectorNames* names = NamesOf(kind);
+  return names != nullptr ? names->label : "?";
 }
 
 }  // namespace robotd::perception

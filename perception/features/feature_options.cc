@@ -1,55 +1,61 @@
 #include "perception/features/feature_options.h"
 
-#include <sstream>
-#include <stdexcept>
 #include <string>
+
+#include "core/options_check.h"
 
 namespace robotd::perception {
 
-namespace {
-
-template <typename T>
-void Require(bool condition, const char* field, const char* rule, T value) {
-  if (condition) return;
-  std::ostringstream message;
-  message << field << ": must be " << rule << ", got " << value;
-  throw std::invalid_argument(message.str());
+void DogOptions::Check() const {
+  const OptionsCheck check("DogOptions");
+  check.AtLeast("octave_layers", octave_layers, 1)
+      .AtLeast("contrast_threshold", contrast_threshold, 0)
+      .Positive("edge_threshold", edge_threshold)
+      .Positive("sigma", sigma)
+      .InRange("first_octave_scale", first_octave_scale, 1, 2);
 }
 
-}  // namespace
+void MserOptions::Check() const {
+  const OptionsCheck check("MserOptions");
+  check.AtLeast("delta", delta, 1)
+      .AtLeast("min_area_px", min_area_px, 1)
+      .That(max_area_fraction > 0 && max_area_fraction <= 1, "max_area_fraction",
+            "must be in (0, 1], got " + FormatOptionNumber(max_area_fraction))
+      .AtLeast("max_variation", max_variation, 0)
+      .AtLeast("min_diversity", min_diversity, 0)
+      .Positive("measurement_region_scale", measurement_region_scale);
+}
 
-void DogOptions::Check() const {
-  Require(octave_layers >= 1, "DogOptions.octave_layers", ">= 1", octave_layers);
-  Require(contrast_threshold >= 0, "DogOptions.contrast_threshold", ">= 0", contrast_threshold);
-  Require(edge_threshold > 0, "DogOptions.edge_threshold", "> 0", edge_threshold);
-  Require(sigma > 0, "DogOptions.sigma", "> 0", sigma);
-  Require(first_octave_scale >= 1 && first_octave_scale <= 2, "DogOptions.first_octave_scale", "in [1, 2]",
-          first_octave_scale);
+void CovariantOptions::Check() const {
+  const OptionsCheck check("CovariantOptions");
+  check.AtLeast("first_octave", first_octave, -3)
+      .That(num_octaves == -1 || num_octaves >= 1, "num_octaves",
+            "must be -1 (as many as fit) or >= 1, got " + std::to_string(num_octaves))
+      .AtLeast("octave_resolution", octave_resolution, 1)
+      .Positive("base_scale", base_scale)
+      .AtLeast("harris_peak_threshold", harris_peak_threshold, 0)
+      .AtLeast("hessian_peak_threshold", hessian_peak_threshold, 0)
+      .Positive("edge_threshold", edge_threshold)
+      .AtLeast("laplacian_peak_threshold", laplacian_peak_threshold, 0)
+      .AtLeast("max_orientations", max_orientations, 1)
+      .AtLeast("boundary_margin_px", boundary_margin_px, 0);
+}
+
+void DescriptorOptions::Check() const {
+  const OptionsCheck check("DescriptorOptions");
+  check.AtLeast("patch_resolution", patch_resolution, 4)
+      .Positive("patch_extent", patch_extent)
+      .AtLeast("patch_smoothing", patch_smoothing, 0)
+      .That(clip_threshold > 0 && clip_threshold <= 1, "clip_threshold",
+            "must be in (0, 1], got " + FormatOptionNumber(clip_threshold));
 }
 
 void FeatureOptions::Check() const {
   dog.Check();
-  Require(mser.delta >= 1, "FeatureOptions.mser.delta", ">= 1", mser.delta);
-  Require(mser.min_area_px >= 1, "FeatureOptions.mser.min_area_px", ">= 1", mser.min_area_px);
-  Require(mser.max_area_fraction > 0 && mser.max_area_fraction <= 1, "FeatureOptions.mser.max_area_fraction",
-          "in (0, 1]", mser.max_area_fraction);
-  Require(mser.measurement_region_scale > 0, "FeatureOptions.mser.measurement_region_scale", "> 0",
-          mser.measurement_region_scale);
-  Require(covariant.first_octave >= -3, "FeatureOptions.covariant.first_octave", ">= -3",
-          covariant.first_octave);
-  Require(covariant.octave_resolution >= 1, "FeatureOptions.covariant.octave_resolution", ">= 1",
-          covariant.octave_resolution);
-  Require(covariant.base_scale > 0, "FeatureOptions.covariant.base_scale", "> 0", covariant.base_scale);
-  Require(covariant.max_orientations >= 1, "FeatureOptions.covariant.max_orientations", ">= 1",
-          covariant.max_orientations);
-  Require(descriptor.patch_resolution >= 4, "FeatureOptions.descriptor.patch_resolution", ">= 4",
-          descriptor.patch_resolution);
-  Require(descriptor.patch_extent > 0, "FeatureOptions.descriptor.patch_extent", "> 0",
-          descriptor.patch_extent);
-  Require(descriptor.clip_threshold > 0 && descriptor.clip_threshold <= 1,
-          "FeatureOptions.descriptor.clip_threshold", "in (0, 1]", descriptor.clip_threshold);
-  Require(max_features_per_detector >= 0, "FeatureOptions.max_features_per_detector", ">= 0",
-          max_features_per_detector);
+  mser.Check();
+  covariant.Check();
+  descriptor.Check();
+  OptionsCheck("FeatureOptions").AtLeast("max_features_per_detector", max_features_per_detector, 0);
 }
 
 }  // namespace robotd::perception

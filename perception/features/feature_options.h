@@ -33,6 +33,8 @@ struct MserOptions {
   // Measurement region = the region's second-moment ellipse scaled by this factor; thesis 2.4.1
   // (Matas 2002 use 1.5, 2 and 3 times the region; we take the most distinctive, 3).
   double measurement_region_scale = 3.0;
+
+  void Check() const;  // throws std::invalid_argument naming the field
 };
 
 // Harris-/Hessian-Laplace and -Affine via VLFeat covdet (Mikolajczyk & Schmid 2004). Affine
@@ -51,6 +53,8 @@ struct CovariantOptions {
   double laplacian_peak_threshold = 0.01;  // LoG response needed at the characteristic scale, eq. 2.7
   int max_orientations = 4;                // dominant orientations kept per region (each becomes a feature)
   double boundary_margin_px = 2;           // drops regions whose centre is this close to the border
+
+  void Check() const;  // throws std::invalid_argument naming the field
 };
 
 // SIFT descriptor computed on each region's normalized patch (thesis 2.4.2).
@@ -60,6 +64,8 @@ struct DescriptorOptions {
   double patch_extent = 7.5;
   double patch_smoothing = 1.0;  // anti-aliasing of the warp, in patch pixels
   float clip_threshold = 0.2f;   // Lowe 2004 / thesis 2.4.2: clip unit vector at 0.2 and renormalize
+
+  void Check() const;  // throws std::invalid_argument naming the field
 };
 
 struct FeatureOptions {

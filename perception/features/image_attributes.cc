@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "core/options_check.h"
 #include "perception/features/image_input.h"
 #include "perception/features/internal/dog_detector.h"
 
@@ -35,10 +36,13 @@ IntensityStatistics ComputeIntensityStatistics(const cv::Mat& gray8) {
   return statistics;
 }
 
+void ImageAttributeOptions::Check() const {
+  OptionsCheck("ImageAttributeOptions").AtLeast("reduced_side_px", reduced_side_px, 1);
+  dog.Check();
+}
+
 ImageAttributes ComputeImageAttributes(const cv::Mat& image, const ImageAttributeOptions& options) {
-  if (options.reduced_side_px < 1) {
-    throw std::invalid_argument("ComputeImageAttributes: invalid option reduced_side_px (must be >= 1)");
-  }
+  options.Check();
   const cv::Mat gray = ToGray8(image, "ComputeImageAttributes");
   ImageAttributes attributes;
   attributes.full = ComputeIntensityStatistics(gray);

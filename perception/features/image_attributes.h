@@ -25,6 +25,8 @@ struct ImageAttributeOptions {
   int reduced_side_px = 10;  // side of the reduced image; thesis ch. 7
   bool count_dog = true;     // the DoG count costs a DoG detection; skip it when unused
   DogOptions dog;            // detector settings for the count
+
+  void Check() const;  // throws std::invalid_argument naming the field
 };
 
 IntensityStatistics ComputeIntensityStatistics(const cv::Mat& gray8);

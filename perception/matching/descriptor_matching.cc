@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/options_check.h"
+
 namespace robotd::perception {
 
 namespace {
@@ -24,13 +26,17 @@ void ValidatePair(const cv::Mat& query, const cv::Mat& train) {
 
 }  // namespace
 
+void MatchOptions::Check() const {
+  OptionsCheck("MatchOptions")
+      .That(max_distance_ratio > 0 && max_distance_ratio <= 1, "max_distance_ratio",
+            "must be in (0, 1], got " + FormatOptionNumber(max_distance_ratio));
+  search.Check();
+}
+
 std::vector<FeatureMatch> MatchDescriptors(const cv::Mat& query, const NearestNeighborIndex& train_index,
                                            const cv::Mat& train, const MatchOptions& options) {
   ValidatePair(query, train);
-  if (!(options.max_distance_ratio > 0 && options.max_distance_ratio <= 1)) {
-    throw std::invalid_argument("MatchDescriptors: max_distance_ratio must be in (0, 1], got " +
-                                std::to_string(options.max_distance_ratio));
-  }
+  options.Check();
   if (train_index.size() != train.rows) {
     throw std::invalid_argument("MatchDescriptors: the index holds " + std::to_string(train_index.size()) +
                                 " rows but train has " + std::to_string(train.rows));
@@ -75,6 +81,7 @@ std::vector<FeatureMatch> MatchDescriptors(const cv::Mat& query, const NearestNe
 
 std::vector<FeatureMatch> MatchDescriptors(const cv::Mat& query, const cv::Mat& train,
                                            const MatchOptions& options) {
+  options.Check();
   ValidatePair(query, train);
   if (query.rows == 0 || train.rows == 0) return {};
   const auto index = BuildNearestNeighborIndex(train, options.search);

@@ -24,6 +24,8 @@ struct MatchOptions {
   // Search used from query to train. The reverse search for the mutual check is always exact
   // (it only runs for the accepted train rows).
   NeighborSearchOptions search;
+
+  void Check() const;  // throws std::invalid_argument naming the field
 };
 
 // Matches every query row against the train rows (both CV_32F with equal column counts).

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "core/options_check.h"
+
 namespace robotd::perception {
 
 namespace {
@@ -172,16 +174,22 @@ class KdForestIndex final : public NearestNeighborIndex {
 
 }  // namespace
 
+void NeighborSearchOptions::Check() const {
+  OptionsCheck("NeighborSearchOptions")
+      .That(kind == NeighborSearchKind::kExact || kind == NeighborSearchKind::kKdForest, "kind",
+            "must be kExact or kKdForest, got " + std::to_string(static_cast<int>(kind)))
+      .AtLeast("kd_trees", kd_trees, 1)
+      .AtLeast("checks", checks, 1);
+}
+
 std::unique_ptr<NearestNeighborIndex> BuildNearestNeighborIndex(const cv::Mat& descriptors,
                                                                 const NeighborSearchOptions& options) {
+  options.Check();
   ValidateDescriptors(descriptors, "BuildNearestNeighborIndex");
   switch (options.kind) {
     case NeighborSearchKind::kExact:
       return std::make_unique<BruteForceIndex>(descriptors);
     case NeighborSearchKind::kKdForest:
-      if (options.kd_trees < 1)
-        throw std::invalid_argument("BuildNearestNeighborIndex: kd_trees must be >= 1");
-      if (options.checks < 1) throw std::invalid_argument("BuildNearestNeighborIndex: checks must be >= 1");
       return std::make_unique<KdForestIndex>(descriptors, options);
   }
   throw std::invalid_argument("BuildNearestNeighborIndex: unknown search kind");

@@ -32,6 +32,8 @@ struct NeighborSearchOptions {
   // ratio-test matches at ~10x the exact speed on 2,000 x 20,000 SIFT (docs/features.md).
   int checks = 32;
   unsigned seed = 0;  // seeds the random split dimensions of the forest (repeatable builds)
+
+  void Check() const;  // throws std::invalid_argument naming the field
 };
 
 // An immutable index over a descriptor matrix (CV_32F, one row per descriptor). The index keeps

@@ -4,23 +4,18 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
+
+#include "core/options_check.h"
+#include "perception/sift_recognition/internal/robust_fit.h"
 
 namespace robotd::perception {
 namespace {
 
 std::vector<int> InliersOf(const cv::Matx23d& affine, std::span<const PointCorrespondence> points,
                            double threshold_px, double* rms) {
-  std::vector<int> inliers;
-  double sum = 0;
-  for (size_t i = 0; i < points.size(); ++i) {
-    const double r = AffineResidualPx(affine, points[i]);
-    if (r <= threshold_px) {
-      inliers.push_back(static_cast<int>(i));
-      sum += r * r;
-    }
-  }
-  if (rms != nullptr) *rms = inliers.empty() ? 0 : std::sqrt(sum / inliers.size());
-  return inliers;
+  return internal::InliersWithin(points, threshold_px, rms,
+                                 [&](const PointCorrespondence& p) { return AffineResidualPx(affine, p); });
 }
 
 }  // namespace
@@ -68,37 +63,44 @@ std::optional<cv::Matx23d> FitAffineLeastSquares(std::span<const PointCorrespond
   return cv::Matx23d(a(0, 0), a(0, 1), t(0), a(1, 0), a(1, 1), t(1));
 }
 
+void IrlsOptions::Check() const {
+  OptionsCheck("IrlsOptions")
+      .AtLeast("max_iterations", max_iterations, 0)
+      .Positive("tukey_constant", tukey_constant)
+      .Positive("min_sigma_px", min_sigma_px)
+      .Positive("inlier_threshold_px", inlier_threshold_px)
+      .Positive("max_cutoff_thresholds", max_cutoff_thresholds)
+      .AtLeast("min_inliers", min_inliers, 3);
+}
+
+void RansacOptions::Check() const {
+  OptionsCheck("RansacOptions")
+      .AtLeast("max_iterations", max_iterations, 1)
+      .That(confidence > 0 && confidence < 1, "confidence",
+            "must be in (0, 1), got " + FormatOptionNumber(confidence))
+      .Positive("inlier_threshold_px", inlier_threshold_px)
+      .AtLeast("min_inliers", min_inliers, 3);
+}
+
 AffineFit FitAffineIrls(std::span<const PointCorrespondence> points, const IrlsOptions& options,
                         const std::optional<cv::Matx23d>& initial) {
+  options.Check();
   AffineFit fit;
-  std::optional<cv::Matx23d> current = initial ? initial : FitAffineLeastSquares(points);
-  if (!current) return fit;
-  std::vector<double> weights(points.size()), residuals(points.size());
-  for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
-    for (size_t i = 0; i < points.size(); ++i) residuals[i] = AffineResidualPx(*current, points[i]);
-    std::vector<double> sorted = residuals;
-    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-    const double sigma = std::max(options.min_sigma_px, 1.4826 * sorted[sorted.size() / 2]);
-    double cutoff = options.tukey_constant * sigma;
-    if (initial || iteration > 0)
-      cutoff = std::min(cutoff, options.max_cutoff_thresholds * options.inlier_threshold_px);
-    for (size_t i = 0; i < points.size(); ++i) {
-      const double u = residuals[i] / cutoff;
-      weights[i] = u < 1 ? (1 - u * u) * (1 - u * u) : 0.0;
-    }
-    const std::optional<cv::Matx23d> next = FitAffineLeastSquares(points, weights);
-    if (!next) break;
-    const double change = cv::norm(cv::Mat(*next - *current), cv::NORM_INF);
-    current = next;
-    if (change < 1e-4) break;
-  }
-  fit.affine = *current;
+  const std::optional<cv::Matx23d> start = initial ? initial : FitAffineLeastSquares(points);
+  if (!start) return fit;
+  fit.affine = internal::IterateTukeyIrls(
+      points, *start, initial.has_value(), options, AffineResidualPx,
+      [&](const std::vector<double>& weights) { return FitAffineLeastSquares(points, weights); },
+      [](const cv::Matx23d& next, const cv::Matx23d& current) {
+        return cv::norm(cv::Mat(next - current), cv::NORM_INF) < 1e-4;
+      });
   fit.inliers = InliersOf(fit.affine, points, options.inlier_threshold_px, &fit.rms_error_px);
   fit.valid = static_cast<int>(fit.inliers.size()) >= std::max(3, options.min_inliers);
   return fit;
 }
 
 AffineFit FitAffineRansac(std::span<const PointCorrespondence> points, const RansacOptions& options) {
+  options.Check();
   AffineFit best;
   const int n = static_cast<int>(points.size());
   if (n < 3) return best;

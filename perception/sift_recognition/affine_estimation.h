@@ -41,6 +41,8 @@ struct IrlsOptions {
   // (over 50%, when RANSAC ran first) must not widen the cutoff to them.
   double max_cutoff_thresholds = 2.0;
   int min_inliers = 3;  // thesis ch. 5: hypotheses with less support are discarded
+
+  void Check() const;  // throws std::invalid_argument naming the field
 };
 
 // IRLS with Tukey's biweight, started from `initial` (e.g. a RANSAC pose) or from unweighted
@@ -54,6 +56,8 @@ struct RansacOptions {
   double inlier_threshold_px = 5;  // callers scale it with the object's size
   int min_inliers = 3;
   uint64_t seed = 1;
+
+  void Check() const;  // throws std::invalid_argument naming the field
 };
 
 // The pose of the 3-point sample with most inliers, refit by least squares on them.

@@ -9,6 +9,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/enum_names.h"
+#include "perception/sift_recognition/internal/robust_fit.h"
+
 namespace robotd::perception {
 namespace homography_estimation {
 
@@ -156,17 +159,8 @@ namespace homography_estimation {
 
 std::vector<int> InliersOf(const cv::Matx33d& h, std::span<const PointCorrespondence> points,
                            double threshold_px, double* rms) {
-  std::vector<int> inliers;
-  double sum = 0;
-  for (size_t i = 0; i < points.size(); ++i) {
-    const double r = HomographyResidualPx(h, points[i]);
-    if (r <= threshold_px) {
-      inliers.push_back(static_cast<int>(i));
-      sum += r * r;
-    }
-  }
-  if (rms != nullptr) *rms = inliers.empty() ? 0 : std::sqrt(sum / inliers.size());
-  return inliers;
+  return internal::InliersWithin(points, threshold_px, rms,
+                                 [&](const PointCorrespondence& p) { return HomographyResidualPx(h, p); });
 }
 
 }  // namespace homography_estimation
@@ -251,37 +245,26 @@ HomographyFit FitHomographyIrls(std::span<const PointCorrespondence> points,
                                 const std::optional<cv::Matx33d>& initial) {
   options.Check();
   HomographyFit fit;
-  std::optional<cv::Matx33d> current = initial ? initial : FitHomographyLeastSquares(points);
-  if (!current) return fit;
-  std::vector<double> weights(points.size()), residuals(points.size());
-  for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
-    for (size_t i = 0; i < points.size(); ++i) residuals[i] = HomographyResidualPx(*current, points[i]);
-    std::vector<double> sorted = residuals;
-    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-    const double median = sorted[sorted.size() / 2];
-    const double sigma = std::max(options.min_sigma_px, std::isfinite(median) ? 1.4826 * median : 0.0);
-    double cutoff = options.tukey_constant * sigma;
-    if (initial || iteration > 0)
-      cutoff = std::min(cutoff, options.max_cutoff_thresholds * options.inlier_threshold_px);
-    for (size_t i = 0; i < points.size(); ++i) {
-      const double u = residuals[i] / cutoff;
-      weights[i] = u < 1 ? (1 - u * u) * (1 - u * u) : 0.0;
-    }
+  const std::optional<cv::Matx33d> start = initial ? initial : FitHomographyLeastSquares(points);
+  if (!start) return fit;
+  const auto refit = [&](const std::vector<double>& weights) {
     std::optional<cv::Matx33d> next = FitHomographyLeastSquares(points, weights);
-    if (!next) break;
-    if (options.geometric_iterations > 0)
+    if (next && options.geometric_iterations > 0)
       next = homography_estimation::PolishGeometric(points, weights, *next, options.geometric_iterations);
-    // Convergence on the motion of the unit square's corners, pixels.
+    return next;
+  };
+  // Convergence on the motion of the unit square's corners, pixels.
+  const auto converged = [](const cv::Matx33d& next, const cv::Matx33d& current) {
     double change = 0;
     for (const cv::Point2d corner :
          {cv::Point2d(0, 0), cv::Point2d(1, 0), cv::Point2d(0, 1), cv::Point2d(1, 1)}) {
-      const auto a = ProjectPoint(*next, corner), b = ProjectPoint(*current, corner);
+      const auto a = ProjectPoint(next, corner), b = ProjectPoint(current, corner);
       change = (a && b) ? std::max(change, cv::norm(*a - *b)) : std::numeric_limits<double>::infinity();
     }
-    current = next;
-    if (change < 1e-6) break;
-  }
-  fit.homography = *current;
+    return change < 1e-6;
+  };
+  fit.homography = internal::IterateTukeyIrls(points, *start, initial.has_value(), options,
+                                              HomographyResidualPx, refit, converged);
   fit.inliers = homography_estimation::InliersOf(fit.homography, points, options.inlier_threshold_px,
                                                  &fit.rms_error_px);
   fit.valid = static_cast<int>(fit.inliers.size()) >= std::max(4, options.min_inliers);
@@ -289,21 +272,14 @@ HomographyFit FitHomographyIrls(std::span<const PointCorrespondence> points,
 }
 
 std::string_view HomographyVerdictName(HomographyVerdict verdict) {
-  switch (verdict) {
-    case HomographyVerdict::kUsed:
-      return "homography";
-    case HomographyVerdict::kDisabled:
-      return "disabled";
-    case HomographyVerdict::kTooFewInliers:
-      return "too few inliers";
-    case HomographyVerdict::kNarrowSupport:
-      return "narrow support";
-    case HomographyVerdict::kIllConditioned:
-      return "ill-conditioned";
-    case HomographyVerdict::kNotBetter:
-      return "not better than the affine";
-  }
-  return "unknown";
+  static constexpr EnumName<HomographyVerdict> kNames[] = {
+      {HomographyVerdict::kUsed, "homography"},
+      {HomographyVerdict::kDisabled, "disabled"},
+      {HomographyVerdict::kTooFewInliers, "too few inliers"},
+      {HomographyVerdict::kNarrowSupport, "narrow support"},
+      {HomographyVerdict::kIllConditioned, "ill-conditioned"},
+      {HomographyVerdict::kNotBetter, "not better than the affine"}};
+  return NameIn(kNames, verdict);
 }
 
 namespace homography_estimation {

@@ -7,6 +7,8 @@
 #include <tuple>
 #include <unordered_map>
 
+#include "core/options_check.h"
+
 namespace robotd::perception {
 namespace {
 
@@ -46,15 +48,22 @@ int LowerNearestBin(double u) { return static_cast<int>(std::floor(u - 0.5)); }
 
 }  // namespace
 
+void HoughOptions::Check() const {
+  // At most 63 orientation bins fit the packed bin key.
+  OptionsCheck("HoughOptions")
+      .InRange("orientation_bin_rad", orientation_bin_rad, 2 * std::numbers::pi / 63.4, 2 * std::numbers::pi)
+      .That(scale_bin_factor > 1, "scale_bin_factor",
+            "must be > 1, got " + FormatOptionNumber(scale_bin_factor))
+      .Positive("location_bin_fraction", location_bin_fraction)
+      .AtLeast("min_votes", min_votes, 1);
+}
+
 std::vector<HoughCluster> ClusterPoseVotes(std::span<const PoseVote> votes,
                                            std::span<const HoughViewGeometry> views,
                                            const HoughOptions& options) {
-  if (!(options.orientation_bin_rad > 0) || !(options.scale_bin_factor > 1) ||
-      !(options.location_bin_fraction > 0))
-    throw std::invalid_argument("ClusterPoseVotes: bin sizes must be positive (scale factor > 1)");
+  options.Check();
   const int orientation_bins =
       std::max(1, static_cast<int>(std::lround(2 * std::numbers::pi / options.orientation_bin_rad)));
-  if (orientation_bins > 63) throw std::invalid_argument("ClusterPoseVotes: orientation_bin_rad too small");
   const double orientation_bin = 2 * std::numbers::pi / orientation_bins;
   const double log_scale_bin = std::log(options.scale_bin_factor);
 

@@ -36,6 +36,8 @@ struct HoughOptions {
   double location_bin_fraction = 0.25;  // of the projected model size (largest side); Lowe 2004
   int min_votes = 3;                    // thesis ch. 5: three matches fix an affine pose (Fig. 5.8 varies it)
   bool non_maxima_suppression = true;   // thesis Table 5.1; all six Table 5.2 configurations use it
+
+  void Check() const;  // throws std::invalid_argument naming the field
 };
 
 struct HoughCluster {

@@ -5,6 +5,9 @@
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 
+#include "core/enum_names.h"
+#include "core/options_check.h"
+
 namespace robotd::perception {
 namespace {
 
@@ -37,29 +40,32 @@ cv::Rect2d BoundingBox(const std::vector<cv::Point2d>& polygon) {
 }  // namespace
 
 std::string_view HeuristicVerdictName(HeuristicVerdict verdict) {
-  switch (verdict) {
-    case HeuristicVerdict::kPlausible:
-      return "plausible";
-    case HeuristicVerdict::kMirrored:
-      return "mirrored";
-    case HeuristicVerdict::kScaleRatio:
-      return "x/y scale ratio";
-    case HeuristicVerdict::kScaleRange:
-      return "scale range";
-    case HeuristicVerdict::kTooSmall:
-      return "too small";
-    case HeuristicVerdict::kTooLarge:
-      return "too large";
-    case HeuristicVerdict::kSelfCrossing:
-      return "self-crossing outline";
-    case HeuristicVerdict::kRepeated:
-      return "repeated object";
-  }
-  return "unknown";
+  static constexpr EnumName<HeuristicVerdict> kNames[] = {
+      {HeuristicVerdict::kPlausible, "plausible"},
+      {HeuristicVerdict::kMirrored, "mirrored"},
+      {HeuristicVerdict::kScaleRatio, "x/y scale ratio"},
+      {HeuristicVerdict::kScaleRange, "scale range"},
+      {HeuristicVerdict::kTooSmall, "too small"},
+      {HeuristicVerdict::kTooLarge, "too large"},
+      {HeuristicVerdict::kSelfCrossing, "self-crossing outline"},
+      {HeuristicVerdict::kRepeated, "repeated object"}};
+  return NameIn(kNames, verdict);
+}
+
+void HeuristicOptions::Check() const {
+  OptionsCheck("HeuristicOptions")
+      .InRange("min_axis_scale_ratio", min_axis_scale_ratio, 0, 1)
+      .AtLeast("min_box_side_px", min_box_side_px, 0)
+      .Positive("max_box_area_fraction", max_box_area_fraction)
+      .Positive("min_scale", min_scale)
+      .AtLeast("max_scale", max_scale, min_scale)
+      .AtLeast("min_center_distance_fraction", min_center_distance_fraction, 0)
+      .InRange("max_overlap_fraction", max_overlap_fraction, 0, 1);
 }
 
 HeuristicVerdict CheckPosePlausibility(const cv::Matx23d& a, std::span<const cv::Point2f> outline,
                                        cv::Size frame_size, const HeuristicOptions& options) {
+  options.Check();
   const double det = a(0, 0) * a(1, 1) - a(0, 1) * a(1, 0);
   if (!(det > 0)) return HeuristicVerdict::kMirrored;
   const double scale_x = std::hypot(a(0, 0), a(1, 0)), scale_y = std::hypot(a(0, 1), a(1, 1));
@@ -83,6 +89,7 @@ HeuristicVerdict CheckPosePlausibility(const cv::Matx23d& a, std::span<const cv:
 
 std::vector<int> SuppressRepeatedObjects(std::span<const PlacedHypothesis> hypotheses,
                                          const HeuristicOptions& options) {
+  options.Check();
   std::vector<int> order(hypotheses.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),

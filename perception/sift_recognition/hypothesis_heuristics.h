@@ -24,6 +24,8 @@ struct HeuristicOptions {
   // this much (intersection / its own area) inside a stronger one's is the same object again,
   // e.g. a second Hough bin with a handful of inliers on one part of it (ours).
   double max_overlap_fraction = 0.5;
+
+  void Check() const;  // throws std::invalid_argument naming the field
 };
 
 enum class HeuristicVerdict {

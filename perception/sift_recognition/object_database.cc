@@ -81,7 +81,7 @@ FeatureOptions ReadFeatureOptions(BinaryReader& reader) {
   options.descriptor.clip_threshold = reader.Get<float>();
   options.max_features_per_detector = reader.Get<int32_t>();
   try {
-    ValidateFeatureOptions(options);
+    options.Check();
   } catch (const std::invalid_argument& error) {
     reader.Fail(std::string("stored feature options: ") + error.what());
   }
@@ -171,7 +171,7 @@ ObjectView MakeObjectView(const ModelImage& model_image, const std::string& dete
 
 SiftObjectDatabase::SiftObjectDatabase(std::string detectors, FeatureOptions feature_options)
     : detectors_(NormalizedCombination(detectors)), feature_options_(feature_options) {
-  ValidateFeatureOptions(feature_options_);
+  feature_options_.Check();
 }
 
 const ObjectModel& SiftObjectDatabase::AddObject(const std::string& name,

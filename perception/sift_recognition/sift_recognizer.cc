@@ -9,15 +9,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/clock.h"
+#include "core/options_check.h"
 #include "perception/features/detect_features.h"
 
 namespace robotd::perception {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double MillisecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
 
 std::vector<cv::Point2d> ProjectOutline(const cv::Matx23d& a, const std::vector<cv::Point2f>& outline) {
   std::vector<cv::Point2d> projected;
@@ -42,12 +39,35 @@ struct Hypothesis {
 }  // namespace
 
 void FrameAdaptationOptions::Check() const {
-  if (!(reference_contrast > 0))
-    throw std::invalid_argument("FrameAdaptationOptions.reference_contrast: must be positive, got " +
-                                std::to_string(reference_contrast));
-  if (!(min_threshold_scale > 0 && min_threshold_scale <= 1))
-    throw std::invalid_argument("FrameAdaptationOptions.min_threshold_scale: must be in (0, 1], got " +
-                                std::to_string(min_threshold_scale));
+  OptionsCheck("FrameAdaptationOptions")
+      .Positive("reference_contrast", reference_contrast)
+      .That(min_threshold_scale > 0 && min_threshold_scale <= 1, "min_threshold_scale",
+            "must be in (0, 1], got " + FormatOptionNumber(min_threshold_scale));
+}
+
+void SiftRecognizerOptions::Check() const {
+  const OptionsCheck check("SiftRecognizerOptions");
+  const std::string detectors_problem = DetectorCombinationProblem(detectors);
+  check.That(detectors_problem.empty(), "detectors", detectors_problem)
+      .InRange("distance_ratio", distance_ratio, 0, 1)
+      .AtLeast("neighbors", neighbors, 2)
+      .AtLeast("min_matches", min_matches, 3)  // three matches fix an affine pose
+      .AtLeast("inlier_threshold_fraction", inlier_threshold_fraction, 0)
+      .Positive("min_inlier_threshold_px", min_inlier_threshold_px);
+  search.Check();
+  // min_votes and min_inliers are replaced by min_matches; the rest must hold.
+  HoughOptions hough_used = hough;
+  hough_used.min_votes = min_matches;
+  hough_used.Check();
+  RansacOptions ransac_used = ransac;
+  ransac_used.min_inliers = min_matches;
+  ransac_used.Check();
+  IrlsOptions irls_used = irls;
+  irls_used.min_inliers = min_matches;
+  irls_used.Check();
+  heuristics.Check();
+  homography.Check();
+  frame_adaptation.Check();
 }
 
 float DefaultDistanceRatio(DetectorKind detector) {
@@ -68,6 +88,7 @@ float DefaultDistanceRatio(DetectorKind detector) {
 SiftRecognizer::SiftRecognizer(std::shared_ptr<const SiftObjectDatabase> database,
                                SiftRecognizerOptions options)
     : database_(std::move(database)), options_(std::move(options)) {
+  options_.Check();
   if (!database_) throw std::invalid_argument("SiftRecognizer: no database");
   if (database_->objects().empty())
     throw std::invalid_argument("SiftRecognizer: the database has no objects");
@@ -75,16 +96,6 @@ SiftRecognizer::SiftRecognizer(std::shared_ptr<const SiftObjectDatabase> databas
   if (detectors != database_->detectors())
     throw std::invalid_argument("SiftRecognizer: options.detectors \"" + detectors +
                                 "\" differ from the database's \"" + database_->detectors() + "\"");
-  if (options_.distance_ratio < 0 || options_.distance_ratio > 1)
-    throw std::invalid_argument(
-        "SiftRecognizer: distance_ratio must be in [0, 1] (0 = per-detector default)");
-  if (options_.neighbors < 2) throw std::invalid_argument("SiftRecognizer: neighbors must be at least 2");
-  if (options_.min_matches < 3)
-    throw std::invalid_argument("SiftRecognizer: min_matches must be at least 3 (affine pose)");
-  if (!(options_.inlier_threshold_fraction >= 0) || !(options_.min_inlier_threshold_px > 0))
-    throw std::invalid_argument("SiftRecognizer: inlier thresholds must be positive");
-  options_.homography.Check();
-  options_.frame_adaptation.Check();
   options_.hough.min_votes = options_.min_matches;
   options_.irls.min_inliers = options_.min_matches;
   options_.ransac.min_inliers = options_.min_matches;
@@ -111,7 +122,7 @@ SiftRecognizer::SiftRecognizer(std::shared_ptr<const SiftObjectDatabase> databas
 
 std::vector<Detection> SiftRecognizer::Recognize(const cv::Mat& frame, uint64_t frame_sequence,
                                                  SiftRecognitionStatistics* statistics) const {
-  const Clock::time_point start = Clock::now();
+  const std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
   FeatureOptions feature_options = database_->feature_options();
   double threshold_scale = 1;
   if (options_.frame_adaptation.enabled && !frame.empty()) {
@@ -148,7 +159,7 @@ std::vector<Detection> SiftRecognizer::RecognizeFeatures(const FeatureSet& frame
   }
 
   // Matching: k neighbours over all models; the second neighbour is the nearest of another object.
-  Clock::time_point stage = Clock::now();
+  std::chrono::steady_clock::time_point stage = std::chrono::steady_clock::now();
   const int k = std::min<int>(options_.neighbors, std::max(1, index_->size()));
   const Neighbors neighbors = index_->Search(frame_features.descriptors, k);
   std::vector<PoseVote> votes;
@@ -181,7 +192,7 @@ std::vector<Detection> SiftRecognizer::RecognizeFeatures(const FeatureSet& frame
   stats.matches = votes.size();
   stats.matching_ms = MillisecondsSince(stage);
 
-  stage = Clock::now();
+  stage = std::chrono::steady_clock::now();
   const std::vector<HoughCluster> clusters = ClusterPoseVotes(votes, view_geometry_, options_.hough);
   stats.clusters = clusters.size();
   stats.hough_ms = MillisecondsSince(stage);
@@ -205,7 +216,7 @@ std::vector<Detection> SiftRecognizer::RecognizeFeatures(const FeatureSet& frame
                  options_.inlier_threshold_fraction * bin_scale * view_geometry_[cluster.view].size_px);
     std::optional<cv::Matx23d> initial;
     if (options_.use_ransac) {
-      stage = Clock::now();
+      stage = std::chrono::steady_clock::now();
       RansacOptions ransac = options_.ransac;
       ransac.inlier_threshold_px = threshold_px;
       ransac.seed = options_.ransac.seed + c;
@@ -214,7 +225,7 @@ std::vector<Detection> SiftRecognizer::RecognizeFeatures(const FeatureSet& frame
       if (!fit.valid) continue;
       initial = fit.affine;
     }
-    stage = Clock::now();
+    stage = std::chrono::steady_clock::now();
     IrlsOptions irls = options_.irls;
     irls.inlier_threshold_px = threshold_px;
     const AffineFit fit = FitAffineIrls(points, irls, initial);
@@ -224,7 +235,7 @@ std::vector<Detection> SiftRecognizer::RecognizeFeatures(const FeatureSet& frame
 
     const ObjectView& view = *views_[cluster.view].view;
     if (options_.use_heuristics) {
-      stage = Clock::now();
+      stage = std::chrono::steady_clock::now();
       const HeuristicVerdict verdict =
           CheckPosePlausibility(fit.affine, view.outline, frame_size, options_.heuristics);
       stats.heuristics_ms += MillisecondsSince(stage);
@@ -238,7 +249,7 @@ std::vector<Detection> SiftRecognizer::RecognizeFeatures(const FeatureSet& frame
         AffineAsHomography(fit.affine),       PoseModel::kAffine, ProjectOutline(fit.affine, view.outline),
         static_cast<int>(fit.inliers.size()), fit.rms_error_px};
     if (options_.homography.enabled) {
-      stage = Clock::now();
+      stage = std::chrono::steady_clock::now();
       const HomographyRefinement refined = RefineHomography(view_matches[cluster.view], fit.affine,
                                                             view.outline, threshold_px, options_.homography);
       hypothesis.verdict = refined.verdict;
@@ -260,7 +271,7 @@ std::vector<Detection> SiftRecognizer::RecognizeFeatures(const FeatureSet& frame
   std::vector<int> kept(hypotheses.size());
   for (size_t i = 0; i < kept.size(); ++i) kept[i] = static_cast<int>(i);
   if (options_.use_heuristics) {
-    stage = Clock::now();
+    stage = std::chrono::steady_clock::now();
     std::vector<PlacedHypothesis> placed;
     for (const Hypothesis& h : hypotheses)
       placed.push_back({static_cast<int>(h.object), h.outline, double(h.inliers)});

@@ -66,6 +66,8 @@ struct SiftRecognizerOptions {
   // view's matches gives the outline when it is well supported and conditioned (issue 18).
   HomographyRefinementOptions homography;
   FrameAdaptationOptions frame_adaptation;
+
+  void Check() const;  // throws std::invalid_argument naming the field
 };
 
 // What one Recognize call did and how long each stage took (wall time, milliseconds).

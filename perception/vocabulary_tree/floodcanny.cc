@@ -4,18 +4,28 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/options_check.h"
+
 namespace robotd::perception {
 
+void FloodCannyOptions::Check() const {
+  const OptionsCheck check("FloodCannyOptions");
+  check.AtLeast("blur_sigma_px", blur_sigma_px, 0)
+      .AtLeast("canny_low", canny_low, 0)
+      .AtLeast("canny_high", canny_high, canny_low)
+      .AtLeast("edge_dilation_px", edge_dilation_px, 0)
+      .AtLeast("min_region_area_px", min_region_area_px, 1)
+      .That(max_region_area_fraction > 0 && max_region_area_fraction <= 1, "max_region_area_fraction",
+            "must be in (0, 1], got " + FormatOptionNumber(max_region_area_fraction))
+      .That(!window_scales.empty(), "window_scales", "must not be empty");
+  for (double scale : window_scales) check.Positive("window_scales", scale);
+}
+
 FloodCannySegmentation SegmentFloodCanny(const cv::Mat& image, const FloodCannyOptions& options) {
+  options.Check();
   if (image.empty() || image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3)) {
     throw std::invalid_argument("SegmentFloodCanny: image must be 8-bit grey or BGR (got type " +
                                 std::to_string(image.type()) + ")");
-  }
-  if (options.min_region_area_px < 1 || options.edge_dilation_px < 0 ||
-      options.canny_low > options.canny_high) {
-    throw std::invalid_argument(
-        "SegmentFloodCanny: need min_region_area_px >= 1, edge_dilation_px >= 0 and "
-        "canny_low <= canny_high");
   }
   cv::Mat gray;
   if (image.channels() == 3) {
@@ -57,6 +67,7 @@ FloodCannySegmentation SegmentFloodCanny(const cv::Mat& image, const FloodCannyO
 
 std::vector<cv::Rect> FloodCannyWindows(const FloodCannySegmentation& segmentation, cv::Size image_size,
                                         const FloodCannyOptions& options) {
+  options.Check();
   std::vector<cv::Rect> windows;
   const cv::Rect image(0, 0, image_size.width, image_size.height);
   for (const FloodCannyRegion& region : segmentation.regions) {

@@ -18,6 +18,8 @@ struct FloodCannyOptions {
   // Sides of the five windows relative to the region's bounding box (thesis: "five sub-windows
   // of different size centered in the segmented area").
   std::vector<double> window_scales{0.5, 0.75, 1.0, 1.25, 1.5};
+
+  void Check() const;  // throws std::invalid_argument naming the field
 };
 
 struct FloodCannyRegion {

@@ -44,16 +44,7 @@ WordHistogram CountWordsInWindow(const FrameWords& frame, const cv::Rect& window
     words.insert(words.end(), frame.words.begin() + frame.word_offsets[i],
                  frame.words.begin() + frame.word_offsets[i + 1]);
   }
-  std::sort(words.begin(), words.end());
-  WordHistogram histogram;
-  for (uint32_t word : words) {
-    if (!histogram.empty() && histogram.back().word == word) {
-      ++histogram.back().count;
-    } else {
-      histogram.push_back({word, 1});
-    }
-  }
-  return histogram;
+  return HistogramOfWords(std::move(words));
 }
 
 }  // namespace robotd::perception

@@ -5,15 +5,18 @@
 #include <string>
 #include <vector>
 
+#include "core/options_check.h"
+
 namespace robotd::perception {
+
+void NearestNeighborOptions::Check() const {
+  OptionsCheck("NearestNeighborOptions").AtLeast("neighbors", neighbors, 1);
+}
 
 NearestNeighborClassification ClassifyNearestNeighbors(std::span<const ScoredDocument> ranked,
                                                        const VocabularyDatabase& database,
                                                        const NearestNeighborOptions& options) {
-  if (options.neighbors < 1) {
-    throw std::invalid_argument("ClassifyNearestNeighbors: neighbors must be >= 1 (got " +
-                                std::to_string(options.neighbors) + ")");
-  }
+  options.Check();
   NearestNeighborClassification result;
   const size_t count = std::min(ranked.size(), static_cast<size_t>(options.neighbors));
   if (count == 0) return result;

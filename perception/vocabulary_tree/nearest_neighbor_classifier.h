@@ -14,6 +14,8 @@ struct NearestNeighborOptions {
                                     // recall / false-positive balance on unsegmented ones
   bool weight_by_distance = false;  // vote d_1 / d_j instead of 1 (thesis Figs. 6.10-6.11:
                                     // slightly lower recall, more stable as k grows)
+
+  void Check() const;  // throws std::invalid_argument naming the field
 };
 
 struct NearestNeighborClassification {

@@ -1,23 +1,26 @@
 #include "perception/vocabulary_tree/sliding_windows.h"
 
-#include <stdexcept>
 #include <string>
+
+#include "core/options_check.h"
 
 namespace robotd::perception {
 
-void ValidateSlidingWindowOptions(const SlidingWindowOptions& options) {
-  auto fail = [](const std::string& what) { throw std::invalid_argument("sliding windows: " + what); };
-  if (options.step_px < 1) fail("step_px must be >= 1 (got " + std::to_string(options.step_px) + ")");
-  if (options.min_side_px < options.step_px) fail("min_side_px must be >= step_px");
-  if (options.max_side_px < options.min_side_px) fail("max_side_px must be >= min_side_px");
-  if (options.min_side_px % options.step_px != 0 || options.max_side_px % options.step_px != 0) {
-    fail("min_side_px and max_side_px must be multiples of step_px (" + std::to_string(options.step_px) +
-         ")");
-  }
+void SlidingWindowOptions::Check() const {
+  const OptionsCheck check("SlidingWindowOptions");
+  check.AtLeast("step_px", step_px, 1)
+      .AtLeast("min_side_px", min_side_px, step_px)
+      .AtLeast("max_side_px", max_side_px, min_side_px)
+      .That(min_side_px % step_px == 0, "min_side_px",
+            "must be a multiple of step_px (" + std::to_string(step_px) + "), got " +
+                std::to_string(min_side_px))
+      .That(max_side_px % step_px == 0, "max_side_px",
+            "must be a multiple of step_px (" + std::to_string(step_px) + "), got " +
+                std::to_string(max_side_px));
 }
 
 std::vector<cv::Rect> SlidingWindows(cv::Size image_size, const SlidingWindowOptions& options) {
-  ValidateSlidingWindowOptions(options);
+  options.Check();
   std::vector<cv::Rect> windows;
   const int step = options.step_px;
   for (int height = options.min_side_px; height <= options.max_side_px; height += step) {

@@ -16,11 +16,11 @@ struct SlidingWindowOptions {
   int step_px = 20;       // grid step, also the increment of the sides; thesis 6.2
   int min_side_px = 140;  // thesis 6.2
   int max_side_px = 220;  // thesis 6.2 (80% of object boxes, Figure 6.5)
-};
 
-// Throws std::invalid_argument naming the option when step < 1, min > max, min < step or a
-// side is not a multiple of the step (windows must sit on the integral-image grid).
-void ValidateSlidingWindowOptions(const SlidingWindowOptions& options);
+  // Throws std::invalid_argument naming the field when step < 1, min > max, min < step or a
+  // side is not a multiple of the step (windows must sit on the integral-image grid).
+  void Check() const;
+};
 
 // Every window, widths and heights independently (rectangles), row-major by position.
 std::vector<cv::Rect> SlidingWindows(cv::Size image_size, const SlidingWindowOptions& options);

@@ -6,13 +6,14 @@
 #include <stdexcept>
 
 #include "core/binary_format.h"
+#include "core/options_check.h"
 
 namespace robotd::perception {
 
-namespace {
+namespace vocabulary_database_cc {
 
-constexpr char kDatabaseMagic[] = "RBDVTDBS";
-constexpr uint32_t kDatabaseFormatVersion = 1;
+constexpr char kVocabularyDatabaseMagic[] = "RBDVTDBS";
+constexpr uint32_t kVocabularyDatabaseFormatVersion = 1;
 
 double PowerOfNorm(double value, SignatureNorm norm) {
   return norm == SignatureNorm::kL1 ? std::abs(value) : value * value;
@@ -39,7 +40,11 @@ std::vector<ScoredDocument> Best(std::vector<ScoredDocument> scored, size_t max_
   return scored;
 }
 
-WordHistogram HistogramOfWords(std::vector<uint32_t>& words) {
+}  // namespace vocabulary_database_cc
+
+using namespace vocabulary_database_cc;
+
+WordHistogram HistogramOfWords(std::vector<uint32_t> words) {
   std::sort(words.begin(), words.end());
   WordHistogram histogram;
   for (uint32_t word : words) {
@@ -52,11 +57,20 @@ WordHistogram HistogramOfWords(std::vector<uint32_t>& words) {
   return histogram;
 }
 
-}  // namespace
+void VocabularyDatabaseOptions::Check() const {
+  OptionsCheck("VocabularyDatabaseOptions")
+      .That(words == SignatureWords::kAllNodes || words == SignatureWords::kLeaves, "words",
+            "must be kAllNodes or kLeaves, got " + std::to_string(static_cast<int>(words)))
+      .That(norm == SignatureNorm::kL1 || norm == SignatureNorm::kL2, "norm",
+            "must be kL1 or kL2, got " + std::to_string(static_cast<int>(norm)))
+      .That(storage == SignatureStorage::kFloat32 || storage == SignatureStorage::kUint8, "storage",
+            "must be kFloat32 or kUint8, got " + std::to_string(static_cast<int>(storage)));
+}
 
 VocabularyDatabase::VocabularyDatabase(std::shared_ptr<const VocabularyTree> tree,
                                        VocabularyDatabaseOptions options)
     : tree_(std::move(tree)), options_(options) {
+  options_.Check();
   if (tree_ == nullptr) throw std::invalid_argument("VocabularyDatabase: no vocabulary tree");
 }
 
@@ -72,7 +86,7 @@ WordHistogram VocabularyDatabase::CountWordsOfLeaves(std::span<const uint32_t> l
   std::vector<uint32_t> words;
   words.reserve(leaves.size() * (options_.words == SignatureWords::kLeaves ? 1 : tree_->shape().depth));
   for (uint32_t leaf : leaves) AppendWordsOfLeaf(leaf, words);
-  return HistogramOfWords(words);
+  return HistogramOfWords(std::move(words));
 }
 
 WordHistogram VocabularyDatabase::CountWords(const cv::Mat& descriptors) const {
@@ -111,6 +125,7 @@ uint32_t VocabularyDatabase::AddDocument(const cv::Mat& descriptors, const std::
 }
 
 VocabularyDatabase VocabularyDatabase::Reindexed(const VocabularyDatabaseOptions& options) const {
+  options.Check();
   if (options.words != options_.words) {
     throw std::invalid_argument(
         "VocabularyDatabase::Reindexed: the word set (all nodes / leaves) cannot change: the documents' "
@@ -325,13 +340,14 @@ void VocabularyDatabase::Write(const std::filesystem::path& path) const {
   writer.PutVector(document_class_);
   writer.PutVector(histogram_offsets_);
   writer.PutVector(histogram_entries_);
-  WriteContainer(path, std::string_view(kDatabaseMagic, 8), kDatabaseFormatVersion, writer.bytes());
+  WriteContainer(path, std::string_view(kVocabularyDatabaseMagic, 8), kVocabularyDatabaseFormatVersion,
+                 writer.bytes());
 }
 
 VocabularyDatabase VocabularyDatabase::Read(const std::filesystem::path& path,
                                             std::shared_ptr<const VocabularyTree> tree) {
   const std::string payload =
-      ReadContainer(path, std::string_view(kDatabaseMagic, 8), {kDatabaseFormatVersion});
+      ReadContainer(path, std::string_view(kVocabularyDatabaseMagic, 8), {kVocabularyDatabaseFormatVersion});
   BinaryReader reader(payload, path.string());
   const uint32_t fingerprint = reader.Get<uint32_t>();
   const uint64_t nodes = reader.Get<uint64_t>();

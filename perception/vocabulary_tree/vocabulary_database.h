@@ -40,10 +40,15 @@ struct WordCount {
 // Sorted by word, no zero counts.
 using WordHistogram = std::vector<WordCount>;
 
+// The histogram of a bag of word ids (any order, repeats counted).
+WordHistogram HistogramOfWords(std::vector<uint32_t> words);
+
 struct VocabularyDatabaseOptions {
   SignatureWords words = SignatureWords::kAllNodes;       // thesis ch. 6 scores all nodes
   SignatureNorm norm = SignatureNorm::kL1;                // thesis Table 6.2: L1
   SignatureStorage storage = SignatureStorage::kFloat32;  // thesis Table 6.1 used uint8
+
+  void Check() const;  // throws std::invalid_argument naming the field
 };
 
 struct ScoredDocument {

@@ -7,37 +7,14 @@
 #include <set>
 #include <stdexcept>
 
+#include "core/clock.h"
+#include "core/options_check.h"
 #include "perception/features/detect_features.h"
 #include "perception/vocabulary_tree/descriptor_encoding.h"
 
 namespace robotd::perception {
 
-namespace {
-
-using Clock = std::chrono::steady_clock;
-double MillisecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
-
-void Validate(const VocabularyRecognizerTrainingOptions& options) {
-  const auto fail = [](const std::string& what) {
-    throw std::invalid_argument("TrainVocabularyRecognizer: " + what);
-  };
-  if (options.model_sides_px.empty()) fail("model_sides_px is empty");
-  for (int side : options.model_sides_px)
-    if (side < 16) fail("model_sides_px entries must be >= 16 (got " + std::to_string(side) + ")");
-  if (options.model_squeezes.empty()) fail("model_squeezes is empty");
-  for (double squeeze : options.model_squeezes)
-    if (!(squeeze > 0 && squeeze <= 1)) fail("model_squeezes entries must be in (0, 1]");
-  if (options.min_features_per_document < 1) fail("min_features_per_document must be >= 1");
-  if (options.background_windows_per_image < 0) fail("background_windows_per_image must be >= 0");
-  if (options.background_min_side_px < 16 || options.background_max_side_px < options.background_min_side_px)
-    fail("background sides must satisfy 16 <= min <= max");
-  if (!(options.max_object_share >= 0 && options.max_object_share <= 1))
-    fail("max_object_share must be in [0, 1]");
-  if (!(options.object_padding_px >= 0)) fail("object_padding_px must be >= 0");
-  if (options.background_label.empty()) fail("background_label is empty");
-}
+namespace vocabulary_recognizer_training_cc {
 
 bool Inside(const cv::Point2f& p, const cv::Rect2d& box) {
   return p.x >= box.x && p.x < box.x + box.width && p.y >= box.y && p.y < box.y + box.height;
@@ -50,11 +27,36 @@ cv::Mat SelectRows(const cv::Mat& descriptors, const std::vector<int>& rows) {
   return selected;
 }
 
-}  // namespace
+}  // namespace vocabulary_recognizer_training_cc
+
+using namespace vocabulary_recognizer_training_cc;
+
+void VocabularyRecognizerTrainingOptions::Check() const {
+  const OptionsCheck check("VocabularyRecognizerTrainingOptions");
+  const std::string detectors_problem = DetectorCombinationProblem(detectors);
+  check.That(detectors_problem.empty(), "detectors", detectors_problem)
+      .That(!model_sides_px.empty(), "model_sides_px", "must not be empty");
+  for (int side : model_sides_px) check.AtLeast("model_sides_px", side, 16);
+  check.That(!model_squeezes.empty(), "model_squeezes", "must not be empty");
+  for (double squeeze : model_squeezes) {
+    check.That(squeeze > 0 && squeeze <= 1, "model_squeezes",
+               "entries must be in (0, 1], got " + FormatOptionNumber(squeeze));
+  }
+  check.AtLeast("min_features_per_document", min_features_per_document, 1)
+      .AtLeast("background_windows_per_image", background_windows_per_image, 0)
+      .AtLeast("background_min_side_px", background_min_side_px, 16)
+      .AtLeast("background_max_side_px", background_max_side_px, background_min_side_px)
+      .InRange("max_object_share", max_object_share, 0, 1)
+      .AtLeast("object_padding_px", object_padding_px, 0)
+      .NotEmpty("background_label", background_label);
+  features.Check();
+  tree.Check();
+  database.Check();
+}
 
 std::vector<cv::Mat> ModelDocumentImages(const cv::Mat& image,
                                          const VocabularyRecognizerTrainingOptions& options) {
-  Validate(options);
+  options.Check();
   if (image.empty()) throw std::invalid_argument("ModelDocumentImages: empty image");
   const int longer = std::max(image.cols, image.rows);
   std::set<int> sides;  // a side above the image's own becomes the image's own (no upscaling)
@@ -80,9 +82,8 @@ std::vector<cv::Mat> ModelDocumentImages(const cv::Mat& image,
 TrainedVocabularyRecognizer TrainVocabularyRecognizer(const std::vector<LabelledImage>& models,
                                                       const std::vector<BackgroundImage>& backgrounds,
                                                       const VocabularyRecognizerTrainingOptions& options) {
-  Validate(options);
+  options.Check();
   const std::vector<DetectorKind> detectors = ParseDetectorCombination(options.detectors);
-  if (detectors.empty()) throw std::invalid_argument("TrainVocabularyRecognizer: no detector");
   struct Document {
     cv::Mat descriptors;  // CV_8U
     std::string label;
@@ -92,7 +93,7 @@ TrainedVocabularyRecognizer TrainVocabularyRecognizer(const std::vector<Labelled
   TrainedVocabularyRecognizer result;
   VocabularyRecognizerTrainingReport& report = result.report;
 
-  Clock::time_point start = Clock::now();
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
   std::set<std::string> labels, trained;
   for (const LabelledImage& model : models) {
     if (model.label.empty()) throw std::invalid_argument("TrainVocabularyRecognizer: a model has no label");
@@ -165,7 +166,7 @@ TrainedVocabularyRecognizer TrainVocabularyRecognizer(const std::vector<Labelled
   }
   report.features_ms = MillisecondsSince(start);
 
-  start = Clock::now();
+  start = std::chrono::steady_clock::now();
   cv::Mat all;
   cv::vconcat(training, all);
   report.descriptors = static_cast<size_t>(all.rows);
@@ -173,7 +174,7 @@ TrainedVocabularyRecognizer TrainVocabularyRecognizer(const std::vector<Labelled
   report.leaves = tree->leaf_count();
   report.tree_ms = MillisecondsSince(start);
 
-  start = Clock::now();
+  start = std::chrono::steady_clock::now();
   auto database = std::make_shared<VocabularyDatabase>(tree, options.database);
   for (const Document& document : documents) database->AddDocument(document.descriptors, document.label);
   database->Build();

@@ -55,6 +55,8 @@ struct VocabularyRecognizerTrainingOptions {
   double object_padding_px = 8;
   uint64_t seed = 1;  // background window placement
   std::string background_label = "background";
+
+  void Check() const;  // throws std::invalid_argument naming the field
 };
 
 struct VocabularyRecognizerTrainingReport {

@@ -41,30 +41,31 @@ void VocabularyTree::OwnCenters(std::string bytes) {
   center_owner_ = std::move(owner);
 }
 
-VocabularyTree VocabularyTree::FromNodes(TreeShape shape, std::vector<uint32_t> first_child,
-                                         std::vector<uint16_t> child_count, std::vector<uint8_t> centers) {
+VocabularyTree VocabularyTree::FromNodeBytes(TreeShape shape, std::vector<uint32_t> first_child,
+                                             std::vector<uint16_t> child_count, CenterType center_type,
+                                             std::string center_bytes) {
   CheckShape(shape);
   VocabularyTree tree;
   tree.shape_ = shape;
-  tree.center_type_ = CenterType::kUint8;
+  tree.center_type_ = center_type;
   tree.first_child_ = std::move(first_child);
   tree.child_count_ = std::move(child_count);
-  tree.OwnCenters(std::string(reinterpret_cast<const char*>(centers.data()), centers.size()));
+  tree.OwnCenters(std::move(center_bytes));
   tree.Index();
   return tree;
 }
 
 VocabularyTree VocabularyTree::FromNodes(TreeShape shape, std::vector<uint32_t> first_child,
+                                         std::vector<uint16_t> child_count, std::vector<uint8_t> centers) {
+  return FromNodeBytes(shape, std::move(first_child), std::move(child_count), CenterType::kUint8,
+                       std::string(reinterpret_cast<const char*>(centers.data()), centers.size()));
+}
+
+VocabularyTree VocabularyTree::FromNodes(TreeShape shape, std::vector<uint32_t> first_child,
                                          std::vector<uint16_t> child_count, std::vector<float> centers) {
-  CheckShape(shape);
-  VocabularyTree tree;
-  tree.shape_ = shape;
-  tree.center_type_ = CenterType::kFloat32;
-  tree.first_child_ = std::move(first_child);
-  tree.child_count_ = std::move(child_count);
-  tree.OwnCenters(std::string(reinterpret_cast<const char*>(centers.data()), centers.size() * sizeof(float)));
-  tree.Index();
-  return tree;
+  return FromNodeBytes(
+      shape, std::move(first_child), std::move(child_count), CenterType::kFloat32,
+      std::string(reinterpret_cast<const char*>(centers.data()), centers.size() * sizeof(float)));
 }
 
 void VocabularyTree::Index(bool compute_fingerprint) {

@@ -94,6 +94,10 @@ class VocabularyTree {
   const uint8_t* centers_u8() const { return reinterpret_cast<const uint8_t*>(center_data_); }
   const float* centers_f32() const { return reinterpret_cast<const float*>(center_data_); }
   void OwnCenters(std::string bytes);
+  // What both FromNodes build: the nodes, with the centres as raw bytes of `center_type`.
+  static VocabularyTree FromNodeBytes(TreeShape shape, std::vector<uint32_t> first_child,
+                                      std::vector<uint16_t> child_count, CenterType center_type,
+                                      std::string center_bytes);
   std::vector<uint32_t> parent_;
   std::vector<uint8_t> level_;
   size_t leaf_count_ = 1;

@@ -3,10 +3,23 @@
 #include <cmath>
 #include <optional>
 #include <stdexcept>
+#include <string>
 
+#include "core/options_check.h"
 #include "perception/vocabulary_tree/word_integral_images.h"
 
 namespace robotd::perception {
+
+void VocabularyTreeDetectorOptions::Check() const {
+  OptionsCheck("VocabularyTreeDetectorOptions")
+      .That(windows == WindowSource::kSlidingWindows || windows == WindowSource::kFloodCanny, "windows",
+            "must be kSlidingWindows or kFloodCanny, got " + std::to_string(static_cast<int>(windows)))
+      .AtLeast("min_features_per_window", min_features_per_window, 1)
+      .InRange("ratio_delta", ratio_delta, 0, 1);
+  sliding.Check();
+  floodcanny.Check();
+  knn.Check();
+}
 
 VocabularyTreeDetector::VocabularyTreeDetector(std::shared_ptr<const VocabularyDatabase> database,
                                                VocabularyTreeDetectorOptions options)
@@ -14,15 +27,7 @@ VocabularyTreeDetector::VocabularyTreeDetector(std::shared_ptr<const VocabularyD
   if (database_ == nullptr || !database_->built()) {
     throw std::invalid_argument("VocabularyTreeDetector: the database must exist and be built");
   }
-  if (options_.knn.neighbors < 1)
-    throw std::invalid_argument("VocabularyTreeDetector: knn.neighbors must be >= 1");
-  if (!(options_.ratio_delta >= 0 && options_.ratio_delta <= 1)) {
-    throw std::invalid_argument("VocabularyTreeDetector: ratio_delta must be in [0, 1]");
-  }
-  if (options_.min_features_per_window < 1) {
-    throw std::invalid_argument("VocabularyTreeDetector: min_features_per_window must be >= 1");
-  }
-  if (options_.windows == WindowSource::kSlidingWindows) ValidateSlidingWindowOptions(options_.sliding);
+  options_.Check();
   const auto& classes = database_->classes();
   for (size_t c = 0; c < classes.size(); ++c) {
     if (!options_.background_label.empty() && classes[c] == options_.background_label)

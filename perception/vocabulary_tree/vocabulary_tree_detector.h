@@ -37,6 +37,8 @@ struct VocabularyTreeDetectorOptions {
   // Documents of this class model clutter; windows it wins are not reported (thesis 6.2 suggests
   // background samples to fight false positives). Empty = every class is an object.
   std::string background_label = "background";
+
+  void Check() const;  // throws std::invalid_argument naming the field
 };
 
 // What happened to the windows of one frame.

@@ -3,20 +3,22 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "core/clock.h"
+#include "core/options_check.h"
 #include "perception/features/detect_features.h"
 #include "perception/vocabulary_tree/descriptor_encoding.h"
 #include "perception/vocabulary_tree/non_maxima_suppression.h"
 
 namespace robotd::perception {
 
-namespace {
-
-using Clock = std::chrono::steady_clock;
-double MillisecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+void VocabularyTreeRecognizerOptions::Check() const {
+  const OptionsCheck check("VocabularyTreeRecognizerOptions");
+  const std::string detectors_problem = DetectorCombinationProblem(detectors);
+  check.That(detectors_problem.empty(), "detectors", detectors_problem)
+      .InRange("nms_max_overlap", nms_max_overlap, 0, 1);
+  features.Check();
+  detector.Check();
 }
-
-}  // namespace
 
 VocabularyTreeFrameRecognizer::VocabularyTreeFrameRecognizer(
     std::shared_ptr<const VocabularyDatabase> database, VocabularyTreeRecognizerOptions options,
@@ -25,18 +27,12 @@ VocabularyTreeFrameRecognizer::VocabularyTreeFrameRecognizer(
       detector_kinds_(ParseDetectorCombination(options_.detectors)),
       detector_(std::move(database), options_.detector),
       name_(std::move(name)) {
-  if (detector_kinds_.empty())
-    throw std::invalid_argument("VocabularyTreeFrameRecognizer: no detector in \"" + options_.detectors +
-                                "\"");
-  ValidateFeatureOptions(options_.features);
-  if (!(options_.nms_max_overlap >= 0 && options_.nms_max_overlap <= 1)) {
-    throw std::invalid_argument("VocabularyTreeFrameRecognizer: nms_max_overlap must be in [0, 1]");
-  }
+  options_.Check();
 }
 
 std::vector<Detection> VocabularyTreeFrameRecognizer::Recognize(const cv::Mat& frame, uint64_t frame_sequence,
                                                                 std::vector<StageTime>& stages) {
-  const Clock::time_point start = Clock::now();
+  const std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
   const FeatureSet features = DetectFeatures(frame, detector_kinds_, options_.features);
   const double features_ms = MillisecondsSince(start);
   std::vector<StageTime> rest;
@@ -52,7 +48,7 @@ std::vector<Detection> VocabularyTreeFrameRecognizer::RecognizeFeatures(const cv
                                                                         std::vector<StageTime>& stages) {
   if (frame.empty()) throw std::invalid_argument("VocabularyTreeFrameRecognizer: empty frame");
   last_feature_count_ = features.size();
-  Clock::time_point stage = Clock::now();
+  std::chrono::steady_clock::time_point stage = std::chrono::steady_clock::now();
   std::vector<cv::Point2f> positions;
   positions.reserve(features.size());
   for (const Feature& feature : features.features) positions.push_back(feature.position);
@@ -61,16 +57,16 @@ std::vector<Detection> VocabularyTreeFrameRecognizer::RecognizeFeatures(const cv
       QuantizeFrame(detector_.database(), positions, SiftDescriptorsToBytes(features.descriptors));
   const double words_ms = MillisecondsSince(stage);
 
-  stage = Clock::now();
+  stage = std::chrono::steady_clock::now();
   last_windows_ = detector_.ProposeWindows(frame);
   const double windows_ms = MillisecondsSince(stage);
 
-  stage = Clock::now();
+  stage = std::chrono::steady_clock::now();
   std::vector<Detection> detections =
       detector_.DetectInWindows(frame.size(), words, last_windows_, frame_sequence, &last_statistics_);
   const double classification_ms = MillisecondsSince(stage);
 
-  stage = Clock::now();
+  stage = std::chrono::steady_clock::now();
   if (options_.non_maxima_suppression)
     detections = SuppressNonMaxima(std::move(detections), options_.nms_max_overlap);
   const double nms_ms = options_.non_maxima_suppression ? MillisecondsSince(stage) : 0.0;

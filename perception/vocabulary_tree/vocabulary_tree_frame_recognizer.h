@@ -22,6 +22,8 @@ struct VocabularyTreeRecognizerOptions {
   VocabularyTreeDetectorOptions detector;
   bool non_maxima_suppression = true;  // SuppressNonMaxima over the detector's output
   double nms_max_overlap = 0.5;        // IoU above which a weaker detection of the same object goes
+
+  void Check() const;  // throws std::invalid_argument naming the field
 };
 
 class VocabularyTreeFrameRecognizer : public FrameRecognizer {

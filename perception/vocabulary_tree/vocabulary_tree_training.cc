@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/options_check.h"
 #include "perception/vocabulary_tree/internal/descriptor_distance.h"
 
 namespace robotd::perception {
@@ -227,6 +228,7 @@ struct SplitResult {
 };
 
 void Validate(const cv::Mat& descriptors, const VocabularyTrainingOptions& options) {
+  options.Check();
   if (descriptors.empty()) throw std::invalid_argument("TrainVocabularyTree: no descriptors");
   if (descriptors.cols != kDescriptorLength || descriptors.channels() != 1 ||
       (descriptors.depth() != CV_8U && descriptors.depth() != CV_32F)) {
@@ -236,26 +238,6 @@ void Validate(const cv::Mat& descriptors, const VocabularyTrainingOptions& optio
   }
   if (static_cast<uint64_t>(descriptors.rows) >= std::numeric_limits<uint32_t>::max()) {
     throw std::invalid_argument("TrainVocabularyTree: more than 2^32 descriptors");
-  }
-  if (options.shape.branch_factor < 2 || options.shape.branch_factor > std::numeric_limits<uint16_t>::max()) {
-    throw std::invalid_argument("TrainVocabularyTree: shape.branch_factor must be in [2, 65535] (got " +
-                                std::to_string(options.shape.branch_factor) + ")");
-  }
-  if (options.shape.depth < 1 || options.shape.depth > 64) {
-    throw std::invalid_argument("TrainVocabularyTree: shape.depth must be in [1, 64] (got " +
-                                std::to_string(options.shape.depth) + ")");
-  }
-  if (options.max_iterations < 1) {
-    throw std::invalid_argument("TrainVocabularyTree: max_iterations must be >= 1 (got " +
-                                std::to_string(options.max_iterations) + ")");
-  }
-  if (options.seeding_candidates < 0) {
-    throw std::invalid_argument("TrainVocabularyTree: seeding_candidates must be >= 0 (got " +
-                                std::to_string(options.seeding_candidates) + ")");
-  }
-  if (options.num_threads < 0) {
-    throw std::invalid_argument("TrainVocabularyTree: num_threads must be >= 0 (got " +
-                                std::to_string(options.num_threads) + ")");
   }
   if (options.centers == CenterStorage::kUint8 && descriptors.depth() == CV_32F) {
     double low = 0, high = 0;
@@ -388,6 +370,20 @@ VocabularyTree Train(const cv::Mat& descriptors, const VocabularyTrainingOptions
 }
 
 }  // namespace
+
+void VocabularyTrainingOptions::Check() const {
+  const OptionsCheck check("VocabularyTrainingOptions");
+  check.InRange("shape.branch_factor", shape.branch_factor, 2, std::numeric_limits<uint16_t>::max())
+      .InRange("shape.depth", shape.depth, 1, 64)
+      .AtLeast("max_iterations", max_iterations, 1)
+      .AtLeast("seeding_candidates", seeding_candidates, 0)
+      .AtLeast("num_threads", num_threads, 0)
+      .That(centers == CenterStorage::kSameAsInput || centers == CenterStorage::kUint8 ||
+                centers == CenterStorage::kFloat32,
+            "centers",
+            "must be kSameAsInput, kUint8 or kFloat32, got " + std::to_string(static_cast<int>(centers)))
+      .AtLeast("parallel_node_size", static_cast<double>(parallel_node_size), 1);
+}
 
 VocabularyTree TrainVocabularyTree(const cv::Mat& descriptors, const VocabularyTrainingOptions& options,
                                    const TrainingProgressCallback& progress) {

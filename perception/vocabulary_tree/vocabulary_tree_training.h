@@ -31,6 +31,8 @@ struct VocabularyTrainingOptions {
   CenterStorage centers = CenterStorage::kSameAsInput;
   size_t parallel_node_size = 20000;  // nodes with at least this many descriptors split their own
                                       // assignment across threads; smaller nodes run side by side
+
+  void Check() const;  // throws std::invalid_argument naming the field
 };
 
 struct TrainingProgress {

@@ -8,6 +8,8 @@
 #include "drivers/p2os/p2os_base.h"
 #include "drivers/pattern/pattern_camera.h"
 #include "drivers/ptu46/ptu46_pan_tilt.h"
+#include "drivers/sim/renderer.h"
+#include "drivers/sim/sim_camera.h"
 #include "drivers/v4l2/v4l2_camera.h"
 #include "support/error_of.h"
 
@@ -72,6 +74,23 @@ TEST(DriverOptionsCheckTest, DefaultsPassTheirOwnChecks) {
   P2osOptions base;
   base.serial.path = "/dev/ttyUSB1";
   EXPECT_NO_THROW(base.Check());
+  EXPECT_NO_THROW(sim::RenderOptions{}.Check());
+}
+
+TEST(DriverOptionsCheckTest, TheRendererRefusesItsOptions) {
+  const sim::World world;
+  sim::RenderOptions render;
+  render.width_px = 4;
+  EXPECT_EQ(CheckError([&] { sim::RenderView(world, {}, render); }),
+            "RenderOptions.width_px: must be in [8, 8192], got 4");
+  render = {};
+  render.principal_x_px = 700;  // outside a 640 px image
+  EXPECT_THAT(CheckError([&] { sim::RenderView(world, {}, render); }),
+              HasSubstr("RenderOptions.principal_x_px"));
+  // The simulated camera checks the render options it carries.
+  sim::SimCameraOptions camera;
+  camera.render.brightness = -1;
+  EXPECT_EQ(CheckError([&] { camera.Check(); }), "RenderOptions.brightness: must be in [0, 100], got -1");
 }
 
 }  // namespace driver_options_check_test

@@ -258,8 +258,7 @@ TEST_F(IidcCameraTest, AnUnpluggedCameraIsRetriedOnceASecondUntilItReturns) {
   EXPECT_EQ(camera->Health().errors, 1u);  // reported once, not once per retry
   world_->Replug();
   world_->SetAutoRate(30);
-  std::optional<Frame> frame;
-  for (int i = 0; i < 10 && !frame; ++i) frame = camera->Grab(Seconds(0.5));
+  std::optional<Frame> frame = fakes::GrabFirstFrame(*camera, 10);
   ASSERT_TRUE(frame);
   EXPECT_EQ(camera->Health().reconnects, 1u);
   EXPECT_TRUE(camera->Health().connected);
@@ -272,8 +271,7 @@ TEST_F(IidcCameraTest, OpenWithoutACameraFailsButGrabKeepsTrying) {
   EXPECT_FALSE(camera->Health().connected);
   world_->Replug();
   world_->SetAutoRate(30);
-  std::optional<Frame> frame;
-  for (int i = 0; i < 10 && !frame; ++i) frame = camera->Grab(Seconds(0.5));
+  std::optional<Frame> frame = fakes::GrabFirstFrame(*camera, 10);
   ASSERT_TRUE(frame);
   EXPECT_EQ(camera->Health().reconnects, 0u);  // the first connection is not a reconnect
 }
@@ -284,8 +282,7 @@ TEST_F(IidcCameraTest, ALibdc1394ThatCannotStartIsRetriedToo) {
   EXPECT_THAT(ErrorOf([&] { camera->Open(); }), HasSubstr("dc1394_new failed"));
   world_->FailBusCreation(false);
   world_->SetAutoRate(30);
-  std::optional<Frame> frame;
-  for (int i = 0; i < 10 && !frame; ++i) frame = camera->Grab(Seconds(0.5));
+  std::optional<Frame> frame = fakes::GrabFirstFrame(*camera, 10);
   EXPECT_TRUE(frame);
 }
 
@@ -374,8 +371,7 @@ TEST_F(IidcCameraTest, FeaturesChangedAtRunTimeAreCheckedAndKeptForReconnects) {
   EXPECT_THROW(camera->Grab(Seconds(0.1)), DriverError);
   world_->Replug();
   world_->SetAutoRate(30);
-  std::optional<Frame> frame;
-  for (int i = 0; i < 10 && !frame; ++i) frame = camera->Grab(Seconds(0.5));
+  std::optional<Frame> frame = fakes::GrabFirstFrame(*camera, 10);
   ASSERT_TRUE(frame);
   EXPECT_EQ(world_->CountCalls("feature_value zoom 200"), 2);
 }
@@ -390,9 +386,7 @@ TEST_F(IidcCameraTest, StreamsWhileOtherThreadsReadStatus) {
     (void)camera->Features();
     (void)camera->FramesDrained();
   });
-  std::vector<uint64_t> expected(20);
-  std::iota(expected.begin(), expected.end(), 1);
-  EXPECT_EQ(sequences, expected);  // one frame per period, nothing lost
+  EXPECT_EQ(sequences, fakes::SequencesFromOne(20));  // one frame per period, nothing lost
 }
 
 }  // namespace iidc_camera_test

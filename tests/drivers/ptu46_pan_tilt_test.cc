@@ -311,12 +311,8 @@ TEST_F(Ptu46PanTiltTest, UnsolicitedLimitHitFailsTheMoveUntilReset) {
   ptu_->MoveTo({100 * kDeg, 0});
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   sim_->EmitLimitHit(Axis::kPan);
-  try {
-    ptu_->AwaitCompletion(Seconds(5));
-    FAIL() << "limit hit not reported";
-  } catch (const DriverError& error) {
-    EXPECT_NE(std::string(error.what()).find("\"!P\""), std::string::npos) << error.what();
-  }
+  EXPECT_THAT(test_support::ErrorOf<DriverError>([&] { ptu_->AwaitCompletion(Seconds(5)); }),
+              ::testing::HasSubstr("\"!P\""));
   EXPECT_NE(ptu_->Health().last_error.find("needs a reset"), std::string::npos);
   EXPECT_TRUE(ptu_->Health().connected);
   ptu_->Reset();

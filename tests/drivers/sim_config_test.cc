@@ -11,18 +11,13 @@
 
 #include "drivers/driver_set.h"
 #include "drivers/sim/simulation.h"
+#include "support/temp_dir.h"
 
 namespace robotd::drivers {
 namespace sim_config_test {
 
-std::filesystem::path TempDir() {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                    ("robotd_sim_config_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir / "worlds");
-  return dir;
-}
-
 void Write(const std::filesystem::path& path, const std::string& text) {
+  std::filesystem::create_directories(path.parent_path());
   std::ofstream out(path);
   out << text;
 }
@@ -44,7 +39,7 @@ yaw_deg = 180
 )";
 
 TEST(SimConfig, AllSimDriversShareOneWorldAndClock) {
-  const std::filesystem::path dir = TempDir();
+  const test_support::TempDir dir;
   Write(dir / "worlds" / "box.toml", kWorld);
   Write(dir / "robotd.toml", R"(
 [camera]
@@ -87,11 +82,10 @@ start_spot = "b"
   set.clock->SleepFor(Seconds(0.2));
   EXPECT_GE((set.clock->Now() - before).count(), 0.2);
   EXPECT_NEAR(set.clock->ToRealTime(Seconds(1)).count(), 0.25, 1e-12);
-  std::filesystem::remove_all(dir);
 }
 
 void ExpectConfigError(const std::string& config, const std::string& fragment) {
-  const std::filesystem::path dir = TempDir();
+  const test_support::TempDir dir;
   Write(dir / "worlds" / "box.toml", kWorld);
   Write(dir / "robotd.toml", config);
   try {
@@ -102,7 +96,6 @@ void ExpectConfigError(const std::string& config, const std::string& fragment) {
   } catch (const ConfigError& error) {
     EXPECT_NE(std::string(error.what()).find(fragment), std::string::npos) << error.what();
   }
-  std::filesystem::remove_all(dir);
 }
 
 TEST(SimConfig, ErrorsNameTheKey) {

@@ -247,8 +247,7 @@ TEST_F(V4l2CameraTest, AnUnpluggedCameraIsReportedAndReopenedOnceASecond) {
   EXPECT_EQ(camera->Health().errors, 1u);
   device_->Replug();
   device_->SetAutoRate(30);
-  std::optional<Frame> frame;
-  for (int i = 0; i < 10 && !frame; ++i) frame = camera->Grab(Seconds(0.5));
+  std::optional<Frame> frame = fakes::GrabFirstFrame(*camera, 10);
   ASSERT_TRUE(frame);
   EXPECT_EQ(camera->Health().reconnects, 1u);
   EXPECT_TRUE(camera->Health().last_error.empty());
@@ -262,8 +261,7 @@ TEST_F(V4l2CameraTest, AStalledStreamIsReopened) {
   EXPECT_FALSE(camera->Grab(Seconds(1.5)));
   EXPECT_THAT(ErrorOf([&] { camera->Grab(Seconds(1.0)); }), HasSubstr("no frame for"));
   device_->SetAutoRate(30);
-  std::optional<Frame> frame;
-  for (int i = 0; i < 5 && !frame; ++i) frame = camera->Grab(Seconds(0.5));
+  std::optional<Frame> frame = fakes::GrabFirstFrame(*camera, 5);
   ASSERT_TRUE(frame);
   EXPECT_EQ(camera->Health().reconnects, 1u);
   EXPECT_GT(frame->sequence, 1u);
@@ -310,9 +308,7 @@ TEST_F(V4l2CameraTest, StreamsWhileOtherThreadsReadStatus) {
     (void)camera->BufferCount();
     (void)camera->BytesPerLine();
   });
-  std::vector<uint64_t> expected(20);
-  std::iota(expected.begin(), expected.end(), 1);
-  EXPECT_EQ(sequences, expected);
+  EXPECT_EQ(sequences, fakes::SequencesFromOne(20));
 }
 
 TEST(V4l2CameraOptionsTest, ReadsTheConfiguration) {

@@ -1,5 +1,6 @@
 #include "navigation/average_landmark_vector.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,13 +8,14 @@
 
 #include "core/atomic_file.h"
 #include "navigation/support/synthetic_landmarks.h"
+#include "support/error_of.h"
 
 namespace robotd::navigation {
 namespace average_landmark_vector_test {
 
-using testing::Landmark;
-using testing::LandmarksOnWalls;
-using testing::SignatureSeenFrom;
+using test_support::Landmark;
+using test_support::LandmarksOnWalls;
+using test_support::SignatureSeenFrom;
 
 PlaceFeature At(double bearing_deg, double elevation_deg) {
   PlaceFeature feature;
@@ -81,12 +83,8 @@ TEST(AverageLandmarkVector, OptionsAreChecked) {
   EXPECT_THROW(ComputeAlv(PlaceSignature{}, options), std::invalid_argument);
   options = {};
   options.min_features = 0;
-  try {
-    options.Check();
-    FAIL();
-  } catch (const std::invalid_argument& error) {
-    EXPECT_NE(std::string(error.what()).find("AlvOptions.min_features"), std::string::npos);
-  }
+  EXPECT_THAT(test_support::ErrorOf<std::invalid_argument>([&] { options.Check(); }),
+              ::testing::HasSubstr("AlvOptions.min_features"));
 }
 
 // Landmarks on the walls of a 4 m x 3.4 m room (the thesis' square room), home at a grid point:

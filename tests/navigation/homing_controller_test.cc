@@ -10,9 +10,9 @@
 namespace robotd::navigation {
 namespace homing_controller_test {
 
-using testing::Landmark;
-using testing::LandmarksOnWalls;
-using testing::SignatureSeenFrom;
+using test_support::Landmark;
+using test_support::LandmarksOnWalls;
+using test_support::SignatureSeenFrom;
 
 // Executes an action on an ideal base (odometry = truth).
 drivers::Pose2D Execute(drivers::Pose2D pose, const HomingAction& action) {

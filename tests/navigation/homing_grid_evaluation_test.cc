@@ -112,14 +112,14 @@ TEST(HomingGridEvaluation, AngularErrorAndScoreFollowEquations44And45) {
   EXPECT_NEAR(AngularErrorRad(0, M_PI), M_PI, 1e-12);
 
   // Landmarks on the walls of a square room; a 3x3 grid of panoramas at constant heading.
-  const auto landmarks = testing::LandmarksOnWalls(4.0, 4.0, 800, 9);
+  const auto landmarks = test_support::LandmarksOnWalls(4.0, 4.0, 800, 9);
   std::vector<GridAlv> grid;
   for (int j = 0; j < 3; ++j) {
     for (int i = 0; i < 3; ++i) {
       const drivers::Pose2D pose{1.0 + i, 1.0 + j, 0.3};
       grid.push_back({{pose.x_m, pose.y_m},
                       pose.theta_rad,
-                      ComputeAlv(testing::SignatureSeenFrom(landmarks, pose), {})});
+                      ComputeAlv(test_support::SignatureSeenFrom(landmarks, pose), {})});
     }
   }
   const std::vector<GridHomeVector> vectors = HomeVectorsOnGrid(grid);

@@ -1,7 +1,10 @@
 // Shortest paths on the map: measured lengths, pose-hint lengths, blocked edges, unreachable goals.
 #include "navigation/map_path.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include "support/error_of.h"
 
 namespace robotd::navigation {
 namespace map_path_test {
@@ -52,12 +55,8 @@ TEST(MapPath, UnreachableAndUnknownNodes) {
   const std::optional<MapPath> self = ShortestPath(map, "b", "b");
   ASSERT_TRUE(self.has_value());
   EXPECT_EQ(self->nodes, (std::vector<std::string>{"b"}));
-  try {
-    ShortestPath(map, "a", "attic");
-    FAIL();
-  } catch (const std::invalid_argument& error) {
-    EXPECT_NE(std::string(error.what()).find("attic"), std::string::npos);
-  }
+  EXPECT_THAT(test_support::ErrorOf<std::invalid_argument>([&] { ShortestPath(map, "a", "attic"); }),
+              ::testing::HasSubstr("attic"));
 }
 
 }  // namespace map_path_test

@@ -3,11 +3,13 @@
 // when the unit or the camera fails mid-sweep.
 #include "navigation/panorama_acquisition.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 
+#include "support/error_of.h"
 #include "tools/panorama/sim_rig.h"
 
 namespace robotd::navigation {
@@ -150,12 +152,11 @@ TEST(PanoramaAcquisition, OptionsAreChecked) {
   tools::panorama::SimRig rig(SquareRoom(), RigOptions());
   PanoramaAcquisitionOptions options;
   options.slice_s = 0.5;  // would make cancellation slower than 0.3 s
-  try {
-    PanoramaAcquisition acquisition(rig.pan_tilt(), rig.frames(), rig.clock(), 772.5, 640, options);
-    FAIL();
-  } catch (const std::invalid_argument& error) {
-    EXPECT_NE(std::string(error.what()).find("PanoramaAcquisitionOptions.slice_s"), std::string::npos);
-  }
+  EXPECT_THAT(test_support::ErrorOf<std::invalid_argument>([&] {
+                PanoramaAcquisition acquisition(rig.pan_tilt(), rig.frames(), rig.clock(), 772.5, 640,
+                                                options);
+              }),
+              ::testing::HasSubstr("PanoramaAcquisitionOptions.slice_s"));
 }
 
 }  // namespace panorama_acquisition_test

@@ -1,11 +1,13 @@
 #include "navigation/planar_essential.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
 #include "navigation/place_signature.h"
+#include "support/error_of.h"
 
 namespace robotd::navigation {
 namespace planar_essential_test {
@@ -191,12 +193,8 @@ TEST(PlanarEssentialTest, OptionsAreChecked) {
   EXPECT_THROW(options.Check(), std::invalid_argument);
   options = {};
   options.confidence = 1;
-  try {
-    options.Check();
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("EssentialRansacOptions.confidence"), std::string::npos);
-  }
+  EXPECT_THAT(test_support::ErrorOf<std::invalid_argument>([&] { options.Check(); }),
+              ::testing::HasSubstr("EssentialRansacOptions.confidence"));
   EXPECT_THROW(EstimateEssentialRansac({}, options), std::invalid_argument);
 }
 

@@ -3,6 +3,7 @@
 // edges by the reported pan.
 #include "navigation/shot_registration.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,6 +12,7 @@
 
 #include "navigation/place_features.h"
 #include "perception/features/detect_features.h"
+#include "support/error_of.h"
 
 namespace robotd::navigation {
 namespace shot_registration_test {
@@ -125,13 +127,8 @@ TEST(ShotRegistration, ARegistrationFarFromTheReportedPanIsRefused) {
 TEST(ShotRegistration, OptionsAreChecked) {
   ShotRegistrationOptions options;
   options.min_edge_correlation = 0;
-  try {
-    options.Check();
-    FAIL();
-  } catch (const std::invalid_argument& error) {
-    EXPECT_NE(std::string(error.what()).find("ShotRegistrationOptions.min_edge_correlation"),
-              std::string::npos);
-  }
+  EXPECT_THAT(test_support::CheckErrorOf(options),
+              ::testing::HasSubstr("ShotRegistrationOptions.min_edge_correlation"));
 }
 
 }  // namespace shot_registration_test

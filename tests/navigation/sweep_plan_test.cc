@@ -2,9 +2,12 @@
 // when lens and limits allow, the uncovered sector otherwise.
 #include "navigation/sweep_plan.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "support/error_of.h"
 
 namespace robotd::navigation {
 namespace sweep_plan_test {
@@ -93,12 +96,8 @@ TEST(SweepPlan, FixedPanGivesOneShot) {
 TEST(SweepPlan, BadInputsAreRejectedByName) {
   SweepPlanOptions options;
   options.overlap_fraction = 1.2;
-  try {
-    PlanSweep(772.5, 640, Ptu46(), options);
-    FAIL();
-  } catch (const std::invalid_argument& error) {
-    EXPECT_NE(std::string(error.what()).find("SweepPlanOptions.overlap_fraction"), std::string::npos);
-  }
+  EXPECT_THAT(test_support::ErrorOf<std::invalid_argument>([&] { PlanSweep(772.5, 640, Ptu46(), options); }),
+              ::testing::HasSubstr("SweepPlanOptions.overlap_fraction"));
   EXPECT_THROW(PlanSweep(0, 640, Ptu46()), std::invalid_argument);
   EXPECT_THROW(PlanSweep(772.5, 0, Ptu46()), std::invalid_argument);
   drivers::PanTiltLimits inverted = Ptu46();

@@ -3,6 +3,7 @@
 // truncated file loads what it holds, a wrong version or kind is refused whole.
 #include "navigation/topological_map.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,6 +12,7 @@
 
 #include "core/atomic_file.h"
 #include "core/binary_format.h"
+#include "support/error_of.h"
 #include "support/temp_dir.h"
 
 namespace robotd::navigation {
@@ -52,6 +54,12 @@ TopologicalMap ThreeNodes() {
   map.Link("kitchen", "hall", 3.2);
   map.Link("hall", "office");
   return map;
+}
+
+// Saves ThreeNodes() to `path` and returns the file's bytes.
+std::string SavedThreeNodes(const std::filesystem::path& path) {
+  ThreeNodes().Save(path);
+  return ReadWholeFile(path);
 }
 
 void Overwrite(const std::filesystem::path& path, const std::string& contents) {
@@ -167,8 +175,7 @@ TEST(TopologicalMap, ACorruptNodeIsSkippedNamedAndTheFileKeptAsideBeforeARewrite
 TEST(TopologicalMap, ATruncatedFileLoadsTheNodesBeforeTheCut) {
   test_support::TempDir dir;
   const std::filesystem::path path = dir / "map.rbd";
-  ThreeNodes().Save(path);
-  std::string contents = ReadWholeFile(path);
+  std::string contents = SavedThreeNodes(path);
   const size_t office = contents.find("office");
   contents.resize(office + 300);  // inside the last node
   Overwrite(path, contents);
@@ -180,29 +187,19 @@ TEST(TopologicalMap, ATruncatedFileLoadsTheNodesBeforeTheCut) {
   // Cut inside the file header: nothing to salvage.
   contents.resize(10);
   Overwrite(path, contents);
-  try {
-    TopologicalMap::Load(path);
-    FAIL();
-  } catch (const FileError& error) {
-    EXPECT_NE(std::string(error.what()).find(path.string()), std::string::npos);
-    EXPECT_NE(std::string(error.what()).find("truncated"), std::string::npos);
-  }
+  const std::string error = test_support::ErrorOf<FileError>([&] { TopologicalMap::Load(path); });
+  EXPECT_THAT(error,
+              ::testing::AllOf(::testing::HasSubstr(path.string()), ::testing::HasSubstr("truncated")));
 }
 
 TEST(TopologicalMap, AnotherVersionOrKindIsRefusedWhole) {
   test_support::TempDir dir;
   const std::filesystem::path path = dir / "map.rbd";
-  ThreeNodes().Save(path);
-  std::string contents = ReadWholeFile(path);
+  std::string contents = SavedThreeNodes(path);
   contents[8] = 7;  // the version field follows the 8-byte magic
   Overwrite(path, contents);
-  try {
-    TopologicalMap::Load(path);
-    FAIL();
-  } catch (const FileError& error) {
-    EXPECT_NE(std::string(error.what()).find("unsupported format version 7"), std::string::npos)
-        << error.what();
-  }
+  EXPECT_THAT(test_support::ErrorOf<FileError>([&] { TopologicalMap::Load(path); }),
+              ::testing::HasSubstr("unsupported format version 7"));
   WriteContainer(path, "RBDVTREE", 1, "not a map");
   EXPECT_THROW(TopologicalMap::Load(path), FileError);
   EXPECT_THROW(TopologicalMap::Load(dir / "missing.rbd"), FileError);
@@ -212,8 +209,7 @@ TEST(TopologicalMap, AnotherVersionOrKindIsRefusedWhole) {
 TEST(TopologicalMap, DamagedHeaderBytesAreSkippedToTheNextRecord) {
   test_support::TempDir dir;
   const std::filesystem::path path = dir / "map.rbd";
-  ThreeNodes().Save(path);
-  std::string contents = ReadWholeFile(path);
+  std::string contents = SavedThreeNodes(path);
   const size_t hall = contents.find("hall");
   contents[hall] = 'X';  // the record header of "hall" no longer checks out
   Overwrite(path, contents);

@@ -1,8 +1,10 @@
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
 #include "perception/evaluation/detections_json.h"
+#include "support/error_of.h"
 
 namespace robotd::perception {
 namespace detections_json_test {
@@ -59,12 +61,8 @@ TEST(DetectionsJson, TheFileListsFramesAndMalformedDetectionsNameTheField) {
   EXPECT_TRUE(file.at("frames")[1].at("detections").empty());
   nlohmann::json broken = DetectionToJson(Sample());
   broken["box"] = {1, 2, 3};
-  try {
-    DetectionFromJson(broken);
-    FAIL() << "no exception";
-  } catch (const std::invalid_argument& error) {
-    EXPECT_NE(std::string(error.what()).find("detection.box"), std::string::npos) << error.what();
-  }
+  EXPECT_THAT(test_support::ErrorOf<std::invalid_argument>([&] { DetectionFromJson(broken); }),
+              ::testing::HasSubstr("detection.box"));
   broken = DetectionToJson(Sample());
   broken["pose_model"] = "cubic";
   EXPECT_THROW(DetectionFromJson(broken), std::invalid_argument);

@@ -1,9 +1,11 @@
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/atomic_file.h"
 #include "perception/evaluation/recognition_evaluation.h"
+#include "support/error_of.h"
 #include "support/temp_dir.h"
 
 namespace robotd::perception {
@@ -90,12 +92,8 @@ TEST(EvaluationSequenceFile, RoundTripsAndNamesBadFields) {
   WriteFileAtomically(
       dir / "bad.json",
       R"({"format_version": 1, "objects": [{"name": "a"}], "frames": [{"image": "x.png", "objects": [{"object": "b", "box": [0,0,1,1]}]}]})");
-  try {
-    ReadAnnotatedSequence(dir / "bad.json");
-    FAIL() << "expected SequenceFormatError";
-  } catch (const SequenceFormatError& error) {
-    EXPECT_NE(std::string(error.what()).find("frames[0].objects[0]"), std::string::npos) << error.what();
-  }
+  EXPECT_THAT(test_support::ErrorOf<SequenceFormatError>([&] { ReadAnnotatedSequence(dir / "bad.json"); }),
+              ::testing::HasSubstr("frames[0].objects[0]"));
   WriteFileAtomically(dir / "version.json", R"({"format_version": 9, "objects": [], "frames": []})");
   EXPECT_THROW(ReadAnnotatedSequence(dir / "version.json"), SequenceFormatError);
 }

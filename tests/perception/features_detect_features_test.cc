@@ -1,3 +1,4 @@
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -6,6 +7,7 @@
 #include "perception/features/detect_features.h"
 #include "perception/features/image_input.h"
 #include "perception/support/features_test_images.h"
+#include "support/error_of.h"
 
 namespace robotd::perception {
 namespace {
@@ -14,7 +16,7 @@ const DetectorKind kAllKinds[] = {DetectorKind::kDoG,           DetectorKind::kM
                                   DetectorKind::kHarrisAffine,  DetectorKind::kHessianAffine,
                                   DetectorKind::kHarrisLaplace, DetectorKind::kHessianLaplace};
 
-cv::Mat Textured() { return testing::PhotoCrop("graf1.png", {200, 160}); }
+cv::Mat Textured() { return test_support::PhotoCrop("graf1.png", {200, 160}); }
 
 class DetectFeaturesTest : public ::testing::TestWithParam<DetectorKind> {};
 
@@ -23,7 +25,7 @@ TEST_P(DetectFeaturesTest, FindsRegionsOnATexturedImageAndFewOnAFlatOne) {
   ASSERT_FALSE(textured.empty()) << "opencv-doc photos missing in " << ROBOTD_OPENCV_DATA_DIR;
   const FeatureSet on_texture = DetectFeatures(textured, {GetParam()});
   EXPECT_GE(on_texture.size(), 15u) << DetectorName(GetParam());
-  const FeatureSet on_flat = DetectFeatures(testing::FlatImage(textured.size()), {GetParam()});
+  const FeatureSet on_flat = DetectFeatures(test_support::FlatImage(textured.size()), {GetParam()});
   EXPECT_LE(on_flat.size(), 2u) << DetectorName(GetParam());
   for (const Feature& f : on_texture.features) EXPECT_EQ(f.detector, GetParam());
 }
@@ -133,12 +135,8 @@ TEST(DetectFeaturesCombinationTest, RejectsUnknownLabelsAndGloh) {
   EXPECT_THROW(ParseDetectorCombination(""), std::invalid_argument);
   EXPECT_THROW(ParseDetectorCombination("S"), std::invalid_argument);
   EXPECT_THROW(ParseDetectorCombination("S+M"), std::invalid_argument);
-  try {
-    ParseDetectorCombination("M+HA+G");
-    FAIL();
-  } catch (const std::invalid_argument& error) {
-    EXPECT_NE(std::string(error.what()).find("GLOH"), std::string::npos);
-  }
+  EXPECT_THAT(test_support::ErrorOf<std::invalid_argument>([&] { ParseDetectorCombination("M+HA+G"); }),
+              ::testing::HasSubstr("GLOH"));
 }
 
 TEST(DetectFeaturesInputTest, InvalidImagesRaiseInvalidImageError) {
@@ -166,12 +164,10 @@ TEST(DetectFeaturesInputTest, ColourImagesGiveTheSameFeaturesAsTheirGreyVersion)
 TEST(DetectFeaturesInputTest, InvalidOptionsAreNamed) {
   FeatureOptions options;
   options.descriptor.clip_threshold = 0;
-  try {
-    DetectFeatures(testing::FlatImage({32, 32}), "HE", options);
-    FAIL();
-  } catch (const std::invalid_argument& error) {
-    EXPECT_NE(std::string(error.what()).find("clip_threshold"), std::string::npos);
-  }
+  EXPECT_THAT(test_support::ErrorOf<std::invalid_argument>([&] {
+                DetectFeatures(test_support::FlatImage({32, 32}), "HE", options);
+              }),
+              ::testing::HasSubstr("clip_threshold"));
 }
 
 }  // namespace

@@ -109,11 +109,11 @@ TEST(DogDetector, FindsTheSameBlobsWithAndWithoutTheDoubledOctave) {
 }
 
 TEST(DogDetector, WithoutTheDoubledOctaveIsRepeatableUnderRotationAndScaling) {
-  const cv::Mat photo = testing::PhotoCrop("graf1.png", {320, 240});
+  const cv::Mat photo = test_support::PhotoCrop("graf1.png", {320, 240});
   ASSERT_FALSE(photo.empty()) << "opencv-doc photos missing in " << ROBOTD_OPENCV_DATA_DIR;
   const double scale = 0.8;
-  const cv::Matx33d h = testing::TestHomography(photo.size(), 0.5, scale, 0);
-  const cv::Mat warped = testing::Warp(photo, h);
+  const cv::Matx33d h = test_support::TestHomography(photo.size(), 0.5, scale, 0);
+  const cv::Mat warped = test_support::Warp(photo, h);
   std::vector<double> repeatability;
   for (double first_octave_scale : {2.0, 1.0}) {
     const FeatureOptions options = WithFirstOctaveScale(first_octave_scale);
@@ -127,10 +127,10 @@ TEST(DogDetector, WithoutTheDoubledOctaveIsRepeatableUnderRotationAndScaling) {
 }
 
 TEST(DogDetector, DescriptorsMatchAcrossARotationWithoutTheDoubledOctave) {
-  const cv::Mat photo = testing::PhotoCrop("graf1.png", {320, 240});
+  const cv::Mat photo = test_support::PhotoCrop("graf1.png", {320, 240});
   ASSERT_FALSE(photo.empty());
-  const cv::Matx33d h = testing::TestHomography(photo.size(), 0.7, 1.0, 0);
-  const cv::Mat rotated = testing::Warp(photo, h);
+  const cv::Matx33d h = test_support::TestHomography(photo.size(), 0.7, 1.0, 0);
+  const cv::Mat rotated = test_support::Warp(photo, h);
   const FeatureOptions options = WithFirstOctaveScale(1);
   const FeatureSet a = DetectFeatures(photo, "D", options);
   const FeatureSet b = DetectFeatures(rotated, "D", options);
@@ -145,7 +145,7 @@ TEST(DogDetector, DescriptorsMatchAcrossARotationWithoutTheDoubledOctave) {
 }
 
 TEST(DogDetector, WithoutTheDoubledOctaveKeepsTheLargerRegionsOnly) {
-  const cv::Mat photo = testing::PhotoCrop("graf1.png", {320, 240});
+  const cv::Mat photo = test_support::PhotoCrop("graf1.png", {320, 240});
   ASSERT_FALSE(photo.empty());
   const FeatureSet doubled = DetectFeatures(photo, "D", WithFirstOctaveScale(2));
   const FeatureSet single = DetectFeatures(photo, "D", WithFirstOctaveScale(1));
@@ -156,7 +156,7 @@ TEST(DogDetector, WithoutTheDoubledOctaveKeepsTheLargerRegionsOnly) {
 }
 
 TEST(DogDetector, WorksOnTheSmallestImages) {
-  const cv::Mat tiny = testing::PhotoCrop("graf1.png", {16, 16});
+  const cv::Mat tiny = test_support::PhotoCrop("graf1.png", {16, 16});
   ASSERT_FALSE(tiny.empty());
   for (double scale : {1.0, 1.5, 2.0}) {
     const FeatureSet set = DetectFeatures(tiny, "D", WithFirstOctaveScale(scale));
@@ -167,7 +167,7 @@ TEST(DogDetector, WorksOnTheSmallestImages) {
 TEST(DogDetector, RejectsAFirstOctaveScaleOutsideOneToTwo) {
   for (double scale : {0.5, 2.5}) {
     try {
-      DetectFeatures(testing::FlatImage({64, 64}), "D", WithFirstOctaveScale(scale));
+      DetectFeatures(test_support::FlatImage({64, 64}), "D", WithFirstOctaveScale(scale));
       ADD_FAILURE() << "accepted first_octave_scale " << scale;
     } catch (const std::invalid_argument& error) {
       EXPECT_NE(std::string(error.what()).find("DogOptions.first_octave_scale"), std::string::npos)

@@ -9,7 +9,7 @@ namespace robotd::perception {
 namespace {
 
 TEST(ImageAttributesTest, FlatImageHasItsValueNoSpreadAndNoEntropy) {
-  const ImageAttributes attributes = ComputeImageAttributes(testing::FlatImage({64, 48}, 90));
+  const ImageAttributes attributes = ComputeImageAttributes(test_support::FlatImage({64, 48}, 90));
   EXPECT_DOUBLE_EQ(attributes.full.mean, 90);
   EXPECT_DOUBLE_EQ(attributes.full.stddev, 0);
   EXPECT_DOUBLE_EQ(attributes.full.entropy_bits, 0);
@@ -43,7 +43,7 @@ TEST(ImageAttributesTest, UniformNoiseHasNearlyEightBitsAndManyDogPoints) {
 }
 
 TEST(ImageAttributesTest, StatisticsOfAColourPhotoUseItsGreyLevels) {
-  const cv::Mat gray = testing::PhotoCrop("graf1.png", {120, 90});
+  const cv::Mat gray = test_support::PhotoCrop("graf1.png", {120, 90});
   ASSERT_FALSE(gray.empty());
   cv::Mat bgr;
   cv::merge(std::vector<cv::Mat>{gray, gray, gray}, bgr);

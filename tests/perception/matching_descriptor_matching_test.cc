@@ -64,10 +64,10 @@ class WarpedPhotoMatchingTest : public ::testing::TestWithParam<std::tuple<const
 
 TEST_P(WarpedPhotoMatchingTest, RecoversTheKnownCorrespondences) {
   const auto [combination, search] = GetParam();
-  const cv::Mat photo = testing::PhotoCrop("graf1.png", {240, 200});
+  const cv::Mat photo = test_support::PhotoCrop("graf1.png", {240, 200});
   ASSERT_FALSE(photo.empty()) << "opencv-doc photos missing in " << ROBOTD_OPENCV_DATA_DIR;
-  const cv::Matx33d h = testing::TestHomography(photo.size(), 0.35, 0.9, 2e-4);
-  const cv::Mat warped = testing::Warp(photo, h);
+  const cv::Matx33d h = test_support::TestHomography(photo.size(), 0.35, 0.9, 2e-4);
+  const cv::Mat warped = test_support::Warp(photo, h);
   const FeatureSet a = DetectFeatures(photo, combination);
   const FeatureSet b = DetectFeatures(warped, combination);
   MatchOptions options;

@@ -3,6 +3,7 @@
 #include <random>
 
 #include "perception/sift_recognition/affine_estimation.h"
+#include "perception/support/point_correspondences.h"
 
 namespace robotd::perception {
 namespace {
@@ -15,17 +16,9 @@ cv::Point2d Apply(const cv::Matx23d& a, cv::Point2d p) {
 
 // `inliers` points under kPose with `noise_px` Gaussian noise, then `outliers` random pairs.
 std::vector<PointCorrespondence> Points(int inliers, int outliers, double noise_px, uint64_t seed) {
-  std::mt19937_64 random(seed);
-  std::uniform_real_distribution<double> coordinate(0, 300);
-  std::normal_distribution<double> noise(0, noise_px);
-  std::vector<PointCorrespondence> points;
-  for (int i = 0; i < inliers; ++i) {
-    const cv::Point2d m(coordinate(random), coordinate(random));
-    points.push_back({m, Apply(kPose, m) + cv::Point2d(noise(random), noise(random))});
-  }
-  for (int i = 0; i < outliers; ++i)
-    points.push_back({{coordinate(random), coordinate(random)}, {coordinate(random), coordinate(random)}});
-  return points;
+  const cv::Rect2d square(0, 0, 300, 300);
+  return test_support::NoisyCorrespondences([](cv::Point2d m) { return Apply(kPose, m); }, inliers, outliers,
+                                            noise_px, seed, square, square);
 }
 
 double MaxCornerError(const cv::Matx23d& a) {

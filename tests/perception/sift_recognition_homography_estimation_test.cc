@@ -1,8 +1,11 @@
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <random>
 
 #include "perception/sift_recognition/homography_estimation.h"
+#include "perception/support/point_correspondences.h"
+#include "support/error_of.h"
 
 namespace robotd::perception {
 namespace homography_estimation_test {
@@ -16,17 +19,9 @@ cv::Point2d Map(const cv::Matx33d& h, cv::Point2d p) { return *ProjectPoint(h, p
 // Matches spread over the outline with pixel noise, plus `outliers` random ones.
 std::vector<PointCorrespondence> Matches(int inliers, int outliers, double noise_px, uint64_t seed,
                                          double spread = 1.0) {
-  std::mt19937_64 random(seed);
-  std::uniform_real_distribution<double> x(0, 300 * spread), y(0, 200 * spread), anywhere(0, 500);
-  std::normal_distribution<double> noise(0, noise_px);
-  std::vector<PointCorrespondence> points;
-  for (int i = 0; i < inliers; ++i) {
-    const cv::Point2d model(x(random), y(random));
-    points.push_back({model, Map(kTruth, model) + cv::Point2d(noise(random), noise(random))});
-  }
-  for (int i = 0; i < outliers; ++i)
-    points.push_back({{x(random), y(random)}, {anywhere(random), anywhere(random)}});
-  return points;
+  return test_support::NoisyCorrespondences(
+      [](cv::Point2d model) { return Map(kTruth, model); }, inliers, outliers, noise_px, seed,
+      cv::Rect2d(0, 0, 300 * spread, 200 * spread), cv::Rect2d(0, 0, 500, 500));
 }
 
 double MaxCornerError(const cv::Matx33d& h) {
@@ -117,12 +112,8 @@ TEST(HomographyEstimation, RefinementOfAnAffineViewStaysAffine) {
 TEST(HomographyEstimation, OptionsCheckNamesTheField) {
   HomographyRefinementOptions options;
   options.min_inliers = 3;
-  try {
-    options.Check();
-    FAIL() << "no exception";
-  } catch (const std::invalid_argument& error) {
-    EXPECT_NE(std::string(error.what()).find("HomographyRefinementOptions.min_inliers"), std::string::npos);
-  }
+  EXPECT_THAT(test_support::CheckErrorOf(options),
+              ::testing::HasSubstr("HomographyRefinementOptions.min_inliers"));
   options = {};
   options.irls.tukey_constant = 0;
   EXPECT_THROW(options.Check(), std::invalid_argument);

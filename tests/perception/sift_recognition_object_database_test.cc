@@ -13,7 +13,7 @@ namespace robotd::perception {
 namespace {
 
 TEST(SiftObjectDatabase, AddsListsAndRemovesObjects) {
-  const cv::Mat photo = testing::ModelPhoto("box.png", 200);
+  const cv::Mat photo = test_support::ModelPhoto("box.png", 200);
   if (photo.empty()) GTEST_SKIP() << "opencv-doc photos missing";
   SiftObjectDatabase database("DoG");
   EXPECT_EQ(database.detectors(), "D");
@@ -35,7 +35,7 @@ TEST(SiftObjectDatabase, AddsListsAndRemovesObjects) {
 }
 
 TEST(SiftObjectDatabase, KeepsOnlyFeaturesInsideTheBoxOrMask) {
-  const cv::Mat photo = testing::ModelPhoto("graf1.png", 200);
+  const cv::Mat photo = test_support::ModelPhoto("graf1.png", 200);
   if (photo.empty()) GTEST_SKIP() << "opencv-doc photos missing";
   const cv::Rect box(40, 30, 90, 70);
   const ObjectView boxed = MakeObjectView(ModelImage{photo, {}, box}, "D", {});
@@ -56,7 +56,7 @@ TEST(SiftObjectDatabase, KeepsOnlyFeaturesInsideTheBoxOrMask) {
 }
 
 TEST(SiftObjectDatabase, RoundTripsThroughItsFileAndRejectsACorruptOne) {
-  const cv::Mat photo = testing::ModelPhoto("box.png", 160);
+  const cv::Mat photo = test_support::ModelPhoto("box.png", 160);
   if (photo.empty()) GTEST_SKIP() << "opencv-doc photos missing";
   SiftObjectDatabase database("D");
   database.AddObject("box", {ModelImage{photo, {}, {}}, ModelImage{photo, {}, cv::Rect(0, 0, 100, 80)}});
@@ -92,7 +92,7 @@ TEST(SiftObjectDatabase, RoundTripsThroughItsFileAndRejectsACorruptOne) {
 }
 
 TEST(SiftObjectDatabase, StoresTheFeatureOptionsItWasBuiltWith) {
-  const cv::Mat photo = testing::ModelPhoto("box.png", 200);
+  const cv::Mat photo = test_support::ModelPhoto("box.png", 200);
   if (photo.empty()) GTEST_SKIP() << "opencv-doc photos missing";
   FeatureOptions options;
   options.max_features_per_detector = 50;

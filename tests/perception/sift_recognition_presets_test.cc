@@ -1,6 +1,8 @@
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "perception/sift_recognition/sift_presets.h"
+#include "support/error_of.h"
 
 namespace robotd::perception {
 namespace {
@@ -38,12 +40,8 @@ TEST(SiftPresets, Table52ConfigurationsByName) {
 }
 
 TEST(SiftPresets, UnknownNameListsTheKnownOnes) {
-  try {
-    SiftRecognitionPreset("config7");
-    FAIL();
-  } catch (const std::invalid_argument& error) {
-    EXPECT_NE(std::string(error.what()).find("config6"), std::string::npos);
-  }
+  EXPECT_THAT(test_support::ErrorOf<std::invalid_argument>([&] { SiftRecognitionPreset("config7"); }),
+              ::testing::HasSubstr("config6"));
 }
 
 }  // namespace

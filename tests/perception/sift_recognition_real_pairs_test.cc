@@ -40,7 +40,7 @@ TEST(SiftRealPairs, GraffitiViewpointChangeGetsAPerspectiveOutline) {
   const SiftRecognizerOptions options = SiftRecognitionPreset("viewpoint");
   auto database = std::make_shared<SiftObjectDatabase>(options.detectors);
   database->AddObject("graffiti", {ModelImage{Resized(pair->graf1, scale), {}, {}}});
-  database->AddObject("box", {ModelImage{testing::ModelPhoto("box.png", 400), {}, {}}});
+  database->AddObject("box", {ModelImage{test_support::ModelPhoto("box.png", 400), {}, {}}});
   const SiftRecognizer recognizer(database, options);
   SiftRecognitionStatistics statistics;
   const std::vector<Detection> detections = recognizer.Recognize(Resized(pair->graf3, scale), 0, &statistics);
@@ -60,12 +60,12 @@ TEST(SiftRealPairs, GraffitiViewpointChangeGetsAPerspectiveOutline) {
 }
 
 TEST(SiftRealPairs, SlantedPosterOutlineComesFromTheHomography) {
-  const cv::Mat model = testing::ModelPhoto("graf1.png", 320);
-  cv::Mat frame = testing::ClutterFrame("building.jpg", {640, 480});
+  const cv::Mat model = test_support::ModelPhoto("graf1.png", 320);
+  cv::Mat frame = test_support::ClutterFrame("building.jpg", {640, 480});
   if (model.empty() || frame.empty()) GTEST_SKIP() << "opencv-doc photos missing";
   auto database = std::make_shared<SiftObjectDatabase>("D");
   database->AddObject("graffiti", {ModelImage{model, {}, {}}});
-  database->AddObject("starry", {ModelImage{testing::ModelPhoto("starry_night.jpg", 320), {}, {}}});
+  database->AddObject("starry", {ModelImage{test_support::ModelPhoto("starry_night.jpg", 320), {}, {}}});
   SlantedView view;
   view.yaw_rad = 45 * std::numbers::pi / 180;
   view.pitch_rad = 5 * std::numbers::pi / 180;

@@ -9,10 +9,10 @@
 namespace robotd::perception {
 namespace {
 
-using testing::ClutterFrame;
-using testing::ModelPhoto;
-using testing::PasteAffine;
-using testing::SimilarityPose;
+using test_support::ClutterFrame;
+using test_support::ModelPhoto;
+using test_support::PasteAffine;
+using test_support::SimilarityPose;
 
 // Three textured models; the test scenes use the first.
 std::shared_ptr<SiftObjectDatabase> MakeDatabase() {

@@ -86,8 +86,8 @@ TEST(VocabularyTree, RejectsInconsistentNodeArrays) {
 }
 
 TEST_F(VocabularyTreeFileTest, RoundTripsTrainedTree) {
-  const cv::Mat centers = testing::MakeHierarchicalCenters(5, 4, 20.0, 3);
-  const auto data = testing::SampleAllClusters(centers, 12, 6.0, 4);
+  const cv::Mat centers = test_support::MakeHierarchicalCenters(5, 4, 20.0, 3);
+  const auto data = test_support::SampleAllClusters(centers, 12, 6.0, 4);
   VocabularyTrainingOptions options;
   options.shape = {4, 3};
   options.num_threads = 1;

@@ -1,5 +1,6 @@
 #include "perception/vocabulary_tree/vocabulary_tree_training.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <map>
@@ -7,15 +8,24 @@
 #include <stdexcept>
 
 #include "perception/support/vt_synthetic_descriptors.h"
+#include "support/error_of.h"
 
 namespace robotd::perception {
-namespace {
+namespace vocabulary_tree_training_test {
 
-using testing::MakeHierarchicalCenters;
-using testing::SampleAllClusters;
+using test_support::MakeHierarchicalCenters;
+using test_support::SampleAllClusters;
+
+// A tree of `shape` trained on one thread (the default uses every core).
+VocabularyTrainingOptions SingleThreaded(TreeShape shape) {
+  VocabularyTrainingOptions options;
+  options.shape = shape;
+  options.num_threads = 1;
+  return options;
+}
 
 // Every cluster lands in exactly one leaf and no two clusters share one.
-void ExpectClustersRecovered(const VocabularyTree& tree, const testing::LabelledDescriptors& data,
+void ExpectClustersRecovered(const VocabularyTree& tree, const test_support::LabelledDescriptors& data,
                              int clusters) {
   const std::vector<uint32_t> leaves = tree.QuantizeToLeaves(data.descriptors);
   std::map<int, std::set<uint32_t>> leaves_of_cluster;
@@ -34,9 +44,7 @@ void ExpectClustersRecovered(const VocabularyTree& tree, const testing::Labelled
 TEST(VocabularyTreeTraining, FlatTreeRecoversClusters) {
   const cv::Mat centers = MakeHierarchicalCenters(8, 1, 0, 11);
   const auto data = SampleAllClusters(centers, 60, 6.0, 12);
-  VocabularyTrainingOptions options;
-  options.shape = {8, 1};
-  options.num_threads = 1;
+  VocabularyTrainingOptions options = SingleThreaded({8, 1});
   const VocabularyTree tree = TrainVocabularyTree(data.descriptors, options);
   EXPECT_EQ(tree.leaf_count(), 8u);
   EXPECT_EQ(tree.node_count(), 9u);
@@ -46,9 +54,7 @@ TEST(VocabularyTreeTraining, FlatTreeRecoversClusters) {
 TEST(VocabularyTreeTraining, HierarchyRecoversGroupsAndSubClusters) {
   const cv::Mat centers = MakeHierarchicalCenters(4, 4, 12.0, 21);
   const auto data = SampleAllClusters(centers, 40, 4.0, 22);
-  VocabularyTrainingOptions options;
-  options.shape = {4, 2};
-  options.num_threads = 1;
+  VocabularyTrainingOptions options = SingleThreaded({4, 2});
   const VocabularyTree tree = TrainVocabularyTree(data.descriptors, options);
   EXPECT_EQ(tree.node_count(), 1u + 4u + 16u);
   ExpectClustersRecovered(tree, data, 16);
@@ -65,10 +71,8 @@ TEST(VocabularyTreeTraining, HierarchyRecoversGroupsAndSubClusters) {
 TEST(VocabularyTreeTraining, SameTreeForAnyThreadCount) {
   const cv::Mat centers = MakeHierarchicalCenters(6, 5, 30.0, 31);
   const auto data = SampleAllClusters(centers, 30, 12.0, 32);
-  VocabularyTrainingOptions options;
-  options.shape = {3, 3};
+  VocabularyTrainingOptions options = SingleThreaded({3, 3});
   options.seed = 5;
-  options.num_threads = 1;
   const VocabularyTree serial = TrainVocabularyTree(data.descriptors, options);
   options.num_threads = 3;
   options.parallel_node_size = 100;  // the root splits its own assignment, deeper nodes run side by side
@@ -82,9 +86,7 @@ TEST(VocabularyTreeTraining, SameTreeForAnyThreadCount) {
 
 TEST(VocabularyTreeTraining, SmallOrRepetitiveDataGiveSmallerTree) {
   const cv::Mat centers = MakeHierarchicalCenters(2, 1, 0, 41);
-  VocabularyTrainingOptions options;
-  options.shape = {10, 3};
-  options.num_threads = 1;
+  VocabularyTrainingOptions options = SingleThreaded({10, 3});
   // Fewer descriptors than the branch factor: the root stays a leaf.
   const auto few = SampleAllClusters(centers, 2, 3.0, 42);
   EXPECT_EQ(TrainVocabularyTree(few.descriptors, options).node_count(), 1u);
@@ -101,9 +103,7 @@ TEST(VocabularyTreeTraining, SmallOrRepetitiveDataGiveSmallerTree) {
 TEST(VocabularyTreeTraining, CentreStorageFollowsInputOrOption) {
   const cv::Mat centers = MakeHierarchicalCenters(3, 1, 0, 51);
   const auto data = SampleAllClusters(centers, 20, 3.0, 52);
-  VocabularyTrainingOptions options;
-  options.shape = {3, 1};
-  options.num_threads = 1;
+  VocabularyTrainingOptions options = SingleThreaded({3, 1});
   EXPECT_EQ(TrainVocabularyTree(data.descriptors, options).center_type(), CenterType::kUint8);
   cv::Mat as_float;
   data.descriptors.convertTo(as_float, CV_32F);
@@ -123,12 +123,9 @@ TEST(VocabularyTreeTraining, RejectsBadInputWithMessage) {
   EXPECT_THROW(TrainVocabularyTree(cv::Mat(10, 64, CV_8U, cv::Scalar(1)), options), std::invalid_argument);
   EXPECT_THROW(TrainVocabularyTree(cv::Mat(10, 128, CV_16U, cv::Scalar(1)), options), std::invalid_argument);
   options.shape.branch_factor = 1;
-  try {
-    TrainVocabularyTree(cv::Mat(10, 128, CV_8U, cv::Scalar(1)), options);
-    FAIL() << "branch factor 1 accepted";
-  } catch (const std::invalid_argument& error) {
-    EXPECT_NE(std::string(error.what()).find("branch_factor"), std::string::npos);
-  }
+  EXPECT_THAT(test_support::ErrorOf<std::invalid_argument>(
+                  [&] { TrainVocabularyTree(cv::Mat(10, 128, CV_8U, cv::Scalar(1)), options); }),
+              ::testing::HasSubstr("branch_factor"));
   options.shape.branch_factor = 4;
   options.max_iterations = 0;
   EXPECT_THROW(TrainVocabularyTree(cv::Mat(10, 128, CV_8U, cv::Scalar(1)), options), std::invalid_argument);
@@ -150,5 +147,5 @@ TEST(VocabularyTreeTraining, ReportsMonotoneProgressEndingAtOne) {
   EXPECT_DOUBLE_EQ(fractions.back(), 1.0);
 }
 
-}  // namespace
+}  // namespace vocabulary_tree_training_test
 }  // namespace robotd::perception

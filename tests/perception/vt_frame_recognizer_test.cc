@@ -18,10 +18,10 @@
 namespace robotd::perception {
 namespace {
 
-using testing::ClutterFrame;
-using testing::ModelPhoto;
-using testing::PasteAffine;
-using testing::SimilarityPose;
+using test_support::ClutterFrame;
+using test_support::ModelPhoto;
+using test_support::PasteAffine;
+using test_support::SimilarityPose;
 
 const cv::Size kFrame(320, 240);
 

@@ -32,7 +32,7 @@ TEST(SlidingWindows, SmallImageHasNoWindowsAndBadOptionsThrow) {
   EXPECT_THROW(SlidingWindows({640, 480}, options), std::invalid_argument);
   options = {};
   options.step_px = 0;
-  EXPECT_THROW(ValidateSlidingWindowOptions(options), std::invalid_argument);
+  EXPECT_THROW(options.Check(), std::invalid_argument);
 }
 
 }  // namespace

@@ -1,3 +1,4 @@
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -10,6 +11,7 @@
 #include "perception/support/vt_synthetic_descriptors.h"
 #include "perception/vocabulary_tree/vocabulary_database.h"
 #include "perception/vocabulary_tree/vocabulary_tree_training.h"
+#include "support/error_of.h"
 
 namespace robotd::perception {
 namespace {
@@ -18,8 +20,8 @@ namespace {
 class VocabularyDatabaseTest : public ::testing::TestWithParam<VocabularyDatabaseOptions> {
  protected:
   static void SetUpTestSuite() {
-    centers_ = new cv::Mat(testing::MakeHierarchicalCenters(12, 4, 15.0, 101));
-    const auto data = testing::SampleAllClusters(*centers_, 15, 6.0, 102);
+    centers_ = new cv::Mat(test_support::MakeHierarchicalCenters(12, 4, 15.0, 101));
+    const auto data = test_support::SampleAllClusters(*centers_, 15, 6.0, 102);
     VocabularyTrainingOptions options;
     options.shape = {4, 3};
     options.num_threads = 1;
@@ -37,7 +39,7 @@ class VocabularyDatabaseTest : public ::testing::TestWithParam<VocabularyDatabas
     std::vector<cv::Mat> blocks;
     for (int i = 0; i < 4; ++i) {
       const int cluster = static_cast<int>(rng() % centers_->rows);
-      blocks.push_back(testing::SampleAround(*centers_, cluster, 10, noise, rng));
+      blocks.push_back(test_support::SampleAround(*centers_, cluster, 10, noise, rng));
     }
     cv::Mat all;
     cv::vconcat(blocks, all);
@@ -115,12 +117,8 @@ TEST_P(VocabularyDatabaseTest, RoundTripsThroughFileAndRefusesOtherTree) {
   std::vector<uint8_t> centers(3 * 128, 7);
   auto other =
       std::make_shared<VocabularyTree>(VocabularyTree::FromNodes({2, 1}, {1, 0, 0}, {2, 0, 0}, centers));
-  try {
-    VocabularyDatabase::Read(dir / "db.bin", other);
-    FAIL() << "foreign tree accepted";
-  } catch (const FileError& error) {
-    EXPECT_NE(std::string(error.what()).find("another vocabulary tree"), std::string::npos);
-  }
+  EXPECT_THAT(test_support::ErrorOf<FileError>([&] { VocabularyDatabase::Read(dir / "db.bin", other); }),
+              ::testing::HasSubstr("another vocabulary tree"));
   std::string bytes = ReadWholeFile(dir / "db.bin");
   bytes[bytes.size() / 2] ^= 0x11;
   WriteFileAtomically(dir / "corrupt.bin", bytes);

@@ -18,8 +18,8 @@ class VocabularyTreeDetectorTest : public ::testing::Test {
   static constexpr int kClustersPerClass = 8;
 
   void SetUp() override {
-    centers_ = testing::MakeHierarchicalCenters(6, 4, 15.0, 301);
-    const auto training = testing::SampleAllClusters(centers_, 12, 6.0, 302);
+    centers_ = test_support::MakeHierarchicalCenters(6, 4, 15.0, 301);
+    const auto training = test_support::SampleAllClusters(centers_, 12, 6.0, 302);
     VocabularyTrainingOptions options;
     options.shape = {4, 3};
     options.num_threads = 1;
@@ -38,7 +38,7 @@ class VocabularyTreeDetectorTest : public ::testing::Test {
     std::vector<cv::Mat> rows;
     for (int i = 0; i < count; ++i) {
       const int cluster = class_index * kClustersPerClass + static_cast<int>(rng_() % kClustersPerClass);
-      rows.push_back(testing::SampleAround(centers_, cluster, 1, 6.0, rng_));
+      rows.push_back(test_support::SampleAround(centers_, cluster, 1, 6.0, rng_));
     }
     cv::Mat all;
     cv::vconcat(rows, all);

@@ -9,6 +9,7 @@
 
 #include "perception/evaluation/recognition_evaluation.h"
 #include "perception/sift_recognition/sift_frame_recognizer.h"
+#include "support/error_of.h"
 #include "support/small_sequence.h"
 #include "support/temp_dir.h"
 #include "tools/make_sequence/sequence_generator.h"
@@ -17,6 +18,18 @@ namespace robotd {
 namespace recognition_sequence_test {
 
 using namespace perception;
+
+TEST(RecognitionSequence, GeneratorOptionsAreCheckedWithTheFieldNamed) {
+  tools::SequenceGeneratorOptions options;
+  EXPECT_NO_THROW(options.Check());
+  options.blur_share = 1.5;
+  EXPECT_EQ(test_support::ErrorOf<std::invalid_argument>([&] { tools::BuildSequenceWorld(options); }),
+            "SequenceGeneratorOptions.blur_share: must be in [0, 1], got 1.5");
+  options = {};
+  options.poster_spacing_m = 0.5;  // posters would overlap
+  EXPECT_EQ(test_support::ErrorOf<std::invalid_argument>([&] { tools::BuildSequenceWorld(options); }),
+            "SequenceGeneratorOptions.poster_spacing_m: must exceed poster_width_m (0.9), got 0.5");
+}
 
 TEST(RecognitionSequence, GeneratorWritesFramesModelsAndGroundTruth) {
   if (!test_support::PhotosPresent()) GTEST_SKIP() << "opencv-doc photos missing";

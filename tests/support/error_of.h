@@ -1,6 +1,7 @@
 #pragma once
 // Small assertions' helpers shared by every test area.
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,13 @@ std::string ErrorOf(const std::function<void()>& action) {
     return e.what();
   }
   return "(no error)";
+}
+
+// The message with which `options.Check()` refuses them, e.g. "SweepPlanOptions.overlap_fraction:
+// must be in [0, 0.9), got 1.2"; "(no error)" when it accepts them.
+template <typename Options>
+std::string CheckErrorOf(const Options& options) {
+  return ErrorOf<std::invalid_argument>([&] { options.Check(); });
 }
 
 // True when `expected` appears in `calls` in this order (other calls may come between).

@@ -9,7 +9,9 @@
 #include <set>
 #include <sstream>
 
+#include "core/options_check.h"
 #include "navigation/localization.h"
+#include "perception/features/detect_features.h"
 #include "tools/evaluate_localization/localization_report.h"
 #include "tools/evaluate_localization/sim_panoramas.h"
 
@@ -36,7 +38,17 @@ std::string Trim(std::string s) {
 
 }  // namespace
 
+void ImageFolderOptions::Check() const {
+  const std::string detectors_problem = perception::DetectorCombinationProblem(detectors);
+  OptionsCheck("ImageFolderOptions")
+      .That(horizontal_fov_deg > 0 && horizontal_fov_deg <= 360, "horizontal_fov_deg",
+            "must be in (0, 360], got " + FormatOptionNumber(horizontal_fov_deg))
+      .That(detectors_problem.empty(), "detectors", detectors_problem)
+      .AtLeast("top_k", top_k, 1);
+}
+
 int EvaluateImageFolders(const ImageFolderOptions& options) {
+  options.Check();
   const double fov_rad = options.horizontal_fov_deg * M_PI / 180;
   std::vector<navigation::MapPlace> nodes;
   for (const auto& file : Images(options.map_dir)) {

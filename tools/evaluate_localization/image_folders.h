@@ -12,6 +12,8 @@ struct ImageFolderOptions {
   double horizontal_fov_deg = 45;  // of the camera that took the images
   std::string detectors = "M+HA+HE";
   int top_k = 5;
+
+  void Check() const;  // throws std::invalid_argument naming the field
 };
 
 // Returns the process exit code (0 done, 1 failure).

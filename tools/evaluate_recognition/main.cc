@@ -7,7 +7,6 @@
 // Recognizers are registered by name in MakeRecognizers() and implement perception::FrameRecognizer:
 // "sift" (ch. 5) and "vt" (the vocabulary tree of ch. 6, trained from the sequence's model images
 // plus background windows of a separate training sequence). Exit: 0 done, 1 failure, 2 usage.
-#include <malloc.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -23,6 +22,7 @@
 #include <sstream>
 
 #include "core/atomic_file.h"
+#include "core/heap_settings.h"
 #include "perception/evaluation/detections_json.h"
 #include "perception/evaluation/recognition_evaluation.h"
 #include "perception/sift_recognition/blurred_model_views.h"
@@ -480,10 +480,7 @@ int main(int argc, char** argv) {
           "scored frames");
     }
   }
-  if (!default_malloc) {
-    mallopt(M_MMAP_THRESHOLD, 64 << 20);
-    mallopt(M_TRIM_THRESHOLD, 256 << 20);
-  }
+  if (!default_malloc) robotd::KeepImageBuffersInHeap();
 
   try {
     cv::setNumThreads(threads);

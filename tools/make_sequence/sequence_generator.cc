@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "core/atomic_file.h"
+#include "core/options_check.h"
 #include "drivers/sim/camera_effects.h"
 #include "drivers/sim/camera_mount.h"
 #include "drivers/sim/renderer.h"
@@ -27,20 +28,6 @@ std::string Point(cv::Point2d p) {
   std::ostringstream out;
   out << "[" << p.x << ", " << p.y << "]";
   return out.str();
-}
-
-void Validate(const SequenceGeneratorOptions& o) {
-  auto require = [](bool ok, const char* what) {
-    if (!ok) throw std::invalid_argument(std::string("SequenceGeneratorOptions: ") + what);
-  };
-  require(o.frames >= 1, "frames must be at least 1");
-  require(o.width_px >= 32 && o.height_px >= 32, "frame size must be at least 32x32");
-  require(o.focal_length_px > 0, "focal_length_px must be positive");
-  require(!o.objects.empty(), "objects must not be empty");
-  require(o.corridor_width_m >= 1.5, "corridor_width_m must be at least 1.5");
-  require(o.poster_spacing_m > o.poster_width_m, "poster_spacing_m must exceed poster_width_m");
-  require(o.blur_share >= 0 && o.blur_share <= 1 && o.illumination_share >= 0 && o.illumination_share <= 1,
-          "blur_share and illumination_share must be in [0, 1]");
 }
 
 // The exact part of the image a poster covers, and what is known about its visibility.
@@ -145,8 +132,35 @@ std::vector<std::string> DefaultDistractorPhotos() {
   return {"smarties.png", "HappyFish.jpg", "squirrel_cls.jpg", "ela_original.jpg"};
 }
 
+void SequenceGeneratorOptions::Check() const {
+  OptionsCheck("SequenceGeneratorOptions")
+      .AtLeast("frames", frames, 1)
+      .AtLeast("width_px", width_px, 32)
+      .AtLeast("height_px", height_px, 32)
+      .Positive("focal_length_px", focal_length_px)
+      .That(!objects.empty(), "objects", "must not be empty")
+      .AtLeast("corridor_width_m", corridor_width_m, 1.5)
+      .Positive("poster_width_m", poster_width_m)
+      .That(poster_spacing_m > poster_width_m, "poster_spacing_m",
+            "must exceed poster_width_m (" + FormatOptionNumber(poster_width_m) + "), got " +
+                FormatOptionNumber(poster_spacing_m))
+      .Positive("poster_max_height_m", poster_max_height_m)
+      .AtLeast("occluder_every", occluder_every, 0)
+      .InRange("blur_share", blur_share, 0, 1)
+      .AtLeast("blur_px", blur_px, 0)
+      .InRange("illumination_share", illumination_share, 0, 1)
+      .Positive("dark_brightness", dark_brightness)
+      .Positive("bright_brightness", bright_brightness)
+      .AtLeast("noise_sigma", noise_sigma, 0)
+      .AtLeast("model_longer_side_px", model_longer_side_px, 16)
+      .InRange("occluded_below_share", occluded_below_share, 0, 1)
+      .AtLeast("min_box_area_px", min_box_area_px, 0)
+      .InRange("min_visible_share", min_visible_share, 0, 1)
+      .InRange("max_view_angle_deg", max_view_angle_deg, 0, 90);
+}
+
 GeneratedWorld BuildSequenceWorld(const SequenceGeneratorOptions& options) {
-  Validate(options);
+  options.Check();
   GeneratedWorld generated;
   std::mt19937_64 random(options.seed);
   struct Entry {

@@ -63,6 +63,8 @@ struct SequenceGeneratorOptions {
   double min_visible_share = 0.3;
   double max_view_angle_deg = 65;
   uint64_t seed = 1;
+
+  void Check() const;  // throws std::invalid_argument naming the field
 };
 
 // The poster of one object or distractor in the world.

@@ -3,7 +3,6 @@
 //   robotd-panorama --world config/worlds/square_room.toml --spot center --output pano.png
 //   robotd-panorama --world ... --pose 2.0 1.7 90 --map map.rbd --add-node center --map-png map.png
 // Angles in degrees. Exit status: 0 done, 1 failure (world, acquisition, map), 2 usage error.
-#include <malloc.h>
 
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -12,6 +11,7 @@
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/heap_settings.h"
 #include "navigation/map_render.h"
 #include "navigation/panorama.h"
 #include "navigation/panorama_acquisition.h"
@@ -55,9 +55,8 @@ int main(int argc, char** argv) {
   app.add_option("--link-to", link_to, "Also link the new node to this node (length from the pose hints)");
   app.add_option("--map-png", map_png, "Write a picture of the map (needs --map)");
   CLI11_PARSE(app, argc, argv);
-  // As the daemon does (daemon/main.cc): image pyramids stay in the heap, not faulted in afresh.
-  mallopt(M_MMAP_THRESHOLD, 64 << 20);
-  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  // As the daemon does.
+  robotd::KeepImageBuffersInHeap();
   if ((!node_name.empty() || !map_png.empty() || !link_to.empty()) && map_file.empty()) {
     std::cerr << "robotd-panorama: --add-node, --link-to and --map-png need --map\n";
     return 2;

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "core/clock.h"
+#include "core/options_check.h"
 #include "drivers/sim/sim_camera.h"
 #include "drivers/sim/sim_pan_tilt.h"
 #include "drivers/sim/simulation.h"
@@ -38,6 +39,13 @@ struct SimRigOptions {
   drivers::sim::SimulationOptions simulation;  // start_pose is where the robot stands
   drivers::sim::SimCameraOptions camera;       // 640x480, 772.5 px (the thesis camera)
   double time_scale = 0;                       // 0: stepped clock; else simulated s per real s
+
+  // Throws std::invalid_argument naming the field.
+  void Check() const {
+    OptionsCheck("SimRigOptions").AtLeast("time_scale", time_scale, 0);
+    simulation.Check();
+    camera.Check();
+  }
 };
 
 class SimRig {
@@ -49,6 +57,7 @@ class SimRig {
         pan_tilt_(simulation_),
         camera_(simulation_, options.camera, true),
         frames_(camera_, *clock_) {
+    options.Check();
     pan_tilt_.Open();
     camera_.Open();
   }

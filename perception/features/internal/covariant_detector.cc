@@ -58,11 +58,7 @@ FeatureSet DetectCovariant(DetectorKind kind, const CovariantScaleSpace& scale_s
     set.features.push_back(FeatureFromFrame({f.x, f.y}, cv::Matx22f(f.a11, f.a12, f.a21, f.a22), kind,
                                             detected[index].peakScore));
   }
-  set.descriptors = cv::Mat(static_cast<int>(set.features.size()), kSiftDimensions, CV_32F);
-  for (size_t i = 0; i < set.features.size(); ++i) {
-    scale_space.Describe(set.features[i], descriptor_options,
-                         set.descriptors.ptr<float>(static_cast<int>(i)));
-  }
+  set.descriptors = scale_space.DescribeAll(set.features, descriptor_options);
   return set;
 }
 

@@ -97,4 +97,12 @@ void CovariantScaleSpace::Describe(const Feature& feature, const DescriptorOptio
   NormalizeSiftDescriptor(descriptor, kSiftDimensions, options.clip_threshold);
 }
 
+cv::Mat CovariantScaleSpace::DescribeAll(const std::vector<Feature>& features,
+                                         const DescriptorOptions& options) const {
+  cv::Mat descriptors(static_cast<int>(features.size()), kSiftDimensions, CV_32F);
+  for (size_t i = 0; i < features.size(); ++i)
+    Describe(features[i], options, descriptors.ptr<float>(static_cast<int>(i)));
+  return descriptors;
+}
+
 }  // namespace robotd::perception::internal

@@ -31,6 +31,8 @@ class CovariantScaleSpace {
 
   // SIFT descriptor (kSiftDimensions floats, normalized and clipped) of the region's patch.
   void Describe(const Feature& feature, const DescriptorOptions& options, float* descriptor) const;
+  // The descriptors of all `features`, one CV_32F row each (MSER and the covariant detectors).
+  cv::Mat DescribeAll(const std::vector<Feature>& features, const DescriptorOptions& options) const;
 
  private:
   VlCovDet* covdet_ = nullptr;

@@ -75,11 +75,7 @@ FeatureSet DetectMser(const cv::Mat& gray8, const CovariantScaleSpace& scale_spa
     }
     if (max_features > 0 && static_cast<int>(set.features.size()) >= max_features) break;
   }
-  set.descriptors = cv::Mat(static_cast<int>(set.features.size()), kSiftDimensions, CV_32F);
-  for (size_t i = 0; i < set.features.size(); ++i) {
-    scale_space.Describe(set.features[i], descriptor_options,
-                         set.descriptors.ptr<float>(static_cast<int>(i)));
-  }
+  set.descriptors = scale_space.DescribeAll(set.features, descriptor_options);
   return set;
 }
 

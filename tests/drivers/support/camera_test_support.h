@@ -1,8 +1,11 @@
 #pragma once
-// Shared by the camera driver tests (IIDC, V4L2): grabbing while another thread reads status.
+// Shared by the camera driver tests (IIDC, V4L2): grabbing while another thread reads status,
+// waiting for a reconnecting camera's first frame.
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <numeric>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -28,6 +31,21 @@ inline std::vector<uint64_t> GrabWhileReadingStatus(Camera& camera, int frames,
   done = true;
   reader.join();
   return sequences;
+}
+
+// The sequence numbers 1 .. count: what GrabWhileReadingStatus returns when no frame is lost.
+inline std::vector<uint64_t> SequencesFromOne(int count) {
+  std::vector<uint64_t> sequences(count);
+  std::iota(sequences.begin(), sequences.end(), 1);
+  return sequences;
+}
+
+// The first frame of up to `attempts` grabs of 0.5 s each (a camera that reconnects returns none
+// until it is back); nullopt when none came.
+inline std::optional<Frame> GrabFirstFrame(Camera& camera, int attempts) {
+  std::optional<Frame> frame;
+  for (int i = 0; i < attempts && !frame; ++i) frame = camera.Grab(Seconds(0.5));
+  return frame;
 }
 
 }  // namespace robotd::drivers::fakes

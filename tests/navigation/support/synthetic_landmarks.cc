@@ -3,7 +3,7 @@
 #include <cmath>
 #include <random>
 
-namespace robotd::navigation::testing {
+namespace robotd::test_support {
 
 std::vector<Landmark> LandmarksOnWalls(double width_m, double depth_m, int count, uint64_t seed) {
   std::mt19937_64 random(seed);
@@ -27,12 +27,13 @@ std::vector<Landmark> LandmarksOnWalls(double width_m, double depth_m, int count
   return landmarks;
 }
 
-PlaceSignature SignatureSeenFrom(const std::vector<Landmark>& landmarks, const drivers::Pose2D& pose) {
-  PlaceSignature signature;
+navigation::PlaceSignature SignatureSeenFrom(const std::vector<Landmark>& landmarks,
+                                             const drivers::Pose2D& pose) {
+  navigation::PlaceSignature signature;
   for (const Landmark& landmark : landmarks) {
     const double dx = landmark.position_m.x - pose.x_m, dy = landmark.position_m.y - pose.y_m;
-    PlaceFeature feature;
-    feature.bearing_rad = WrapAngle(std::atan2(dy, dx) - pose.theta_rad);
+    navigation::PlaceFeature feature;
+    feature.bearing_rad = navigation::WrapAngle(std::atan2(dy, dx) - pose.theta_rad);
     feature.elevation_rad = std::atan2(landmark.height_m - kCameraHeightM, std::hypot(dx, dy));
     signature.features.push_back(feature);
   }
@@ -41,4 +42,4 @@ PlaceSignature SignatureSeenFrom(const std::vector<Landmark>& landmarks, const d
   return signature;
 }
 
-}  // namespace robotd::navigation::testing
+}  // namespace robotd::test_support

@@ -8,7 +8,7 @@
 #include "drivers/base.h"
 #include "navigation/place_signature.h"
 
-namespace robotd::navigation::testing {
+namespace robotd::test_support {
 
 struct Landmark {
   cv::Point2d position_m;
@@ -21,6 +21,7 @@ inline constexpr double kCameraHeightM = 1.1;
 std::vector<Landmark> LandmarksOnWalls(double width_m, double depth_m, int count, uint64_t seed);
 
 // What a robot at `pose` sees: each landmark's bearing relative to pose.theta_rad and its elevation.
-PlaceSignature SignatureSeenFrom(const std::vector<Landmark>& landmarks, const drivers::Pose2D& pose);
+navigation::PlaceSignature SignatureSeenFrom(const std::vector<Landmark>& landmarks,
+                                             const drivers::Pose2D& pose);
 
-}  // namespace robotd::navigation::testing
+}  // namespace robotd::test_support

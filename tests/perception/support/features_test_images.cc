@@ -4,7 +4,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-namespace robotd::perception::testing {
+namespace robotd::test_support {
 
 cv::Mat PhotoCrop(const std::string& name, cv::Size size) {
   const cv::Mat photo = cv::imread(std::string(ROBOTD_OPENCV_DATA_DIR) + "/" + name, cv::IMREAD_GRAYSCALE);
@@ -32,4 +32,4 @@ cv::Matx33d TestHomography(cv::Size size, double angle_rad, double scale, double
   return back * similarity * to_centre;
 }
 
-}  // namespace robotd::perception::testing
+}  // namespace robotd::test_support

@@ -4,7 +4,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 
-namespace robotd::perception::testing {
+namespace robotd::test_support {
 
 // A grey crop of an opencv-doc photo (ROBOTD_OPENCV_DATA_DIR), `size` pixels around its centre.
 // Returns an empty matrix when the photo is missing.
@@ -19,4 +19,4 @@ cv::Mat Warp(const cv::Mat& image, const cv::Matx33d& h);
 // Rotation by angle_rad and isotropic scaling about the image centre, plus a mild perspective term.
 cv::Matx33d TestHomography(cv::Size size, double angle_rad, double scale, double perspective);
 
-}  // namespace robotd::perception::testing
+}  // namespace robotd::test_support

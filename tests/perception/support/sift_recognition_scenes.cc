@@ -4,7 +4,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-namespace robotd::perception::testing {
+namespace robotd::test_support {
 
 cv::Mat ModelPhoto(const std::string& name, int longer_side) {
   const cv::Mat photo = cv::imread(std::string(ROBOTD_OPENCV_DATA_DIR) + "/" + name, cv::IMREAD_COLOR);
@@ -36,4 +36,4 @@ cv::Matx23d SimilarityPose(double scale, double angle_rad, cv::Point2d translati
   return cv::Matx23d(c, -s, translation.x, s, c, translation.y);
 }
 
-}  // namespace robotd::perception::testing
+}  // namespace robotd::test_support

@@ -4,7 +4,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 
-namespace robotd::perception::testing {
+namespace robotd::test_support {
 
 // An opencv-doc photo (ROBOTD_OPENCV_DATA_DIR), BGR, resized so its longer side is `longer_side`.
 // Empty when missing.
@@ -20,4 +20,4 @@ void PasteAffine(cv::Mat& frame, const cv::Mat& model, const cv::Matx23d& affine
 // Rotation by angle_rad and scale about the origin, then translation.
 cv::Matx23d SimilarityPose(double scale, double angle_rad, cv::Point2d translation);
 
-}  // namespace robotd::perception::testing
+}  // namespace robotd::test_support

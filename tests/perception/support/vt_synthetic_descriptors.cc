@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-namespace robotd::perception::testing {
+namespace robotd::test_support {
 
 cv::Mat MakeHierarchicalCenters(int groups, int per_group, double sub_spread, uint64_t seed) {
   std::mt19937_64 rng(seed);
@@ -44,4 +44,4 @@ LabelledDescriptors SampleAllClusters(const cv::Mat& centers, int per_cluster, d
   return result;
 }
 
-}  // namespace robotd::perception::testing
+}  // namespace robotd::test_support

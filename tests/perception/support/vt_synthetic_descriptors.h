@@ -6,7 +6,7 @@
 #include <random>
 #include <vector>
 
-namespace robotd::perception::testing {
+namespace robotd::test_support {
 
 // `groups` far-apart group centres, each with `per_group` sub-centres around it (spread
 // `sub_spread` per dimension); rows of a CV_32F matrix (groups * per_group) x 128 in [0, 255].
@@ -22,4 +22,4 @@ struct LabelledDescriptors {
 // `per_cluster` samples around every centre, in cluster order.
 LabelledDescriptors SampleAllClusters(const cv::Mat& centers, int per_cluster, double noise, uint64_t seed);
 
-}  // namespace robotd::perception::testing
+}  // namespace robotd::test_support
