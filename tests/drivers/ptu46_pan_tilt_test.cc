@@ -336,7 +336,12 @@ TEST_P(Ptu46LineEndTest, WorksWithEachLineEnd) {
 INSTANTIATE_TEST_SUITE_P(LineEnds, Ptu46LineEndTest, ::testing::Values("\r", "\n", "\r\n"));
 
 TEST_F(Ptu46PanTiltTest, ConcurrentCallersAndStatusReaders) {
-  Start();
+  // Three threads share the link: on a loaded machine (or under TSan) a reply can take longer
+  // than FastDriver's 0.15 s, which is not what this test is about.
+  Ptu46SimulatorOptions sim = FastSimulator();
+  driver_options_ = FastDriver(sim.link_path);
+  driver_options_->reply_timeout = Seconds(1);
+  Start(sim);
   std::atomic<bool> stop{false};
   std::thread status([&] {
     while (!stop) {
@@ -347,11 +352,15 @@ TEST_F(Ptu46PanTiltTest, ConcurrentCallersAndStatusReaders) {
   std::thread reader([&] {
     for (int i = 0; i < 20; ++i) (void)ptu_->Position();
   });
-  ptu_->MoveTo({15 * kDeg, 0});
-  EXPECT_TRUE(ptu_->AwaitCompletion(Seconds(5)));
+  // A DriverError from the move fails the test instead of destroying running threads.
+  const std::string error = test_support::ErrorOf<DriverError>([&] {
+    ptu_->MoveTo({15 * kDeg, 0});
+    EXPECT_TRUE(ptu_->AwaitCompletion(Seconds(5)));
+  });
   reader.join();
   stop = true;
   status.join();
+  EXPECT_EQ(error, "(no error)");
 }
 
 TEST(Ptu46Options, ConfigKeysMapToOptions) {
