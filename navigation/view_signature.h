@@ -8,6 +8,7 @@
 
 #include "navigation/place_signature.h"
 #include "perception/features/feature.h"
+#include "perception/features/feature_options.h"
 
 namespace robotd::navigation {
 
