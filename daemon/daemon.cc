@@ -9,6 +9,7 @@
 
 #include "core/logging.h"
 #include "daemon/systemd_notify.h"
+#include "drivers/sim/simulation.h"
 
 namespace robotd {
 
@@ -49,12 +50,14 @@ Daemon::Daemon(LoadedConfig loaded, ConfigOverrides overrides)
                                               drivers_.base.get(), drivers_.heading.get());
   std::shared_ptr<FrameMailbox> scheduler_frames = camera_feed_->AddConsumer("scheduler");
   std::shared_ptr<FrameMailbox> navigator_frames = camera_feed_->AddConsumer("navigator");
-  // The per-frame work until the recognizers exist: the cheap attributes the selector will use.
+  // Recognition: the models (built from the simulated world's posters when missing), the fixed
+  // method policy and the worker pool (cores - 1 workers by default, each running OpenCV on its
+  // own thread only: see cv::setNumThreads above).
+  models_ = std::make_unique<RecognitionModelStore>(
+      config_.recognition, config_.data_dir, drivers_.simulation ? &drivers_.simulation->world() : nullptr);
+  recognition_ = std::make_unique<RecognitionCommands>(*models_, events_, ownership_, config_.data_dir);
   scheduler_ = std::make_unique<Scheduler>(config_.scheduler, *drivers_.camera, *scheduler_frames, drivers_.clock,
-                                           [](const drivers::Frame& frame) {
-                                             cv::Scalar mean, stddev;
-                                             cv::meanStdDev(frame.image, mean, stddev);
-                                           });
+                                           recognition_->Policy(), recognition_->Workers(), recognition_->Sink());
   navigator_ = std::make_unique<Navigator>(events_, ownership_);
   device_commands_ = std::make_unique<DeviceCommands>(drivers_, ownership_);
   navigation_commands_ = std::make_unique<NavigationCommands>(NavigationCommandsDeps{
@@ -76,6 +79,7 @@ void Daemon::Start() {
   OpenDrivers();
   running_ = true;
   camera_feed_->Start();
+  models_->Start();
   scheduler_->Start();
   navigator_->Start();
   server_->Start();
@@ -93,6 +97,7 @@ void Daemon::Stop() {
   // feed, then the devices.
   navigator_->Stop();
   scheduler_->Stop();
+  models_->Stop();
   StopBase();
   server_->Stop();
   StopBase();
@@ -183,6 +188,8 @@ void Daemon::Reload() {
       config_.log_level = fresh.log_level;
     }
     config_.flattened["daemon.log_level"] = fresh.flattened["daemon.log_level"];
+    // The model files are read again on every SIGHUP (a changed [recognition] key still needs a restart).
+    models_->RequestReload();
     if (!restart_keys.empty()) {
       std::string list;
       for (const auto& key : restart_keys) list += (list.empty() ? "" : ", ") + key;
@@ -238,6 +245,7 @@ Json Daemon::Status() const {
             {"navigator", HeartbeatJson(navigator_->heartbeat())}}},
           {"healthy", Healthy(2.0)},
           {"navigator", NavigatorJson()},
+          {"recognition", models_->Status()},
           {"stats", StatsJson()}};
 }
 
@@ -284,6 +292,7 @@ void Daemon::RegisterCommands() {
                        return Json{{"unsubscribed", streams}};
                      });
   navigation_commands_->Register(commands_);
+  recognition_->Register(commands_, *scheduler_);
   commands_.Register("shutdown", "stop the daemon (if daemon.allow_shutdown)", {},
                      [this](const CommandContext&, const Json&) {
                        if (!config_.allow_shutdown) {

@@ -18,6 +18,8 @@
 #include "daemon/map_store.h"
 #include "daemon/navigation_commands.h"
 #include "daemon/navigator.h"
+#include "daemon/recognition_commands.h"
+#include "daemon/recognition_model_store.h"
 #include "daemon/scheduler.h"
 #include "daemon/server.h"
 
@@ -72,6 +74,8 @@ class Daemon {
   CommandRegistry commands_;
   std::unique_ptr<Server> server_;
   std::unique_ptr<CameraFeed> camera_feed_;
+  std::unique_ptr<RecognitionModelStore> models_;
+  std::unique_ptr<RecognitionCommands> recognition_;
   std::unique_ptr<Scheduler> scheduler_;
   MapStore map_;
   std::unique_ptr<Navigator> navigator_;

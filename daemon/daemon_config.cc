@@ -32,6 +32,18 @@ DaemonConfig Read(const std::filesystem::path& path, const ConfigOverrides& over
   config.stats_period_s = scheduler.Number("stats_period_s", 1.0, 0.05, 3600);
   config.scheduler = CheckedOptions(scheduler, config.scheduler);
 
+  ConfigSection recognition = root.Section("recognition");
+  RecognitionOptions& models = config.recognition;
+  models.enabled = recognition.Bool("enabled", models.enabled);
+  models.policy = recognition.Choice("policy", models.policy, PolicyNames());
+  models.objects = recognition.String("objects", models.objects.string());
+  models.vocabulary_tree = recognition.String("vocabulary_tree", models.vocabulary_tree.string());
+  models.vocabulary_database = recognition.String("vocabulary_database", models.vocabulary_database.string());
+  models.build_from_world = recognition.Bool("build_from_world", models.build_from_world);
+  config.scheduler.workers = static_cast<int>(recognition.Integer("workers", 0, 0, 64));
+  config.recognition = CheckedOptions(recognition, config.recognition);
+  config.scheduler = CheckedOptions(recognition, config.scheduler);
+
   ConfigSection navigation = root.Section("navigation");
   PanoramaTaskOptions& panorama = config.panorama;
   panorama.panorama.detectors = navigation.String("detectors", panorama.panorama.detectors);

@@ -9,6 +9,7 @@
 
 #include "daemon/camera_feed.h"
 #include "daemon/panorama_task.h"
+#include "daemon/recognition_models.h"
 #include "daemon/scheduler.h"
 #include "daemon/server.h"
 #include "drivers/driver_set.h"
@@ -32,6 +33,9 @@ struct DaemonConfig {
   CameraFeedOptions camera_feed;
   // [navigation]: panoramas and map nodes; output_dir is <data_dir>/panoramas.
   PanoramaTaskOptions panorama;
+  // [recognition]: model files (relative to data_dir), the fixed method policy; its `workers`
+  // key sets scheduler.workers.
+  RecognitionOptions recognition;
   double stats_period_s = 1.0;  // period of the "stats" event stream
   std::map<std::string, std::string> flattened;  // every key as loaded, for SIGHUP diffs
 };

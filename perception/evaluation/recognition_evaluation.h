@@ -10,7 +10,7 @@
 
 #include "perception/evaluation/annotated_sequence.h"
 #include "perception/evaluation/detection_scoring.h"
-#include "perception/evaluation/frame_recognizer.h"
+#include "perception/frame_recognizer.h"
 
 namespace robotd::perception {
 

@@ -11,8 +11,10 @@ namespace robotd::perception {
 namespace {
 
 constexpr char kDatabaseMagic[9] = "RDSIFTDB";
-// 1: detectors + objects; 2: also the feature options the models were extracted with.
-constexpr uint32_t kDatabaseFormatVersion = 2;
+// 1: detectors + objects; 2: also the feature options the models were extracted with; 3: also
+// DogOptions::first_octave_scale (files of versions 1-2 were extracted with the doubled octave, 2).
+constexpr uint32_t kDatabaseFormatVersion = 3;
+constexpr double kFirstOctaveScaleBeforeVersion3 = 2.0;
 
 std::vector<cv::Point2f> BoxOutline(const cv::Rect& box) {
   const float x0 = static_cast<float>(box.x), y0 = static_cast<float>(box.y);
@@ -51,9 +53,10 @@ void WriteFeatureOptions(BinaryWriter& writer, const FeatureOptions& options) {
   writer.Put(options.descriptor.patch_smoothing);
   writer.Put(options.descriptor.clip_threshold);
   writer.Put<int32_t>(options.max_features_per_detector);
+  writer.Put(options.dog.first_octave_scale);  // version 3 onwards
 }
 
-FeatureOptions ReadFeatureOptions(BinaryReader& reader) {
+FeatureOptions ReadFeatureOptions(BinaryReader& reader, uint32_t version) {
   FeatureOptions options;
   options.dog.octave_layers = reader.Get<int32_t>();
   options.dog.contrast_threshold = reader.Get<double>();
@@ -80,6 +83,7 @@ FeatureOptions ReadFeatureOptions(BinaryReader& reader) {
   options.descriptor.patch_smoothing = reader.Get<double>();
   options.descriptor.clip_threshold = reader.Get<float>();
   options.max_features_per_detector = reader.Get<int32_t>();
+  options.dog.first_octave_scale = version >= 3 ? reader.Get<double>() : kFirstOctaveScaleBeforeVersion3;
   try {
     ValidateFeatureOptions(options);
   } catch (const std::invalid_argument& error) {
@@ -258,11 +262,16 @@ void SiftObjectDatabase::Save(const std::filesystem::path& path) const {
 SiftObjectDatabase SiftObjectDatabase::Load(const std::filesystem::path& path) {
   uint32_t version = 0;
   const std::string payload =
-      ReadContainer(path, std::string_view(kDatabaseMagic, 8), {1, kDatabaseFormatVersion}, &version);
+      ReadContainer(path, std::string_view(kDatabaseMagic, 8), {1, 2, kDatabaseFormatVersion}, &version);
   BinaryReader reader(payload, path.string());
   std::string detectors = reader.GetString();
-  // Version 1 did not record the options; those files were written with the defaults.
-  const FeatureOptions feature_options = version >= 2 ? ReadFeatureOptions(reader) : FeatureOptions{};
+  // Version 1 did not record the options; those files were written with the defaults of then.
+  FeatureOptions feature_options;
+  if (version >= 2) {
+    feature_options = ReadFeatureOptions(reader, version);
+  } else {
+    feature_options.dog.first_octave_scale = kFirstOctaveScaleBeforeVersion3;
+  }
   std::optional<SiftObjectDatabase> database;
   try {
     database.emplace(detectors, feature_options);

@@ -64,7 +64,8 @@ class SiftObjectDatabase {
   // combination and the feature options, so a loaded database describes frames as it was built.
   void Save(const std::filesystem::path& path) const;
   // Throws robotd::FileError naming the file for a missing, corrupt, truncated or foreign file.
-  // Reads format versions 1 (no stored options: the defaults) and 2.
+  // Reads format versions 1 (no stored options: the defaults), 2 (no first_octave_scale: 2, the
+  // doubled octave they were built with) and 3.
   static SiftObjectDatabase Load(const std::filesystem::path& path);
 
  private:

@@ -1,12 +1,16 @@
 #pragma once
-// The SIFT recognizer as a FrameRecognizer for the evaluation harness: stages "features",
+// The SIFT recognizer as a FrameRecognizer (daemon scheduler, evaluation harness): stages "features",
 // "matching", "hough", "ransac", "irls", "heuristics", "homography".
 #include <string>
 
-#include "perception/evaluation/frame_recognizer.h"
+#include "perception/frame_recognizer.h"
 #include "perception/sift_recognition/sift_recognizer.h"
 
 namespace robotd::perception {
+
+// The stages of one Recognize call, in the order above (for callers that hold a shared, const
+// SiftRecognizer, such as the daemon's workers).
+std::vector<StageTime> SiftStageTimes(const SiftRecognitionStatistics& statistics);
 
 class SiftFrameRecognizer : public FrameRecognizer {
  public:

@@ -169,7 +169,9 @@ TrainedVocabularyRecognizer TrainVocabularyRecognizer(const std::vector<Labelled
   cv::Mat all;
   cv::vconcat(training, all);
   report.descriptors = static_cast<size_t>(all.rows);
-  auto tree = std::make_shared<const VocabularyTree>(TrainVocabularyTree(all, options.tree));
+  VocabularyTree trained_tree = TrainVocabularyTree(all, options.tree);
+  trained_tree.set_detectors(options.detectors);
+  auto tree = std::make_shared<const VocabularyTree>(std::move(trained_tree));
   report.leaves = tree->leaf_count();
   report.tree_ms = MillisecondsSince(start);
 

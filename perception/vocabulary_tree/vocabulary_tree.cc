@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "core/binary_format.h"
+#include "perception/features/detect_features.h"
 #include "perception/vocabulary_tree/internal/descriptor_distance.h"
 
 namespace robotd::perception {
@@ -13,7 +14,8 @@ namespace robotd::perception {
 namespace {
 
 constexpr char kTreeMagic[] = "RBDVTREE";
-constexpr uint32_t kTreeFormatVersion = 1;
+// 1: shape, nodes, centres; 2: also the detector combination the tree was trained on.
+constexpr uint32_t kTreeFormatVersion = 2;
 constexpr size_t kCenterAlignment = 64;
 
 void CheckShape(TreeShape shape) {
@@ -184,12 +186,18 @@ size_t VocabularyTree::MemoryBytes() const {
   return center_bytes_ + node_count() * (sizeof(uint32_t) * 2 + sizeof(uint16_t) + sizeof(uint8_t));
 }
 
+void VocabularyTree::set_detectors(const std::string& detectors) {
+  detectors_ =
+      detectors.empty() ? std::string() : FormatDetectorCombination(ParseDetectorCombination(detectors));
+}
+
 void VocabularyTree::Write(const std::filesystem::path& path) const {
   BinaryWriter writer;
   writer.Put<uint32_t>(static_cast<uint32_t>(shape_.branch_factor));
   writer.Put<uint32_t>(static_cast<uint32_t>(shape_.depth));
   writer.Put<uint8_t>(static_cast<uint8_t>(center_type_));
   writer.Put<uint32_t>(fingerprint_);
+  writer.PutString(detectors_);
   writer.PutVector(first_child_);
   writer.PutVector(child_count_);
   // Centres last, 64-byte aligned within the payload, so Read can use them in place.
@@ -203,7 +211,7 @@ void VocabularyTree::Write(const std::filesystem::path& path) const {
 
 VocabularyTree VocabularyTree::Read(const std::filesystem::path& path) {
   auto file = std::make_shared<const MappedContainer>(path, std::string_view(kTreeMagic, 8),
-                                                      std::vector<uint32_t>{kTreeFormatVersion});
+                                                      std::vector<uint32_t>{1, kTreeFormatVersion});
   const std::string_view payload = file->payload();
   BinaryReader reader(payload, path.string());
   TreeShape shape;
@@ -211,6 +219,15 @@ VocabularyTree VocabularyTree::Read(const std::filesystem::path& path) {
   shape.depth = static_cast<int>(reader.Get<uint32_t>());
   const auto center_type = static_cast<CenterType>(reader.Get<uint8_t>());
   const uint32_t fingerprint = reader.Get<uint32_t>();
+  std::string detectors;
+  if (file->version() >= 2) {
+    detectors = reader.GetString();
+    try {
+      if (!detectors.empty()) detectors = FormatDetectorCombination(ParseDetectorCombination(detectors));
+    } catch (const std::invalid_argument& error) {
+      reader.Fail(std::string("bad detector combination: ") + error.what());
+    }
+  }
   std::vector<uint32_t> first_child = reader.GetVector<uint32_t>();
   std::vector<uint16_t> child_count = reader.GetVector<uint16_t>();
   const uint64_t center_bytes = reader.Get<uint64_t>();
@@ -238,6 +255,7 @@ VocabularyTree VocabularyTree::Read(const std::filesystem::path& path) {
     throw FileError(path.string() + ": inconsistent vocabulary tree: " + error.what());
   }
   tree.fingerprint_ = fingerprint;
+  tree.detectors_ = std::move(detectors);
   return tree;
 }
 

@@ -69,9 +69,17 @@ class VocabularyTree {
   uint32_t fingerprint() const { return fingerprint_; }
   // Bytes held by the centres and the node arrays.
   size_t MemoryBytes() const;
+  // The detector combination (features/detect_features.h, e.g. "D", "M+HA+HE") whose
+  // descriptors the tree was trained on, normalized; "" when unknown (a format-1 file, or a tree
+  // trained from descriptor files). Frames must be described the same way: a recognizer given
+  // another combination refuses the tree (issue 15). Not part of the fingerprint.
+  const std::string& detectors() const { return detectors_; }
+  // Throws std::invalid_argument for an unknown combination; "" clears it.
+  void set_detectors(const std::string& detectors);
 
   // Persistence in the robotd container (core/binary_format.h), magic "RBDVTREE". Read throws
   // robotd::FileError naming the file for a truncated, corrupt, foreign or inconsistent file.
+  // Format 2 records detectors(); format-1 files still load (detectors() "").
   void Write(const std::filesystem::path& path) const;
   static VocabularyTree Read(const std::filesystem::path& path);
 
@@ -98,6 +106,7 @@ class VocabularyTree {
   std::vector<uint8_t> level_;
   size_t leaf_count_ = 1;
   uint32_t fingerprint_ = 0;
+  std::string detectors_;
 };
 
 }  // namespace robotd::perception

@@ -29,6 +29,15 @@ VocabularyTreeFrameRecognizer::VocabularyTreeFrameRecognizer(
     throw std::invalid_argument("VocabularyTreeFrameRecognizer: no detector in \"" + options_.detectors +
                                 "\"");
   ValidateFeatureOptions(options_.features);
+  // A tree quantizes the descriptors of the detectors it was trained on; others would be scored
+  // silently and wrongly (issue 15), so a recorded combination must match.
+  const std::string& trained_on = detector_.database().tree().detectors();
+  const std::string describing = FormatDetectorCombination(detector_kinds_);
+  if (!trained_on.empty() && trained_on != describing) {
+    throw std::invalid_argument(
+        "VocabularyTreeFrameRecognizer: the vocabulary tree was trained on detectors \"" + trained_on +
+        "\", but frames would be described with \"" + describing + "\"");
+  }
   if (!(options_.nms_max_overlap >= 0 && options_.nms_max_overlap <= 1)) {
     throw std::invalid_argument("VocabularyTreeFrameRecognizer: nms_max_overlap must be in [0, 1]");
   }

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "perception/evaluation/frame_recognizer.h"
 #include "perception/features/feature_options.h"
+#include "perception/frame_recognizer.h"
 #include "perception/vocabulary_tree/vocabulary_tree_detector.h"
 
 namespace robotd::perception {
@@ -26,8 +26,9 @@ struct VocabularyTreeRecognizerOptions {
 
 class VocabularyTreeFrameRecognizer : public FrameRecognizer {
  public:
-  // Throws std::invalid_argument for a null or unbuilt database, an unknown detector combination
-  // or a bad option (the message names it).
+  // Throws std::invalid_argument for a null or unbuilt database, an unknown detector combination,
+  // one that differs from the combination the tree records (VocabularyTree::detectors()) or a bad
+  // option (the message names it).
   VocabularyTreeFrameRecognizer(std::shared_ptr<const VocabularyDatabase> database,
                                 VocabularyTreeRecognizerOptions options = {}, std::string name = "vt");
 

@@ -76,6 +76,24 @@ TEST_F(DaemonConfigTest, ReadsValuesAndOverridesWin) {
   EXPECT_THROW(LoadConfig(path, overrides), ConfigError);
 }
 
+TEST_F(DaemonConfigTest, ReadsTheRecognitionSection) {
+  LoadedConfig loaded = LoadConfig(Write(""), {});
+  EXPECT_EQ(loaded.config.recognition.policy, "sift");
+  EXPECT_EQ(loaded.config.recognition.objects, "objects.rdb");
+  EXPECT_EQ(loaded.config.scheduler.workers, 0);
+  loaded = LoadConfig(Write("[recognition]\npolicy = \"both\"\nobjects = \"models/o.rdb\"\nworkers = 3\n"
+                            "vocabulary_tree = \"/abs/t.vt\"\nbuild_from_world = false\n"),
+                      {});
+  EXPECT_EQ(loaded.config.recognition.policy, "both");
+  EXPECT_EQ(ModelPath("/data", loaded.config.recognition.objects), "/data/models/o.rdb");
+  EXPECT_EQ(ModelPath("/data", loaded.config.recognition.vocabulary_tree), "/abs/t.vt");
+  EXPECT_FALSE(loaded.config.recognition.build_from_world);
+  EXPECT_EQ(loaded.config.scheduler.workers, 3);
+  EXPECT_THAT(ErrorOf("[recognition]\npolicy = \"fast\"\n"), ::testing::HasSubstr("recognition.policy"));
+  EXPECT_THAT(ErrorOf("[recognition]\nworkers = 100\n"), ::testing::HasSubstr("recognition.workers"));
+  EXPECT_THAT(ErrorOf("[recognition]\nobjects = \"\"\n"), ::testing::HasSubstr("objects"));
+}
+
 TEST_F(DaemonConfigTest, EachErrorKindNamesFileLineAndKey) {
   const std::string file = (dir_ / "robotd.toml").string();
   std::string error = ErrorOf("[daemon]\nlog_levle = \"debug\"\n");

@@ -19,7 +19,7 @@ TEST(DaemonOptionsCheckTest, TheLoopsCheckTheirOptionsWhenBuilt) {
   SchedulerOptions scheduler;
   scheduler.frame_budget_ms = -1;
   EXPECT_EQ(ErrorOf<std::invalid_argument>([&] {
-              Scheduler{scheduler, camera, frames, MakeSteadyClock(), [](const drivers::Frame&) {}};
+              Scheduler{scheduler, camera, frames, MakeSteadyClock(), {}, {}, {}};
             }),
             "SchedulerOptions.frame_budget_ms: must be in [0, 10000], got -1");
   CommandRegistry commands;

@@ -99,6 +99,7 @@ TEST(SiftObjectDatabase, StoresTheFeatureOptionsItWasBuiltWith) {
   options.dog.contrast_threshold = 0.03;
   options.covariant.first_octave = -1;
   options.descriptor.clip_threshold = 0.25f;
+  options.dog.first_octave_scale = 1;  // recorded since format 3
   SiftObjectDatabase database("D", options);
   database.AddObject("box", {ModelImage{photo, {}, {}}});
   EXPECT_LE(database.FeatureCount(), 50u);
@@ -109,6 +110,7 @@ TEST(SiftObjectDatabase, StoresTheFeatureOptionsItWasBuiltWith) {
   EXPECT_EQ(loaded.feature_options().dog.contrast_threshold, 0.03);
   EXPECT_EQ(loaded.feature_options().covariant.first_octave, -1);
   EXPECT_EQ(loaded.feature_options().descriptor.clip_threshold, 0.25f);
+  EXPECT_EQ(loaded.feature_options().dog.first_octave_scale, 1);
   EXPECT_EQ(loaded.feature_options().mser.delta, FeatureOptions{}.mser.delta);
 
   FeatureOptions bad;
@@ -127,6 +129,7 @@ TEST(SiftObjectDatabase, ReadsVersionOneFilesWithDefaultOptions) {
   EXPECT_EQ(loaded.detectors(), "D");
   EXPECT_TRUE(loaded.objects().empty());
   EXPECT_EQ(loaded.feature_options().max_features_per_detector, 0);
+  EXPECT_EQ(loaded.feature_options().dog.first_octave_scale, 2);  // what files before format 3 used
   WriteContainer(dir / "v9.rdb", "RDSIFTDB", 9, writer.bytes());
   EXPECT_THROW(SiftObjectDatabase::Load(dir / "v9.rdb"), FileError);
 }

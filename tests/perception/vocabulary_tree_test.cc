@@ -85,6 +85,19 @@ TEST(VocabularyTree, RejectsInconsistentNodeArrays) {
                std::invalid_argument);
 }
 
+TEST_F(VocabularyTreeFileTest, RecordsTheDetectorCombination) {
+  VocabularyTree tree = SmallTree();
+  EXPECT_EQ(tree.detectors(), "");
+  tree.set_detectors("HE+M");
+  EXPECT_EQ(tree.detectors(), "M+HE");  // normalized
+  tree.Write(dir_ / "tree.bin");
+  EXPECT_EQ(VocabularyTree::Read(dir_ / "tree.bin").detectors(), "M+HE");
+  EXPECT_THROW(tree.set_detectors("XYZ"), std::invalid_argument);
+  tree.set_detectors("");
+  tree.Write(dir_ / "unknown.bin");
+  EXPECT_EQ(VocabularyTree::Read(dir_ / "unknown.bin").detectors(), "");
+}
+
 TEST_F(VocabularyTreeFileTest, RoundTripsTrainedTree) {
   const cv::Mat centers = testing::MakeHierarchicalCenters(5, 4, 20.0, 3);
   const auto data = testing::SampleAllClusters(centers, 12, 6.0, 4);

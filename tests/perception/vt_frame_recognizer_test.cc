@@ -270,6 +270,16 @@ TEST_F(VocabularyTreeFrameRecognizerTest, RejectsBadConstruction) {
   VocabularyTreeRecognizerOptions options;
   options.detectors = "XYZ";
   EXPECT_THROW(VocabularyTreeFrameRecognizer recognizer(trained_->database, options), std::invalid_argument);
+  // The tree records the detectors it was trained on ("D"): frames described otherwise are refused.
+  EXPECT_EQ(trained_->tree->detectors(), "D");
+  options.detectors = "M";
+  try {
+    VocabularyTreeFrameRecognizer recognizer(trained_->database, options);
+    ADD_FAILURE() << "accepted frames described with M for a tree trained on D";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_NE(std::string(error.what()).find("trained on detectors \"D\""), std::string::npos)
+        << error.what();
+  }
   options = {};
   options.nms_max_overlap = 1.5;
   EXPECT_THROW(VocabularyTreeFrameRecognizer recognizer(trained_->database, options), std::invalid_argument);

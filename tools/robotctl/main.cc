@@ -12,6 +12,7 @@
 #include "daemon/runtime_paths.h"
 #include "tools/robotctl/navigation_cli.h"
 #include "tools/robotctl/output.h"
+#include "tools/robotctl/recognition_cli.h"
 #include "tools/robotctl/status_text.h"
 
 namespace {
@@ -112,6 +113,8 @@ int main(int argc, char** argv) {
 
   robotctl::NavigationCli navigation;
   navigation.Add(app);
+  robotctl::RecognitionCli recognition;
+  recognition.Add(app);
 
   CLI11_PARSE(app, argc, argv);
 
@@ -119,6 +122,7 @@ int main(int argc, char** argv) {
     robotd::Client client(SocketPath(options));
     const milliseconds timeout = Timeout(options.timeout_s);
     if (std::optional<int> rc = navigation.Run(client, options)) return *rc;
+    if (std::optional<int> rc = recognition.Run(client, options)) return *rc;
     if (*status) return Report(client.Call("status", json::object(), timeout), options, robotctl::StatusText);
     if (*commands) {
       return Report(client.Call("help", json::object(), timeout), options, [](const json& list) {

@@ -67,13 +67,21 @@ std::string StatusText(const json& s) {
   if (s.contains("stats")) {
     const json& sch = s["stats"]["scheduler"];
     out << "frames     seen " << sch.value("frames_seen", 0) << ", processed " << sch.value("frames_processed", 0)
+        << " (" << sch.value("frames_downscaled", 0) << " downscaled), skipped " << sch.value("frames_skipped", 0)
         << ", dropped " << sch.value("frames_dropped", 0) << ", deadline misses " << sch.value("deadline_misses", 0)
         << ", camera errors " << sch.value("camera_errors", 0) << "\n";
-    out << "latency    p50 " << Fixed(sch["latency_ms"].value("p50", 0.0), 1) << " ms, p90 "
-        << Fixed(sch["latency_ms"].value("p90", 0.0), 1) << " ms, p99 " << Fixed(sch["latency_ms"].value("p99", 0.0), 1)
-        << " ms (budget " << Fixed(sch.value("budget_ms", 0.0), 1) << " ms)\n";
+    out << "latency    p50 " << Fixed(sch["latency_ms"].value("p50", 0.0), 1) << " ms, p95 "
+        << Fixed(sch["latency_ms"].value("p95", 0.0), 1) << " ms, p99 " << Fixed(sch["latency_ms"].value("p99", 0.0), 1)
+        << " ms (budget " << Fixed(sch.value("budget_ms", 0.0), 1) << " ms), " << sch.value("workers", 0)
+        << " workers " << Fixed(100 * sch.value("worker_utilisation", 0.0), 0) << "% busy\n";
     const json& server = s["stats"]["server"];
     out << "clients    " << server.value("clients", 0) << " connected, " << server.value("requests", 0) << " requests\n";
+  }
+  if (s.contains("recognition")) {
+    const json& rec = s["recognition"];
+    out << "recognition " << rec.value("state", "?") << " (policy " << rec.value("policy", "?") << ", "
+        << rec.value("sift_objects", 0) << " SIFT objects, " << rec.value("vt_classes", 0) << " VT classes)\n";
+    for (const json& error : rec["errors"]) out << "  model error: " << error.get<std::string>() << "\n";
   }
   if (s.contains("navigator")) {
     const json& nav = s["navigator"];
@@ -96,6 +104,21 @@ std::string EventText(const json& event) {
            " late, latency p50 " + Fixed(sch["latency_ms"].value("p50", 0.0), 1) + " ms p99 " +
            Fixed(sch["latency_ms"].value("p99", 0.0), 1) + " ms, clients " +
            std::to_string(data["server"].value("clients", 0));
+  }
+  if (stream == "detections" && data.contains("detections")) {
+    std::string text = "[detections] frame " + std::to_string(data.value("frame_sequence", 0)) + " (" +
+                       data.value("method", "?") + ")";
+    if (data["ptu"].is_object()) {
+      text += " pan " + Fixed(data["ptu"].value("pan_deg", 0.0), 1) + " tilt " + Fixed(data["ptu"].value("tilt_deg", 0.0), 1);
+    }
+    for (const json& d : data["detections"]) {
+      const json& box = d["box"];
+      text += "\n  " + d.value("object", "?") + " " + d.value("method", "?") + " score " + Fixed(d.value("score", 0.0), 2) +
+              ", " + std::to_string(d.value("inliers", 0)) + " inliers, box " + Fixed(box.value("x_px", 0.0), 0) + "," +
+              Fixed(box.value("y_px", 0.0), 0) + " " + Fixed(box.value("width_px", 0.0), 0) + "x" +
+              Fixed(box.value("height_px", 0.0), 0);
+    }
+    return text;
   }
   return "[" + stream + "] " + data.dump();
 }

@@ -231,17 +231,23 @@ int main(int argc, char** argv) {
     }
 
     const auto start = std::chrono::steady_clock::now();
-    const VocabularyTree tree = TrainVocabularyTree(all, options, [&](const TrainingProgress& p) {
+    VocabularyTree tree = TrainVocabularyTree(all, options, [&](const TrainingProgress& p) {
       progress.Show(
           "training", p.fraction,
           "level " + std::to_string(std::min(p.level + 1, p.depth)) + "/" + std::to_string(p.depth));
     });
     progress.Done();
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    // The tree records what it was trained on, so a recognizer refuses frames described otherwise;
+    // descriptor files say nothing about their detector, so a tree from them records none.
+    if (std::all_of(inputs.begin(), inputs.end(), [](const Input& input) { return input.image; }))
+      tree.set_detectors(detectors);
     tree.Write(output);
-    std::printf("%s: %d x %d tree, %zu nodes, %zu leaves, trained on %d descriptors in %.1f s\n",
-                output.c_str(), options.shape.branch_factor, options.shape.depth, tree.node_count(),
-                tree.leaf_count(), all.rows, seconds);
+    std::printf(
+        "%s: %d x %d tree, %zu nodes, %zu leaves, trained on %d descriptors (detectors %s) in %.1f s\n",
+        output.c_str(), options.shape.branch_factor, options.shape.depth, tree.node_count(),
+        tree.leaf_count(), all.rows, tree.detectors().empty() ? "not recorded" : tree.detectors().c_str(),
+        seconds);
 
     if (!database_output.empty()) {
       auto shared_tree = std::make_shared<const VocabularyTree>(tree);

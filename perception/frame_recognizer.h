@@ -1,7 +1,8 @@
 #pragma once
-// What the evaluation harness runs: anything that turns a frame into Detections and says how long
-// each of its stages took. The SIFT recognizer (sift_recognition/sift_frame_recognizer.h) and the
-// vocabulary-tree recognizer plug in by implementing this.
+// What the daemon's scheduler and the offline evaluation harness run: anything that turns a frame
+// into Detections and says how long each of its stages took. The SIFT recognizer
+// (sift_recognition/sift_frame_recognizer.h) and the vocabulary-tree recognizer plug in by
+// implementing this; it lives in perception/ so the recognizers never depend on the harness.
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
