@@ -13,3 +13,7 @@ endforeach()
 if(TARGET bench_localization)
   target_link_libraries(bench_localization PRIVATE robotd_localization_evaluation)
 endif()
+# The recognition scheduler benchmark runs the daemon's scheduler and workers.
+if(TARGET bench_recognition_scheduler)
+  target_link_libraries(bench_recognition_scheduler PRIVATE robotd_daemon_lib)
+endif()

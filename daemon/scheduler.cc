@@ -279,14 +279,30 @@ void Scheduler::Step() {
   std::optional<double> scale = FittingScale(choice.method, remaining_ms);
   bool probe = false;
   const auto now = std::chrono::steady_clock::now();
+  const bool probe_due = scheduler::MillisecondsBetween(last_probe_, now) >= options_.probe_period_s * 1000;
   if (!scale) {
-    if (scheduler::MillisecondsBetween(last_probe_, now) < options_.probe_period_s * 1000) {
+    if (!probe_due) {
       ++stats_.dropped_deadline;
       ++stats_.frames_dropped;
       return;
     }
     scale = Scales().back();
     probe = true;
+  } else if (probe_due && *scale < 1) {
+    // Running reduced: is the next larger scale's estimate stale?
+    const std::vector<double> scales = Scales();
+    const auto at = std::find(scales.begin(), scales.end(), *scale);
+    if (at != scales.begin()) {
+      const double larger = *(at - 1);
+      const auto measured = measured_at_.find(scheduler::CostKey(choice.method, larger));
+      if (measured == measured_at_.end() ||
+          scheduler::MillisecondsBetween(measured->second, now) >= options_.probe_period_s * 1000) {
+        scale = larger;
+        probe = true;
+      }
+    }
+  }
+  if (probe) {
     last_probe_ = now;
     ++stats_.probes;
   }
@@ -352,7 +368,11 @@ void Scheduler::WorkerStep(Worker& worker) {
   }
   const std::string key = scheduler::CostKey(job->plan.method, job->plan.scale);
   auto [cost, added] = cost_ms_.try_emplace(key, processing_ms);
-  if (!added) cost->second += options_.cost_smoothing * (processing_ms - cost->second);
+  // A probe's sample replaces the stale average it was run to refresh.
+  if (!added)
+    cost->second =
+        job->probe ? processing_ms : cost->second + options_.cost_smoothing * (processing_ms - cost->second);
+  measured_at_[key] = finished;
 }
 
 }  // namespace robotd

@@ -41,7 +41,9 @@ struct SchedulerOptions {
   double min_scale = 0.5;
   // Weight of the newest sample in the moving averages of stage costs (ours: ~5 frames of memory).
   double cost_smoothing = 0.2;
-  // While every frame is skipped for its deadline, one is run at min_scale this often, seconds.
+  // Estimates go stale: while every frame is skipped for its deadline, one is run at min_scale
+  // this often, seconds; while frames run reduced, one is run a scale larger when that scale was
+  // last measured longer ago than this (a recognizer that became faster, a load that went away).
   double probe_period_s = 1.0;
   // Workers run this much nicer than the daemon's loops, so the camera feed, the navigator's
   // panorama shots and the server preempt recognition (ours; 0 = same priority).
@@ -167,6 +169,7 @@ class Scheduler {
   SchedulerStats stats_;
   std::vector<PendingShot> pending_shots_;
   std::map<std::string, double> cost_ms_;  // "<method>@<scale>" -> moving average
+  std::map<std::string, std::chrono::steady_clock::time_point> measured_at_;  // same keys: last sample
   SlidingPercentiles latency_ms_;
   SlidingPercentiles processing_ms_;
   std::map<std::string, SlidingPercentiles> stage_ms_;

@@ -99,7 +99,6 @@ TEST(SiftObjectDatabase, StoresTheFeatureOptionsItWasBuiltWith) {
   options.dog.contrast_threshold = 0.03;
   options.covariant.first_octave = -1;
   options.descriptor.clip_threshold = 0.25f;
-  options.dog.first_octave_scale = 1;  // recorded since format 3
   SiftObjectDatabase database("D", options);
   database.AddObject("box", {ModelImage{photo, {}, {}}});
   EXPECT_LE(database.FeatureCount(), 50u);
@@ -110,8 +109,16 @@ TEST(SiftObjectDatabase, StoresTheFeatureOptionsItWasBuiltWith) {
   EXPECT_EQ(loaded.feature_options().dog.contrast_threshold, 0.03);
   EXPECT_EQ(loaded.feature_options().covariant.first_octave, -1);
   EXPECT_EQ(loaded.feature_options().descriptor.clip_threshold, 0.25f);
-  EXPECT_EQ(loaded.feature_options().dog.first_octave_scale, 1);
   EXPECT_EQ(loaded.feature_options().mser.delta, FeatureOptions{}.mser.delta);
+
+  // Recorded since format 3 (issue 15): frames are described at the models' first octave.
+  FeatureOptions single;
+  single.dog.first_octave_scale = 1;
+  SiftObjectDatabase at_one("D", single);
+  at_one.AddObject("box", {ModelImage{photo, {}, {}}});
+  at_one.Save(dir / "single.rdb");
+  EXPECT_EQ(SiftObjectDatabase::Load(dir / "single.rdb").feature_options().dog.first_octave_scale, 1);
+  EXPECT_EQ(loaded.feature_options().dog.first_octave_scale, FeatureOptions{}.dog.first_octave_scale);
 
   FeatureOptions bad;
   bad.dog.sigma = -1;

@@ -88,8 +88,9 @@ TEST(VocabularyTree, RejectsInconsistentNodeArrays) {
 TEST_F(VocabularyTreeFileTest, RecordsTheDetectorCombination) {
   VocabularyTree tree = SmallTree();
   EXPECT_EQ(tree.detectors(), "");
-  tree.set_detectors("HE+M");
-  EXPECT_EQ(tree.detectors(), "M+HE");  // normalized
+  tree.set_detectors("DoG");
+  EXPECT_EQ(tree.detectors(), "D");  // normalized
+  tree.set_detectors("M+HE");
   tree.Write(dir_ / "tree.bin");
   EXPECT_EQ(VocabularyTree::Read(dir_ / "tree.bin").detectors(), "M+HE");
   EXPECT_THROW(tree.set_detectors("XYZ"), std::invalid_argument);
