@@ -59,5 +59,5 @@ TEST(HypothesisHeuristics, ANearDuplicateInsideAStrongerDetectionIsDropped) {
   EXPECT_EQ(SuppressRepeatedObjects(hypotheses, lenient), (std::vector<int>{0, 2, 1}));
 }
 
-}  // namespace hypothesis_heuristics_test
+}  // namespace
 }  // namespace robotd::perception
