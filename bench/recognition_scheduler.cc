@@ -11,6 +11,7 @@
 //   bench_recognition_scheduler [--seconds 20] [--workers 0] [--policies sift,vt,both]
 //                               [--world config/worlds/multi_room.toml] [--data-dir DIR]
 #include <sys/resource.h>
+#include <time.h>
 
 #include <atomic>
 #include <chrono>
@@ -19,6 +20,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <numbers>
 #include <opencv2/core.hpp>
 #include <sstream>
@@ -74,6 +76,41 @@ std::vector<cv::Mat> RenderFrames(const drivers::sim::World& world) {
     }
   }
   return frames;
+}
+
+double ThreadCpuMs() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return now.tv_sec * 1e3 + now.tv_nsec / 1e6;
+}
+
+// One worker on this thread, every frame at full size: CPU per frame (load-independent), p50 of
+// `frames` frames, and the p50 of the stages that take at least 0.5 ms.
+void PrintCpuPerFrame(const std::string& policy, std::shared_ptr<const RecognitionModels> models,
+                      const std::vector<cv::Mat>& images, int frames) {
+  RecognitionWorker worker([models] { return models; });
+  std::vector<double> cpu;
+  std::map<std::string, std::vector<double>> stages;
+  for (int i = 0; i < frames; ++i) {
+    drivers::Frame frame;
+    frame.image = images[static_cast<size_t>(i * 7) % images.size()];
+    frame.sequence = static_cast<uint64_t>(i + 1);
+    const double start = ThreadCpuMs();
+    const FrameWorkResult result = worker.Process(frame, WorkPlan{policy, 1.0});
+    cpu.push_back(ThreadCpuMs() - start);
+    for (const perception::StageTime& stage : result.stages)
+      stages[stage.stage].push_back(stage.milliseconds);
+  }
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  std::string detail;
+  for (auto& [stage, values] : stages) {
+    const double m = median(values);
+    if (m >= 0.5) detail += " " + stage + " " + std::to_string(static_cast<int>(std::lround(m)));
+  }
+  std::printf("| %s | %.1f |%s |\n", policy.c_str(), median(cpu), detail.c_str());
 }
 
 struct Row {
@@ -184,6 +221,13 @@ int main(int argc, char** argv) {
       "load %s\n\n",
       world.name.c_str(), models->objects->objects().size(), images.size(),
       workers > 0 ? workers : DefaultWorkerCount(), seconds, LoadAverage().c_str());
+  std::printf("CPU per full-size frame, one worker on one thread (p50 of 30 frames; stage wall ms p50):\n\n");
+  std::printf("| policy | CPU ms/frame | stages (ms) |\n|---|---|---|\n");
+  {
+    std::stringstream list(policies);
+    for (std::string policy; std::getline(list, policy, ',');) PrintCpuPerFrame(policy, models, images, 30);
+  }
+  std::printf("\nThe scheduler at 30 Hz:\n\n");
   std::printf(
       "| policy | processed fps | downscaled | dropped (busy/deadline) | misses | p50 ms | p99 ms mid | p99 "
       "ms end "

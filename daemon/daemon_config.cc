@@ -41,6 +41,8 @@ DaemonConfig Read(const std::filesystem::path& path, const ConfigOverrides& over
   models.vocabulary_database = recognition.String("vocabulary_database", models.vocabulary_database.string());
   models.build_from_world = recognition.Bool("build_from_world", models.build_from_world);
   config.scheduler.workers = static_cast<int>(recognition.Integer("workers", 0, 0, 64));
+  config.scheduler.worker_nice =
+      static_cast<int>(recognition.Integer("worker_nice", config.scheduler.worker_nice, 0, 19));
   config.recognition = CheckedOptions(recognition, config.recognition);
   config.scheduler = CheckedOptions(recognition, config.scheduler);
 
