@@ -106,15 +106,16 @@ void Scheduler::Start() {
   wait_timeout_ = Seconds(std::min(0.25, 2 * period_s));
   have_sequence_ = false;
   const int count = options_.workers > 0 ? options_.workers : DefaultWorkerCount();
-  workers_.clear();
+  std::vector<std::unique_ptr<Worker>> workers;
   for (int i = 0; i < count; ++i) {
     auto worker = std::make_unique<Worker>();
     worker->impl = make_worker_();
     worker->loop = std::make_unique<LoopThread>("recognition");
-    workers_.push_back(std::move(worker));
+    workers.push_back(std::move(worker));
   }
   {
     std::lock_guard lock(mutex_);
+    workers_ = std::move(workers);
     stats_.budget_ms = budget_ms_;
     stats_.workers = count;
     started_ = std::chrono::steady_clock::now();

@@ -67,6 +67,19 @@ class SchedulerTest : public ::testing::Test {
         });
   }
 
+  // A scheduler of `workers` fake workers fed `frames` frames at 30 Hz, stopped, its stats.
+  SchedulerStats RunFor(int workers, double full_ms, double exponent, int frames,
+                        double probe_period_s = 1.0) {
+    SchedulerOptions options;
+    options.workers = workers;
+    options.probe_period_s = probe_period_s;
+    auto scheduler = Make(options, full_ms, exponent);
+    scheduler->Start();
+    Feed(frames);
+    scheduler->Stop();
+    return scheduler->Stats();
+  }
+
   // Puts `count` frames into the mailbox at 30 Hz, each exposed "now".
   void Feed(int count) {
     auto image = cv::Mat(48, 64, CV_8UC1, cv::Scalar(128));
@@ -88,15 +101,8 @@ class SchedulerTest : public ::testing::Test {
 };
 
 TEST_F(SchedulerTest, WorkThatCannotMeetItsDeadlineIsSkippedNotQueuedAndMissesAreCounted) {
-  SchedulerOptions options;
-  options.workers = 1;
-  options.probe_period_s = 0.5;
-  // 150 ms per frame at any scale against a 66.7 ms budget (two periods at 30 Hz).
-  auto scheduler = Make(options, 150, 0);
-  scheduler->Start();
-  Feed(60);  // 2 s
-  scheduler->Stop();
-  const SchedulerStats stats = scheduler->Stats();
+  // 150 ms per frame at any scale against a 66.7 ms budget (two periods at 30 Hz), for 2 s.
+  const SchedulerStats stats = RunFor(1, 150, 0, 60, 0.5);
   EXPECT_NEAR(stats.budget_ms, 66.67, 0.1);
   EXPECT_GE(stats.frames_seen, 50u);
   // Learning at full size and at the smallest scale, then a probe per 0.5 s: nowhere near 60.
@@ -116,31 +122,19 @@ TEST_F(SchedulerTest, WorkThatCannotMeetItsDeadlineIsSkippedNotQueuedAndMissesAr
 }
 
 TEST_F(SchedulerTest, DownscalesWhenOnlyASmallerFrameFitsTheBudget) {
-  SchedulerOptions options;
-  options.workers = 1;
   // 100 ms at full size, 56 ms at 0.75 (cost ~ pixels): full size misses 66.7 ms, 0.75 fits.
-  auto scheduler = Make(options, 100, 2);
-  scheduler->Start();
-  Feed(45);
-  scheduler->Stop();
-  const SchedulerStats stats = scheduler->Stats();
+  const SchedulerStats stats = RunFor(1, 100, 2, 45);
   EXPECT_GE(stats.frames_downscaled, 8u);
   EXPECT_GE(stats.frames_processed, stats.frames_downscaled);
-  // Only the first frames (learning the full-size cost) may miss.
+  // Only the first frames (learning the full-size cost) and a probe of the full size may miss.
   EXPECT_LE(stats.deadline_misses, 3u);
   EXPECT_GT(stats.worker_utilisation, 0.3);
   EXPECT_EQ(stats.methods.at("sift"), stats.frames_processed);
 }
 
 TEST_F(SchedulerTest, APoolRunsFramesSideBySideAndDropsWhatFindsNoIdleWorker) {
-  SchedulerOptions options;
-  options.workers = 2;
   // 50 ms per frame at 30 Hz: one worker could take every other frame, two take nearly all.
-  auto scheduler = Make(options, 50, 0);
-  scheduler->Start();
-  Feed(45);
-  scheduler->Stop();
-  const SchedulerStats stats = scheduler->Stats();
+  const SchedulerStats stats = RunFor(2, 50, 0, 45);
   EXPECT_EQ(stats.workers, 2);
   EXPECT_EQ(most_running_.load(), 2);
   EXPECT_GE(stats.frames_processed, stats.frames_seen * 2 / 3);

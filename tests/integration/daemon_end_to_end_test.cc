@@ -67,7 +67,11 @@ TEST_F(EndToEnd, FramesFlowThroughTheScheduler) {
     }
   }
   EXPECT_EQ(events, 3);
-  EXPECT_GT(json::parse(last)["data"]["scheduler"]["frames_processed"].get<int>(), 0);
+  // The pattern camera has no world to build models from and the data folder none: the frames
+  // reach the scheduler, which skips them until models are loaded (issue 15).
+  const json scheduler = json::parse(last)["data"]["scheduler"];
+  EXPECT_GT(scheduler["frames_seen"].get<int>(), 0);
+  EXPECT_EQ(scheduler["skip_reasons"].value("no_models", 0), scheduler["frames_skipped"].get<int>()) << scheduler.dump();
 }
 
 TEST_F(EndToEnd, BadRequestsAreRefusedAndDaemonKeepsServing) {
