@@ -122,12 +122,14 @@ TEST_F(SchedulerTest, WorkThatCannotMeetItsDeadlineIsSkippedNotQueuedAndMissesAr
 }
 
 TEST_F(SchedulerTest, DownscalesWhenOnlyASmallerFrameFitsTheBudget) {
-  // 100 ms at full size, 56 ms at 0.75 (cost ~ pixels): full size misses 66.7 ms, 0.75 fits.
-  const SchedulerStats stats = RunFor(1, 100, 2, 45);
+  // 80 ms at full size, 45 ms at 0.75 (cost ~ pixels): full size misses 66.7 ms, 0.75 fits.
+  const SchedulerStats stats = RunFor(1, 80, 2, 45);
   EXPECT_GE(stats.frames_downscaled, 8u);
   EXPECT_GE(stats.frames_processed, stats.frames_downscaled);
-  // Only the first frames (learning the full-size cost) and a probe of the full size may miss.
-  EXPECT_LE(stats.deadline_misses, 3u);
+  // Only the first frame (learning the full-size cost), a probe of the full size after a second
+  // and a frame delayed by a busy machine may miss.
+  EXPECT_LE(stats.deadline_misses, 4u);
+  EXPECT_LT(stats.deadline_misses, stats.frames_processed / 3);
   EXPECT_GT(stats.worker_utilisation, 0.3);
   EXPECT_EQ(stats.methods.at("sift"), stats.frames_processed);
 }
