@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -28,6 +29,9 @@ cv::Mat Photo(const std::string& name, int width_px) {
 class RecognitionModelsTest : public ::testing::Test {
  protected:
   void SetUp() override {
+    // As the daemon runs OpenCV (daemon.cc); also keeps ThreadSanitizer off TBB's uninstrumented
+    // hand-offs.
+    cv::setNumThreads(1);
     graffiti_ = Photo("graf1.png", 240);
     fruits_ = Photo("fruits.jpg", 240);
     if (graffiti_.empty() || fruits_.empty()) GTEST_SKIP() << "opencv-doc photos missing";

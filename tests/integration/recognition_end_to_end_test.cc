@@ -8,6 +8,7 @@
 
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
@@ -31,6 +32,9 @@ constexpr double kFocal = 386.25;  // 45 degrees horizontal, as the default came
 class RecognitionEndToEnd : public test_support::DaemonTest {
  protected:
   void SetUp() override {
+    // This process loads the world and builds a database as the daemon does: OpenCV on one
+    // thread, as there (daemon.cc), which also keeps ThreadSanitizer off TBB's hand-offs.
+    cv::setNumThreads(1);
     std::ofstream(config_)
         << "[daemon]\nlog_level = \"info\"\n"
         << "[camera]\ndriver = \"sim\"\nwidth_px = " << kWidth << "\nheight_px = " << kHeight
