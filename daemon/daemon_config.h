@@ -10,6 +10,7 @@
 #include "daemon/camera_feed.h"
 #include "daemon/goto_task.h"
 #include "daemon/panorama_task.h"
+#include "daemon/recognition_models.h"
 #include "daemon/scheduler.h"
 #include "daemon/server.h"
 #include "drivers/driver_set.h"
@@ -36,6 +37,9 @@ struct DaemonConfig {
   // [navigation.localization] and [navigation.homing]: the `localize` and `goto` goals.
   navigation::LocalizerOptions localizer;
   GotoOptions goto_options;
+  // [recognition]: model files (relative to data_dir), the fixed method policy; its `workers`
+  // key sets scheduler.workers.
+  RecognitionOptions recognition;
   double stats_period_s = 1.0;  // period of the "stats" event stream
   std::map<std::string, std::string> flattened;  // every key as loaded, for SIGHUP diffs
 };

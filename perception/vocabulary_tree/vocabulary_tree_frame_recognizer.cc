@@ -28,6 +28,15 @@ VocabularyTreeFrameRecognizer::VocabularyTreeFrameRecognizer(
       detector_(std::move(database), options_.detector),
       name_(std::move(name)) {
   options_.Check();
+  // A tree quantizes the descriptors of the detectors it was trained on; others would be scored
+  // silently and wrongly (issue 15), so a recorded combination must match.
+  const std::string& trained_on = detector_.database().tree().detectors();
+  const std::string describing = FormatDetectorCombination(detector_kinds_);
+  if (!trained_on.empty() && trained_on != describing) {
+    throw std::invalid_argument(
+        "VocabularyTreeFrameRecognizer: the vocabulary tree was trained on detectors \"" + trained_on +
+        "\", but frames would be described with \"" + describing + "\"");
+  }
 }
 
 std::vector<Detection> VocabularyTreeFrameRecognizer::Recognize(const cv::Mat& frame, uint64_t frame_sequence,

@@ -111,6 +111,15 @@ TEST(SiftObjectDatabase, StoresTheFeatureOptionsItWasBuiltWith) {
   EXPECT_EQ(loaded.feature_options().descriptor.clip_threshold, 0.25f);
   EXPECT_EQ(loaded.feature_options().mser.delta, FeatureOptions{}.mser.delta);
 
+  // Recorded since format 3 (issue 15): frames are described at the models' first octave.
+  FeatureOptions single;
+  single.dog.first_octave_scale = 1;
+  SiftObjectDatabase at_one("D", single);
+  at_one.AddObject("box", {ModelImage{photo, {}, {}}});
+  at_one.Save(dir / "single.rdb");
+  EXPECT_EQ(SiftObjectDatabase::Load(dir / "single.rdb").feature_options().dog.first_octave_scale, 1);
+  EXPECT_EQ(loaded.feature_options().dog.first_octave_scale, FeatureOptions{}.dog.first_octave_scale);
+
   FeatureOptions bad;
   bad.dog.sigma = -1;
   EXPECT_THROW(SiftObjectDatabase("D", bad), std::invalid_argument);
@@ -127,6 +136,7 @@ TEST(SiftObjectDatabase, ReadsVersionOneFilesWithDefaultOptions) {
   EXPECT_EQ(loaded.detectors(), "D");
   EXPECT_TRUE(loaded.objects().empty());
   EXPECT_EQ(loaded.feature_options().max_features_per_detector, 0);
+  EXPECT_EQ(loaded.feature_options().dog.first_octave_scale, 2);  // what files before format 3 used
   WriteContainer(dir / "v9.rdb", "RDSIFTDB", 9, writer.bytes());
   EXPECT_THROW(SiftObjectDatabase::Load(dir / "v9.rdb"), FileError);
 }

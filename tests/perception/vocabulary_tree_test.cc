@@ -85,6 +85,20 @@ TEST(VocabularyTree, RejectsInconsistentNodeArrays) {
                std::invalid_argument);
 }
 
+TEST_F(VocabularyTreeFileTest, RecordsTheDetectorCombination) {
+  VocabularyTree tree = SmallTree();
+  EXPECT_EQ(tree.detectors(), "");
+  tree.set_detectors("DoG");
+  EXPECT_EQ(tree.detectors(), "D");  // normalized
+  tree.set_detectors("M+HE");
+  tree.Write(dir_ / "tree.bin");
+  EXPECT_EQ(VocabularyTree::Read(dir_ / "tree.bin").detectors(), "M+HE");
+  EXPECT_THROW(tree.set_detectors("XYZ"), std::invalid_argument);
+  tree.set_detectors("");
+  tree.Write(dir_ / "unknown.bin");
+  EXPECT_EQ(VocabularyTree::Read(dir_ / "unknown.bin").detectors(), "");
+}
+
 TEST_F(VocabularyTreeFileTest, RoundTripsTrainedTree) {
   const cv::Mat centers = test_support::MakeHierarchicalCenters(5, 4, 20.0, 3);
   const auto data = test_support::SampleAllClusters(centers, 12, 6.0, 4);
