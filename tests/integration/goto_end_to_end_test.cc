@@ -42,7 +42,8 @@ class GotoEndToEnd : public test_support::DaemonTest {
                            << "[base]\ndriver = \"sim\"\n[heading]\ndriver = \"sim\"\n"
                            << "[sim]\nworld = \"" << ROBOTD_SOURCE_DIR
                            << "/config/worlds/multi_room.toml\"\ntime_scale = 3.0\n"
-                           << "[navigation]\ndetectors = \"M\"\nframe_timeout_s = 6\n";
+                           << "[navigation]\ndetectors = \"M\"\nframe_timeout_s = 6\n"
+                           << "[recognition]\nenabled = false\n";  // not under test; its model build slows shutdown
     StartDaemon();
   }
 

@@ -30,7 +30,8 @@ class NavigationEndToEnd : public test_support::DaemonTest {
                            << ptu << "[base]\ndriver = \"sim\"\n[heading]\ndriver = \"sim\"\n"
                            << "[sim]\nworld = \"" << ROBOTD_SOURCE_DIR
                            << "/config/worlds/square_room.toml\"\ntime_scale = 1.0\n"
-                           << "[navigation]\ndetectors = \"D\"\n";
+                           << "[navigation]\ndetectors = \"D\"\nframe_timeout_s = 5\n"
+                           << "[recognition]\nenabled = false\n";
   }
 
 };
