@@ -284,8 +284,11 @@ bool GotoTask::Step(const GoalFeedback& feedback) {
 void GotoTask::WritePicture() {
   if (options_.picture_path.empty()) return;
   try {
-    const navigation::TopologicalMap map = map_.Read([](const navigation::TopologicalMap& m) { return m; });
-    WriteGotoPicture(options_.picture_path, map, drivers_.simulation.get(), true_path_, odometry_path_, path_);
+    // Drawn from the map in place: a copy would duplicate every node's descriptors for a picture.
+    map_.Read([&](const navigation::TopologicalMap& map) {
+      WriteGotoPicture(options_.picture_path, map, drivers_.simulation.get(), true_path_, odometry_path_, path_);
+      return 0;
+    });
     result_["picture"] = options_.picture_path.string();
   } catch (const std::exception& error) {
     Logger("navigator")->warn("goto: the path picture was not written: {}", error.what());
