@@ -62,7 +62,8 @@ void RecognitionModelStore::Step() {
   std::string build_note;
   if (build) {
     try {
-      const WorldModelBuild built = BuildMissingWorldModels(*world_, options_, data_dir_);
+      const WorldModelBuild built =
+          BuildMissingWorldModels(*world_, options_, data_dir_, [this] { return loop_.stop_requested(); });
       if (!built.written.empty()) {
         std::string files;
         for (const auto& path : built.written) files += (files.empty() ? "" : ", ") + path.string();
@@ -70,6 +71,10 @@ void RecognitionModelStore::Step() {
             "built " + files + " from " + std::to_string(built.objects) + " posters of " + world_->name;
         log->info("{} in {:.1f} s", build_note, built.seconds);
       }
+    } catch (const Cancelled& cancelled) {
+      // The daemon is stopping: nothing was written, the next start builds again.
+      log->info("model build stopped: {}", cancelled.what());
+      return;
     } catch (const std::exception& error) {
       build_note = std::string("building models from the world failed: ") + error.what();
       log->error("{}", build_note);

@@ -33,7 +33,7 @@ std::vector<perception::LabelledImage> WorldModelImages(const drivers::sim::Worl
 }
 
 WorldModelBuild BuildMissingWorldModels(const drivers::sim::World& world, const RecognitionOptions& options,
-                                        const std::filesystem::path& data_dir) {
+                                        const std::filesystem::path& data_dir, const StopRequested& stop) {
   const auto start = std::chrono::steady_clock::now();
   WorldModelBuild build;
   const std::filesystem::path objects_path = ModelPath(data_dir, options.objects);
@@ -51,8 +51,10 @@ WorldModelBuild BuildMissingWorldModels(const drivers::sim::World& world, const 
     perception::FeatureOptions features;
     features.dog.first_octave_scale = 1;
     perception::SiftObjectDatabase database("D", features);
-    for (const perception::LabelledImage& image : images)
+    for (const perception::LabelledImage& image : images) {
+      ThrowIfCancelled(stop, "building the SIFT objects of " + world.name);
       database.AddObject(image.label, {perception::ModelImage{image.image, {}, {}}});
+    }
     std::filesystem::create_directories(objects_path.parent_path());
     database.Save(objects_path);
     build.written.push_back(objects_path);
@@ -61,7 +63,7 @@ WorldModelBuild BuildMissingWorldModels(const drivers::sim::World& world, const 
     perception::VocabularyRecognizerTrainingOptions training;
     training.tree.num_threads = 1;  // in the background, beside recognition and navigation
     const perception::TrainedVocabularyRecognizer trained =
-        perception::TrainVocabularyRecognizer(images, {}, training);
+        perception::TrainVocabularyRecognizer(images, {}, training, stop);
     std::filesystem::create_directories(tree_path.parent_path());
     std::filesystem::create_directories(database_path.parent_path());
     trained.tree->Write(tree_path);

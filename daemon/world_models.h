@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/cancellation.h"
 #include "daemon/recognition_models.h"
 #include "drivers/sim/world.h"
 #include "perception/vocabulary_tree/vocabulary_recognizer_training.h"
@@ -28,8 +29,12 @@ struct WorldModelBuild {
 // Builds the model files `options.policy` needs that do not exist yet under `data_dir`, written
 // atomically. The SIFT database uses the DoG at the frame's own resolution (first_octave_scale 1,
 // recorded in the file, format 3): 3.9x less CPU per frame at recall within 0.01
-// (docs/features.md "DoG speed"). Throws on failure (no photo, a write error).
+// (docs/features.md "DoG speed"). Throws on failure (no photo, a write error), and
+// robotd::Cancelled when `stop` turns true (checked between posters and during the vocabulary
+// tree's training, so a daemon shutting down does not wait for the build); a cancelled build
+// writes no file.
 WorldModelBuild BuildMissingWorldModels(const drivers::sim::World& world, const RecognitionOptions& options,
-                                        const std::filesystem::path& data_dir);
+                                        const std::filesystem::path& data_dir,
+                                        const StopRequested& stop = {});
 
 }  // namespace robotd

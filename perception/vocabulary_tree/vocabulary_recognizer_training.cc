@@ -81,7 +81,8 @@ std::vector<cv::Mat> ModelDocumentImages(const cv::Mat& image,
 
 TrainedVocabularyRecognizer TrainVocabularyRecognizer(const std::vector<LabelledImage>& models,
                                                       const std::vector<BackgroundImage>& backgrounds,
-                                                      const VocabularyRecognizerTrainingOptions& options) {
+                                                      const VocabularyRecognizerTrainingOptions& options,
+                                                      const StopRequested& stop) {
   options.Check();
   const std::vector<DetectorKind> detectors = ParseDetectorCombination(options.detectors);
   struct Document {
@@ -102,6 +103,7 @@ TrainedVocabularyRecognizer TrainVocabularyRecognizer(const std::vector<Labelled
                                   options.background_label + "\", the background label");
     }
     labels.insert(model.label);
+    ThrowIfCancelled(stop, "TrainVocabularyRecognizer");
     for (const cv::Mat& version : ModelDocumentImages(model.image, options)) {
       if (std::min(version.cols, version.rows) < 16) continue;  // too small for any detector
       const FeatureSet features = DetectFeatures(version, detectors, options.features);
@@ -123,6 +125,7 @@ TrainedVocabularyRecognizer TrainVocabularyRecognizer(const std::vector<Labelled
     if (background.image.empty())
       throw std::invalid_argument("TrainVocabularyRecognizer: empty background image");
     if (options.background_windows_per_image == 0) break;
+    ThrowIfCancelled(stop, "TrainVocabularyRecognizer");
     std::vector<cv::Rect2d> avoid;
     for (const cv::Rect2d& box : background.objects) {
       const double pad = options.object_padding_px;
@@ -170,7 +173,9 @@ TrainedVocabularyRecognizer TrainVocabularyRecognizer(const std::vector<Labelled
   cv::Mat all;
   cv::vconcat(training, all);
   report.descriptors = static_cast<size_t>(all.rows);
-  VocabularyTree trained_tree = TrainVocabularyTree(all, options.tree);
+  VocabularyTree trained_tree = TrainVocabularyTree(all, options.tree, [&](const TrainingProgress&) {
+    ThrowIfCancelled(stop, "TrainVocabularyRecognizer");
+  });
   trained_tree.set_detectors(options.detectors);
   auto tree = std::make_shared<const VocabularyTree>(std::move(trained_tree));
   report.leaves = tree->leaf_count();

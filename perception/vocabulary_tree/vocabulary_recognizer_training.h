@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "core/cancellation.h"
 #include "perception/features/feature_options.h"
 #include "perception/vocabulary_tree/vocabulary_database.h"
 #include "perception/vocabulary_tree/vocabulary_tree_training.h"
@@ -75,10 +76,12 @@ struct TrainedVocabularyRecognizer {
 };
 
 // Throws std::invalid_argument for a bad option, an unknown detector combination or when no model
-// image gives a document.
+// image gives a document; robotd::Cancelled when `stop` turns true (checked between images and
+// during the tree's training).
 TrainedVocabularyRecognizer TrainVocabularyRecognizer(const std::vector<LabelledImage>& models,
                                                       const std::vector<BackgroundImage>& backgrounds,
-                                                      const VocabularyRecognizerTrainingOptions& options);
+                                                      const VocabularyRecognizerTrainingOptions& options,
+                                                      const StopRequested& stop = {});
 
 // The versions of a model image that become documents (exposed for tests and drawings).
 std::vector<cv::Mat> ModelDocumentImages(const cv::Mat& image,

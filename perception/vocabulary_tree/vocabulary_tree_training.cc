@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <exception>
 #include <limits>
 #include <mutex>
 #include <numeric>
@@ -322,15 +323,26 @@ VocabularyTree Train(const cv::Mat& descriptors, const VocabularyTrainingOptions
       std::vector<std::thread> workers;
       const int count = static_cast<int>(std::min<size_t>(threads, small.size()));
       for (int t = 0; t < count; ++t) workers.emplace_back(worker);
+      // A progress callback may throw (a cancelled training): no more nodes are handed out, the
+      // workers finish the ones they hold and are joined, then the exception goes on.
+      std::exception_ptr failure;
       std::unique_lock lock(mutex);
       while (
           !all_finished.wait_for(lock, std::chrono::milliseconds(200), [&] { return finished == count; })) {
         lock.unlock();
-        report(level, points_done);
+        if (!failure) {
+          try {
+            report(level, points_done);
+          } catch (...) {
+            failure = std::current_exception();
+            next = small.size();
+          }
+        }
         lock.lock();
       }
       lock.unlock();
       for (std::thread& thread : workers) thread.join();
+      if (failure) std::rethrow_exception(failure);
     }
     report(level, points_done);
 

@@ -40,7 +40,9 @@ struct TrainingProgress {
   int depth = 0;        // levels in total
   double fraction = 0;  // estimate of the work done, 0..1
 };
-// Called from the thread that called TrainVocabularyTree, a few times per second at most.
+// Called from the thread that called TrainVocabularyTree, a few times per second at most (at
+// least once per level). It may throw to abandon the training (a cancellation): the exception
+// reaches the caller after every helper thread has been joined.
 using TrainingProgressCallback = std::function<void(const TrainingProgress&)>;
 
 // Trains a tree on an N x 128 CV_8U or CV_32F matrix. A node with fewer descriptors than the

@@ -43,7 +43,7 @@ class GotoEndToEnd : public test_support::DaemonTest {
                            << "[sim]\nworld = \"" << ROBOTD_SOURCE_DIR
                            << "/config/worlds/multi_room.toml\"\ntime_scale = 3.0\n"
                            << "[navigation]\ndetectors = \"M\"\nframe_timeout_s = 6\n"
-                           << "[recognition]\nenabled = false\n";  // not under test; its model build slows shutdown
+                           << "[recognition]\nenabled = false\n";  // not under test here; off to leave the CPU to navigation
     StartDaemon();
   }
 

@@ -7,6 +7,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "core/cancellation.h"
 #include "perception/support/vt_synthetic_descriptors.h"
 #include "support/error_of.h"
 
@@ -145,6 +146,28 @@ TEST(VocabularyTreeTraining, ReportsMonotoneProgressEndingAtOne) {
   ASSERT_FALSE(fractions.empty());
   for (size_t i = 1; i < fractions.size(); ++i) EXPECT_GE(fractions[i], fractions[i - 1]);
   EXPECT_DOUBLE_EQ(fractions.back(), 1.0);
+}
+
+TEST(VocabularyTreeTraining, AProgressCallbackThatThrowsAbandonsTheTrainingAtAnyPoint) {
+  const cv::Mat centers = MakeHierarchicalCenters(6, 5, 30.0, 71);
+  const auto data = SampleAllClusters(centers, 30, 12.0, 72);
+  VocabularyTrainingOptions options = SingleThreaded({3, 3});
+  options.num_threads = 3;
+  options.parallel_node_size = 100;  // both the shared and the side-by-side paths report
+  int calls = 0;
+  TrainVocabularyTree(data.descriptors, options, [&](const TrainingProgress&) { ++calls; });
+  ASSERT_GE(calls, 2);
+  // Thrown from each report in turn, the last one included: the exception reaches the caller
+  // (helper threads joined, no std::terminate).
+  for (int cancel_at = 1; cancel_at <= calls; ++cancel_at) {
+    int seen = 0;
+    EXPECT_THROW(TrainVocabularyTree(data.descriptors, options,
+                                     [&](const TrainingProgress&) {
+                                       if (++seen == cancel_at) throw Cancelled("training");
+                                     }),
+                 Cancelled)
+        << "cancelled at report " << cancel_at << " of " << calls;
+  }
 }
 
 }  // namespace vocabulary_tree_training_test
