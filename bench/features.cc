@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "core/heap_settings.h"
+#include "core/statistics.h"
 #include "perception/evaluation/recognition_evaluation.h"
 #include "perception/features/detect_features.h"
 #include "perception/matching/descriptor_matching.h"
@@ -37,6 +38,7 @@
 
 namespace {
 
+using robotd::Median;
 using robotd::perception::DetectFeatures;
 using robotd::perception::FeatureSet;
 
@@ -92,13 +94,6 @@ double ProcessCpuMs() {
   timespec t{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
   return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
-}
-
-double Median(std::vector<double> values) {
-  if (values.empty()) return 0;
-  std::sort(values.begin(), values.end());
-  const size_t n = values.size();
-  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
 struct Measured {

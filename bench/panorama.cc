@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "core/heap_settings.h"
+#include "core/statistics.h"
 #include "drivers/sim/axis_profile.h"
 #include "navigation/panorama_acquisition.h"
 #include "navigation/panorama_stitching.h"
@@ -88,13 +89,6 @@ Sweep RunSweep(const std::shared_ptr<const drivers::sim::World>& world, drivers:
   sweep.elapsed_s = acquisition.elapsed_s();
   sweep.expected_s = ExpectedSweepSeconds(acquisition.plan(), rig_options.simulation.pan_tilt, options);
   return sweep;
-}
-
-double Median(std::vector<double> values) {
-  if (values.empty()) return NAN;
-  std::sort(values.begin(), values.end());
-  const size_t n = values.size();
-  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
 // The sweeps of tables 1 and 2 and of the map table's feature count: from the centre of square_room.

@@ -33,6 +33,7 @@
 
 #include "bench/support/opencv_photos.h"
 #include "core/heap_settings.h"
+#include "core/statistics.h"
 #include "perception/evaluation/detection_scoring.h"
 #include "perception/evaluation/planar_scenes.h"
 #include "perception/features/detect_features.h"
@@ -41,6 +42,7 @@
 
 namespace {
 
+using robotd::Median;
 using namespace robotd::perception;
 
 double ThreadCpuMs() {
@@ -54,7 +56,9 @@ const char* kObjects[] = {"graf1.png",  "box.png",    "starry_night.jpg", "build
                           "home.jpg",   "board.jpg",  "smarties.png",     "HappyFish.jpg"};
 const char* kBackgrounds[] = {"pic1.png", "pic3.png", "pic5.png", "pic6.png", "blox.jpg", "left.jpg"};
 
-cv::Mat ReadPhoto(const std::string& name) { return robotd::bench::ReadOpenCvPhoto("bench_sift_real_pairs", name); }
+cv::Mat ReadPhoto(const std::string& name) {
+  return robotd::bench::ReadOpenCvPhoto("bench_sift_real_pairs", name);
+}
 
 cv::Mat Resized(const cv::Mat& image, double factor) {
   cv::Mat resized;
@@ -130,12 +134,6 @@ std::vector<Scene> MakeScenes(const std::vector<cv::Mat>& models, double model_s
   }
   for (Scene& scene : scenes) AddNoise(scene.frame, rng);
   return scenes;
-}
-
-double Median(std::vector<double> values) {
-  if (values.empty()) return std::nan("");
-  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-  return values[values.size() / 2];
 }
 
 struct SetResult {

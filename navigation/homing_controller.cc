@@ -6,6 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/enum_names.h"
+
 namespace robotd::navigation {
 
 namespace {
@@ -38,43 +40,24 @@ void HomingOptions::Check() const {
   Require(max_stall_retries >= 0, "max_stall_retries", ">= 0", max_stall_retries);
 }
 
-std::string_view HomingLimitName(HomingLimit limit) {
-  switch (limit) {
-    case HomingLimit::kNone:
-      return "none";
-    case HomingLimit::kMaxSteps:
-      return "max_steps";
-    case HomingLimit::kPathTooLong:
-      return "path_too_long";
-    case HomingLimit::kLostView:
-      return "lost_view";
-    case HomingLimit::kStalled:
-      return "stalled";
-  }
-  return "?";
-}
+constexpr EnumName<HomingLimit> kHomingLimitNames[] = {{HomingLimit::kNone, "none"},
+                                                       {HomingLimit::kMaxSteps, "max_steps"},
+                                                       {HomingLimit::kPathTooLong, "path_too_long"},
+                                                       {HomingLimit::kLostView, "lost_view"},
+                                                       {HomingLimit::kStalled, "stalled"}};
 
-std::string_view MoveReasonName(MoveReason reason) {
-  switch (reason) {
-    case MoveReason::kNone:
-      return "none";
-    case MoveReason::kHomeVector:
-      return "home_vector";
-    case MoveReason::kZeroVector:
-      return "zero_vector_random";
-    case MoveReason::kLostViewPrevious:
-      return "lost_view_previous";
-    case MoveReason::kLostViewRandom:
-      return "lost_view_random";
-    case MoveReason::kBackOff:
-      return "stall_back_off";
-    case MoveReason::kStallTurn:
-      return "stall_turn";
-    case MoveReason::kDetour:
-      return "stall_detour";
-  }
-  return "?";
-}
+constexpr EnumName<MoveReason> kMoveReasonNames[] = {{MoveReason::kNone, "none"},
+                                                     {MoveReason::kHomeVector, "home_vector"},
+                                                     {MoveReason::kZeroVector, "zero_vector_random"},
+                                                     {MoveReason::kLostViewPrevious, "lost_view_previous"},
+                                                     {MoveReason::kLostViewRandom, "lost_view_random"},
+                                                     {MoveReason::kBackOff, "stall_back_off"},
+                                                     {MoveReason::kStallTurn, "stall_turn"},
+                                                     {MoveReason::kDetour, "stall_detour"}};
+
+std::string_view HomingLimitName(HomingLimit limit) { return NameIn(kHomingLimitNames, limit, "?"); }
+
+std::string_view MoveReasonName(MoveReason reason) { return NameIn(kMoveReasonNames, reason, "?"); }
 
 HomingController::HomingController(HomeAlv home, const HomingOptions& options, ArrivalCheck arrival_check)
     : home_(std::move(home)),
@@ -208,8 +191,8 @@ HomingAction HomingController::Step(const HomingObservation& observation) {
   }
   lost_views_ = 0;
 
-  const HomeVector vector =
-      observation.home_vector ? *observation.home_vector : ComputeHomeVector(alv, home_, observation.alignment);
+  const HomeVector vector = observation.home_vector ? *observation.home_vector
+                                                    : ComputeHomeVector(alv, home_, observation.alignment);
 
   // Arrival criteria: a reversal of the home vector halves the step; a small step or a small vector
   // means home, if the localization check agrees.

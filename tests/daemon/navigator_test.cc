@@ -51,15 +51,22 @@ struct CountingTask : GoalTask {
   std::vector<std::string> devices_;
 };
 
-TEST(Navigator, RunsATaskStepByStepAndReportsItsResult) {
+// A started navigator with its event hub and device claims; stopped at the end of the test (a
+// second Stop() is a no-op).
+class NavigatorTest : public ::testing::Test {
+ protected:
+  void SetUp() override { navigator.Start(); }
+  void TearDown() override { navigator.Stop(); }
+
   EventHub hub;
   DeviceOwnership ownership;
-  Navigator navigator(hub, ownership);
-  navigator.Start();
+  Navigator navigator{hub, ownership};
   CountingTask::Counters counters;
-  const uint64_t goal = navigator.Submit("panorama", "", 42, [&] {
-    return std::make_unique<CountingTask>(counters, 5, 0.01);
-  });
+};
+
+TEST_F(NavigatorTest, RunsATaskStepByStepAndReportsItsResult) {
+  const uint64_t goal =
+      navigator.Submit("panorama", "", 42, [&] { return std::make_unique<CountingTask>(counters, 5, 0.01); });
   std::vector<Event> events = EventsUntilEnd(hub);
   ASSERT_GE(events.size(), 7u);  // accepted, five steps, succeeded
   EXPECT_EQ(events.front().data["state"], "accepted");
@@ -77,22 +84,17 @@ TEST(Navigator, RunsATaskStepByStepAndReportsItsResult) {
   EXPECT_EQ(navigator.Status()["last_goal"]["state"], "succeeded");
   EXPECT_THROW(navigator.Cancel(goal), GoalError);
   EXPECT_THROW(navigator.Cancel(999), GoalError);
-  navigator.Stop();
 }
 
-TEST(Navigator, CancelTakesEffectBetweenStepsAndAbortsTheMotion) {
-  EventHub hub;
-  DeviceOwnership ownership;
-  Navigator navigator(hub, ownership);
-  navigator.Start();
-  CountingTask::Counters counters;
+TEST_F(NavigatorTest, CancelTakesEffectBetweenStepsAndAbortsTheMotion) {
   const uint64_t goal = navigator.Submit("goto", "kitchen", 1, [&] {
     return std::make_unique<CountingTask>(counters, 100000, 0.05, std::vector<std::string>{"ptu", "base"});
   });
   while (counters.steps < 3) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   // The goal owns its devices: a second goal and manual moves are refused.
-  EXPECT_THROW(navigator.Submit("panorama", "", 2, [&] { return std::make_unique<CountingTask>(counters, 1, 0); }),
-               GoalError);
+  EXPECT_THROW(
+      navigator.Submit("panorama", "", 2, [&] { return std::make_unique<CountingTask>(counters, 1, 0); }),
+      GoalError);
   EXPECT_TRUE(ownership.Owner("base").has_value());
   // A long goal keeps the heartbeat fresh (the systemd watchdog must not fire during a goal).
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -105,11 +107,11 @@ TEST(Navigator, CancelTakesEffectBetweenStepsAndAbortsTheMotion) {
   EXPECT_EQ(navigator.Status()["last_goal"]["state"], "cancelled");
   EXPECT_FALSE(ownership.Owner("base").has_value());
   EXPECT_FALSE(ownership.Owner("ptu").has_value());
-  navigator.Stop();
 }
 
 struct FailingTask : GoalTask {
-  explicit FailingTask(std::function<void()> fail, std::atomic<int>& aborts) : fail_(std::move(fail)), aborts_(aborts) {}
+  explicit FailingTask(std::function<void()> fail, std::atomic<int>& aborts)
+      : fail_(std::move(fail)), aborts_(aborts) {}
   std::vector<std::string> Devices() const override { return {"base"}; }
   bool Step(const GoalFeedback&) override {
     fail_();
@@ -120,18 +122,15 @@ struct FailingTask : GoalTask {
   std::atomic<int>& aborts_;
 };
 
-TEST(Navigator, FailuresEndTheGoalWithTheirCodeAndStopTheMotion) {
-  EventHub hub;
-  DeviceOwnership ownership;
-  Navigator navigator(hub, ownership);
-  navigator.Start();
+TEST_F(NavigatorTest, FailuresEndTheGoalWithTheirCodeAndStopTheMotion) {
   std::atomic<int> aborts{0};
   const std::vector<std::pair<std::function<void()>, std::string>> cases = {
       {[] { throw GoalFailure("homing_failed", "step limit"); }, "homing_failed"},
       {[] { throw drivers::DriverError("base", "port vanished"); }, "device_error"},
       {[] { throw std::runtime_error("bug"); }, "internal"}};
   for (const auto& [fail, code] : cases) {
-    navigator.Submit("goto", "lab", 1, [&, fail = fail] { return std::make_unique<FailingTask>(fail, aborts); });
+    navigator.Submit("goto", "lab", 1,
+                     [&, fail = fail] { return std::make_unique<FailingTask>(fail, aborts); });
     std::vector<Event> events = EventsUntilEnd(hub);
     ASSERT_FALSE(events.empty());
     EXPECT_EQ(events.back().data["state"], "failed");
@@ -140,18 +139,13 @@ TEST(Navigator, FailuresEndTheGoalWithTheirCodeAndStopTheMotion) {
   }
   EXPECT_EQ(aborts, 3);
   // A task that cannot even start (no map) fails without claiming anything.
-  navigator.Submit("goto", "lab", 1, []() -> std::unique_ptr<GoalTask> { throw GoalFailure("no_map", "none"); });
+  navigator.Submit("goto", "lab", 1,
+                   []() -> std::unique_ptr<GoalTask> { throw GoalFailure("no_map", "none"); });
   std::vector<Event> events = EventsUntilEnd(hub);
   EXPECT_EQ(events.back().data["error"]["code"], "no_map");
-  navigator.Stop();
 }
 
-TEST(Navigator, StopCancelsARunningGoalPromptly) {
-  EventHub hub;
-  DeviceOwnership ownership;
-  Navigator navigator(hub, ownership);
-  navigator.Start();
-  CountingTask::Counters counters;
+TEST_F(NavigatorTest, StopCancelsARunningGoalPromptly) {
   navigator.Submit("panorama", "", 1, [&] { return std::make_unique<CountingTask>(counters, 100000, 0.05); });
   while (counters.steps < 1) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   const auto start = std::chrono::steady_clock::now();

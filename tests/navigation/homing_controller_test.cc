@@ -99,6 +99,11 @@ struct TwoPlaces {
   std::vector<Landmark> landmarks = LandmarksOnWalls(4.0, 3.4, 300, 5);
   PlaceSignature home = SignatureSeenFrom(landmarks, {1, 1, 0});
   PlaceSignature away = SignatureSeenFrom(landmarks, {3, 3, 0});
+
+  // A controller homing to `home` (the home ALV unrotated, default ALV options).
+  HomingController Controller(const HomingOptions& options) const {
+    return HomingController(MakeHomeAlv(home, 0, {}), options);
+  }
 };
 
 HomingObservation Blind(drivers::Pose2D odometry, const PlaceSignature* signature = nullptr) {
@@ -110,16 +115,14 @@ HomingObservation Blind(drivers::Pose2D odometry, const PlaceSignature* signatur
 
 TEST(HomingController, PathLongerThanTenTimesTheStraightDistanceFails) {
   const TwoPlaces places;
-  const PlaceSignature& home = places.home;
-  const PlaceSignature& away = places.away;
   HomingOptions options;
   options.straight_distance_m = 1.0;
-  HomingController controller(MakeHomeAlv(home, 0, {}), options);
+  HomingController controller = places.Controller(options);
   // Odometry going back and forth 1 m: 10 m of path allowed, the 11th metre fails.
   HomingAction action;
   int step = 0;
   for (; step < 30; ++step) {
-    action = controller.Step(Blind({static_cast<double>(step % 2), 0, 0}, &away));
+    action = controller.Step(Blind({static_cast<double>(step % 2), 0, 0}, &places.away));
     if (action.finished()) break;
   }
   EXPECT_EQ(action.limit, HomingLimit::kPathTooLong) << action.message;
@@ -127,9 +130,9 @@ TEST(HomingController, PathLongerThanTenTimesTheStraightDistanceFails) {
   // Without a given straight distance the estimate is the farthest point from the start (>= the floor).
   options.straight_distance_m = 0;
   options.min_straight_distance_m = 0.5;
-  HomingController estimated(MakeHomeAlv(home, 0, {}), options);
+  HomingController estimated = places.Controller(options);
   for (step = 0; step < 30; ++step) {
-    action = estimated.Step(Blind({0.5 * (step % 2), 0, 0}, &away));
+    action = estimated.Step(Blind({0.5 * (step % 2), 0, 0}, &places.away));
     if (action.finished()) break;
   }
   EXPECT_EQ(action.limit, HomingLimit::kPathTooLong);
@@ -138,14 +141,12 @@ TEST(HomingController, PathLongerThanTenTimesTheStraightDistanceFails) {
 
 TEST(HomingController, LostViewReusesThePreviousVectorThenFails) {
   const TwoPlaces places;
-  const PlaceSignature& home = places.home;
-  const PlaceSignature& away = places.away;
   HomingOptions options;
   options.alv.min_features = 10;
-  HomingController controller(MakeHomeAlv(home, 0, options.alv), options);
-  const HomingAction first = controller.Step(Blind({0, 0, 0}, &away));
+  HomingController controller(MakeHomeAlv(places.home, 0, options.alv), options);
+  const HomingAction first = controller.Step(Blind({0, 0, 0}, &places.away));
   ASSERT_EQ(first.reason, MoveReason::kHomeVector);
-  PlaceSignature few = away;
+  PlaceSignature few = places.away;
   few.features.resize(5);  // too few features: a lost view
   for (int i = 0; i < options.max_lost_views; ++i) {
     // The robot turned by 0.5 rad meanwhile; the reused direction is the same in the world.
@@ -158,18 +159,17 @@ TEST(HomingController, LostViewReusesThePreviousVectorThenFails) {
   EXPECT_EQ(failed.kind, HomingActionKind::kFailed);
   EXPECT_EQ(failed.limit, HomingLimit::kLostView);
   // Finished controllers keep answering the same.
-  EXPECT_EQ(controller.Step(Blind({0, 0, 0}, &away)).limit, HomingLimit::kLostView);
+  EXPECT_EQ(controller.Step(Blind({0, 0, 0}, &places.away)).limit, HomingLimit::kLostView);
 }
 
 TEST(HomingController, LostViewWithoutHistoryAndZeroVectorMoveRandomlyBySeed) {
   const TwoPlaces places;
-  const PlaceSignature& home = places.home;
   auto directions = [&](uint64_t seed) {
     HomingOptions options;
     options.seed = seed;
     // The localization check says "not home" at the home ALV itself, so the zero vector of an
     // identical panorama must be answered by a random move (ch. 4.1).
-    HomingController controller(MakeHomeAlv(home, 0, {}), options,
+    HomingController controller(MakeHomeAlv(places.home, 0, {}), options,
                                 [](const PlaceSignature&) { return false; });
     std::vector<double> result;
     HomingAction lost = controller.Step(Blind({0, 0, 0}, nullptr));
@@ -178,7 +178,7 @@ TEST(HomingController, LostViewWithoutHistoryAndZeroVectorMoveRandomlyBySeed) {
     EXPECT_LE(lost.distance_m, options.random_step_m);
     result.push_back(lost.direction_rad);
     for (int i = 0; i < 3; ++i) {
-      HomingAction zero = controller.Step(Blind({0, 0, 0}, &home));
+      HomingAction zero = controller.Step(Blind({0, 0, 0}, &places.home));
       EXPECT_EQ(zero.reason, MoveReason::kZeroVector) << zero.message;
       result.push_back(zero.direction_rad);
     }
@@ -190,28 +190,26 @@ TEST(HomingController, LostViewWithoutHistoryAndZeroVectorMoveRandomlyBySeed) {
 
 TEST(HomingController, StallBacksOffTurnsDetoursAndGivesUpAfterBoundedRetries) {
   const TwoPlaces places;
-  const PlaceSignature& home = places.home;
-  const PlaceSignature& away = places.away;
   HomingOptions options;
   options.max_stall_retries = 2;
-  HomingController controller(MakeHomeAlv(home, 0, {}), options);
-  ASSERT_EQ(controller.Step(Blind({0, 0, 0}, &away)).reason, MoveReason::kHomeVector);
+  HomingController controller = places.Controller(options);
+  ASSERT_EQ(controller.Step(Blind({0, 0, 0}, &places.away)).reason, MoveReason::kHomeVector);
   for (int retry = 0; retry < options.max_stall_retries; ++retry) {
-    HomingObservation stalled = Blind({0, 0, 0}, &away);
+    HomingObservation stalled = Blind({0, 0, 0}, &places.away);
     stalled.stalled = true;
     const HomingAction back = controller.Step(stalled);
     EXPECT_EQ(back.reason, MoveReason::kBackOff);
     EXPECT_DOUBLE_EQ(back.distance_m, -options.back_off_m);
     EXPECT_DOUBLE_EQ(back.direction_rad, 0);
-    const HomingAction turn = controller.Step(Blind({0, 0, 0}, &away));
+    const HomingAction turn = controller.Step(Blind({0, 0, 0}, &places.away));
     EXPECT_EQ(turn.kind, HomingActionKind::kTurn);
     EXPECT_DOUBLE_EQ(std::abs(turn.turn_rad), options.stall_turn_rad);
-    const HomingAction detour = controller.Step(Blind({0, 0, 0}, &away));
+    const HomingAction detour = controller.Step(Blind({0, 0, 0}, &places.away));
     EXPECT_EQ(detour.reason, MoveReason::kDetour);
     EXPECT_DOUBLE_EQ(detour.distance_m, options.detour_m);
-    EXPECT_EQ(controller.Step(Blind({0, 0, 0}, &away)).reason, MoveReason::kHomeVector);  // the retry
+    EXPECT_EQ(controller.Step(Blind({0, 0, 0}, &places.away)).reason, MoveReason::kHomeVector);  // the retry
   }
-  HomingObservation stalled = Blind({0, 0, 0}, &away);
+  HomingObservation stalled = Blind({0, 0, 0}, &places.away);
   stalled.stalled = true;
   const HomingAction failed = controller.Step(stalled);
   EXPECT_EQ(failed.kind, HomingActionKind::kFailed);
@@ -220,19 +218,17 @@ TEST(HomingController, StallBacksOffTurnsDetoursAndGivesUpAfterBoundedRetries) {
 
 TEST(HomingController, CleanStepResetsTheStallCount) {
   const TwoPlaces places;
-  const PlaceSignature& home = places.home;
-  const PlaceSignature& away = places.away;
   HomingOptions options;
   options.max_stall_retries = 1;
-  HomingController controller(MakeHomeAlv(home, 0, {}), options);
-  HomingObservation stalled = Blind({0, 0, 0}, &away);
+  HomingController controller = places.Controller(options);
+  HomingObservation stalled = Blind({0, 0, 0}, &places.away);
   stalled.stalled = true;
   for (int round = 0; round < 3; ++round) {
     EXPECT_EQ(controller.Step(stalled).reason, MoveReason::kBackOff);
-    controller.Step(Blind({0, 0, 0}, &away));                                             // turn
-    controller.Step(Blind({0, 0, 0}, &away));                                             // detour
-    EXPECT_EQ(controller.Step(Blind({0, 0, 0}, &away)).reason, MoveReason::kHomeVector);  // retry
-    EXPECT_EQ(controller.Step(Blind({0, 0, 0}, &away)).reason, MoveReason::kHomeVector);  // clean step
+    controller.Step(Blind({0, 0, 0}, &places.away));                                             // turn
+    controller.Step(Blind({0, 0, 0}, &places.away));                                             // detour
+    EXPECT_EQ(controller.Step(Blind({0, 0, 0}, &places.away)).reason, MoveReason::kHomeVector);  // retry
+    EXPECT_EQ(controller.Step(Blind({0, 0, 0}, &places.away)).reason, MoveReason::kHomeVector);  // clean step
   }
 }
 
@@ -263,7 +259,8 @@ TEST(HomingController, GetsAroundAnObstacleThatStallsTheBase) {
     HomingAction action;
     for (int i = 0; i < 300 && !action.finished(); ++i) {
       const PlaceSignature seen = SignatureSeenFrom(landmarks, pose);
-      HomingObservation observation{&seen, {AlignmentSource::kHeading, pose.theta_rad}, pose, stalled, std::nullopt};
+      HomingObservation observation{
+          &seen, {AlignmentSource::kHeading, pose.theta_rad}, pose, stalled, std::nullopt};
       action = controller.Step(observation);
       if (action.finished()) break;
       const drivers::Pose2D target = Execute(pose, action);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "core/statistics.h"
 #include "tests/drivers/support/sim_test_support.h"
 #include "tools/panorama/sim_rig.h"
 
@@ -80,11 +81,6 @@ int Twins(const PlaceSignature& signature) {
     }
   }
   return twins;
-}
-
-double Median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  return values[values.size() / 2];
 }
 
 TEST(Panorama, NeighboursRegisterToTheTruePan) {

@@ -7,6 +7,7 @@
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 
+#include "core/statistics.h"
 #include "perception/evaluation/planar_scenes.h"
 #include "perception/sift_recognition/sift_presets.h"
 #include "perception/sift_recognition/sift_recognizer.h"
@@ -14,11 +15,6 @@
 
 namespace robotd::perception {
 namespace real_pairs_test {
-
-double Median(std::vector<double> values) {
-  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-  return values[values.size() / 2];
-}
 
 cv::Mat Resized(const cv::Mat& image, double factor) {
   cv::Mat resized;

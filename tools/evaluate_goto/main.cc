@@ -7,6 +7,11 @@
 //       --world config/worlds/multi_room.toml --runs 20 [--no-compass] [--home-vector alv]
 // The map is copied into a temporary data directory (the original is never written).
 // Exit status: 0 done (whatever the success rate), 1 failure to run, 2 usage error.
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -17,17 +22,14 @@
 #include <random>
 #include <thread>
 
-#include <signal.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
+#include "core/statistics.h"
 #include "daemon/client.h"
 #include "drivers/sim/world_file.h"
 
 namespace {
 
 using nlohmann::json;
+using robotd::Median;
 namespace fs = std::filesystem;
 
 struct Run {
@@ -58,13 +60,6 @@ pid_t Spawn(const std::vector<std::string>& argv, const fs::path& log) {
   return pid;
 }
 
-double Median(std::vector<double> values) {
-  if (values.empty()) return NAN;
-  std::sort(values.begin(), values.end());
-  const size_t n = values.size();
-  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -76,37 +71,43 @@ int main(int argc, char** argv) {
   bool no_compass = false;
   double time_scale = 3, offset_m = 0.4, run_timeout_s = 1800;
   app.add_option("--robotd", robotd, "the daemon binary")->capture_default_str();
-  app.add_option("--map", map_file, "map of the world (robotd-build-map)")->required()->check(CLI::ExistingFile);
+  app.add_option("--map", map_file, "map of the world (robotd-build-map)")
+      ->required()
+      ->check(CLI::ExistingFile);
   app.add_option("--world", world_file, "world file")->capture_default_str()->check(CLI::ExistingFile);
   app.add_option("--runs", runs, "number of goto runs")->capture_default_str();
   app.add_option("--seed", seed, "start poses, goals, homing randomness")->capture_default_str();
   app.add_flag("--no-compass", no_compass, "no heading device ([heading] driver = none)");
   app.add_option("--home-vector", home_vector, "essential or alv")->capture_default_str();
   app.add_option("--time-scale", time_scale, "simulated seconds per real second")->capture_default_str();
-  app.add_option("--offset", offset_m, "largest distance of a start from its spot, metres")->capture_default_str();
+  app.add_option("--offset", offset_m, "largest distance of a start from its spot, metres")
+      ->capture_default_str();
   app.add_option("--keep", out_dir, "keep the data directory (pictures, log) here");
   CLI11_PARSE(app, argc, argv);
 
   try {
     const auto world = robotd::drivers::sim::LoadWorld(world_file);
     if (world.spots.size() < 2) throw std::invalid_argument("the world needs at least two spots");
-    const fs::path dir = out_dir.empty() ? fs::temp_directory_path() / ("robotd-evaluate-goto-" + std::to_string(::getpid()))
-                                         : fs::path(out_dir);
+    const fs::path dir =
+        out_dir.empty() ? fs::temp_directory_path() / ("robotd-evaluate-goto-" + std::to_string(::getpid()))
+                        : fs::path(out_dir);
     fs::create_directories(dir / "data");
     fs::copy_file(map_file, dir / "data" / "map.rbtmap", fs::copy_options::overwrite_existing);
     for (const char* ext : {".vtree", ".vtdb"}) {
-      if (fs::exists(map_file + ext)) fs::copy_file(map_file + ext, dir / "data" / (std::string("map.rbtmap") + ext),
-                                                   fs::copy_options::overwrite_existing);
+      if (fs::exists(map_file + ext))
+        fs::copy_file(map_file + ext, dir / "data" / (std::string("map.rbtmap") + ext),
+                      fs::copy_options::overwrite_existing);
     }
     const fs::path config = dir / "robotd.toml";
-    std::ofstream(config) << "[daemon]\nlog_level = \"info\"\n[camera]\ndriver = \"sim\"\n[ptu]\ndriver = \"sim\"\n"
-                          << "[base]\ndriver = \"sim\"\n"  // odometry noise and wheel slip: the driver's defaults
-                          << "[heading]\ndriver = \"" << (no_compass ? "none" : "sim") << "\"\n"
-                          << "[sim]\nworld = \"" << fs::absolute(world_file).string() << "\"\ntime_scale = " << time_scale
-                          << "\n[navigation.homing]\nhome_vector = \"" << home_vector << "\"\nseed = " << seed << "\n";
+    std::ofstream(config)
+        << "[daemon]\nlog_level = \"info\"\n[camera]\ndriver = \"sim\"\n[ptu]\ndriver = \"sim\"\n"
+        << "[base]\ndriver = \"sim\"\n"  // odometry noise and wheel slip: the driver's defaults
+        << "[heading]\ndriver = \"" << (no_compass ? "none" : "sim") << "\"\n"
+        << "[sim]\nworld = \"" << fs::absolute(world_file).string() << "\"\ntime_scale = " << time_scale
+        << "\n[navigation.homing]\nhome_vector = \"" << home_vector << "\"\nseed = " << seed << "\n";
     const fs::path socket = dir / "robotd.sock";
-    const pid_t daemon = Spawn({robotd, "--config", config.string(), "--socket", socket.string(), "--data-dir",
-                                (dir / "data").string(), "--log-target", "stderr"},
+    const pid_t daemon = Spawn({robotd, "--config", config.string(), "--socket", socket.string(),
+                                "--data-dir", (dir / "data").string(), "--log-target", "stderr"},
                                dir / "robotd.log");
     std::unique_ptr<robotd::Client> client;
     for (int i = 0; i < 300 && !client; ++i) {
@@ -121,8 +122,8 @@ int main(int argc, char** argv) {
 
     std::mt19937_64 random(seed);
     std::vector<Run> results;
-    std::printf("%-3s %-14s %-14s %6s %6s %6s  %-8s %7s %5s %7s %7s\n", "run", "start near", "goal", "x_m", "y_m",
-                "th_deg", "result", "err_m", "steps", "s/step", "pano_s");
+    std::printf("%-3s %-14s %-14s %6s %6s %6s  %-8s %7s %5s %7s %7s\n", "run", "start near", "goal", "x_m",
+                "y_m", "th_deg", "result", "err_m", "steps", "s/step", "pano_s");
     for (int r = 0; r < runs; ++r) {
       Run run;
       std::uniform_int_distribution<size_t> pick(0, world.spots.size() - 1);
@@ -136,7 +137,8 @@ int main(int argc, char** argv) {
       run.x_m = world.spots[from].pose.x_m + d * std::cos(a);
       run.y_m = world.spots[from].pose.y_m + d * std::sin(a);
       run.theta_deg = angle(random) * 180 / M_PI;
-      json placed = client->Call("sim.place", {{"x_m", run.x_m}, {"y_m", run.y_m}, {"theta_deg", run.theta_deg}}, timeout);
+      json placed = client->Call("sim.place",
+                                 {{"x_m", run.x_m}, {"y_m", run.y_m}, {"theta_deg", run.theta_deg}}, timeout);
       if (!placed.value("ok", false)) {
         run.error = "place: " + placed["error"].value("message", "");
       } else {
@@ -178,9 +180,10 @@ int main(int argc, char** argv) {
         const auto& node = world.spots[to].pose;
         run.error_m = std::hypot(truth.value("x_m", 0.0) - node.x_m, truth.value("y_m", 0.0) - node.y_m);
       }
-      std::printf("%-3d %-14s %-14s %6.2f %6.2f %6.0f  %-8s %7.2f %5d %7.1f %7.1f\n", r + 1, run.start_spot.c_str(),
-                  run.goal.c_str(), run.x_m, run.y_m, run.theta_deg, run.ok ? "ok" : run.error.c_str(), run.error_m,
-                  run.steps, run.steps > 0 ? run.time_s / run.steps : 0.0,
+      std::printf("%-3d %-14s %-14s %6.2f %6.2f %6.0f  %-8s %7.2f %5d %7.1f %7.1f\n", r + 1,
+                  run.start_spot.c_str(), run.goal.c_str(), run.x_m, run.y_m, run.theta_deg,
+                  run.ok ? "ok" : run.error.c_str(), run.error_m, run.steps,
+                  run.steps > 0 ? run.time_s / run.steps : 0.0,
                   run.captures > 0 ? run.capture_s / run.captures : 0.0);
       std::fflush(stdout);
       results.push_back(run);
@@ -194,12 +197,13 @@ int main(int argc, char** argv) {
       if (run.steps > 0) per_step.push_back(run.time_s / run.steps);
       if (run.captures > 0) per_pano.push_back(run.capture_s / run.captures);
     }
-    std::printf("\n%d/%zu succeeded (%.0f%%), final error median %.2f m, max %.2f m; simulated time per homing "
-                "step median %.1f s, per panorama %.1f s (%s compass, home vector %s, time scale %g, seed %llu)\n",
-                ok, results.size(), 100.0 * ok / std::max<size_t>(1, results.size()), Median(errors),
-                errors.empty() ? NAN : *std::max_element(errors.begin(), errors.end()), Median(per_step),
-                Median(per_pano), no_compass ? "no" : "with", home_vector.c_str(), time_scale,
-                static_cast<unsigned long long>(seed));
+    std::printf(
+        "\n%d/%zu succeeded (%.0f%%), final error median %.2f m, max %.2f m; simulated time per homing "
+        "step median %.1f s, per panorama %.1f s (%s compass, home vector %s, time scale %g, seed %llu)\n",
+        ok, results.size(), 100.0 * ok / std::max<size_t>(1, results.size()), Median(errors),
+        errors.empty() ? NAN : *std::max_element(errors.begin(), errors.end()), Median(per_step),
+        Median(per_pano), no_compass ? "no" : "with", home_vector.c_str(), time_scale,
+        static_cast<unsigned long long>(seed));
     ::kill(daemon, SIGTERM);
     ::waitpid(daemon, nullptr, 0);
     if (out_dir.empty()) fs::remove_all(dir);

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "core/atomic_file.h"
+#include "core/enum_names.h"
 #include "drivers/sim/world_file.h"
 #include "navigation/average_landmark_vector.h"
 #include "navigation/homing_evaluation/grid_database.h"
@@ -49,18 +50,13 @@ std::string DetectorLabel(const std::string& detectors) {
   return detectors;
 }
 
+constexpr EnumName<ElevationFilter> kFilterLabels[] = {{ElevationFilter::kFull, "not filtered"},
+                                                       {ElevationFilter::kLowerHalf, "lower half"},
+                                                       {ElevationFilter::kUpperHalf, "upper half"}};
+
 std::string FilterLabel(ElevationFilter filter, double band_deg) {
-  switch (filter) {
-    case ElevationFilter::kFull:
-      return "not filtered";
-    case ElevationFilter::kLowerHalf:
-      return "lower half";
-    case ElevationFilter::kUpperHalf:
-      return "upper half";
-    case ElevationFilter::kAroundHorizon:
-      return fmt::format("band {:g}", band_deg);
-  }
-  return "?";
+  if (filter == ElevationFilter::kAroundHorizon) return fmt::format("band {:g}", band_deg);
+  return NameIn(kFilterLabels, filter, "?");
 }
 
 std::string FileSafe(std::string text) {

@@ -56,17 +56,6 @@ PrecisionRecall ConfidencePrecisionRecall(const std::vector<QueryOutcome>& outco
   return pr;
 }
 
-double Percentile(std::vector<double> values, double fraction) {
-  if (values.empty()) return std::nan("");
-  std::sort(values.begin(), values.end());
-  const double position = fraction * static_cast<double>(values.size() - 1);
-  const size_t lower = static_cast<size_t>(std::floor(position));
-  const size_t upper = std::min(values.size() - 1, lower + 1);
-  return values[lower] + (values[upper] - values[lower]) * (position - static_cast<double>(lower));
-}
-
-double Median(std::vector<double> values) { return Percentile(std::move(values), 0.5); }
-
 std::string Percent(double fraction) {
   char text[32];
   std::snprintf(text, sizeof text, "%.0f%%", 100 * fraction);

@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "core/statistics.h"
+
 namespace robotd::tools::evaluate_localization {
 
 struct QueryOutcome {
@@ -30,8 +32,8 @@ struct PrecisionRecall {
 };
 PrecisionRecall ConfidencePrecisionRecall(const std::vector<QueryOutcome>& outcomes);
 
-double Median(std::vector<double> values);
-double Percentile(std::vector<double> values, double fraction);
+using robotd::Median;
+using robotd::Percentile;
 std::string Percent(double fraction);
 
 }  // namespace robotd::tools::evaluate_localization
