@@ -4,26 +4,13 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/toml_values.h"
+
 namespace robotd {
 namespace {
 
-std::string TypeName(const toml::node& node) {
-  switch (node.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a number";
-    case toml::node_type::boolean: return "a boolean";
-    default: return "a date/time";
-  }
-}
-
-std::string FormatNumber(double value) {
-  std::ostringstream out;
-  out << value;
-  return out.str();
-}
+using toml_values::FormatNumber;
+using toml_values::TypeName;
 
 std::string ValueText(const toml::node& node) {
   std::ostringstream out;
@@ -82,14 +69,16 @@ void ConfigDocument::RejectUnknownKeys() const {
     const ConfigDocument& doc;
     void Walk(const toml::table& table, const std::string& prefix) const {
       for (const auto& [key, node] : table) {
-        const std::string path = prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
+        const std::string path =
+            prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
         if (!doc.used_->contains(path)) {
           std::string known;
           for (const auto& used : *doc.used_) {
             const bool in_table = prefix.empty() ? used.find('.') == std::string::npos
                                                  : used.rfind(prefix + ".", 0) == 0 &&
                                                        used.find('.', prefix.size() + 1) == std::string::npos;
-            if (in_table) known += (known.empty() ? "" : ", ") + used.substr(prefix.empty() ? 0 : prefix.size() + 1);
+            if (in_table)
+              known += (known.empty() ? "" : ", ") + used.substr(prefix.empty() ? 0 : prefix.size() + 1);
           }
           throw ConfigError(doc.Where(&node) + ": " + path + ": unknown key" +
                             (known.empty() ? std::string() : " (known here: " + known + ")"));
@@ -141,48 +130,29 @@ Seconds ConfigSection::Duration(std::string_view key, Seconds fallback, double m
 double ConfigSection::Number(std::string_view key, double fallback, double min, double max) {
   const toml::node* node = Find(key);
   if (node == nullptr) return fallback;
-  double value = 0;
-  if (auto integer = node->value_exact<int64_t>()) {
-    value = static_cast<double>(*integer);
-  } else if (auto real = node->value_exact<double>()) {
-    value = *real;
-  } else {
-    Fail(key, "must be a number, got " + TypeName(*node));
-  }
-  if (!std::isfinite(value) || value < min || value > max) {
-    Fail(key, "must be in [" + FormatNumber(min) + ", " + FormatNumber(max) + "], got " + FormatNumber(value));
-  }
-  return value;
+  return toml_values::Number(*node, min, max, [&](const std::string& problem) { Fail(key, problem); });
 }
 
 int64_t ConfigSection::Integer(std::string_view key, int64_t fallback, int64_t min, int64_t max) {
   const toml::node* node = Find(key);
   if (node == nullptr) return fallback;
-  auto value = node->value_exact<int64_t>();
-  if (!value) Fail(key, "must be an integer, got " + TypeName(*node));
-  if (*value < min || *value > max) {
-    Fail(key, "must be in [" + std::to_string(min) + ", " + std::to_string(max) + "], got " + std::to_string(*value));
-  }
-  return *value;
+  return toml_values::Integer(*node, min, max, [&](const std::string& problem) { Fail(key, problem); });
 }
 
 bool ConfigSection::Bool(std::string_view key, bool fallback) {
   const toml::node* node = Find(key);
   if (node == nullptr) return fallback;
-  auto value = node->value_exact<bool>();
-  if (!value) Fail(key, "must be true or false, got " + TypeName(*node));
-  return *value;
+  return toml_values::Bool(*node, [&](const std::string& problem) { Fail(key, problem); });
 }
 
 std::string ConfigSection::String(std::string_view key, std::string fallback) {
   const toml::node* node = Find(key);
   if (node == nullptr) return fallback;
-  auto value = node->value_exact<std::string>();
-  if (!value) Fail(key, "must be a string, got " + TypeName(*node));
-  return *value;
+  return toml_values::String(*node, [&](const std::string& problem) { Fail(key, problem); });
 }
 
-std::string ConfigSection::Choice(std::string_view key, std::string fallback, const std::vector<std::string>& allowed) {
+std::string ConfigSection::Choice(std::string_view key, std::string fallback,
+                                  const std::vector<std::string>& allowed) {
   std::string value = String(key, std::move(fallback));
   for (const auto& option : allowed) {
     if (option == value) return value;
@@ -226,7 +196,8 @@ void ConfigSection::Ignore(std::string_view key) {
     std::map<std::string, std::string> leaves;
     FlattenInto(*sub, KeyPath(key), leaves);
     for (const auto& [path, value] : leaves) {
-      for (size_t dot = path.find('.', KeyPath(key).size()); dot != std::string::npos; dot = path.find('.', dot + 1)) {
+      for (size_t dot = path.find('.', KeyPath(key).size()); dot != std::string::npos;
+           dot = path.find('.', dot + 1)) {
         doc_->MarkUsed(path.substr(0, dot));
       }
       doc_->MarkUsed(path);

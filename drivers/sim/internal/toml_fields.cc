@@ -4,15 +4,10 @@
 #include <sstream>
 
 #include "core/config_reader.h"
+#include "core/toml_values.h"
 
 namespace robotd::drivers::sim::internal {
 namespace {
-
-std::string Format(double value) {
-  std::ostringstream out;
-  out << value;
-  return out.str();
-}
 
 std::optional<double> AsNumber(const toml::node& node) {
   if (auto integer = node.value_exact<int64_t>()) return static_cast<double>(*integer);
@@ -23,7 +18,10 @@ std::optional<double> AsNumber(const toml::node& node) {
 }  // namespace
 
 TomlFields::TomlFields(const toml::table* table, std::string path, std::shared_ptr<const std::string> source)
-    : table_(table), path_(std::move(path)), source_(std::move(source)), used_(std::make_shared<std::set<std::string>>()) {}
+    : table_(table),
+      path_(std::move(path)),
+      source_(std::move(source)),
+      used_(std::make_shared<std::set<std::string>>()) {}
 
 std::string TomlFields::KeyPath(std::string_view key) const {
   return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
@@ -31,7 +29,8 @@ std::string TomlFields::KeyPath(std::string_view key) const {
 
 std::string TomlFields::Where(const toml::node* node) const {
   if (node == nullptr || !node->source().begin) return *source_;
-  return *source_ + ":" + std::to_string(node->source().begin.line) + ":" + std::to_string(node->source().begin.column);
+  return *source_ + ":" + std::to_string(node->source().begin.line) + ":" +
+         std::to_string(node->source().begin.column);
 }
 
 void TomlFields::Fail(std::string_view key, const std::string& problem) const {
@@ -49,12 +48,7 @@ const toml::node* TomlFields::Find(std::string_view key) {
 double TomlFields::Number(std::string_view key, double fallback, double min, double max) {
   const toml::node* node = Find(key);
   if (node == nullptr) return fallback;
-  const std::optional<double> value = AsNumber(*node);
-  if (!value) Fail(key, "must be a number");
-  if (!std::isfinite(*value) || *value < min || *value > max) {
-    Fail(key, "must be in [" + Format(min) + ", " + Format(max) + "], got " + Format(*value));
-  }
-  return *value;
+  return toml_values::Number(*node, min, max, [&](const std::string& problem) { Fail(key, problem); });
 }
 
 double TomlFields::RequiredNumber(std::string_view key, double min, double max) {
@@ -65,28 +59,19 @@ double TomlFields::RequiredNumber(std::string_view key, double min, double max) 
 int64_t TomlFields::Integer(std::string_view key, int64_t fallback, int64_t min, int64_t max) {
   const toml::node* node = Find(key);
   if (node == nullptr) return fallback;
-  const auto value = node->value_exact<int64_t>();
-  if (!value) Fail(key, "must be an integer");
-  if (*value < min || *value > max) {
-    Fail(key, "must be in [" + std::to_string(min) + ", " + std::to_string(max) + "], got " + std::to_string(*value));
-  }
-  return *value;
+  return toml_values::Integer(*node, min, max, [&](const std::string& problem) { Fail(key, problem); });
 }
 
 bool TomlFields::Bool(std::string_view key, bool fallback) {
   const toml::node* node = Find(key);
   if (node == nullptr) return fallback;
-  const auto value = node->value_exact<bool>();
-  if (!value) Fail(key, "must be true or false");
-  return *value;
+  return toml_values::Bool(*node, [&](const std::string& problem) { Fail(key, problem); });
 }
 
 std::string TomlFields::String(std::string_view key, std::string fallback) {
   const toml::node* node = Find(key);
   if (node == nullptr) return fallback;
-  const auto value = node->value_exact<std::string>();
-  if (!value) Fail(key, "must be a string");
-  return *value;
+  return toml_values::String(*node, [&](const std::string& problem) { Fail(key, problem); });
 }
 
 std::string TomlFields::RequiredString(std::string_view key) {
@@ -99,13 +84,15 @@ std::vector<double> TomlFields::Numbers(std::string_view key, size_t count, doub
   const toml::node* node = Find(key);
   if (node == nullptr) return fallback;
   const toml::array* array = node->as_array();
-  if (array == nullptr || array->size() != count) Fail(key, "must be an array of " + std::to_string(count) + " numbers");
+  if (array == nullptr || array->size() != count)
+    Fail(key, "must be an array of " + std::to_string(count) + " numbers");
   std::vector<double> values;
   for (const toml::node& element : *array) {
     const std::optional<double> value = AsNumber(element);
     if (!value) Fail(key, "must be an array of " + std::to_string(count) + " numbers");
     if (!std::isfinite(*value) || *value < min || *value > max) {
-      Fail(key, "values must be in [" + Format(min) + ", " + Format(max) + "], got " + Format(*value));
+      Fail(key, "values must be in [" + toml_values::FormatNumber(min) + ", " +
+                    toml_values::FormatNumber(max) + "], got " + toml_values::FormatNumber(*value));
     }
     values.push_back(*value);
   }
