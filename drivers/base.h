@@ -14,10 +14,10 @@ struct Pose2D {
 };
 
 struct BaseState {
-  Pose2D odometry;             // dead-reckoned pose since Open
-  double linear_mps = 0;       // measured forward speed
-  double angular_radps = 0;    // measured turn rate
-  bool stalled = false;        // a wheel stalled (hit something)
+  Pose2D odometry;           // dead-reckoned pose since Open
+  double linear_mps = 0;     // measured forward speed
+  double angular_radps = 0;  // measured turn rate
+  bool stalled = false;      // a wheel stalled (hit something)
   bool motors_enabled = false;
   double battery_v = 0;
   Seconds timestamp{0};
@@ -26,6 +26,7 @@ struct BaseState {
 // Close() stops the robot, then disconnects.
 class Base : public Device {
  public:
+  using Device::Device;
   // Forward speed and turn rate setpoint; the driver keeps the link alive while it holds.
   virtual void SetVelocity(double linear_mps, double angular_radps) = 0;
   virtual void Stop() = 0;

@@ -21,6 +21,7 @@ struct CameraInfo {
 // IIDC and V4L2 drivers then keep trying in Grab).
 class Camera : public Device {
  public:
+  using Device::Device;
   // Waits at most `timeout` for a frame newer than the last one returned (older ones are
   // dropped, never queued); nullopt on timeout. Throws DriverError when the device failed.
   virtual std::optional<Frame> Grab(Seconds timeout) = 0;

@@ -10,6 +10,7 @@ namespace robotd::drivers {
 
 class Heading : public Device {
  public:
+  using Device::Device;
   // Yaw in radians, counter-clockwise; nullopt when no reading is available now.
   virtual std::optional<double> YawRad() = 0;
 };

@@ -22,7 +22,7 @@ OdometryHeadingOptions ReadOdometryHeadingOptions(ConfigSection section) {
 }
 
 OdometryHeading::OdometryHeading(Base* base, OdometryHeadingOptions options, std::shared_ptr<Clock> clock)
-    : base_(base), options_(options), clock_(std::move(clock)) {
+    : Heading("odometry"), base_(base), options_(options), clock_(std::move(clock)) {
   assert(base_ != nullptr && clock_ != nullptr);
   options_.Check();
 }
@@ -33,7 +33,8 @@ void OdometryHeading::Close() { open_ = false; }
 std::optional<double> OdometryHeading::YawRad() {
   if (!open_ || !base_->Health().connected) return std::nullopt;
   const BaseState state = base_->State();
-  if (state.timestamp <= Seconds(0) || clock_->Now() - state.timestamp > options_.max_age) return std::nullopt;
+  if (state.timestamp <= Seconds(0) || clock_->Now() - state.timestamp > options_.max_age)
+    return std::nullopt;
   return std::remainder(state.odometry.theta_rad + options_.yaw_offset_rad, 2 * std::numbers::pi);
 }
 

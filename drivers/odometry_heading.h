@@ -27,7 +27,6 @@ class OdometryHeading final : public Heading {
  public:
   // `base` must outlive this (DriverSet declares the base before the heading, so it does).
   OdometryHeading(Base* base, OdometryHeadingOptions options, std::shared_ptr<Clock> clock);
-  std::string Kind() const override { return "odometry"; }
   // The base is opened and closed by its owner; these only enable/disable readings.
   void Open() override;
   void Close() override;

@@ -18,6 +18,7 @@ struct PanTiltLimits {
 
 class PanTilt : public Device {
  public:
+  using Device::Device;
   // Queried from the unit at Open (never hard-coded).
   virtual PanTiltLimits Limits() const = 0;
   // Starts an absolute move; throws DriverError when the target is outside the limits.

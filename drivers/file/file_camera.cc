@@ -61,7 +61,10 @@ std::vector<fs::path> ListImageFiles(const fs::path& directory) {
 }
 
 FileCamera::FileCamera(FileCameraOptions options, std::shared_ptr<Clock> clock)
-    : options_(std::move(options)), clock_(std::move(clock)), name_("file camera " + options_.path.string()) {
+    : Camera("file"),
+      options_(std::move(options)),
+      clock_(std::move(clock)),
+      name_("file camera " + options_.path.string()) {
   options_.Check();
 }
 

@@ -38,7 +38,6 @@ std::vector<std::filesystem::path> ListImageFiles(const std::filesystem::path& d
 class FileCamera final : public Camera {
  public:
   FileCamera(FileCameraOptions options, std::shared_ptr<Clock> clock);
-  std::string Kind() const override { return "file"; }
   // Lists the directory or opens the video and reads its first frame (for the size); throws
   // DriverError when there is nothing to replay.
   void Open() override;

@@ -28,7 +28,8 @@ void BestEffort(Call call) {
 using iidc_camera::BestEffort;
 
 IidcCamera::IidcCamera(IidcCameraOptions options, BusFactory bus_factory, std::shared_ptr<Clock> clock)
-    : options_(std::move(options)),
+    : Camera("iidc"),
+      options_(std::move(options)),
       bus_factory_(std::move(bus_factory)),
       clock_(std::move(clock)),
       features_(options_.features),

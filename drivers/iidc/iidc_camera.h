@@ -54,7 +54,6 @@ class IidcCamera final : public Camera {
   IidcCamera(IidcCameraOptions options, BusFactory bus_factory, std::shared_ptr<Clock> clock);
   ~IidcCamera() override;
 
-  std::string Kind() const override { return "iidc"; }
   void Open() override;
   void Close() override;
   std::optional<Frame> Grab(Seconds timeout) override;

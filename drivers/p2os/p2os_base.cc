@@ -62,7 +62,8 @@ P2osOptions ReadP2osOptions(ConfigSection section) {
 }
 
 P2osBase::P2osBase(P2osOptions options, std::shared_ptr<Clock> clock)
-    : options_(std::move(options)),
+    : Base("p2os"),
+      options_(std::move(options)),
       clock_(std::move(clock)),
       connection_("base", options_.reconnect_period, MakeSteadyClock(),
                   {[this] { ConnectLink(); },
@@ -158,8 +159,10 @@ p2os::RobotParams P2osBase::Handshake(SerialPort& port, std::string* name) {
       const p2os::Bytes& reply = packets.front();
       if (reply[0] != step || (step < 2 && reply.size() != 1)) {
         // A SIP (or anything else) instead of the echo: still open from an earlier session.
-        Logger("base")->info("robot answered SYNC{} with packet type 0x{:02x}: still open from an earlier session; "
-                             "closing it and syncing again", step, reply[0]);
+        Logger("base")->info(
+            "robot answered SYNC{} with packet type 0x{:02x}: still open from an earlier session; "
+            "closing it and syncing again",
+            step, reply[0]);
         port.Write(p2os::CommandPacket(p2os::kClose), kWriteTimeout);
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
         restart = true;
@@ -184,12 +187,14 @@ p2os::RobotParams P2osBase::Handshake(SerialPort& port, std::string* name) {
     if (!params) {
       std::string known;
       for (const auto& s : p2os::KnownSubclasses()) known += (known.empty() ? "" : ", ") + s;
-      throw DriverError("p2os", "robot reports subclass \"" + reported + "\", which has no known conversion factors (" +
-                                    known + "); set [base] subclass to override");
+      throw DriverError("p2os", "robot reports subclass \"" + reported +
+                                    "\", which has no known conversion factors (" + known +
+                                    "); set [base] subclass to override");
     }
     if (!options_.subclass.empty() && !reported.empty() && p2os::ParamsForSubclass(reported) &&
         p2os::ParamsForSubclass(reported)->subclass != params->subclass) {
-      Logger("base")->warn("robot reports subclass \"{}\" but config forces \"{}\"", reported, options_.subclass);
+      Logger("base")->warn("robot reports subclass \"{}\" but config forces \"{}\"", reported,
+                           options_.subclass);
     }
     return *params;
   }
@@ -348,7 +353,8 @@ void P2osBase::SetVelocity(double linear_mps, double angular_radps) {
 }
 
 void P2osBase::SetWheelVelocities(double left_mps, double right_mps) {
-  if (!std::isfinite(left_mps) || !std::isfinite(right_mps)) throw DriverError("p2os", "wheel speed is not a number");
+  if (!std::isfinite(left_mps) || !std::isfinite(right_mps))
+    throw DriverError("p2os", "wheel speed is not a number");
   {
     std::lock_guard lock(state_mutex_);
     if (!connection_.connected())

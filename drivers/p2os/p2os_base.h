@@ -34,17 +34,17 @@
 namespace robotd::drivers {
 
 struct P2osOptions {
-  SerialPortOptions serial;                 // 9600 8N1 (P2OS default; docs/hardware.md, P2OS)
-  std::string subclass;                     // "" = as the robot reports it in SYNC2; else forces p2at/p2at8/p2at8+
-  Seconds sync_step_timeout{1.0};           // wait for each SYNC echo (ARIA: up to 1 s per step)
-  int sync_attempts = 4;                    // handshakes per connect attempt (ROS p2os: 3 per baud)
-  Seconds keepalive_period{0.25};           // setpoint or PULSE at least this often (must stay < 0.5 s)
-  Seconds sip_timeout{1.0};                 // no SIP this long = link lost (SIPs come every 100 ms)
-  Seconds reconnect_period{1.0};            // retry interval while the robot is gone
-  Seconds close_delay{0.2};                 // between STOP and CLOSE at shutdown (ROS p2os)
-  bool enable_motors = true;                // send ENABLE 1 after OPEN
-  double max_linear_mps = 0.5;              // ROS p2os default limits; the robot's own: 1.2 m/s
-  double max_angular_radps = 1.745;         // 100 deg/s (ROS p2os); the robot's own: 300 deg/s
+  SerialPortOptions serial;          // 9600 8N1 (P2OS default; docs/hardware.md, P2OS)
+  std::string subclass;              // "" = as the robot reports it in SYNC2; else forces p2at/p2at8/p2at8+
+  Seconds sync_step_timeout{1.0};    // wait for each SYNC echo (ARIA: up to 1 s per step)
+  int sync_attempts = 4;             // handshakes per connect attempt (ROS p2os: 3 per baud)
+  Seconds keepalive_period{0.25};    // setpoint or PULSE at least this often (must stay < 0.5 s)
+  Seconds sip_timeout{1.0};          // no SIP this long = link lost (SIPs come every 100 ms)
+  Seconds reconnect_period{1.0};     // retry interval while the robot is gone
+  Seconds close_delay{0.2};          // between STOP and CLOSE at shutdown (ROS p2os)
+  bool enable_motors = true;         // send ENABLE 1 after OPEN
+  double max_linear_mps = 0.5;       // ROS p2os default limits; the robot's own: 1.2 m/s
+  double max_angular_radps = 1.745;  // 100 deg/s (ROS p2os); the robot's own: 300 deg/s
   // Throws std::invalid_argument naming the field (core/options_check.h).
   void Check() const;
 };
@@ -57,7 +57,6 @@ class P2osBase final : public Base {
   P2osBase(P2osOptions options, std::shared_ptr<Clock> clock);
   ~P2osBase() override;
 
-  std::string Kind() const override { return "p2os"; }
   void Open() override;
   void Close() override;
   // Clamped to max_linear_mps / max_angular_radps; sent now (VEL mm/s, RVEL deg/s) and kept
@@ -113,7 +112,7 @@ class P2osBase final : public Base {
   std::optional<p2os::StandardSip> last_sip_;
   p2os::SipOdometry odometry_;
   std::chrono::steady_clock::time_point last_sip_time_{}, last_send_time_{};
-  p2os::PacketReceiver receiver_;          // used by whoever runs Connect/Run (never two at once)
+  p2os::PacketReceiver receiver_;  // used by whoever runs Connect/Run (never two at once)
   std::atomic<bool> stop_requested_{false};
   std::atomic<bool> write_failed_{false};  // a caller's write failed; the link thread drops the link
   LoopThread loop_{"base"};

@@ -24,7 +24,7 @@ PatternCameraOptions ReadPatternCameraOptions(ConfigSection section) {
 }
 
 PatternCamera::PatternCamera(PatternCameraOptions options, std::shared_ptr<Clock> clock)
-    : options_(options), clock_(std::move(clock)) {
+    : Camera("pattern"), options_(options), clock_(std::move(clock)) {
   options_.Check();
 }
 

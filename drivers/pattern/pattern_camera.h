@@ -11,9 +11,9 @@
 namespace robotd::drivers {
 
 struct PatternCameraOptions {
-  int width_px = 640;    // thesis setup: DFW-VL500 at 640x480
+  int width_px = 640;  // thesis setup: DFW-VL500 at 640x480
   int height_px = 480;
-  double rate_hz = 30;   // DFW-VL500 default rate
+  double rate_hz = 30;  // DFW-VL500 default rate
   // Throws std::invalid_argument naming the field (core/options_check.h).
   void Check() const;
 };
@@ -23,7 +23,6 @@ PatternCameraOptions ReadPatternCameraOptions(ConfigSection section);
 class PatternCamera final : public Camera {
  public:
   PatternCamera(PatternCameraOptions options, std::shared_ptr<Clock> clock);
-  std::string Kind() const override { return "pattern"; }
   void Open() override;
   void Close() override;
   std::optional<Frame> Grab(Seconds timeout) override;

@@ -68,7 +68,8 @@ Ptu46Options ReadPtu46Options(ConfigSection section) {
 }
 
 Ptu46PanTilt::Ptu46PanTilt(Ptu46Options options)
-    : options_(std::move(options)),
+    : PanTilt("ptu46"),
+      options_(std::move(options)),
       connection_("ptu", options_.reconnect_period, MakeSteadyClock(),
                   {[this] { ConnectLink(); }, [this] { link_.reset(); }}) {
   options_.Check();
@@ -133,7 +134,8 @@ Ptu46UnitInfo Ptu46PanTilt::QueryUnit(Link& link) {
   auto number = [&](const char* query) {
     const std::string text = Command(link, FormatCommand(query), options_.reply_timeout);
     const auto value = ptu46::FirstNumber(text);
-    if (!value) throw ptu46::Ptu46LinkError(std::string("reply to '") + query + "' is not a number: \"" + text + "\"");
+    if (!value)
+      throw ptu46::Ptu46LinkError(std::string("reply to '") + query + "' is not a number: \"" + text + "\"");
     return *value;
   };
   info.pan_resolution_arcsec = number("pr");
@@ -168,7 +170,8 @@ void Ptu46PanTilt::ResetUnit(Link& link) {
     std::atomic<bool>& flag;
     ~Done() { flag = false; }
   } done{resetting_};
-  Logger("ptu")->info("resetting the unit (axes run to their limits; up to {:.0f} s)", options_.reset_timeout.count());
+  Logger("ptu")->info("resetting the unit (axes run to their limits; up to {:.0f} s)",
+                      options_.reset_timeout.count());
   // The reset reply "!T!T!P!P*" is made of limit tokens that, here, mean success.
   link.Command(FormatCommand("r"), options_.reset_timeout, /*limit_tokens_expected=*/true);
 }
@@ -187,24 +190,30 @@ Ptu46UnitInfo Ptu46PanTilt::Initialize(Link& link) {
     }
     ResetUnit(link);
     info = QueryUnit(link);
-    if (!Calibrated(info)) throw DriverError("ptu46", "unit still reports no usable limits after a reset (" + Describe(info) + ")");
+    if (!Calibrated(info))
+      throw DriverError("ptu46",
+                        "unit still reports no usable limits after a reset (" + Describe(info) + ")");
   }
   auto speed = [&](double rad_s, double arcsec, long low, long high, const char* axis) {
     const long wanted = std::lround(rad_s / ArcsecToRadians(arcsec));
     const long speed = std::clamp(wanted, low, high);
     if (speed != wanted) {
-      Logger("ptu")->warn("{} speed {} pos/s is outside the unit's {}..{}; using {}", axis, wanted, low, high, speed);
+      Logger("ptu")->warn("{} speed {} pos/s is outside the unit's {}..{}; using {}", axis, wanted, low, high,
+                          speed);
     }
     return speed;
   };
-  info.pan_speed = speed(options_.pan_speed_rad_s, info.pan_resolution_arcsec, info.pan_speed_min, info.pan_speed_max, "pan");
-  info.tilt_speed =
-      speed(options_.tilt_speed_rad_s, info.tilt_resolution_arcsec, info.tilt_speed_min, info.tilt_speed_max, "tilt");
+  info.pan_speed = speed(options_.pan_speed_rad_s, info.pan_resolution_arcsec, info.pan_speed_min,
+                         info.pan_speed_max, "pan");
+  info.tilt_speed = speed(options_.tilt_speed_rad_s, info.tilt_resolution_arcsec, info.tilt_speed_min,
+                          info.tilt_speed_max, "tilt");
   Command(link, FormatCommand("ps", info.pan_speed), options_.reply_timeout);
   Command(link, FormatCommand("ts", info.tilt_speed), options_.reply_timeout);
   if (options_.acceleration_rad_s2 > 0) {
-    info.pan_acceleration = std::max(1L, std::lround(options_.acceleration_rad_s2 / ArcsecToRadians(info.pan_resolution_arcsec)));
-    info.tilt_acceleration = std::max(1L, std::lround(options_.acceleration_rad_s2 / ArcsecToRadians(info.tilt_resolution_arcsec)));
+    info.pan_acceleration =
+        std::max(1L, std::lround(options_.acceleration_rad_s2 / ArcsecToRadians(info.pan_resolution_arcsec)));
+    info.tilt_acceleration = std::max(
+        1L, std::lround(options_.acceleration_rad_s2 / ArcsecToRadians(info.tilt_resolution_arcsec)));
     Command(link, FormatCommand("pa", info.pan_acceleration), options_.settings_timeout);
     Command(link, FormatCommand("ta", info.tilt_acceleration), options_.settings_timeout);
   }
@@ -322,7 +331,8 @@ PanTiltLimits Ptu46PanTilt::Limits() const {
   if (!info_) return limits;
   // An inverted axis swaps which unit limit is the minimum.
   const double pan_a = ToRadians(info_->pan_min, Axis::kPan), pan_b = ToRadians(info_->pan_max, Axis::kPan);
-  const double tilt_a = ToRadians(info_->tilt_min, Axis::kTilt), tilt_b = ToRadians(info_->tilt_max, Axis::kTilt);
+  const double tilt_a = ToRadians(info_->tilt_min, Axis::kTilt),
+               tilt_b = ToRadians(info_->tilt_max, Axis::kTilt);
   limits.pan_min_rad = std::min(pan_a, pan_b);
   limits.pan_max_rad = std::max(pan_a, pan_b);
   limits.tilt_min_rad = std::min(tilt_a, tilt_b);
@@ -341,7 +351,8 @@ Ptu46PanTilt::Positions Ptu46PanTilt::CheckedTarget(PanTiltPose target) const {
   std::lock_guard lock(state_mutex_);
   if (!info_) throw DriverError("ptu46", "cannot move: never connected");
   auto check = [&](double angle, Axis axis, long min, long max) {
-    if (!std::isfinite(angle)) throw ptu46::PanTiltLimitError(std::string(ptu46::AxisName(axis)) + " target is not a number");
+    if (!std::isfinite(angle))
+      throw ptu46::PanTiltLimitError(std::string(ptu46::AxisName(axis)) + " target is not a number");
     const long positions = ToPositions(angle, axis);
     const std::string name = ptu46::AxisName(axis);
     if (positions > max) {
@@ -433,8 +444,9 @@ bool Ptu46PanTilt::AwaitCompletion(Seconds timeout) {
     previous = now;
     const auto time = Steady::now();
     if (!halted && time >= deadline) {
-      const std::string message = "move did not finish within its expected time (pan at " + std::to_string(now.pan) + ", target " +
-                                  std::to_string(target.pan) + "; tilt at " + std::to_string(now.tilt) + ", target " +
+      const std::string message = "move did not finish within its expected time (pan at " +
+                                  std::to_string(now.pan) + ", target " + std::to_string(target.pan) +
+                                  "; tilt at " + std::to_string(now.tilt) + ", target " +
                                   std::to_string(target.tilt) + "): axis stalled?";
       RecordError(message);
       throw DriverError("ptu46", message);

@@ -37,22 +37,22 @@ class Ptu46Link;
 }
 
 struct Ptu46Options {
-  SerialPortOptions serial;                    // 9600 8N1, no handshake (D46 manual p.26)
-  Seconds reply_timeout{1.0};  // per command; MRPT ~1 s, flir_ptu 4 s (docs/hardware.md, PTU-46)
-  int timeout_retries = 1;                     // re-sends after a timed-out reply before the link counts as lost
-  Seconds settings_timeout{10.0};              // PA: the firmware rebuilds ramp tables "several seconds" (manual p.16)
-  Seconds reset_timeout{60.0};                 // R: flir_ptu allows 30 s, the INDI E-series driver 60 s
-  Seconds reconnect_period{1.0};               // retry interval while the unit is gone (camera1394 uses 1 Hz)
-  Seconds keepalive_period{1.0};               // idle position query that notices a silent unit
-  Seconds await_poll_period{0.05};             // position polling while awaiting a move (~25-50 ms per query at 9600)
-  double pan_speed_rad_s = 0.349;              // 20 deg/s, clamped into the unit's PL..PU
-  double tilt_speed_rad_s = 0.349;             // 20 deg/s, clamped into TL..TU
-  double acceleration_rad_s2 = 0;              // 0 keeps the unit's PA/TA
-  bool reset_if_uncalibrated = true;           // send R when PN..PX or TN..TX read as empty
-  bool invert_pan = false;                     // unit's positive pan is to the right (flir_ptu defaults to inverting)
-  bool invert_tilt = false;                    // unit's positive tilt is down
-  double completion_time_factor = 1.5;         // a move may take this many times its trapezoid time...
-  Seconds completion_time_slack{1.0};          // ...plus this, before it counts as stuck
+  SerialPortOptions serial;           // 9600 8N1, no handshake (D46 manual p.26)
+  Seconds reply_timeout{1.0};         // per command; MRPT ~1 s, flir_ptu 4 s (docs/hardware.md, PTU-46)
+  int timeout_retries = 1;            // re-sends after a timed-out reply before the link counts as lost
+  Seconds settings_timeout{10.0};     // PA: the firmware rebuilds ramp tables "several seconds" (manual p.16)
+  Seconds reset_timeout{60.0};        // R: flir_ptu allows 30 s, the INDI E-series driver 60 s
+  Seconds reconnect_period{1.0};      // retry interval while the unit is gone (camera1394 uses 1 Hz)
+  Seconds keepalive_period{1.0};      // idle position query that notices a silent unit
+  Seconds await_poll_period{0.05};    // position polling while awaiting a move (~25-50 ms per query at 9600)
+  double pan_speed_rad_s = 0.349;     // 20 deg/s, clamped into the unit's PL..PU
+  double tilt_speed_rad_s = 0.349;    // 20 deg/s, clamped into TL..TU
+  double acceleration_rad_s2 = 0;     // 0 keeps the unit's PA/TA
+  bool reset_if_uncalibrated = true;  // send R when PN..PX or TN..TX read as empty
+  bool invert_pan = false;            // unit's positive pan is to the right (flir_ptu defaults to inverting)
+  bool invert_tilt = false;           // unit's positive tilt is down
+  double completion_time_factor = 1.5;  // a move may take this many times its trapezoid time...
+  Seconds completion_time_slack{1.0};   // ...plus this, before it counts as stuck
   // Throws std::invalid_argument naming the field (core/options_check.h).
   void Check() const;
 };
@@ -64,12 +64,12 @@ Ptu46Options ReadPtu46Options(ConfigSection section);
 // What the unit reported at the last (re)connect, in its own units.
 struct Ptu46UnitInfo {
   double pan_resolution_arcsec = 0, tilt_resolution_arcsec = 0;  // PR, TR
-  long pan_min = 0, pan_max = 0, tilt_min = 0, tilt_max = 0;      // PN, PX, TN, TX (positions)
-  long pan_speed_min = 0, pan_speed_max = 0;                      // PL, PU (positions/s)
-  long tilt_speed_min = 0, tilt_speed_max = 0;                    // TL, TU
-  long pan_acceleration = 0, tilt_acceleration = 0;               // PA, TA (positions/s^2)
-  long pan_speed = 0, tilt_speed = 0;                             // PS, TS as set at init
-  std::string firmware;                                           // V
+  long pan_min = 0, pan_max = 0, tilt_min = 0, tilt_max = 0;     // PN, PX, TN, TX (positions)
+  long pan_speed_min = 0, pan_speed_max = 0;                     // PL, PU (positions/s)
+  long tilt_speed_min = 0, tilt_speed_max = 0;                   // TL, TU
+  long pan_acceleration = 0, tilt_acceleration = 0;              // PA, TA (positions/s^2)
+  long pan_speed = 0, tilt_speed = 0;                            // PS, TS as set at init
+  std::string firmware;                                          // V
 };
 
 class Ptu46PanTilt final : public PanTilt {
@@ -77,7 +77,6 @@ class Ptu46PanTilt final : public PanTilt {
   explicit Ptu46PanTilt(Ptu46Options options);
   ~Ptu46PanTilt() override;
 
-  std::string Kind() const override { return "ptu46"; }
   void Open() override;
   void Close() override;
   PanTiltLimits Limits() const override;
@@ -137,8 +136,8 @@ class Ptu46PanTilt final : public PanTilt {
   // State: short critical sections, never held during I/O.
   mutable std::mutex state_mutex_;
   std::optional<Ptu46UnitInfo> info_;
-  Positions target_;              // last commanded target (unit positions)
-  Positions last_known_;          // the positions the unit last reported
+  Positions target_;                       // last commanded target (unit positions)
+  Positions last_known_;                   // the positions the unit last reported
   Steady::time_point move_nominal_end_{};  // when the last move should be done at the set speeds
   Steady::time_point move_deadline_{};     // after which it counts as stuck
   bool halted_ = false;

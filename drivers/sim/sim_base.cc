@@ -2,7 +2,7 @@
 
 namespace robotd::drivers::sim {
 
-SimBase::SimBase(std::shared_ptr<Simulation> simulation) : simulation_(std::move(simulation)) {}
+SimBase::SimBase(std::shared_ptr<Simulation> simulation) : Base("sim"), simulation_(std::move(simulation)) {}
 
 void SimBase::Open() {
   simulation_->SetBaseVelocity(0, 0);

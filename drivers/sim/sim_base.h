@@ -12,7 +12,6 @@ namespace robotd::drivers::sim {
 class SimBase final : public Base {
  public:
   explicit SimBase(std::shared_ptr<Simulation> simulation);
-  std::string Kind() const override { return "sim"; }
   // Enables the motors and starts odometry at (0, 0, 0).
   void Open() override;
   void Close() override;

@@ -20,7 +20,8 @@ void SimCameraOptions::Check() const {
 }
 
 SimCamera::SimCamera(std::shared_ptr<Simulation> simulation, SimCameraOptions options, bool reports_ptu)
-    : simulation_(std::move(simulation)),
+    : Camera("sim"),
+      simulation_(std::move(simulation)),
       clock_(simulation_->clock()),
       reports_ptu_(reports_ptu),
       options_(options),
@@ -92,8 +93,8 @@ Frame SimCamera::Render(uint64_t index, Seconds middle) {
   frame.image = RenderView(simulation_->world(), exposure.middle, render);
   if (options.motion_blur) {
     const CameraPose& pose = exposure.middle;
-    const cv::Vec3d axis(std::cos(pose.tilt_rad) * std::cos(pose.yaw_rad), std::cos(pose.tilt_rad) * std::sin(pose.yaw_rad),
-                         std::sin(pose.tilt_rad));
+    const cv::Vec3d axis(std::cos(pose.tilt_rad) * std::cos(pose.yaw_rad),
+                         std::cos(pose.tilt_rad) * std::sin(pose.yaw_rad), std::sin(pose.tilt_rad));
     const double depth = DistanceAlongRay(simulation_->world(), pose.position_m, axis);
     ApplyMotionBlur(frame.image, ImageMotionPx(exposure.start, exposure.end, depth, render));
   }
@@ -106,7 +107,8 @@ Frame SimCamera::Render(uint64_t index, Seconds middle) {
 
 CameraInfo SimCamera::Info() const {
   std::lock_guard lock(mutex_);
-  return CameraInfo{options_.render.width_px, options_.render.height_px, options_.rate_hz, options_.render.focal_length_px};
+  return CameraInfo{options_.render.width_px, options_.render.height_px, options_.rate_hz,
+                    options_.render.focal_length_px};
 }
 
 DeviceHealth SimCamera::Health() const { return DeviceHealth::WhileOpen(open_); }

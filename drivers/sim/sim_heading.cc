@@ -14,7 +14,7 @@ void SimHeadingOptions::Check() const {
 }
 
 SimHeading::SimHeading(std::shared_ptr<Simulation> simulation, SimHeadingOptions options)
-    : simulation_(std::move(simulation)), options_(options), rng_(options.seed) {
+    : Heading("sim"), simulation_(std::move(simulation)), options_(options), rng_(options.seed) {
   options_.Check();
 }
 

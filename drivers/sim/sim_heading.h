@@ -22,7 +22,6 @@ struct SimHeadingOptions {
 class SimHeading final : public Heading {
  public:
   SimHeading(std::shared_ptr<Simulation> simulation, SimHeadingOptions options);
-  std::string Kind() const override { return "sim"; }
   void Open() override;
   void Close() override;
   // In (-pi, pi]; nullopt while closed.

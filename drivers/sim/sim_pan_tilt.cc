@@ -7,7 +7,8 @@
 
 namespace robotd::drivers::sim {
 
-SimPanTilt::SimPanTilt(std::shared_ptr<Simulation> simulation) : simulation_(std::move(simulation)) {}
+SimPanTilt::SimPanTilt(std::shared_ptr<Simulation> simulation)
+    : PanTilt("sim"), simulation_(std::move(simulation)) {}
 
 void SimPanTilt::Open() { open_ = true; }
 
@@ -29,8 +30,9 @@ void SimPanTilt::MoveTo(PanTiltPose target) {
     constexpr double kDeg = 180 / std::numbers::pi;
     std::ostringstream message;
     message << "target pan " << target.pan_rad * kDeg << " deg, tilt " << target.tilt_rad * kDeg
-            << " deg is outside the limits (pan " << limits.pan_min_rad * kDeg << ".." << limits.pan_max_rad * kDeg
-            << " deg, tilt " << limits.tilt_min_rad * kDeg << ".." << limits.tilt_max_rad * kDeg << " deg)";
+            << " deg is outside the limits (pan " << limits.pan_min_rad * kDeg << ".."
+            << limits.pan_max_rad * kDeg << " deg, tilt " << limits.tilt_min_rad * kDeg << ".."
+            << limits.tilt_max_rad * kDeg << " deg)";
     throw DriverError("sim ptu", message.str());
   }
 }

@@ -12,7 +12,6 @@ namespace robotd::drivers::sim {
 class SimPanTilt final : public PanTilt {
  public:
   explicit SimPanTilt(std::shared_ptr<Simulation> simulation);
-  std::string Kind() const override { return "sim"; }
   void Open() override;
   void Close() override;
   PanTiltLimits Limits() const override;

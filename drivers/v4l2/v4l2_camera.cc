@@ -116,7 +116,8 @@ V4l2CameraOptions ReadV4l2CameraOptions(ConfigSection section) {
 
 V4l2Camera::V4l2Camera(V4l2CameraOptions options, std::shared_ptr<V4l2Syscalls> syscalls,
                        std::shared_ptr<Clock> clock)
-    : options_(std::move(options)),
+    : Camera("v4l2"),
+      options_(std::move(options)),
       sys_(std::move(syscalls)),
       clock_(std::move(clock)),
       name_("v4l2 " + options_.device),

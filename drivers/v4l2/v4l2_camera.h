@@ -54,7 +54,6 @@ class V4l2Camera final : public Camera {
   V4l2Camera(V4l2CameraOptions options, std::shared_ptr<V4l2Syscalls> syscalls, std::shared_ptr<Clock> clock);
   ~V4l2Camera() override;
 
-  std::string Kind() const override { return "v4l2"; }
   void Open() override;
   void Close() override;
   std::optional<Frame> Grab(Seconds timeout) override;

@@ -65,7 +65,7 @@ TEST(FrameMailbox, CloseWakesAWaitingConsumer) {
 }
 
 struct FixedHeading final : drivers::Heading {
-  std::string Kind() const override { return "fixed"; }
+  FixedHeading() : Heading("fixed") {}
   void Open() override {}
   void Close() override {}
   drivers::DeviceHealth Health() const override { return {true, "", 0, 0}; }

@@ -17,7 +17,7 @@ using ::robotd::test_support::kDeg;
 // A base whose state and health the test sets.
 class ScriptedBase final : public Base {
  public:
-  std::string Kind() const override { return "scripted"; }
+  ScriptedBase() : Base("scripted") {}
   void Open() override {}
   void Close() override {}
   void SetVelocity(double, double) override {}

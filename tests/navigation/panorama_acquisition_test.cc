@@ -32,8 +32,7 @@ tools::panorama::SimRigOptions RigOptions() {
 // A unit that fails its `fail_on`-th move (counting from 1) like a PTU-46 that reports an error.
 class FaultyPanTilt final : public drivers::PanTilt {
  public:
-  FaultyPanTilt(drivers::PanTilt& real, int fail_on) : real_(real), fail_on_(fail_on) {}
-  std::string Kind() const override { return "faulty"; }
+  FaultyPanTilt(drivers::PanTilt& real, int fail_on) : PanTilt("faulty"), real_(real), fail_on_(fail_on) {}
   void Open() override {}
   void Close() override {}
   drivers::PanTiltLimits Limits() const override { return real_.Limits(); }
