@@ -101,6 +101,7 @@ bool PanoramaAcquisition::Step() {
       if (clock_.Now() >= settled_at_) {
         state_ = State::kCapture;
         phase_start_ = clock_.Now();
+        capture_start_real_ = std::chrono::steady_clock::now();
       }
       return true;
     }
@@ -112,7 +113,9 @@ bool PanoramaAcquisition::Step() {
         Fail(std::string("camera failed: ") + error.what());
       }
       if (!frame) {
-        if (clock_.Now() - phase_start_ > Seconds(options_.frame_timeout_s)) {
+        const Seconds timeout(options_.frame_timeout_s);
+        if (clock_.Now() - phase_start_ > timeout &&
+            std::chrono::steady_clock::now() - capture_start_real_ > timeout) {
           std::ostringstream message;
           message << "no camera frame within " << options_.frame_timeout_s << " s after the unit settled";
           Fail(message.str());

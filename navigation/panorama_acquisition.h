@@ -6,6 +6,7 @@
 // heartbeat between steps; nothing here owns a thread. The move to the next shot starts as soon
 // as a shot is taken, so the caller can process that shot (PanoramaBuilder::AddShot) while the
 // unit moves.
+#include <chrono>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -31,7 +32,9 @@ struct PanoramaAcquisitionOptions {
   // longest PTU-46 move (318 deg at its slowest speed) takes about 6 s.
   double move_timeout_s = 10;
   // A shot without a frame exposed after settling within this long fails, seconds. 1: 30 periods
-  // of the DFW-VL500 at 30 Hz.
+  // of the DFW-VL500 at 30 Hz. Counted on the acquisition's clock and in real time, and both
+  // must pass: a simulated clock faster than real time must not shorten the wait for a camera
+  // that renders (or reads) its frames in real time on a loaded machine.
   double frame_timeout_s = 1;
   // Point the unit back at pan 0 / tilt 0 after the last shot (the move is started, not awaited).
   bool return_to_center = true;
@@ -91,8 +94,9 @@ class PanoramaAcquisition {
   PanoramaAcquisitionOptions options_;
   SweepPlan plan_;
   State state_ = State::kMove;
-  size_t next_ = 0;         // shot being taken
-  Seconds phase_start_{0};  // when the present wait began
+  size_t next_ = 0;                                           // shot being taken
+  Seconds phase_start_{0};                                    // when the present wait began
+  std::chrono::steady_clock::time_point capture_start_real_;  // when the wait for a frame began
   Seconds settled_at_{0};
   Seconds started_at_{-1};
   double elapsed_s_ = 0;

@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 
@@ -136,6 +137,7 @@ TEST(PanoramaAcquisition, ACameraThatStopsDeliveringFailsTheShotAfterTheFrameTim
   tools::panorama::SimRig rig(SquareRoom(), RigOptions());
   SilentFrames silent(rig.clock());
   PanoramaAcquisition acquisition(rig.pan_tilt(), silent, rig.clock(), 772.5, 640);
+  const auto start = std::chrono::steady_clock::now();
   try {
     while (acquisition.Step()) {
     }
@@ -145,6 +147,9 @@ TEST(PanoramaAcquisition, ACameraThatStopsDeliveringFailsTheShotAfterTheFrameTim
     EXPECT_NE(std::string(error.what()).find("no camera frame within 1 s"), std::string::npos)
         << error.what();
   }
+  // The rig's clock runs as fast as the CPU allows; the wait for a frame also lasts the timeout
+  // in real time (a camera renders in real time).
+  EXPECT_GE(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
 }
 
 TEST(PanoramaAcquisition, OptionsAreChecked) {
