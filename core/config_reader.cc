@@ -127,30 +127,6 @@ Seconds ConfigSection::Duration(std::string_view key, Seconds fallback, double m
   return Seconds(Number(key, fallback.count(), min_s, max_s));
 }
 
-double ConfigSection::Number(std::string_view key, double fallback, double min, double max) {
-  const toml::node* node = Find(key);
-  if (node == nullptr) return fallback;
-  return toml_values::Number(*node, min, max, [&](const std::string& problem) { Fail(key, problem); });
-}
-
-int64_t ConfigSection::Integer(std::string_view key, int64_t fallback, int64_t min, int64_t max) {
-  const toml::node* node = Find(key);
-  if (node == nullptr) return fallback;
-  return toml_values::Integer(*node, min, max, [&](const std::string& problem) { Fail(key, problem); });
-}
-
-bool ConfigSection::Bool(std::string_view key, bool fallback) {
-  const toml::node* node = Find(key);
-  if (node == nullptr) return fallback;
-  return toml_values::Bool(*node, [&](const std::string& problem) { Fail(key, problem); });
-}
-
-std::string ConfigSection::String(std::string_view key, std::string fallback) {
-  const toml::node* node = Find(key);
-  if (node == nullptr) return fallback;
-  return toml_values::String(*node, [&](const std::string& problem) { Fail(key, problem); });
-}
-
 std::string ConfigSection::Choice(std::string_view key, std::string fallback,
                                   const std::vector<std::string>& allowed) {
   std::string value = String(key, std::move(fallback));

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/clock.h"
+#include "core/toml_values.h"
 
 namespace robotd {
 
@@ -26,17 +27,14 @@ class ConfigError : public std::runtime_error {
 class ConfigDocument;
 
 // A view of one table of a ConfigDocument. Cheap to copy; the document must outlive it.
-class ConfigSection {
+class ConfigSection : public toml_values::TypedFields<ConfigSection> {
  public:
   ConfigSection(ConfigDocument* doc, const toml::table* table, std::string path);
 
   bool Has(std::string_view key) const;
-  double Number(std::string_view key, double fallback, double min, double max);
+  // Number, Integer, Bool, String: toml_values::TypedFields.
   // A number of seconds (keys end in _s), range-checked like Number.
   Seconds Duration(std::string_view key, Seconds fallback, double min_s, double max_s);
-  int64_t Integer(std::string_view key, int64_t fallback, int64_t min, int64_t max);
-  bool Bool(std::string_view key, bool fallback);
-  std::string String(std::string_view key, std::string fallback);
   // A string that must be one of `allowed`.
   std::string Choice(std::string_view key, std::string fallback, const std::vector<std::string>& allowed);
   std::vector<double> NumberArray(std::string_view key, std::vector<double> fallback);
@@ -54,6 +52,7 @@ class ConfigSection {
   [[noreturn]] void FailSection(const std::string& problem) const;
 
  private:
+  friend class toml_values::TypedFields<ConfigSection>;
   const toml::node* Find(std::string_view key);
   ConfigDocument* doc_;
   const toml::table* table_;  // nullptr for an absent section

@@ -97,35 +97,33 @@ int RecognitionCli::Recognize(robotd::Client& client, const Options& options) {
   const json reply = client.Call("recognize", args, Timeout(options.timeout_s));
   if (!reply.value("ok", false)) return Report(reply, options, [](const json&) { return std::string(); });
   const uint64_t request = reply["result"].value("request_id", uint64_t{0});
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s_);
-  while (std::chrono::steady_clock::now() < deadline) {
-    auto message = client.NextMessage(std::chrono::milliseconds(200));
-    if (!message || message->value("event", "") != "recognize") continue;
-    const json& data = (*message)["data"];
-    if (data.value("request_id", uint64_t{0}) != request) continue;
-    if (options.json_output) std::cout << message->dump() << std::endl;
-    if (!data.value("ok", false)) {
-      std::cerr << "robotctl: recognize: " << data.value("error", "failed") << "\n";
-      return kRefused;
-    }
-    if (!options.json_output) std::cout << RecognizeText(data) << std::endl;
-    if (!out_.empty()) {
-      if (!data.contains("image_path")) {
-        std::cerr << "robotctl: the daemon wrote no image: " << data.value("image_error", "?") << "\n";
-        return kRefused;
-      }
-      std::error_code ec;
-      std::filesystem::copy_file(data["image_path"].get<std::string>(), out_,
-                                 std::filesystem::copy_options::overwrite_existing, ec);
-      if (ec) {
-        std::cerr << "robotctl: cannot copy " << data["image_path"].get<std::string>() << " to " << out_
-                  << ": " << ec.message() << "\n";
-        return kRefused;
-      }
-      if (!options.json_output) std::cout << "wrote " << out_ << std::endl;
-    }
-    return 0;
-  }
+  const std::optional<int> status = FollowEvents(
+      client, "recognize", "request_id", request, wait_s_, [&](const json& message) -> std::optional<int> {
+        const json& data = message["data"];
+        if (options.json_output) std::cout << message.dump() << std::endl;
+        if (!data.value("ok", false)) {
+          std::cerr << "robotctl: recognize: " << data.value("error", "failed") << "\n";
+          return kRefused;
+        }
+        if (!options.json_output) std::cout << RecognizeText(data) << std::endl;
+        if (!out_.empty()) {
+          if (!data.contains("image_path")) {
+            std::cerr << "robotctl: the daemon wrote no image: " << data.value("image_error", "?") << "\n";
+            return kRefused;
+          }
+          std::error_code ec;
+          std::filesystem::copy_file(data["image_path"].get<std::string>(), out_,
+                                     std::filesystem::copy_options::overwrite_existing, ec);
+          if (ec) {
+            std::cerr << "robotctl: cannot copy " << data["image_path"].get<std::string>() << " to " << out_
+                      << ": " << ec.message() << "\n";
+            return kRefused;
+          }
+          if (!options.json_output) std::cout << "wrote " << out_ << std::endl;
+        }
+        return 0;
+      });
+  if (status) return *status;
   std::cerr << "robotctl: no answer to recognize within " << wait_s_ << " s\n";
   return kRefused;
 }

@@ -45,33 +45,9 @@ const toml::node* TomlFields::Find(std::string_view key) {
   return table_->get(key);
 }
 
-double TomlFields::Number(std::string_view key, double fallback, double min, double max) {
-  const toml::node* node = Find(key);
-  if (node == nullptr) return fallback;
-  return toml_values::Number(*node, min, max, [&](const std::string& problem) { Fail(key, problem); });
-}
-
 double TomlFields::RequiredNumber(std::string_view key, double min, double max) {
   if (!Has(key)) Fail(key, "is required");
   return Number(key, 0, min, max);
-}
-
-int64_t TomlFields::Integer(std::string_view key, int64_t fallback, int64_t min, int64_t max) {
-  const toml::node* node = Find(key);
-  if (node == nullptr) return fallback;
-  return toml_values::Integer(*node, min, max, [&](const std::string& problem) { Fail(key, problem); });
-}
-
-bool TomlFields::Bool(std::string_view key, bool fallback) {
-  const toml::node* node = Find(key);
-  if (node == nullptr) return fallback;
-  return toml_values::Bool(*node, [&](const std::string& problem) { Fail(key, problem); });
-}
-
-std::string TomlFields::String(std::string_view key, std::string fallback) {
-  const toml::node* node = Find(key);
-  if (node == nullptr) return fallback;
-  return toml_values::String(*node, [&](const std::string& problem) { Fail(key, problem); });
 }
 
 std::string TomlFields::RequiredString(std::string_view key) {

@@ -2,35 +2,35 @@
 // Typed reads of one table of a world file that name the file, line, column and dotted key in
 // every error ("multi_room.toml:40:10: walls[3].points: needs at least 2 points"), and reject
 // keys nothing read. Internal to drivers/sim (the world-file loader).
+#include <toml++/toml.h>
+
 #include <memory>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <set>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include <opencv2/core.hpp>
-#include <toml++/toml.h>
+#include "core/toml_values.h"
 
 namespace robotd::drivers::sim::internal {
 
-class TomlFields {
+class TomlFields : public toml_values::TypedFields<TomlFields> {
  public:
   TomlFields(const toml::table* table, std::string path, std::shared_ptr<const std::string> source);
 
   bool Has(std::string_view key) const;
-  double Number(std::string_view key, double fallback, double min, double max);
+  // Number, Integer, Bool, String: toml_values::TypedFields.
   double RequiredNumber(std::string_view key, double min, double max);
-  int64_t Integer(std::string_view key, int64_t fallback, int64_t min, int64_t max);
-  bool Bool(std::string_view key, bool fallback);
-  std::string String(std::string_view key, std::string fallback);
   std::string RequiredString(std::string_view key);
   // [x, y]
   cv::Point2d RequiredPoint(std::string_view key);
   // [[x, y], [x, y], ...] with at least `min_count` points.
   std::vector<cv::Point2d> RequiredPoints(std::string_view key, size_t min_count);
   // An array of exactly `count` numbers, each in [min, max]; `fallback` when absent.
-  std::vector<double> Numbers(std::string_view key, size_t count, double min, double max, std::vector<double> fallback);
+  std::vector<double> Numbers(std::string_view key, size_t count, double min, double max,
+                              std::vector<double> fallback);
   // A number or a [w, h] pair (tile sizes); both in [min, max].
   cv::Size2d SizeOrNumber(std::string_view key, cv::Size2d fallback, double min, double max);
   // A sub-table (nullopt when absent).
@@ -47,6 +47,7 @@ class TomlFields {
   [[noreturn]] void Fail(std::string_view key, const std::string& problem) const;
 
  private:
+  friend class toml_values::TypedFields<TomlFields>;
   const toml::node* Find(std::string_view key);
   std::string Where(const toml::node* node) const;
   const toml::table* table_;
