@@ -11,8 +11,6 @@
 
 namespace robotd::drivers {
 
-using Steady = std::chrono::steady_clock;
-
 namespace {
 
 constexpr Seconds kReadSlice{0.05};
@@ -22,6 +20,10 @@ std::string Format(double seconds) {
   char text[32];
   std::snprintf(text, sizeof text, "%.2f s", seconds);
   return text;
+}
+
+double SecondsBetween(std::chrono::steady_clock::time_point from, std::chrono::steady_clock::time_point to) {
+  return std::chrono::duration<double>(to - from).count();
 }
 
 }  // namespace
@@ -34,7 +36,16 @@ void P2osOptions::Check() const {
             "must be empty or a known subclass, got \"" + subclass + "\"")
       .InRange("sync_step_timeout", sync_step_timeout.count(), 0.01, 10)
       .InRange("sync_attempts", sync_attempts, 1, 100)
+      .InRange("connect_timeout", connect_timeout.count(), 0.1, 60)
+      .That(connect_timeout >= sync_step_timeout, "connect_timeout",
+            "must be at least sync_step_timeout (" + Format(sync_step_timeout.count()) + "), got " +
+                Format(connect_timeout.count()))
       .InRange("keepalive_period", keepalive_period.count(), 0.01, 0.5)
+      // Above 2 s the robot's default watchdog could trip and resume before the gap is noticed.
+      .InRange("max_send_gap", max_send_gap.count(), 0.02, 2)
+      .That(max_send_gap > keepalive_period, "max_send_gap",
+            "must be longer than keepalive_period (" + Format(keepalive_period.count()) + "), got " +
+                Format(max_send_gap.count()))
       .InRange("sip_timeout", sip_timeout.count(), 0.05, 10)
       .InRange("reconnect_period", reconnect_period.count(), 0.01, 60)
       .InRange("close_delay", close_delay.count(), 0, 1)
@@ -50,6 +61,8 @@ P2osOptions ReadP2osOptions(ConfigSection section) {
   o.subclass = section.Choice("subclass", "", subclasses);
   o.sync_step_timeout = section.Duration("sync_step_timeout_s", o.sync_step_timeout, 0.01, 10);
   o.sync_attempts = static_cast<int>(section.Integer("sync_attempts", o.sync_attempts, 1, 100));
+  o.connect_timeout = section.Duration("connect_timeout_s", o.connect_timeout, 0.1, 60);
+  o.max_send_gap = section.Duration("max_send_gap_s", o.max_send_gap, 0.02, 2);
   // The robot resends nothing on its own; ARIA's 500 ms state reflection is the upper bound.
   o.keepalive_period = section.Duration("keepalive_period_s", o.keepalive_period, 0.01, 0.5);
   o.sip_timeout = section.Duration("sip_timeout_s", o.sip_timeout, 0.05, 10);
@@ -76,22 +89,15 @@ P2osBase::P2osBase(P2osOptions options, std::shared_ptr<Clock> clock)
 P2osBase::~P2osBase() { Close(); }
 
 void P2osBase::Open() {
-  {
-    std::lock_guard lock(state_mutex_);
-    if (!connection_.MarkOpen()) return;
-  }
+  if (!connection_.MarkOpen()) return;
   stop_requested_ = false;
-  Connect();
-  std::lock_guard lock(state_mutex_);
-  if (connection_.open()) loop_.Start([this] { Step(); });  // Close() may have run meanwhile
+  first_attempt_ = true;
+  loop_.Start([this] { Step(); });  // connects at once, off the caller's thread
 }
 
 void P2osBase::Close() {
-  {
-    std::lock_guard lock(state_mutex_);
-    if (!connection_.MarkClosed()) return;
-  }
-  stop_requested_ = true;
+  if (!connection_.MarkClosed()) return;
+  stop_requested_ = true;  // a connect attempt in progress gives up within a read slice
   loop_.Stop();
   {
     std::lock_guard port(port_mutex_);
@@ -137,16 +143,21 @@ void P2osBase::SendZeroMotion(SerialPort& port) {
   port.Write(p2os::CommandPacket(p2os::kRVel, 0), kWriteTimeout);
 }
 
-p2os::RobotParams P2osBase::Handshake(SerialPort& port, std::string* name) {
+p2os::RobotParams P2osBase::Handshake(SerialPort& port, std::string* name, Steady::time_point deadline) {
   int silent_attempts = 0;
-  for (int attempt = 0; attempt < options_.sync_attempts && !stop_requested_; ++attempt) {
+  int attempt = 0;
+  for (; attempt < options_.sync_attempts && !stop_requested_ && Steady::now() < deadline; ++attempt) {
     port.DiscardInput();
     receiver_.Reset();
+    // Before every SYNC0: a robot that was deaf until now (a cut wire) and is still open takes
+    // SYNC0 as a PULSE and would resume its last setpoint on it.
+    if (attempt > 0) SendZeroMotion(port);
     bool restart = false;
     p2os::Bytes sync2_reply;
     for (uint8_t step = 0; step < 3 && !restart; ++step) {
       port.Write(p2os::CommandPacket(step), kWriteTimeout);
-      const auto packets = ReadPackets(port, options_.sync_step_timeout);
+      const Seconds left = std::chrono::duration_cast<Seconds>(deadline - Steady::now());
+      const auto packets = ReadPackets(port, std::clamp(left, Seconds(0), options_.sync_step_timeout));
       if (packets.empty()) {
         ++silent_attempts;
         Logger("base")->debug("no reply to SYNC{} (attempt {})", step, attempt + 1);
@@ -158,8 +169,10 @@ p2os::RobotParams P2osBase::Handshake(SerialPort& port, std::string* name) {
       const p2os::Bytes& reply = packets.front();
       if (reply[0] != step || (step < 2 && reply.size() != 1)) {
         // A SIP (or anything else) instead of the echo: still open from an earlier session.
-        Logger("base")->info("robot answered SYNC{} with packet type 0x{:02x}: still open from an earlier session; "
-                             "closing it and syncing again", step, reply[0]);
+        Logger("base")->info(
+            "robot answered SYNC{} with packet type 0x{:02x}: still open from an earlier session; "
+            "closing it and syncing again",
+            step, reply[0]);
         port.Write(p2os::CommandPacket(p2os::kClose), kWriteTimeout);
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
         restart = true;
@@ -184,27 +197,30 @@ p2os::RobotParams P2osBase::Handshake(SerialPort& port, std::string* name) {
     if (!params) {
       std::string known;
       for (const auto& s : p2os::KnownSubclasses()) known += (known.empty() ? "" : ", ") + s;
-      throw DriverError("p2os", "robot reports subclass \"" + reported + "\", which has no known conversion factors (" +
-                                    known + "); set [base] subclass to override");
+      throw DriverError("p2os", "robot reports subclass \"" + reported +
+                                    "\", which has no known conversion factors (" + known +
+                                    "); set [base] subclass to override");
     }
     if (!options_.subclass.empty() && !reported.empty() && p2os::ParamsForSubclass(reported) &&
         p2os::ParamsForSubclass(reported)->subclass != params->subclass) {
-      Logger("base")->warn("robot reports subclass \"{}\" but config forces \"{}\"", reported, options_.subclass);
+      Logger("base")->warn("robot reports subclass \"{}\" but config forces \"{}\"", reported,
+                           options_.subclass);
     }
     return *params;
   }
-  throw DriverError("p2os", "no SYNC handshake with the robot on " + port.Path() + " after " +
-                                std::to_string(options_.sync_attempts) + " attempts");
+  if (stop_requested_) throw DriverError("p2os", "connect to " + port.Path() + " interrupted by Close()");
+  throw DriverError("p2os", "no SYNC handshake with the robot on " + port.Path() + " within " +
+                                Format(options_.connect_timeout.count()) + " (" + std::to_string(attempt) +
+                                " attempts)");
 }
 
-bool P2osBase::Connect() { return connection_.TryConnect(); }
-
 void P2osBase::ConnectLink() {
+  const auto deadline = Steady::now() + ToSteadyDuration(options_.connect_timeout);
   auto port = OpenSerialPort(options_.serial);
   port->DiscardInput();
   SendZeroMotion(*port);
   std::string name;
-  const p2os::RobotParams params = Handshake(*port, &name);
+  const p2os::RobotParams params = Handshake(*port, &name, deadline);
   port->Write(p2os::CommandPacket(p2os::kOpen), kWriteTimeout);
   port->Write(p2os::CommandPacket(p2os::kPulse), kWriteTimeout);
   if (options_.enable_motors) port->Write(p2os::CommandPacket(p2os::kEnable, 1), kWriteTimeout);
@@ -213,25 +229,27 @@ void P2osBase::ConnectLink() {
     params_ = params;
   }
   std::optional<p2os::Bytes> first_sip;
-  const auto deadline = Steady::now() + ToSteadyDuration(options_.sip_timeout);
-  while (!first_sip && Steady::now() < deadline && !stop_requested_) {
-    for (p2os::Bytes& packet : ReadPackets(*port, options_.sip_timeout)) {
+  const auto opened = Steady::now();
+  const auto sip_deadline = std::min(deadline, Steady::now() + ToSteadyDuration(options_.sip_timeout));
+  while (!first_sip && Steady::now() < sip_deadline && !stop_requested_) {
+    const Seconds left = std::chrono::duration_cast<Seconds>(sip_deadline - Steady::now());
+    for (p2os::Bytes& packet : ReadPackets(*port, std::max(left, Seconds(0)))) {
       if (p2os::IsStandardSip(packet)) first_sip = std::move(packet);
     }
   }
   if (!first_sip)
-    throw DriverError("p2os", "no SIP within " + Format(options_.sip_timeout.count()) + " after OPEN");
+    throw DriverError("p2os",
+                      "no SIP within " + Format(SecondsBetween(opened, sip_deadline)) + " after OPEN");
+  const bool reconnect = connection_.ever_connected();
   {
     std::lock_guard port_lock(port_mutex_);
     port_ = std::move(port);
-  }
-  const bool reconnect = connection_.ever_connected();
-  {
+    last_write_time_ = Steady::now();
     std::lock_guard lock(state_mutex_);
     robot_name_ = name;
-    motion_ = Motion::kStopped;
+    motion_ = Motion::kStopped;  // whatever was commanded before the link went is forgotten
+    vel_mm_s_ = rvel_deg_s_ = vel2_argument_ = 0;
     if (reconnect) odometry_.Rebase();  // the pose since Open continues where it was
-    last_send_time_ = Steady::now();
   }
   write_failed_ = false;
   HandlePacket(*first_sip);
@@ -266,8 +284,7 @@ void P2osBase::HandlePacket(const p2os::Bytes& data) {
   last_sip_time_ = Steady::now();
 }
 
-void P2osBase::Send(const p2os::Bytes& packet) {
-  std::lock_guard port(port_mutex_);
+void P2osBase::WriteLocked(const p2os::Bytes& packet) {
   if (!port_) throw DriverError("p2os", "not connected");
   try {
     port_->Write(packet, kWriteTimeout);
@@ -275,9 +292,35 @@ void P2osBase::Send(const p2os::Bytes& packet) {
     write_failed_ = true;  // the link thread owns the port and drops it
     throw;
   }
+  last_write_time_ = Steady::now();
 }
 
-void P2osBase::SendSetpoint() {
+bool P2osBase::StopAfterInterruptionLocked() {
+  if (!port_) throw DriverError("p2os", "not connected");
+  const auto now = Steady::now();
+  const double gap_s = SecondsBetween(last_write_time_, now);
+  if (gap_s <= options_.max_send_gap.count()) return false;
+  // We stalled (the process was stopped, the machine overloaded, the link thread held up): the
+  // robot may have stopped on its watchdog and would resume the old setpoint on whatever we send.
+  WriteLocked(p2os::CommandPacket(p2os::kStop));
+  WriteLocked(p2os::CommandPacket(p2os::kVel, 0));
+  WriteLocked(p2os::CommandPacket(p2os::kRVel, 0));
+  bool was_moving = false;
+  {
+    std::lock_guard lock(state_mutex_);
+    was_moving = motion_ != Motion::kStopped;
+    motion_ = Motion::kStopped;
+    vel_mm_s_ = rvel_deg_s_ = vel2_argument_ = 0;
+  }
+  const std::string message = "nothing sent to the robot for " + Format(gap_s) +
+                              " (longer than max_send_gap " + Format(options_.max_send_gap.count()) +
+                              "): stopped it" + (was_moving ? "; the setpoint from before is dropped" : "");
+  Logger("base")->warn("{}", message);
+  if (was_moving) connection_.RecordError(message);
+  return true;
+}
+
+void P2osBase::SendSetpointLocked() {
   Motion motion;
   int vel = 0, rvel = 0, vel2 = 0;
   {
@@ -286,43 +329,61 @@ void P2osBase::SendSetpoint() {
     vel = vel_mm_s_;
     rvel = rvel_deg_s_;
     vel2 = vel2_argument_;
-    last_send_time_ = Steady::now();
   }
   // ARIA's state reflection: the motion command again, or PULSE when there is none.
   switch (motion) {
     case Motion::kStopped:
-      Send(p2os::CommandPacket(p2os::kPulse));
+      WriteLocked(p2os::CommandPacket(p2os::kPulse));
       break;
     case Motion::kVelocity:
-      Send(p2os::CommandPacket(p2os::kVel, vel));
-      Send(p2os::CommandPacket(p2os::kRVel, rvel));
+      WriteLocked(p2os::CommandPacket(p2os::kVel, vel));
+      WriteLocked(p2os::CommandPacket(p2os::kRVel, rvel));
       break;
     case Motion::kWheels:
-      Send(p2os::CommandPacket(p2os::kVel2, vel2));
+      WriteLocked(p2os::CommandPacket(p2os::kVel2, vel2));
       break;
   }
 }
 
+void P2osBase::KeepAlive() {
+  std::lock_guard port(port_mutex_);
+  if (Steady::now() - last_write_time_ < ToSteadyDuration(options_.keepalive_period)) return;
+  if (StopAfterInterruptionLocked()) return;  // the zero motion was the keep-alive; no old setpoint
+  SendSetpointLocked();
+}
+
+template <typename Update>
+void P2osBase::Command(Update update) {
+  std::lock_guard port(port_mutex_);
+  {
+    std::lock_guard lock(state_mutex_);
+    if (!connection_.connected() || !port_)
+      throw DriverError("p2os", "cannot drive: not connected (" + connection_.last_error() + ")");
+  }
+  StopAfterInterruptionLocked();  // zero motion first if we stalled; the new setpoint follows
+  {
+    std::lock_guard lock(state_mutex_);
+    update();
+  }
+  SendSetpointLocked();
+}
+
 void P2osBase::Step() {
   if (!connection_.connected()) {
-    if (loop_.WaitFor(options_.reconnect_period)) Connect();
+    // The first attempt at once (Open returned already); then one every reconnect_period.
+    if (std::exchange(first_attempt_, false) || loop_.WaitFor(options_.reconnect_period))
+      connection_.TryConnect();
     return;
   }
   try {
     for (const p2os::Bytes& packet : ReadPackets(*port_, kReadSlice)) HandlePacket(packet);
     if (write_failed_) throw DriverError("p2os", "write to " + options_.serial.path + " failed");
-    Steady::time_point last_sip, last_send;
-    {
-      std::lock_guard lock(state_mutex_);
-      last_sip = last_sip_time_;
-      last_send = last_send_time_;
-    }
+    const auto last_sip = UnderLock(state_mutex_, [&] { return last_sip_time_; });
     const auto now = Steady::now();
     if (now - last_sip > ToSteadyDuration(options_.sip_timeout)) {
-      throw DriverError("p2os",
-                        "no SIP for " + Format(std::chrono::duration<double>(now - last_sip).count()));
+      throw DriverError("p2os", "no SIP for " + Format(SecondsBetween(last_sip, now)));
     }
-    if (now - last_send >= ToSteadyDuration(options_.keepalive_period)) SendSetpoint();
+    KeepAlive();
   } catch (const DriverError& error) {
     DropLink(error.what());
   }
@@ -336,55 +397,51 @@ void P2osBase::SetVelocity(double linear_mps, double angular_radps) {
   }
   const double linear = std::clamp(linear_mps, -options_.max_linear_mps, options_.max_linear_mps);
   const double angular = std::clamp(angular_radps, -options_.max_angular_radps, options_.max_angular_radps);
-  {
-    std::lock_guard lock(state_mutex_);
-    if (!connection_.connected())
-      throw DriverError("p2os", "cannot drive: not connected (" + connection_.last_error() + ")");
+  Command([&] {
     motion_ = Motion::kVelocity;
     vel_mm_s_ = static_cast<int>(std::lround(linear * 1000));
     rvel_deg_s_ = static_cast<int>(std::lround(angular / kDegree));  // RVEL takes whole deg/s
-  }
-  SendSetpoint();
+  });
 }
 
 void P2osBase::SetWheelVelocities(double left_mps, double right_mps) {
-  if (!std::isfinite(left_mps) || !std::isfinite(right_mps)) throw DriverError("p2os", "wheel speed is not a number");
-  {
-    std::lock_guard lock(state_mutex_);
-    if (!connection_.connected())
-      throw DriverError("p2os", "cannot drive: not connected (" + connection_.last_error() + ")");
+  if (!std::isfinite(left_mps) || !std::isfinite(right_mps))
+    throw DriverError("p2os", "wheel speed is not a number");
+  Command([&] {
     const double divisor = params_->vel2_divisor_mm_s;
     const double limit = options_.max_linear_mps * 1000;
     const int left = static_cast<int>(std::lround(std::clamp(left_mps * 1000, -limit, limit) / divisor));
     const int right = static_cast<int>(std::lround(std::clamp(right_mps * 1000, -limit, limit) / divisor));
     motion_ = Motion::kWheels;
     vel2_argument_ = p2os::Vel2Argument(left, right);
-  }
-  SendSetpoint();
+  });
 }
 
 void P2osBase::Stop() {
+  std::lock_guard port(port_mutex_);
   {
     std::lock_guard lock(state_mutex_);
     motion_ = Motion::kStopped;
     vel_mm_s_ = rvel_deg_s_ = vel2_argument_ = 0;
-    if (!connection_.connected()) return;  // nothing to stop: reconnecting starts with zero motion anyway
+    // Nothing to stop when not connected: reconnecting starts with zero motion anyway.
+    if (!connection_.connected() || !port_) return;
   }
-  Send(p2os::CommandPacket(p2os::kStop));
-  Send(p2os::CommandPacket(p2os::kVel, 0));
-  Send(p2os::CommandPacket(p2os::kRVel, 0));
+  WriteLocked(p2os::CommandPacket(p2os::kStop));
+  WriteLocked(p2os::CommandPacket(p2os::kVel, 0));
+  WriteLocked(p2os::CommandPacket(p2os::kRVel, 0));
 }
 
 void P2osBase::EmergencyStop() {
+  std::lock_guard port(port_mutex_);
   {
     std::lock_guard lock(state_mutex_);
     motion_ = Motion::kStopped;
     vel_mm_s_ = rvel_deg_s_ = vel2_argument_ = 0;
-    if (!connection_.connected()) return;
+    if (!connection_.connected() || !port_) return;
   }
-  Send(p2os::CommandPacket(p2os::kEStop));
-  Send(p2os::CommandPacket(p2os::kVel, 0));
-  Send(p2os::CommandPacket(p2os::kRVel, 0));
+  WriteLocked(p2os::CommandPacket(p2os::kEStop));
+  WriteLocked(p2os::CommandPacket(p2os::kVel, 0));
+  WriteLocked(p2os::CommandPacket(p2os::kRVel, 0));
 }
 
 BaseState P2osBase::State() {

@@ -92,6 +92,14 @@ std::vector<Bytes> P2osRobotModel::Receive(std::span<const uint8_t> data, Second
         // "On the next client command the robot resumes and accelerates back to its last
         // speed/heading setpoints" -- unless that command sets new ones.
         watchdog_tripped_ = false;
+        const double old_v = setpoint_v_, old_w = setpoint_w_;
+        Command(*command);
+        // Resumed: part of the setpoint from before the stop is in force again, kept (PULSE) or
+        // sent again (a keep-alive repeating the old VEL).
+        const bool resumed =
+            (setpoint_v_ != 0 && setpoint_v_ == old_v) || (setpoint_w_ != 0 && setpoint_w_ == old_w);
+        wakes_.push_back(WatchdogWake{now, number, setpoint_v_, setpoint_w_, resumed});
+        return {};
       }
       Command(*command);
       return {};
@@ -118,7 +126,9 @@ void P2osRobotModel::Command(const DecodedCommand& command) {
       setpoint_v_ = std::clamp<double>(value, -params_.max_velocity_mm_s, params_.max_velocity_mm_s);
       break;
     case kRVel:
-      setpoint_w_ = std::clamp<double>(value, -params_.max_rot_velocity_deg_s, params_.max_rot_velocity_deg_s) * kDegree;
+      setpoint_w_ =
+          std::clamp<double>(value, -params_.max_rot_velocity_deg_s, params_.max_rot_velocity_deg_s) *
+          kDegree;
       break;
     case kVel2: {
       const auto [left, right] = SplitVel2Argument(value);
@@ -145,7 +155,8 @@ void P2osRobotModel::Advance(Seconds now) {
     if (link_ == Link::kOpen && !watchdog_tripped_ && last_update_ - last_packet_ > options_.watchdog) {
       watchdog_tripped_ = true;
     }
-    const bool driving = link_ == Link::kOpen && motors_enabled_ && !watchdog_tripped_ && !left_stall_ && !right_stall_;
+    const bool driving =
+        link_ == Link::kOpen && motors_enabled_ && !watchdog_tripped_ && !left_stall_ && !right_stall_;
     const double v_target = driving ? setpoint_v_ : 0;
     const double w_target = driving ? setpoint_w_ : 0;
     v_mm_s_ = Approach(v_mm_s_, v_target, options_.acceleration_mm_s2 * kStepSeconds);

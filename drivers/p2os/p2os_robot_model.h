@@ -17,17 +17,17 @@
 namespace robotd::drivers::p2os {
 
 struct P2osRobotOptions {
-  std::string name = "robotd-sim";    // SYNC2 strings
+  std::string name = "robotd-sim";  // SYNC2 strings
   std::string robot_class = "Pioneer";
-  std::string subclass = "p2at8+";    // picks the conversion factors (docs/hardware.md, P2OS)
-  Seconds sip_period{0.1};            // P2OS default SIP cycle
-  Seconds watchdog{2.0};              // P2OS default watchdog
-  double acceleration_mm_s2 = 300;    // ARIA p2at.p TransAccel
+  std::string subclass = "p2at8+";       // picks the conversion factors (docs/hardware.md, P2OS)
+  Seconds sip_period{0.1};               // P2OS default SIP cycle
+  Seconds watchdog{2.0};                 // P2OS default watchdog
+  double acceleration_mm_s2 = 300;       // ARIA p2at.p TransAccel
   double rot_acceleration_deg_s2 = 100;  // ARIA p2at.p RotAccel
   double battery_v = 12.6;
-  int sonar_count = 0;                // readings per SIP (0..16)
+  int sonar_count = 0;  // readings per SIP (0..16)
   double sonar_range_mm = 2000;
-  bool arcos_fields = false;          // append battery x10, charge state, rotvel x10
+  bool arcos_fields = false;  // append battery x10, charge state, rotvel x10
   // Throws std::invalid_argument naming the field (core/options_check.h).
   void Check() const;
 };
@@ -35,6 +35,14 @@ struct P2osRobotOptions {
 class P2osRobotModel {
  public:
   enum class Link { kWaitSync0, kWaitSync1, kWaitSync2, kConnected, kOpen };
+  // The first packet after a watchdog stop, and what it left the robot doing: the tests' proof
+  // that a driver never lets the robot resume an old setpoint.
+  struct WatchdogWake {
+    Seconds time{0};
+    uint8_t command = 0;                           // the packet that woke it
+    double setpoint_mm_s = 0, setpoint_rad_s = 0;  // after that packet
+    bool resumed = false;  // a non-zero setpoint from before the stop is in force again
+  };
 
   explicit P2osRobotModel(P2osRobotOptions options);
 
@@ -53,6 +61,7 @@ class P2osRobotModel {
   Link link() const { return link_; }
   bool motors_enabled() const { return motors_enabled_; }
   bool watchdog_tripped() const { return watchdog_tripped_; }
+  const std::vector<WatchdogWake>& watchdog_wakes() const { return wakes_; }
   Pose2D pose_mm() const { return Pose2D{x_mm_, y_mm_, theta_rad_}; }  // x/y in mm
   double velocity_mm_s() const { return v_mm_s_; }
   double turn_rate_rad_s() const { return w_rad_s_; }
@@ -71,10 +80,11 @@ class P2osRobotModel {
   Seconds last_packet_{0};
   Seconds last_update_{0};
   Seconds next_sip_{0};
-  double setpoint_v_ = 0, setpoint_w_ = 0;   // mm/s, rad/s
+  double setpoint_v_ = 0, setpoint_w_ = 0;  // mm/s, rad/s
   double v_mm_s_ = 0, w_rad_s_ = 0;
   double x_mm_ = 0, y_mm_ = 0, theta_rad_ = 0;
   bool left_stall_ = false, right_stall_ = false;
+  std::vector<WatchdogWake> wakes_;
   uint8_t front_bumpers_ = 0, rear_bumpers_ = 0;
 };
 

@@ -1,6 +1,9 @@
 #include "drivers/p2os/p2os_simulator.h"
 
+#include <numbers>
+
 #include "core/locked_copy.h"
+#include "core/logging.h"
 #include "core/options_check.h"
 
 namespace robotd::drivers::p2os {
@@ -40,6 +43,12 @@ void P2osSimulator::Plug() {
 void P2osSimulator::SetSilent(bool silent) {
   std::lock_guard lock(mutex_);
   silent_ = silent;
+}
+
+void P2osSimulator::SetDeaf(bool deaf) {
+  std::lock_guard lock(mutex_);
+  deaf_ = deaf;
+  receiver_.Reset();
 }
 
 void P2osSimulator::CorruptNext(int packets) {
@@ -86,6 +95,10 @@ bool P2osSimulator::WatchdogTripped() const {
   return UnderLock(mutex_, [&] { return robot_.watchdog_tripped(); });
 }
 
+std::vector<P2osRobotModel::WatchdogWake> P2osSimulator::WatchdogWakes() const {
+  return UnderLock(mutex_, [&] { return robot_.watchdog_wakes(); });
+}
+
 Pose2D P2osSimulator::PoseMm() const {
   return UnderLock(mutex_, [&] { return robot_.pose_mm(); });
 }
@@ -120,9 +133,18 @@ void P2osSimulator::Serve() {
   }
   const size_t n = pty_.Read(buffer, Seconds(0));
   const Seconds now = clock_->Now();
-  for (const Bytes& packet : receiver_.Feed(std::span<const uint8_t>(buffer, n))) {
+  for (const Bytes& packet : receiver_.Feed(std::span<const uint8_t>(buffer, deaf_ ? 0 : n))) {
     if (auto command = DecodeCommand(packet)) received_.push_back(Received{now, *command, robot_.link()});
     for (const Bytes& reply : robot_.Receive(packet, now)) Send(reply);
+  }
+  const auto& wakes = robot_.watchdog_wakes();
+  for (; wakes_logged_ < wakes.size(); ++wakes_logged_) {
+    const auto& wake = wakes[wakes_logged_];
+    Logger("p2os-sim")
+        ->log(wake.resumed ? spdlog::level::warn : spdlog::level::info,
+              "watchdog wake-up by command {}: setpoint {:.0f} mm/s, {:.1f} deg/s{}", wake.command,
+              wake.setpoint_mm_s, wake.setpoint_rad_s * 180 / std::numbers::pi,
+              wake.resumed ? " -- RESUMED the setpoint from before the stop" : "");
   }
   if (auto sip = robot_.DueSip(now)) Send(*sip);
 }

@@ -43,11 +43,12 @@ class P2osSimulator {
   std::string Path() const;
 
   // Faults.
-  void Unplug();                      // the pty goes away (cable pulled); the robot keeps its state
-  void Plug();                        // a new pty under the same link path
-  void SetSilent(bool silent);        // sends nothing (received packets still act)
-  void CorruptNext(int packets);      // the next packets go out with a wrong checksum
-  void InjectGarbage(size_t bytes);   // noise bytes in the outgoing stream, now
+  void Unplug();                     // the pty goes away (cable pulled); the robot keeps its state
+  void Plug();                       // a new pty under the same link path
+  void SetSilent(bool silent);       // sends nothing (received packets still act)
+  void SetDeaf(bool deaf);           // drops every received byte (a broken transmit wire)
+  void CorruptNext(int packets);     // the next packets go out with a wrong checksum
+  void InjectGarbage(size_t bytes);  // noise bytes in the outgoing stream, now
   void SetStall(bool left, bool right);
   void SetBumpers(uint8_t front, uint8_t rear);
   void SetBattery(double volts);
@@ -57,7 +58,9 @@ class P2osSimulator {
   P2osRobotModel::Link LinkState() const;
   bool MotorsEnabled() const;
   bool WatchdogTripped() const;
-  Pose2D PoseMm() const;               // x/y in mm, as the robot integrated it
+  // Every wake-up from a watchdog stop (logged as it happens); `resumed` marks the dangerous ones.
+  std::vector<P2osRobotModel::WatchdogWake> WatchdogWakes() const;
+  Pose2D PoseMm() const;  // x/y in mm, as the robot integrated it
   double VelocityMmPerS() const;
   double SetpointMmPerS() const;
 
@@ -74,6 +77,8 @@ class P2osSimulator {
   std::mt19937 random_;
   std::vector<Received> received_;
   bool silent_ = false;
+  bool deaf_ = false;
+  size_t wakes_logged_ = 0;
   int corrupt_ = 0;
   LoopThread loop_{"p2os-sim"};
 };

@@ -4,12 +4,18 @@
 // and serves the byte-level simulator on it until SIGINT/SIGTERM. Faults are injected by lines
 // on stdin (a closed stdin is fine: the simulator keeps serving):
 //   ptu:  garbage N | drop N | silent on|off | unplug | plug | limit P|T | refuse MESSAGE
-//   p2os: garbage N | corrupt N | silent on|off | unplug | plug | stall L R | bumpers FRONT REAR | battery VOLTS
+//   p2os: garbage N | corrupt N | silent on|off | deaf on|off | unplug | plug | stall L R | bumpers FRONT
+//   REAR |
+//         battery VOLTS (watchdog wake-ups are logged on stderr; one that resumed an old setpoint as a
+//         warning)
 //   both: status
-// Example: robotd-device-sim ptu --link /tmp/ptu  then in robotd.toml: [ptu] driver = "ptu46", port = "/tmp/ptu"
+// Example: robotd-device-sim ptu --link /tmp/ptu  then in robotd.toml: [ptu] driver = "ptu46", port =
+// "/tmp/ptu"
 #include <poll.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -17,8 +23,6 @@
 #include <memory>
 #include <sstream>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "core/logging.h"
 #include "drivers/p2os/p2os_simulator.h"
@@ -44,9 +48,7 @@ bool NextCommand(bool& stdin_open, std::string& line) {
   return true;
 }
 
-void Reply(const std::string& text) {
-  std::cout << text << std::endl;
-}
+void Reply(const std::string& text) { std::cout << text << std::endl; }
 
 }  // namespace
 
@@ -64,9 +66,12 @@ int main(int argc, char** argv) {
   std::string line_end = "crlf";
   double reset_s = 20, resolution = 185.1428;
   bool terse_at_start = false;
-  ptu->add_option("--line-end", line_end, "line end of replies: cr, lf or crlf")->check(CLI::IsMember({"cr", "lf", "crlf"}));
-  ptu->add_option("--reset-seconds", reset_s, "duration of the reset (R) sequence")->check(CLI::Range(0.0, 300.0));
-  ptu->add_option("--resolution", resolution, "arc-seconds per position (PR/TR)")->check(CLI::Range(1.0, 1000.0));
+  ptu->add_option("--line-end", line_end, "line end of replies: cr, lf or crlf")
+      ->check(CLI::IsMember({"cr", "lf", "crlf"}));
+  ptu->add_option("--reset-seconds", reset_s, "duration of the reset (R) sequence")
+      ->check(CLI::Range(0.0, 300.0));
+  ptu->add_option("--resolution", resolution, "arc-seconds per position (PR/TR)")
+      ->check(CLI::Range(1.0, 1000.0));
   ptu->add_flag("--terse", terse_at_start, "start in terse mode with echo off");
 
   CLI::App* p2os = app.add_subcommand("p2os", "Pioneer 2-AT running P2OS/ARCOS")->fallthrough();
@@ -74,7 +79,8 @@ int main(int argc, char** argv) {
   double watchdog_s = 2;
   int sonars = 0;
   bool arcos = false;
-  p2os->add_option("--subclass", subclass, "subclass reported in SYNC2")->check(CLI::IsMember({"p2at", "p2at8", "p2at8+"}));
+  p2os->add_option("--subclass", subclass, "subclass reported in SYNC2")
+      ->check(CLI::IsMember({"p2at", "p2at8", "p2at8+"}));
   p2os->add_option("--watchdog", watchdog_s, "seconds without a client packet before the robot stops")
       ->check(CLI::Range(0.1, 60.0));
   p2os->add_option("--sonars", sonars, "sonar readings per SIP")->check(CLI::Range(0, 16));
@@ -147,6 +153,10 @@ int main(int argc, char** argv) {
         Reply("pan " + std::to_string(ptu_sim->Position(ptu46::Axis::kPan)) + " tilt " +
               std::to_string(ptu_sim->Position(ptu46::Axis::kTilt)) + " (positions)");
         continue;
+      } else if (p2os_sim && word == "deaf") {
+        std::string state;
+        in >> state;
+        p2os_sim->SetDeaf(state != "off");
       } else if (p2os_sim && word == "corrupt") {
         int n = 1;
         in >> n;
@@ -165,10 +175,16 @@ int main(int argc, char** argv) {
         p2os_sim->SetBattery(volts);
       } else if (p2os_sim && word == "status") {
         const Pose2D pose = p2os_sim->PoseMm();
-        char text[160];
-        std::snprintf(text, sizeof text, "x %.0f mm y %.0f mm theta %.1f deg v %.0f mm/s motors %s watchdog %s",
-                      pose.x_m, pose.y_m, pose.theta_rad * 180 / 3.141592653589793, p2os_sim->VelocityMmPerS(),
-                      p2os_sim->MotorsEnabled() ? "on" : "off", p2os_sim->WatchdogTripped() ? "tripped" : "ok");
+        const auto wakes = p2os_sim->WatchdogWakes();
+        const auto resumed =
+            std::count_if(wakes.begin(), wakes.end(), [](const auto& w) { return w.resumed; });
+        char text[200];
+        std::snprintf(
+            text, sizeof text,
+            "x %.0f mm y %.0f mm theta %.1f deg v %.0f mm/s motors %s watchdog %s wakes %zu resumed %ld",
+            pose.x_m, pose.y_m, pose.theta_rad * 180 / 3.141592653589793, p2os_sim->VelocityMmPerS(),
+            p2os_sim->MotorsEnabled() ? "on" : "off", p2os_sim->WatchdogTripped() ? "tripped" : "ok",
+            wakes.size(), static_cast<long>(resumed));
         Reply(text);
         continue;
       } else {
