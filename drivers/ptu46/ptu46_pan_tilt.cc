@@ -27,6 +27,12 @@ std::string Degrees(double radians) {
   return text;
 }
 
+std::string SecondsText(double seconds) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.2f s", seconds);
+  return text;
+}
+
 }  // namespace
 
 void Ptu46Options::Check() const {
@@ -34,6 +40,10 @@ void Ptu46Options::Check() const {
   OptionsCheck("Ptu46Options")
       .InRange("reply_timeout", reply_timeout.count(), 0.01, 30)
       .InRange("timeout_retries", timeout_retries, 0, 10)
+      .InRange("connect_timeout", connect_timeout.count(), 0.1, 120)
+      .That(connect_timeout >= reply_timeout, "connect_timeout",
+            "must be at least reply_timeout (" + SecondsText(reply_timeout.count()) + "), got " +
+                SecondsText(connect_timeout.count()))
       .InRange("settings_timeout", settings_timeout.count(), 0.01, 120)
       .InRange("reset_timeout", reset_timeout.count(), 0.1, 300)
       .InRange("reconnect_period", reconnect_period.count(), 0.01, 60)
@@ -51,6 +61,7 @@ Ptu46Options ReadPtu46Options(ConfigSection section) {
   o.serial = ReadSerialPortOptions(section, 9600);
   o.reply_timeout = section.Duration("reply_timeout_s", o.reply_timeout, 0.01, 30);
   o.timeout_retries = static_cast<int>(section.Integer("timeout_retries", o.timeout_retries, 0, 10));
+  o.connect_timeout = section.Duration("connect_timeout_s", o.connect_timeout, 0.1, 120);
   o.settings_timeout = section.Duration("settings_timeout_s", o.settings_timeout, 0.01, 120);
   o.reset_timeout = section.Duration("reset_timeout_s", o.reset_timeout, 0.1, 300);
   o.reconnect_period = section.Duration("reconnect_period_s", o.reconnect_period, 0.01, 60);
@@ -78,14 +89,17 @@ Ptu46PanTilt::~Ptu46PanTilt() { Close(); }
 
 void Ptu46PanTilt::Open() {
   if (!connection_.MarkOpen()) return;
-  TryConnect();
-  supervisor_.Start([this] { Supervise(); });
+  closing_ = false;
+  first_attempt_ = true;
+  supervisor_.Start([this] { Supervise(); });  // connects at once, off the caller's thread
 }
 
 void Ptu46PanTilt::Close() {
   if (!connection_.MarkClosed()) return;
+  closing_ = true;  // a connect attempt, a reset or a caller's command waiting for its reply gives up
   supervisor_.Stop();
   std::lock_guard io(io_mutex_);
+  closing_ = false;
   if (link_) {
     try {
       link_->Command(FormatCommand("h"), options_.reply_timeout);  // leave the unit at rest
@@ -100,8 +114,17 @@ void Ptu46PanTilt::Close() {
 
 std::string Ptu46PanTilt::Command(Link& link, const std::string& command, Seconds timeout) {
   for (int attempt = 0;; ++attempt) {
+    Seconds wait = timeout;
+    if (connect_deadline_) {
+      const Seconds left = std::chrono::duration_cast<Seconds>(*connect_deadline_ - Steady::now());
+      if (left <= Seconds(0)) {
+        throw DriverError("ptu46", "init sequence did not finish within connect_timeout " +
+                                       SecondsText(options_.connect_timeout.count()));
+      }
+      wait = std::min(timeout, left);
+    }
     try {
-      return link.Command(command, timeout);
+      return link.Command(command, wait);
     } catch (const ptu46::Ptu46LinkError& error) {
       if (attempt >= options_.timeout_retries) throw;
       // A dropped or garbled reply: every command we send is idempotent (absolute targets,
@@ -133,7 +156,8 @@ Ptu46UnitInfo Ptu46PanTilt::QueryUnit(Link& link) {
   auto number = [&](const char* query) {
     const std::string text = Command(link, FormatCommand(query), options_.reply_timeout);
     const auto value = ptu46::FirstNumber(text);
-    if (!value) throw ptu46::Ptu46LinkError(std::string("reply to '") + query + "' is not a number: \"" + text + "\"");
+    if (!value)
+      throw ptu46::Ptu46LinkError(std::string("reply to '") + query + "' is not a number: \"" + text + "\"");
     return *value;
   };
   info.pan_resolution_arcsec = number("pr");
@@ -168,9 +192,12 @@ void Ptu46PanTilt::ResetUnit(Link& link) {
     std::atomic<bool>& flag;
     ~Done() { flag = false; }
   } done{resetting_};
-  Logger("ptu")->info("resetting the unit (axes run to their limits; up to {:.0f} s)", options_.reset_timeout.count());
+  Logger("ptu")->info("resetting the unit (axes run to their limits; up to {:.0f} s)",
+                      options_.reset_timeout.count());
   // The reset reply "!T!T!P!P*" is made of limit tokens that, here, mean success.
   link.Command(FormatCommand("r"), options_.reset_timeout, /*limit_tokens_expected=*/true);
+  // The reset has its own bound; the rest of a connect attempt gets connect_timeout again.
+  if (connect_deadline_) connect_deadline_ = Steady::now() + ToSteadyDuration(options_.connect_timeout);
 }
 
 Ptu46UnitInfo Ptu46PanTilt::Initialize(Link& link) {
@@ -187,24 +214,30 @@ Ptu46UnitInfo Ptu46PanTilt::Initialize(Link& link) {
     }
     ResetUnit(link);
     info = QueryUnit(link);
-    if (!Calibrated(info)) throw DriverError("ptu46", "unit still reports no usable limits after a reset (" + Describe(info) + ")");
+    if (!Calibrated(info))
+      throw DriverError("ptu46",
+                        "unit still reports no usable limits after a reset (" + Describe(info) + ")");
   }
   auto speed = [&](double rad_s, double arcsec, long low, long high, const char* axis) {
     const long wanted = std::lround(rad_s / ArcsecToRadians(arcsec));
     const long speed = std::clamp(wanted, low, high);
     if (speed != wanted) {
-      Logger("ptu")->warn("{} speed {} pos/s is outside the unit's {}..{}; using {}", axis, wanted, low, high, speed);
+      Logger("ptu")->warn("{} speed {} pos/s is outside the unit's {}..{}; using {}", axis, wanted, low, high,
+                          speed);
     }
     return speed;
   };
-  info.pan_speed = speed(options_.pan_speed_rad_s, info.pan_resolution_arcsec, info.pan_speed_min, info.pan_speed_max, "pan");
-  info.tilt_speed =
-      speed(options_.tilt_speed_rad_s, info.tilt_resolution_arcsec, info.tilt_speed_min, info.tilt_speed_max, "tilt");
+  info.pan_speed = speed(options_.pan_speed_rad_s, info.pan_resolution_arcsec, info.pan_speed_min,
+                         info.pan_speed_max, "pan");
+  info.tilt_speed = speed(options_.tilt_speed_rad_s, info.tilt_resolution_arcsec, info.tilt_speed_min,
+                          info.tilt_speed_max, "tilt");
   Command(link, FormatCommand("ps", info.pan_speed), options_.reply_timeout);
   Command(link, FormatCommand("ts", info.tilt_speed), options_.reply_timeout);
   if (options_.acceleration_rad_s2 > 0) {
-    info.pan_acceleration = std::max(1L, std::lround(options_.acceleration_rad_s2 / ArcsecToRadians(info.pan_resolution_arcsec)));
-    info.tilt_acceleration = std::max(1L, std::lround(options_.acceleration_rad_s2 / ArcsecToRadians(info.tilt_resolution_arcsec)));
+    info.pan_acceleration =
+        std::max(1L, std::lround(options_.acceleration_rad_s2 / ArcsecToRadians(info.pan_resolution_arcsec)));
+    info.tilt_acceleration = std::max(
+        1L, std::lround(options_.acceleration_rad_s2 / ArcsecToRadians(info.tilt_resolution_arcsec)));
     Command(link, FormatCommand("pa", info.pan_acceleration), options_.settings_timeout);
     Command(link, FormatCommand("ta", info.tilt_acceleration), options_.settings_timeout);
   }
@@ -218,8 +251,13 @@ bool Ptu46PanTilt::TryConnect() {
 }
 
 void Ptu46PanTilt::ConnectLink() {
-  auto link =
-      std::make_unique<Link>(OpenSerialPort(options_.serial), [this](Axis axis) { OnLimitHit(axis); });
+  connect_deadline_ = Steady::now() + ToSteadyDuration(options_.connect_timeout);
+  struct Done {
+    std::optional<Steady::time_point>& deadline;
+    ~Done() { deadline.reset(); }
+  } done{connect_deadline_};
+  auto link = std::make_unique<Link>(
+      OpenSerialPort(options_.serial), [this](Axis axis) { OnLimitHit(axis); }, &closing_);
   const Ptu46UnitInfo info = Initialize(*link);
   const Positions now = QueryPositions(*link);
   link_ = std::move(link);
@@ -274,6 +312,10 @@ auto Ptu46PanTilt::WithLink(const std::string& what, Action action) {
 
 void Ptu46PanTilt::Supervise() {
   const bool connected = connection_.connected();
+  if (!connected && std::exchange(first_attempt_, false)) {
+    TryConnect();  // the first attempt at once: Open() has returned already
+    return;
+  }
   const Seconds period =
       connected ? std::min(options_.keepalive_period, options_.reconnect_period) : options_.reconnect_period;
   if (!supervisor_.WaitFor(period)) return;
@@ -322,7 +364,8 @@ PanTiltLimits Ptu46PanTilt::Limits() const {
   if (!info_) return limits;
   // An inverted axis swaps which unit limit is the minimum.
   const double pan_a = ToRadians(info_->pan_min, Axis::kPan), pan_b = ToRadians(info_->pan_max, Axis::kPan);
-  const double tilt_a = ToRadians(info_->tilt_min, Axis::kTilt), tilt_b = ToRadians(info_->tilt_max, Axis::kTilt);
+  const double tilt_a = ToRadians(info_->tilt_min, Axis::kTilt),
+               tilt_b = ToRadians(info_->tilt_max, Axis::kTilt);
   limits.pan_min_rad = std::min(pan_a, pan_b);
   limits.pan_max_rad = std::max(pan_a, pan_b);
   limits.tilt_min_rad = std::min(tilt_a, tilt_b);
@@ -341,7 +384,8 @@ Ptu46PanTilt::Positions Ptu46PanTilt::CheckedTarget(PanTiltPose target) const {
   std::lock_guard lock(state_mutex_);
   if (!info_) throw DriverError("ptu46", "cannot move: never connected");
   auto check = [&](double angle, Axis axis, long min, long max) {
-    if (!std::isfinite(angle)) throw ptu46::PanTiltLimitError(std::string(ptu46::AxisName(axis)) + " target is not a number");
+    if (!std::isfinite(angle))
+      throw ptu46::PanTiltLimitError(std::string(ptu46::AxisName(axis)) + " target is not a number");
     const long positions = ToPositions(angle, axis);
     const std::string name = ptu46::AxisName(axis);
     if (positions > max) {
@@ -433,8 +477,9 @@ bool Ptu46PanTilt::AwaitCompletion(Seconds timeout) {
     previous = now;
     const auto time = Steady::now();
     if (!halted && time >= deadline) {
-      const std::string message = "move did not finish within its expected time (pan at " + std::to_string(now.pan) + ", target " +
-                                  std::to_string(target.pan) + "; tilt at " + std::to_string(now.tilt) + ", target " +
+      const std::string message = "move did not finish within its expected time (pan at " +
+                                  std::to_string(now.pan) + ", target " + std::to_string(target.pan) +
+                                  "; tilt at " + std::to_string(now.tilt) + ", target " +
                                   std::to_string(target.tilt) + "): axis stalled?";
       RecordError(message);
       throw DriverError("ptu46", message);

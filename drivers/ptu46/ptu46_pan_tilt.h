@@ -11,8 +11,11 @@
 //
 // A silent or vanished port is detected by reply timeouts (and by an idle keep-alive query),
 // reported in Health(), and a supervisor thread reconnects every reconnect_period, re-running the
-// whole init sequence and re-querying everything (drivers/reconnecting_device.h). Open() itself never throws
-// for a missing or silent unit: it reports and keeps trying, so the daemon runs without it.
+// whole init sequence and re-querying everything (drivers/reconnecting_device.h). Open() returns at
+// once and never throws for a missing or silent unit: the supervisor thread makes the first attempt
+// (its init sequence bounded by connect_timeout; a reset it needs by reset_timeout), reports in
+// Health() and keeps trying, so the daemon runs without it. Close() interrupts an attempt (or a
+// reset) in progress within ~50 ms.
 //
 // Thread-safe. Angles are radians in the PanTiltPose frame (pan positive to the left, tilt
 // positive up); the unit's own sign convention is not documented, hence invert_pan/invert_tilt.
@@ -37,22 +40,23 @@ class Ptu46Link;
 }
 
 struct Ptu46Options {
-  SerialPortOptions serial;                    // 9600 8N1, no handshake (D46 manual p.26)
-  Seconds reply_timeout{1.0};  // per command; MRPT ~1 s, flir_ptu 4 s (docs/hardware.md, PTU-46)
-  int timeout_retries = 1;                     // re-sends after a timed-out reply before the link counts as lost
-  Seconds settings_timeout{10.0};              // PA: the firmware rebuilds ramp tables "several seconds" (manual p.16)
-  Seconds reset_timeout{60.0};                 // R: flir_ptu allows 30 s, the INDI E-series driver 60 s
-  Seconds reconnect_period{1.0};               // retry interval while the unit is gone (camera1394 uses 1 Hz)
-  Seconds keepalive_period{1.0};               // idle position query that notices a silent unit
-  Seconds await_poll_period{0.05};             // position polling while awaiting a move (~25-50 ms per query at 9600)
-  double pan_speed_rad_s = 0.349;              // 20 deg/s, clamped into the unit's PL..PU
-  double tilt_speed_rad_s = 0.349;             // 20 deg/s, clamped into TL..TU
-  double acceleration_rad_s2 = 0;              // 0 keeps the unit's PA/TA
-  bool reset_if_uncalibrated = true;           // send R when PN..PX or TN..TX read as empty
-  bool invert_pan = false;                     // unit's positive pan is to the right (flir_ptu defaults to inverting)
-  bool invert_tilt = false;                    // unit's positive tilt is down
-  double completion_time_factor = 1.5;         // a move may take this many times its trapezoid time...
-  Seconds completion_time_slack{1.0};          // ...plus this, before it counts as stuck
+  SerialPortOptions serial;           // 9600 8N1, no handshake (D46 manual p.26)
+  Seconds reply_timeout{1.0};         // per command; MRPT ~1 s, flir_ptu 4 s (docs/hardware.md, PTU-46)
+  int timeout_retries = 1;            // re-sends after a timed-out reply before the link counts as lost
+  Seconds connect_timeout{3.0};       // bound on one connect attempt's init sequence (a reset: reset_timeout)
+  Seconds settings_timeout{10.0};     // PA: the firmware rebuilds ramp tables "several seconds" (manual p.16)
+  Seconds reset_timeout{60.0};        // R: flir_ptu allows 30 s, the INDI E-series driver 60 s
+  Seconds reconnect_period{1.0};      // retry interval while the unit is gone (camera1394 uses 1 Hz)
+  Seconds keepalive_period{1.0};      // idle position query that notices a silent unit
+  Seconds await_poll_period{0.05};    // position polling while awaiting a move (~25-50 ms per query at 9600)
+  double pan_speed_rad_s = 0.349;     // 20 deg/s, clamped into the unit's PL..PU
+  double tilt_speed_rad_s = 0.349;    // 20 deg/s, clamped into TL..TU
+  double acceleration_rad_s2 = 0;     // 0 keeps the unit's PA/TA
+  bool reset_if_uncalibrated = true;  // send R when PN..PX or TN..TX read as empty
+  bool invert_pan = false;            // unit's positive pan is to the right (flir_ptu defaults to inverting)
+  bool invert_tilt = false;           // unit's positive tilt is down
+  double completion_time_factor = 1.5;  // a move may take this many times its trapezoid time...
+  Seconds completion_time_slack{1.0};   // ...plus this, before it counts as stuck
   // Throws std::invalid_argument naming the field (core/options_check.h).
   void Check() const;
 };
@@ -64,12 +68,12 @@ Ptu46Options ReadPtu46Options(ConfigSection section);
 // What the unit reported at the last (re)connect, in its own units.
 struct Ptu46UnitInfo {
   double pan_resolution_arcsec = 0, tilt_resolution_arcsec = 0;  // PR, TR
-  long pan_min = 0, pan_max = 0, tilt_min = 0, tilt_max = 0;      // PN, PX, TN, TX (positions)
-  long pan_speed_min = 0, pan_speed_max = 0;                      // PL, PU (positions/s)
-  long tilt_speed_min = 0, tilt_speed_max = 0;                    // TL, TU
-  long pan_acceleration = 0, tilt_acceleration = 0;               // PA, TA (positions/s^2)
-  long pan_speed = 0, tilt_speed = 0;                             // PS, TS as set at init
-  std::string firmware;                                           // V
+  long pan_min = 0, pan_max = 0, tilt_min = 0, tilt_max = 0;     // PN, PX, TN, TX (positions)
+  long pan_speed_min = 0, pan_speed_max = 0;                     // PL, PU (positions/s)
+  long tilt_speed_min = 0, tilt_speed_max = 0;                   // TL, TU
+  long pan_acceleration = 0, tilt_acceleration = 0;              // PA, TA (positions/s^2)
+  long pan_speed = 0, tilt_speed = 0;                            // PS, TS as set at init
+  std::string firmware;                                          // V
 };
 
 class Ptu46PanTilt final : public PanTilt {
@@ -131,14 +135,17 @@ class Ptu46PanTilt final : public PanTilt {
   std::mutex io_mutex_;
   std::unique_ptr<Link> link_;  // guarded by io_mutex_
   std::atomic<bool> resetting_{false};
+  std::atomic<bool> closing_{false};  // Close(): interrupts the command waiting for its reply
+  std::optional<Steady::time_point> connect_deadline_;  // during a connect attempt; guarded by io_mutex_
+  bool first_attempt_ = false;                          // supervisor thread (set by Open before it starts)
   // When to reconnect, and the health `status` shows; its callbacks run under io_mutex_.
   ReconnectingDevice connection_;
 
   // State: short critical sections, never held during I/O.
   mutable std::mutex state_mutex_;
   std::optional<Ptu46UnitInfo> info_;
-  Positions target_;              // last commanded target (unit positions)
-  Positions last_known_;          // the positions the unit last reported
+  Positions target_;                       // last commanded target (unit positions)
+  Positions last_known_;                   // the positions the unit last reported
   Steady::time_point move_nominal_end_{};  // when the last move should be done at the set speeds
   Steady::time_point move_deadline_{};     // after which it counts as stuck
   bool halted_ = false;

@@ -48,13 +48,25 @@ Ptu46Options FastDriver(const std::string& path) {
   return options;
 }
 
+// Open() returns at once; the first connect attempt runs on the supervisor thread.
+bool FirstAttemptDone(const Ptu46PanTilt& ptu, double seconds = 5) {
+  return WaitUntil([&] { return ptu.Health().connected || ptu.Health().errors > 0; }, seconds);
+}
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 class Ptu46PanTiltTest
     : public fakes::SerialDriverTest<Ptu46Simulator, Ptu46SimulatorOptions, Ptu46PanTilt, Ptu46Options> {
  protected:
   Ptu46PanTiltTest()
       : SerialDriverTest(FastDriver,
                          [](const Ptu46Options& o) { return std::make_unique<Ptu46PanTilt>(o); }) {}
-  void Start(Ptu46SimulatorOptions sim_options = FastSimulator()) { StartSimulatorAndDriver(sim_options); }
+  void Start(Ptu46SimulatorOptions sim_options = FastSimulator()) {
+    StartSimulatorAndDriver(sim_options);
+    ASSERT_TRUE(FirstAttemptDone(*ptu_));
+  }
   size_t Count(const std::string& command) const {
     const auto received = sim_->ReceivedCommands();
     return static_cast<size_t>(std::count(received.begin(), received.end(), command));
@@ -296,6 +308,7 @@ TEST_F(Ptu46PanTiltTest, UnitAbsentAtOpenIsReportedThenPickedUp) {
   const std::string path = UniqueLinkPath("ptu_late");
   ptu_ = std::make_unique<Ptu46PanTilt>(FastDriver(path));
   EXPECT_NO_THROW(ptu_->Open());
+  ASSERT_TRUE(FirstAttemptDone(*ptu_));
   EXPECT_FALSE(ptu_->Health().connected);
   EXPECT_NE(ptu_->Health().last_error.find(path), std::string::npos) << ptu_->Health().last_error;
   EXPECT_THROW(ptu_->Position(), DriverError);
@@ -363,10 +376,45 @@ TEST_F(Ptu46PanTiltTest, ConcurrentCallersAndStatusReaders) {
   EXPECT_EQ(error, "(no error)");
 }
 
+TEST_F(Ptu46PanTiltTest, OpenOnASilentUnitReturnsAtOnceAndCloseInterruptsTheAttempt) {
+  sim_ = std::make_unique<Ptu46Simulator>(FastSimulator(), MakeSteadyClock());
+  sim_->SetSilent(true);
+  Ptu46Options options = FastDriver(sim_->Path());
+  options.reply_timeout = Seconds(1);  // one silent attempt: 2 s (a reply and its retry)
+  ptu_ = std::make_unique<Ptu46PanTilt>(options);
+  const auto start = std::chrono::steady_clock::now();
+  ptu_->Open();
+  EXPECT_LT(SecondsSince(start), 0.05);
+  EXPECT_FALSE(ptu_->Health().connected);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // inside the first attempt
+  const auto close_start = std::chrono::steady_clock::now();
+  ptu_.reset();
+  EXPECT_LT(SecondsSince(close_start), 0.3);
+}
+
+TEST_F(Ptu46PanTiltTest, CloseInterruptsAResetAtConnect) {
+  Ptu46SimulatorOptions sim = FastSimulator();
+  sim.unit.calibrated = false;
+  sim.unit.reset_duration = Seconds(3);
+  driver_options_ = FastDriver(sim.link_path);
+  driver_options_->reset_timeout = Seconds(10);
+  sim_ = std::make_unique<Ptu46Simulator>(sim, MakeSteadyClock());
+  ptu_ = std::make_unique<Ptu46PanTilt>(*driver_options_);
+  const auto start = std::chrono::steady_clock::now();
+  ptu_->Open();
+  EXPECT_LT(SecondsSince(start), 0.05);
+  ASSERT_TRUE(WaitUntil([&] { return Count("r") == 1; }, 2));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const auto close_start = std::chrono::steady_clock::now();
+  ptu_.reset();
+  EXPECT_LT(SecondsSince(close_start), 0.3);
+}
+
 TEST(Ptu46Options, ConfigKeysMapToOptions) {
   auto doc = ConfigDocument::Parse(
-      "[ptu]\nport = \"/dev/ttyUSB1\"\nreply_timeout_s = 0.5\npan_speed_deg_s = 40\nacceleration_deg_s2 = 80\n"
-      "invert_pan = true\nreset_timeout_s = 45\n",
+      "[ptu]\nport = \"/dev/ttyUSB1\"\nreply_timeout_s = 0.5\npan_speed_deg_s = 40\nacceleration_deg_s2 = "
+      "80\n"
+      "invert_pan = true\nreset_timeout_s = 45\nconnect_timeout_s = 2\n",
       "hw.toml");
   ConfigSection section = doc.Root().Section("ptu");
   const Ptu46Options options = ReadPtu46Options(section);
@@ -377,11 +425,17 @@ TEST(Ptu46Options, ConfigKeysMapToOptions) {
   EXPECT_NEAR(options.acceleration_rad_s2, 80 * kDeg, 1e-12);
   EXPECT_TRUE(options.invert_pan);
   EXPECT_DOUBLE_EQ(options.reset_timeout.count(), 45);
+  EXPECT_DOUBLE_EQ(options.connect_timeout.count(), 2);
   EXPECT_NO_THROW(doc.RejectUnknownKeys());
   auto bad = ConfigDocument::Parse("[ptu]\nport = \"/dev/x\"\nreply_timeout_s = -1\n", "hw.toml");
   EXPECT_THAT(
       ::robotd::test_support::ErrorOf<ConfigError>([&] { ReadPtu46Options(bad.Root().Section("ptu")); }),
       ::testing::AllOf(::testing::HasSubstr("hw.toml:3"), ::testing::HasSubstr("ptu.reply_timeout_s")));
+  auto short_connect = ConfigDocument::Parse(
+      "[ptu]\nport = \"/dev/x\"\nreply_timeout_s = 2\nconnect_timeout_s = 1\n", "hw.toml");
+  EXPECT_THAT(::robotd::test_support::ErrorOf<ConfigError>(
+                  [&] { ReadPtu46Options(short_connect.Root().Section("ptu")); }),
+              ::testing::HasSubstr("Ptu46Options.connect_timeout: must be at least reply_timeout"));
 }
 
 }  // namespace ptu46_pan_tilt_test

@@ -20,8 +20,9 @@ std::string Trimmed(const std::string& command) {
 
 }  // namespace
 
-Ptu46Link::Ptu46Link(std::unique_ptr<SerialPort> port, std::function<void(Axis)> on_limit_hit)
-    : port_(std::move(port)), on_limit_hit_(std::move(on_limit_hit)) {}
+Ptu46Link::Ptu46Link(std::unique_ptr<SerialPort> port, std::function<void(Axis)> on_limit_hit,
+                     const std::atomic<bool>* interrupt)
+    : port_(std::move(port)), on_limit_hit_(std::move(on_limit_hit)), interrupt_(interrupt) {}
 
 void Ptu46Link::Dispatch(const std::vector<UnitEvent>& events, std::optional<Reply>* reply,
                          bool report_limit_hits) {
@@ -53,6 +54,9 @@ std::string Ptu46Link::Command(const std::string& command, Seconds timeout, bool
   auto last_byte = start;
   uint8_t buffer[256];
   while (true) {
+    if (interrupt_ != nullptr && interrupt_->load()) {
+      throw DriverError("ptu46", "'" + Trimmed(command) + "' interrupted: the driver is closing");
+    }
     const auto now = Steady::now();
     const Seconds left = std::chrono::duration_cast<Seconds>(deadline - now);
     const size_t n = port_->Read(buffer, std::clamp(left, Seconds(0), kReadSlice));
@@ -71,7 +75,8 @@ std::string Ptu46Link::Command(const std::string& command, Seconds timeout, bool
     if (Steady::now() >= deadline) {
       char seconds[32];
       std::snprintf(seconds, sizeof seconds, "%.2f", timeout.count());
-      throw Ptu46LinkError("no reply to '" + Trimmed(command) + "' within " + seconds + " s on " + port_->Path());
+      throw Ptu46LinkError("no reply to '" + Trimmed(command) + "' within " + seconds + " s on " +
+                           port_->Path());
     }
   }
 }

@@ -2,6 +2,7 @@
 // One open connection to a PTU-46: a serial port plus the reply parser. Sends a command and
 // waits for its reply, passing unsolicited limit tokens to a callback. Not thread-safe (the
 // driver serializes access).
+#include <atomic>
 #include <functional>
 #include <memory>
 #include <string>
@@ -15,7 +16,10 @@ namespace robotd::drivers::ptu46::internal {
 
 class Ptu46Link {
  public:
-  Ptu46Link(std::unique_ptr<SerialPort> port, std::function<void(Axis)> on_limit_hit);
+  // `interrupt` (may be null): while it is true, a command waiting for its reply gives up within
+  // a read slice (~50 ms) with a DriverError that is not a Ptu46LinkError (never retried).
+  Ptu46Link(std::unique_ptr<SerialPort> port, std::function<void(Axis)> on_limit_hit,
+            const std::atomic<bool>* interrupt = nullptr);
 
   // Sends `command` (e.g. "pp-120 ") and returns the text of its "*" reply.
   // Throws Ptu46Error for a "!" reply, Ptu46LinkError when no reply came within `timeout`,
@@ -29,6 +33,7 @@ class Ptu46Link {
 
   std::unique_ptr<SerialPort> port_;
   std::function<void(Axis)> on_limit_hit_;
+  const std::atomic<bool>* interrupt_;
   ReplyParser parser_;
 };
 
