@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "tests/integration/support/daemon_under_test.h"
 
@@ -25,9 +27,11 @@ class DeviceFaults : public test_support::DaemonTest {
     for (const char* device : {"ptu", "p2os"}) {
       const auto fifo = dir_ / (std::string(device) + ".in");
       ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+      std::vector<std::string> args{kDeviceSim, device, "--link", (dir_ / device).string()};
+      // A 1 s watchdog instead of P2OS's 2 s: the stall test needs to wait only that long.
+      if (std::string(device) == "p2os") args.insert(args.end(), {"--watchdog", "1"});
       sims_.push_back(std::make_unique<test_support::BackgroundProcess>(
-          std::vector<std::string>{kDeviceSim, device, "--link", (dir_ / device).string()},
-          dir_ / (std::string(device) + ".log"), std::vector<std::string>{}, fifo));
+          args, dir_ / (std::string(device) + ".log"), std::vector<std::string>{}, fifo));
       // Our end of the FIFO: the simulator's fault commands.
       commands_[device] = ::open(fifo.c_str(), O_RDWR);  // RDWR: no wait for the reader (Linux)
       ASSERT_GE(commands_[device], 0);
@@ -38,12 +42,19 @@ class DeviceFaults : public test_support::DaemonTest {
     }
     ASSERT_TRUE(std::filesystem::exists(dir_ / "ptu")) << test_support::ReadFileText(dir_ / "ptu.log");
     ASSERT_TRUE(std::filesystem::exists(dir_ / "p2os")) << test_support::ReadFileText(dir_ / "p2os.log");
+    if (silent_base_) {
+      Inject("p2os", "silent on");
+      ASSERT_FALSE(WaitForSimLine("p2os", "ok", 0, /*exact=*/true).empty())
+          << test_support::ReadFileText(dir_ / "p2os.log");
+    }
     std::ofstream(config_)
         << "[camera]\ndriver = \"pattern\"\nwidth_px = 160\nheight_px = 120\n"
         << "[ptu]\ndriver = \"ptu46\"\nport = \"" << (dir_ / "ptu").string()
         << "\"\nreply_timeout_s = 0.3\nreconnect_period_s = 0.2\nkeepalive_period_s = 0.2\n"
         << "[base]\ndriver = \"p2os\"\nport = \"" << (dir_ / "p2os").string()
-        << "\"\nsip_timeout_s = 0.5\nreconnect_period_s = 0.2\nsync_step_timeout_s = 0.3\n";
+        << "\"\nsip_timeout_s = 0.5\nreconnect_period_s = 0.2\n"
+        << (silent_base_ ? "sync_step_timeout_s = 10\nconnect_timeout_s = 10\n"
+                         : "sync_step_timeout_s = 0.3\n");
     StartDaemon(/*wait_s=*/60);
   }
   void TearDown() override {
@@ -69,6 +80,33 @@ class DeviceFaults : public test_support::DaemonTest {
     return false;
   }
 
+  // Waits for a line of the simulator's output (its replies and logs) containing `text`, after
+  // the first `skip` lines (`exact`: the whole line); returns it ("" on timeout).
+  std::string WaitForSimLine(const std::string& device, const std::string& text, size_t skip = 0,
+                             bool exact = false, double seconds = 5) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < deadline) {
+      std::istringstream lines(test_support::ReadFileText(dir_ / (device + ".log")));
+      size_t index = 0;
+      for (std::string line; std::getline(lines, line); ++index) {
+        if (index >= skip && (exact ? line == text : line.find(text) != std::string::npos)) return line;
+      }
+      std::this_thread::sleep_for(milliseconds(20));
+    }
+    return "";
+  }
+  size_t SimLineCount(const std::string& device) {
+    const std::string text = test_support::ReadFileText(dir_ / (device + ".log"));
+    return static_cast<size_t>(std::count(text.begin(), text.end(), '\n'));
+  }
+  // The P2OS simulator's "status" reply: pose, speed, watchdog wake-ups and how many resumed.
+  std::string SimStatus() {
+    const size_t skip = SimLineCount("p2os");
+    Inject("p2os", "status");
+    return WaitForSimLine("p2os", " wakes ", skip);
+  }
+
+  bool silent_base_ = false;  // the P2OS simulator is silent before the daemon starts
   std::vector<std::unique_ptr<test_support::BackgroundProcess>> sims_;
   std::map<std::string, int> commands_;
 };
@@ -124,6 +162,59 @@ TEST_F(DeviceFaults, BaseUnplugIsReportedAndRecovered) {
 
 TEST_F(DeviceFaults, SigtermStopsTheBaseAndExitsPromptly) {
   ASSERT_TRUE(WaitConnected("base", true));
+  const auto start = std::chrono::steady_clock::now();
+  daemon_->Signal(SIGTERM);
+  auto status = daemon_->Wait(milliseconds(5000));
+  ASSERT_TRUE(status.has_value());
+  EXPECT_EQ(*status, 0);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
+}
+
+// The daemon itself stalls (SIGSTOP) while the base drives, longer than the robot's watchdog: the
+// robot stops, and when the daemon runs again its first packet is zero motion; the old setpoint
+// is never resumed (the simulator logs every watchdog wake-up and whether it resumed).
+TEST_F(DeviceFaults, DaemonStallWhileDrivingNeverResumesTheOldSetpoint) {
+  ASSERT_TRUE(WaitConnected("base", true)) << test_support::ReadFileText(dir_ / "robotd.log");
+  ASSERT_EQ(Ctl({"base", "drive", "--linear", "0.2", "--duration", "10"}).exit_code, 0);
+  bool moving = false;
+  for (int i = 0; i < 50 && !moving; ++i) {
+    moving = SimStatus().find(" v 200 mm/s") != std::string::npos;
+    if (!moving) std::this_thread::sleep_for(milliseconds(50));
+  }
+  ASSERT_TRUE(moving) << test_support::ReadFileText(dir_ / "p2os.log");
+  daemon_->Signal(SIGSTOP);
+  // Longer than the 1 s watchdog plus the 0.67 s deceleration, and than the 1 s max_send_gap.
+  std::this_thread::sleep_for(milliseconds(1900));
+  const std::string stopped = SimStatus();
+  daemon_->Signal(SIGCONT);
+  EXPECT_NE(stopped.find("watchdog tripped"), std::string::npos) << stopped;
+  EXPECT_NE(stopped.find(" v 0 mm/s"), std::string::npos) << stopped;
+  ASSERT_FALSE(WaitForSimLine("p2os", "watchdog wake-up").empty())
+      << test_support::ReadFileText(dir_ / "p2os.log");
+  std::this_thread::sleep_for(milliseconds(500));
+  const std::string after = SimStatus();
+  EXPECT_NE(after.find(" v 0 mm/s"), std::string::npos) << after;
+  EXPECT_NE(after.find("resumed 0"), std::string::npos) << after;
+  EXPECT_NE(WaitForSimLine("p2os", "watchdog wake-up by command 29").find("setpoint 0 mm/s"),
+            std::string::npos)
+      << test_support::ReadFileText(dir_ / "p2os.log");
+  EXPECT_NE(Device("base")["last_error"].get<std::string>().find("max_send_gap"), std::string::npos)
+      << Device("base").dump();
+  EXPECT_EQ(Ctl({"base", "stop"}).exit_code, 0);
+}
+
+class DeviceFaultsSilentBase : public DeviceFaults {
+ protected:
+  DeviceFaultsSilentBase() { silent_base_ = true; }
+};
+
+// The base's first connect attempt takes 10 s on the silent robot: the daemon serves meanwhile,
+// and SIGTERM ends it promptly, connect attempt and all.
+TEST_F(DeviceFaultsSilentBase, ASilentBaseBlocksNeitherTheServerNorShutdown) {
+  const json base = Device("base");
+  EXPECT_FALSE(base["connected"].get<bool>());
+  EXPECT_EQ(base["errors"].get<int>(), 0) << "the first connect attempt ended already: " << base.dump();
+  EXPECT_TRUE(WaitConnected("ptu", true));
   const auto start = std::chrono::steady_clock::now();
   daemon_->Signal(SIGTERM);
   auto status = daemon_->Wait(milliseconds(5000));
