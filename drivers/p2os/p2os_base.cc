@@ -209,9 +209,12 @@ p2os::RobotParams P2osBase::Handshake(SerialPort& port, std::string* name, Stead
     return *params;
   }
   if (stop_requested_) throw DriverError("p2os", "connect to " + port.Path() + " interrupted by Close()");
-  throw DriverError("p2os", "no SYNC handshake with the robot on " + port.Path() + " within " +
-                                Format(options_.connect_timeout.count()) + " (" + std::to_string(attempt) +
-                                " attempts)");
+  const std::string attempts = std::to_string(attempt) + " attempts";
+  throw DriverError("p2os", "no SYNC handshake with the robot on " + port.Path() +
+                                (Steady::now() >= deadline
+                                     ? " within connect_timeout " + Format(options_.connect_timeout.count()) +
+                                           " (" + attempts + ")"
+                                     : " after " + attempts));
 }
 
 void P2osBase::ConnectLink() {

@@ -495,7 +495,7 @@ TEST_F(P2osBaseTest, OpenOnASilentRobotReturnsAtOnceAndEachAttemptIsBounded) {
   const double first_failure_s = since(start);
   EXPECT_GT(first_failure_s, 0.45);
   EXPECT_LT(first_failure_s, 0.75);
-  EXPECT_THAT(base_->Health().last_error, ::testing::HasSubstr("within 0.50 s"));
+  EXPECT_THAT(base_->Health().last_error, ::testing::HasSubstr("within connect_timeout 0.50 s"));
   // Closing in the middle of an attempt interrupts it.
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   const auto close_start = std::chrono::steady_clock::now();
