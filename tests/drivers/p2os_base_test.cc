@@ -58,6 +58,14 @@ void ExpectNoResume(const P2osSimulator& sim) {
   }
 }
 
+// A while later the robot is still at rest with no setpoint, and was never revived.
+void ExpectStaysStopped(const P2osSimulator& sim) {
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(sim.VelocityMmPerS(), 0);
+  EXPECT_EQ(sim.SetpointMmPerS(), 0);
+  ExpectNoResume(sim);
+}
+
 bool IsZeroMotion(const DecodedCommand& c) {
   return c.command == kStop || ((c.command == kVel || c.command == kRVel) && c.integer == 0);
 }
@@ -199,21 +207,23 @@ TEST_F(P2osBaseTest, ConfiguredSubclassOverridesTheRobots) {
   EXPECT_DOUBLE_EQ(base_->Params()->dist_conv_mm, 1.32);
 }
 
+// A client that opens the robot, enables the motors, drives at 300 mm/s and dies without CLOSE.
+void CrashedClientDrives(P2osSimulator& sim) {
+  auto port = OpenSerialPort({sim.Path(), 9600, SerialBackend::kAuto});
+  for (uint8_t step = 0; step < 3; ++step) {
+    port->Write(CommandPacket(step), Seconds(0.5));
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+  }
+  port->Write(CommandPacket(kOpen), Seconds(0.5));
+  port->Write(CommandPacket(kEnable, 1), Seconds(0.5));
+  port->Write(CommandPacket(kVel, 300), Seconds(0.5));
+  ASSERT_TRUE(WaitUntil([&] { return sim.VelocityMmPerS() > 290; }, 2));
+}
+
 TEST_F(P2osBaseTest, StillOpenFromACrashedSessionIsClosedAndNeverResumes) {
   P2osSimulatorOptions sim_options = FastSimulator();
   sim_ = std::make_unique<P2osSimulator>(sim_options, MakeSteadyClock());
-  {
-    // A client that opens, drives, and dies without CLOSE.
-    auto port = OpenSerialPort({sim_->Path(), 9600, SerialBackend::kAuto});
-    for (uint8_t step = 0; step < 3; ++step) {
-      port->Write(CommandPacket(step), Seconds(0.5));
-      std::this_thread::sleep_for(std::chrono::milliseconds(30));
-    }
-    port->Write(CommandPacket(kOpen), Seconds(0.5));
-    port->Write(CommandPacket(kEnable, 1), Seconds(0.5));
-    port->Write(CommandPacket(kVel, 300), Seconds(0.5));
-    ASSERT_TRUE(WaitUntil([&] { return sim_->VelocityMmPerS() > 290; }, 2));
-  }
+  CrashedClientDrives(*sim_);
   ASSERT_TRUE(WaitUntil([&] { return sim_->WatchdogTripped() && sim_->VelocityMmPerS() == 0; }, 3));
   const size_t before = sim_->ReceivedPackets().size();
   base_ = std::make_unique<P2osBase>(FastDriver(sim_->Path()), MakeSteadyClock());
@@ -228,10 +238,7 @@ TEST_F(P2osBaseTest, StillOpenFromACrashedSessionIsClosedAndNeverResumes) {
   const bool closed = std::any_of(packets.begin() + static_cast<long>(before), packets.end(),
                                   [](const auto& p) { return p.command.command == kClose; });
   EXPECT_TRUE(closed);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  EXPECT_EQ(sim_->VelocityMmPerS(), 0);
-  EXPECT_EQ(sim_->SetpointMmPerS(), 0);
-  ExpectNoResume(*sim_);
+  ExpectStaysStopped(*sim_);
 }
 
 TEST_F(P2osBaseTest, UnpluggedLinkIsReportedAndReconnectedWithZeroMotionFirst) {
@@ -332,19 +339,6 @@ TEST_F(P2osBaseTest, RobotAbsentAtOpenIsReportedThenPickedUp) {
   ASSERT_TRUE(WaitUntil([&] { return base_->Health().connected; }, 5)) << base_->Health().last_error;
 }
 
-// A client that opens the robot, enables the motors, drives at 300 mm/s and dies without CLOSE.
-void CrashedClientDrives(P2osSimulator& sim) {
-  auto port = OpenSerialPort({sim.Path(), 9600, SerialBackend::kAuto});
-  for (uint8_t step = 0; step < 3; ++step) {
-    port->Write(CommandPacket(step), Seconds(0.5));
-    std::this_thread::sleep_for(std::chrono::milliseconds(30));
-  }
-  port->Write(CommandPacket(kOpen), Seconds(0.5));
-  port->Write(CommandPacket(kEnable, 1), Seconds(0.5));
-  port->Write(CommandPacket(kVel, 300), Seconds(0.5));
-  ASSERT_TRUE(WaitUntil([&] { return sim.VelocityMmPerS() > 290; }, 2));
-}
-
 TEST_F(P2osBaseTest, ConnectingToARobotLeftMovingStopsItFirst) {
   P2osSimulatorOptions sim_options = FastSimulator();
   sim_options.robot.watchdog = Seconds(2.0);  // the P2OS default: still driving when we connect
@@ -363,9 +357,7 @@ TEST_F(P2osBaseTest, ConnectingToARobotLeftMovingStopsItFirst) {
   for (size_t i = before; i < before + 3; ++i) EXPECT_TRUE(IsZeroMotion(packets[i].command)) << i;
   EXPECT_EQ(packets[before].command.command, kStop);
   EXPECT_EQ(packets[before].link_before, Link::kOpen);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  EXPECT_EQ(sim_->VelocityMmPerS(), 0);
-  EXPECT_EQ(sim_->SetpointMmPerS(), 0);
+  ExpectStaysStopped(*sim_);
   EXPECT_TRUE(sim_->WatchdogWakes().empty());
 }
 
@@ -382,10 +374,7 @@ TEST_F(P2osBaseTest, SilenceWhileDrivingStopsTheRobotAndReconnectingNeverResumes
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   sim_->SetSilent(false);
   ASSERT_TRUE(WaitUntil([&] { return base_->Health().connected; }, 5)) << base_->Health().last_error;
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  EXPECT_EQ(sim_->VelocityMmPerS(), 0);
-  EXPECT_EQ(sim_->SetpointMmPerS(), 0);
-  ExpectNoResume(*sim_);
+  ExpectStaysStopped(*sim_);
 }
 
 // A cut wire: the pty stays, nothing gets through either way; the robot's watchdog stops it. The
@@ -407,11 +396,8 @@ TEST_F(P2osBaseTest, CutLinkWhileDrivingNeverResumesTheOldSetpointWhenItComesBac
     sim_->SetDeaf(false);
     sim_->SetSilent(false);
     ASSERT_TRUE(WaitUntil([&] { return base_->Health().connected; }, 5)) << base_->Health().last_error;
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
-    EXPECT_EQ(sim_->VelocityMmPerS(), 0);
-    EXPECT_EQ(sim_->SetpointMmPerS(), 0);
+    ExpectStaysStopped(*sim_);
     ASSERT_GT(sim_->WatchdogWakes().size(), wakes_before);
-    ExpectNoResume(*sim_);
   }
 }
 
@@ -463,14 +449,11 @@ TEST_F(P2osBaseTest, OwnStallWhileDrivingNeverResumesTheOldSetpoint) {
   const size_t before = sim_->ReceivedPackets().size();
   clock->Resume();
   ASSERT_TRUE(WaitUntil([&] { return sim_->ReceivedPackets().size() >= before + 3; }, 1));
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ExpectStaysStopped(*sim_);
   const auto packets = sim_->ReceivedPackets();
   EXPECT_EQ(packets[before].command.command, kStop);
   for (size_t i = before; i < before + 3; ++i) EXPECT_TRUE(IsZeroMotion(packets[i].command)) << i;
-  EXPECT_EQ(sim_->VelocityMmPerS(), 0);
-  EXPECT_EQ(sim_->SetpointMmPerS(), 0);
   ASSERT_EQ(sim_->WatchdogWakes().size(), 1u);
-  ExpectNoResume(*sim_);
   EXPECT_THAT(base_->Health().last_error, ::testing::HasSubstr("max_send_gap"));
   EXPECT_TRUE(base_->Health().connected);  // the link itself was fine
   // A new command drives again.

@@ -106,6 +106,16 @@ class DeviceFaults : public test_support::DaemonTest {
     return WaitForSimLine("p2os", " wakes ", skip);
   }
 
+  // SIGTERM: the daemon exits with 0 in under a second.
+  void ExpectPromptExitOnSigterm() {
+    const auto start = std::chrono::steady_clock::now();
+    daemon_->Signal(SIGTERM);
+    auto status = daemon_->Wait(milliseconds(5000));
+    ASSERT_TRUE(status.has_value());
+    EXPECT_EQ(*status, 0);
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
+  }
+
   bool silent_base_ = false;  // the P2OS simulator is silent before the daemon starts
   std::vector<std::unique_ptr<test_support::BackgroundProcess>> sims_;
   std::map<std::string, int> commands_;
@@ -162,12 +172,7 @@ TEST_F(DeviceFaults, BaseUnplugIsReportedAndRecovered) {
 
 TEST_F(DeviceFaults, SigtermStopsTheBaseAndExitsPromptly) {
   ASSERT_TRUE(WaitConnected("base", true));
-  const auto start = std::chrono::steady_clock::now();
-  daemon_->Signal(SIGTERM);
-  auto status = daemon_->Wait(milliseconds(5000));
-  ASSERT_TRUE(status.has_value());
-  EXPECT_EQ(*status, 0);
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
+  ExpectPromptExitOnSigterm();
 }
 
 // The daemon itself stalls (SIGSTOP) while the base drives, longer than the robot's watchdog: the
@@ -215,12 +220,7 @@ TEST_F(DeviceFaultsSilentBase, ASilentBaseBlocksNeitherTheServerNorShutdown) {
   EXPECT_FALSE(base["connected"].get<bool>());
   EXPECT_EQ(base["errors"].get<int>(), 0) << "the first connect attempt ended already: " << base.dump();
   EXPECT_TRUE(WaitConnected("ptu", true));
-  const auto start = std::chrono::steady_clock::now();
-  daemon_->Signal(SIGTERM);
-  auto status = daemon_->Wait(milliseconds(5000));
-  ASSERT_TRUE(status.has_value());
-  EXPECT_EQ(*status, 0);
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
+  ExpectPromptExitOnSigterm();
 }
 
 }  // namespace device_faults_end_to_end_test
