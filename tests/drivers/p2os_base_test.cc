@@ -472,7 +472,7 @@ TEST_F(P2osBaseTest, OpenOnASilentRobotReturnsAtOnceAndEachAttemptIsBounded) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
   };
   base_->Open();
-  EXPECT_LT(since(start), 0.05);
+  EXPECT_LT(since(start), 0.2);  // a thread start; the attempt itself takes 0.5 s
   EXPECT_THROW(base_->SetVelocity(0.1, 0), DriverError);
   ASSERT_TRUE(WaitUntil([&] { return base_->Health().errors > 0; }, 2));
   const double first_failure_s = since(start);

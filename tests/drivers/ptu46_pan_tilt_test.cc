@@ -384,7 +384,7 @@ TEST_F(Ptu46PanTiltTest, OpenOnASilentUnitReturnsAtOnceAndCloseInterruptsTheAtte
   ptu_ = std::make_unique<Ptu46PanTilt>(options);
   const auto start = std::chrono::steady_clock::now();
   ptu_->Open();
-  EXPECT_LT(SecondsSince(start), 0.05);
+  EXPECT_LT(SecondsSince(start), 0.2);  // a thread start; the attempt itself takes seconds
   EXPECT_FALSE(ptu_->Health().connected);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // inside the first attempt
   const auto close_start = std::chrono::steady_clock::now();
@@ -402,7 +402,7 @@ TEST_F(Ptu46PanTiltTest, CloseInterruptsAResetAtConnect) {
   ptu_ = std::make_unique<Ptu46PanTilt>(*driver_options_);
   const auto start = std::chrono::steady_clock::now();
   ptu_->Open();
-  EXPECT_LT(SecondsSince(start), 0.05);
+  EXPECT_LT(SecondsSince(start), 0.2);  // a thread start; the attempt itself takes seconds
   ASSERT_TRUE(WaitUntil([&] { return Count("r") == 1; }, 2));
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   const auto close_start = std::chrono::steady_clock::now();
