@@ -27,6 +27,12 @@ std::string Degrees(double radians) {
   return text;
 }
 
+std::string SecondsText(double seconds) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.2f s", seconds);
+  return text;
+}
+
 }  // namespace
 
 void Ptu46Options::Check() const {
@@ -34,6 +40,10 @@ void Ptu46Options::Check() const {
   OptionsCheck("Ptu46Options")
       .InRange("reply_timeout", reply_timeout.count(), 0.01, 30)
       .InRange("timeout_retries", timeout_retries, 0, 10)
+      .InRange("connect_timeout", connect_timeout.count(), 0.1, 120)
+      .That(connect_timeout >= reply_timeout, "connect_timeout",
+            "must be at least reply_timeout (" + SecondsText(reply_timeout.count()) + "), got " +
+                SecondsText(connect_timeout.count()))
       .InRange("settings_timeout", settings_timeout.count(), 0.01, 120)
       .InRange("reset_timeout", reset_timeout.count(), 0.1, 300)
       .InRange("reconnect_period", reconnect_period.count(), 0.01, 60)
@@ -51,6 +61,7 @@ Ptu46Options ReadPtu46Options(ConfigSection section) {
   o.serial = ReadSerialPortOptions(section, 9600);
   o.reply_timeout = section.Duration("reply_timeout_s", o.reply_timeout, 0.01, 30);
   o.timeout_retries = static_cast<int>(section.Integer("timeout_retries", o.timeout_retries, 0, 10));
+  o.connect_timeout = section.Duration("connect_timeout_s", o.connect_timeout, 0.1, 120);
   o.settings_timeout = section.Duration("settings_timeout_s", o.settings_timeout, 0.01, 120);
   o.reset_timeout = section.Duration("reset_timeout_s", o.reset_timeout, 0.1, 300);
   o.reconnect_period = section.Duration("reconnect_period_s", o.reconnect_period, 0.01, 60);
@@ -68,8 +79,7 @@ Ptu46Options ReadPtu46Options(ConfigSection section) {
 }
 
 Ptu46PanTilt::Ptu46PanTilt(Ptu46Options options)
-    : PanTilt("ptu46"),
-      options_(std::move(options)),
+    : PanTilt("ptu46"), options_(std::move(options)),
       connection_("ptu", options_.reconnect_period, MakeSteadyClock(),
                   {[this] { ConnectLink(); }, [this] { link_.reset(); }}) {
   options_.Check();
@@ -79,14 +89,17 @@ Ptu46PanTilt::~Ptu46PanTilt() { Close(); }
 
 void Ptu46PanTilt::Open() {
   if (!connection_.MarkOpen()) return;
-  TryConnect();
-  supervisor_.Start([this] { Supervise(); });
+  closing_ = false;
+  first_attempt_ = true;
+  supervisor_.Start([this] { Supervise(); });  // connects at once, off the caller's thread
 }
 
 void Ptu46PanTilt::Close() {
   if (!connection_.MarkClosed()) return;
+  closing_ = true;  // a connect attempt, a reset or a caller's command waiting for its reply gives up
   supervisor_.Stop();
   std::lock_guard io(io_mutex_);
+  closing_ = false;
   if (link_) {
     try {
       link_->Command(FormatCommand("h"), options_.reply_timeout);  // leave the unit at rest
@@ -101,8 +114,17 @@ void Ptu46PanTilt::Close() {
 
 std::string Ptu46PanTilt::Command(Link& link, const std::string& command, Seconds timeout) {
   for (int attempt = 0;; ++attempt) {
+    Seconds wait = timeout;
+    if (connect_deadline_) {
+      const Seconds left = std::chrono::duration_cast<Seconds>(*connect_deadline_ - Steady::now());
+      if (left <= Seconds(0)) {
+        throw DriverError("ptu46", "init sequence did not finish within connect_timeout " +
+                                       SecondsText(options_.connect_timeout.count()));
+      }
+      wait = std::min(timeout, left);
+    }
     try {
-      return link.Command(command, timeout);
+      return link.Command(command, wait);
     } catch (const ptu46::Ptu46LinkError& error) {
       if (attempt >= options_.timeout_retries) throw;
       // A dropped or garbled reply: every command we send is idempotent (absolute targets,
@@ -174,6 +196,8 @@ void Ptu46PanTilt::ResetUnit(Link& link) {
                       options_.reset_timeout.count());
   // The reset reply "!T!T!P!P*" is made of limit tokens that, here, mean success.
   link.Command(FormatCommand("r"), options_.reset_timeout, /*limit_tokens_expected=*/true);
+  // The reset has its own bound; the rest of a connect attempt gets connect_timeout again.
+  if (connect_deadline_) connect_deadline_ = Steady::now() + ToSteadyDuration(options_.connect_timeout);
 }
 
 Ptu46UnitInfo Ptu46PanTilt::Initialize(Link& link) {
@@ -227,8 +251,13 @@ bool Ptu46PanTilt::TryConnect() {
 }
 
 void Ptu46PanTilt::ConnectLink() {
-  auto link =
-      std::make_unique<Link>(OpenSerialPort(options_.serial), [this](Axis axis) { OnLimitHit(axis); });
+  connect_deadline_ = Steady::now() + ToSteadyDuration(options_.connect_timeout);
+  struct Done {
+    std::optional<Steady::time_point>& deadline;
+    ~Done() { deadline.reset(); }
+  } done{connect_deadline_};
+  auto link = std::make_unique<Link>(
+      OpenSerialPort(options_.serial), [this](Axis axis) { OnLimitHit(axis); }, &closing_);
   const Ptu46UnitInfo info = Initialize(*link);
   const Positions now = QueryPositions(*link);
   link_ = std::move(link);
@@ -283,6 +312,10 @@ auto Ptu46PanTilt::WithLink(const std::string& what, Action action) {
 
 void Ptu46PanTilt::Supervise() {
   const bool connected = connection_.connected();
+  if (!connected && std::exchange(first_attempt_, false)) {
+    TryConnect();  // the first attempt at once: Open() has returned already
+    return;
+  }
   const Seconds period =
       connected ? std::min(options_.keepalive_period, options_.reconnect_period) : options_.reconnect_period;
   if (!supervisor_.WaitFor(period)) return;

@@ -11,8 +11,11 @@
 //
 // A silent or vanished port is detected by reply timeouts (and by an idle keep-alive query),
 // reported in Health(), and a supervisor thread reconnects every reconnect_period, re-running the
-// whole init sequence and re-querying everything (drivers/reconnecting_device.h). Open() itself never throws
-// for a missing or silent unit: it reports and keeps trying, so the daemon runs without it.
+// whole init sequence and re-querying everything (drivers/reconnecting_device.h). Open() returns at
+// once and never throws for a missing or silent unit: the supervisor thread makes the first attempt
+// (its init sequence bounded by connect_timeout; a reset it needs by reset_timeout), reports in
+// Health() and keeps trying, so the daemon runs without it. Close() interrupts an attempt (or a
+// reset) in progress within ~50 ms.
 //
 // Thread-safe. Angles are radians in the PanTiltPose frame (pan positive to the left, tilt
 // positive up); the unit's own sign convention is not documented, hence invert_pan/invert_tilt.
@@ -40,6 +43,7 @@ struct Ptu46Options {
   SerialPortOptions serial;           // 9600 8N1, no handshake (D46 manual p.26)
   Seconds reply_timeout{1.0};         // per command; MRPT ~1 s, flir_ptu 4 s (docs/hardware.md, PTU-46)
   int timeout_retries = 1;            // re-sends after a timed-out reply before the link counts as lost
+  Seconds connect_timeout{3.0};       // bound on one connect attempt's init sequence (a reset: reset_timeout)
   Seconds settings_timeout{10.0};     // PA: the firmware rebuilds ramp tables "several seconds" (manual p.16)
   Seconds reset_timeout{60.0};        // R: flir_ptu allows 30 s, the INDI E-series driver 60 s
   Seconds reconnect_period{1.0};      // retry interval while the unit is gone (camera1394 uses 1 Hz)
@@ -130,6 +134,9 @@ class Ptu46PanTilt final : public PanTilt {
   std::mutex io_mutex_;
   std::unique_ptr<Link> link_;  // guarded by io_mutex_
   std::atomic<bool> resetting_{false};
+  std::atomic<bool> closing_{false};  // Close(): interrupts the command waiting for its reply
+  std::optional<Steady::time_point> connect_deadline_;  // during a connect attempt; guarded by io_mutex_
+  bool first_attempt_ = false;                          // supervisor thread (set by Open before it starts)
   // When to reconnect, and the health `status` shows; its callbacks run under io_mutex_.
   ReconnectingDevice connection_;
 
