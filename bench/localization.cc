@@ -1,7 +1,8 @@
 // Localization timing (thesis Table 3.3 and the targets), CPU time on one core:
 //   1. matching + verification per node (M+HA+HE, 4-point + reciprocal);
 //   2. one localization against 100 nodes, re-ranked (top 5) vs exhaustive, in the same run, with
-//      how often both give the same answer;
+//      how often both give the same answer and how often each names a node nearest the query
+//      (positions from the cache's file names: world_x_y_...);
 //   3. one localization against a 10,000-node synthetic map with re-ranking;
 //   4. memory per node.
 // Nodes are real rendered panoramas: the signatures evaluate_localization caches
@@ -14,10 +15,12 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "tools/evaluate_localization/sim_panoramas.h"
@@ -25,6 +28,29 @@
 namespace {
 
 using namespace robotd;
+
+// Where a cached panorama was rendered, from its file name (world_x_y_yaw_...).
+struct Place {
+  std::string world;
+  double x_m = 0, y_m = 0;
+};
+
+Place PlaceOfFile(const std::filesystem::path& file) {
+  Place place;
+  std::string name = file.filename().string();
+  std::vector<std::string> parts;
+  for (size_t start = 0, end; start <= name.size(); start = end + 1) {
+    end = name.find('_', start);
+    if (end == std::string::npos) end = name.size();
+    parts.push_back(name.substr(start, end - start));
+  }
+  if (parts.size() >= 3) {
+    place.world = parts[0];
+    place.x_m = std::atof(parts[1].c_str());
+    place.y_m = std::atof(parts[2].c_str());
+  }
+  return place;
+}
 
 double CpuSeconds() {
   rusage usage{};
@@ -51,10 +77,13 @@ int main(int argc, char** argv) {
   }
   std::sort(files.begin(), files.end());
   std::vector<navigation::PlaceSignature> panoramas;
+  std::vector<Place> places;
   for (const auto& file : files) {
     navigation::PlaceSignature s;
-    if (tools::evaluate_localization::ReadSignature(file, &s) && s.size() > 200)
+    if (tools::evaluate_localization::ReadSignature(file, &s) && s.size() > 200) {
       panoramas.push_back(std::move(s));
+      places.push_back(PlaceOfFile(file));
+    }
   }
   if (panoramas.size() < 110) {
     std::fprintf(
@@ -65,14 +94,31 @@ int main(int argc, char** argv) {
   }
   // 100 nodes, every other panorama; the queries are the ones in between.
   std::vector<navigation::MapPlace> nodes;
+  std::vector<Place> node_places;
   std::vector<navigation::PlaceSignature> queries;
+  std::vector<Place> query_places;
   for (size_t i = 0; i < panoramas.size(); ++i) {
     if (i % 2 == 0 && nodes.size() < 100) {
-      nodes.push_back({"n" + std::to_string(i), panoramas[i]});
+      nodes.push_back({"n" + std::to_string(nodes.size()), panoramas[i]});
+      node_places.push_back(places[i]);
     } else if (queries.size() < query_count) {
       queries.push_back(panoramas[i]);
+      query_places.push_back(places[i]);
     }
   }
+  // Right: a node of the query's world no more than 5 cm farther than the nearest one.
+  auto right = [&](size_t query, int node) {
+    if (node < 0 || static_cast<size_t>(node) >= node_places.size()) return false;
+    if (node_places[static_cast<size_t>(node)].world != query_places[query].world) return false;
+    auto distance = [&](size_t n) {
+      return std::hypot(node_places[n].x_m - query_places[query].x_m,
+                        node_places[n].y_m - query_places[query].y_m);
+    };
+    double nearest = 1e9;
+    for (size_t n = 0; n < node_places.size(); ++n)
+      if (node_places[n].world == query_places[query].world) nearest = std::min(nearest, distance(n));
+    return distance(static_cast<size_t>(node)) <= nearest + 0.05;
+  };
   double features = 0;
   for (const auto& n : nodes) features += static_cast<double>(n.signature.size());
   std::printf("%zu nodes (%.0f features each on average, M+HA+HE), %zu queries; CPU seconds, one thread\n\n",
@@ -90,8 +136,9 @@ int main(int argc, char** argv) {
   const navigation::Localizer reranked(nodes, exhaustive.vocabulary(), options);
 
   double exhaustive_s = 0, reranked_s = 0, match_s = 0, ransac_s = 0, rerank_s = 0;
-  int agree = 0;
-  for (const auto& q : queries) {
+  int agree = 0, exhaustive_right = 0, reranked_right = 0;
+  for (size_t qi = 0; qi < queries.size(); ++qi) {
+    const auto& q = queries[qi];
     t0 = CpuSeconds();
     const auto a = exhaustive.Localize(q);
     exhaustive_s += CpuSeconds() - t0;
@@ -102,6 +149,8 @@ int main(int argc, char** argv) {
     reranked_s += CpuSeconds() - t0;
     rerank_s += b.timings.reranking_s;
     agree += a.node == b.node;
+    exhaustive_right += right(qi, a.node);
+    reranked_right += right(qi, b.node);
   }
   const double nq = static_cast<double>(queries.size());
   const double nn = static_cast<double>(nodes.size());
@@ -114,6 +163,8 @@ int main(int argc, char** argv) {
   std::printf("| localization, 100 nodes, VT re-ranked top-%d | %.3f s (re-ranking %.1f ms wall) |\n",
               options.top_k, reranked_s / nq, 1000 * rerank_s / nq);
   std::printf("| same node as exhaustive | %d / %zu |\n", agree, queries.size());
+  std::printf("| nearest node named: exhaustive / re-ranked | %d / %d of %zu |\n", exhaustive_right,
+              reranked_right, queries.size());
   std::printf("| memory per node | %.0f kB |\n", reranked.MemoryBytesPerNode() / 1024);
 
   // 10,000 nodes: windows of 30% of each of the 100 base nodes' rows at 100 offsets.
