@@ -82,6 +82,8 @@ DaemonConfig Read(const std::filesystem::path& path, const ConfigOverrides& over
   config.scheduler.workers = static_cast<int>(recognition.Integer("workers", 0, 0, 64));
   config.scheduler.worker_nice =
       static_cast<int>(recognition.Integer("worker_nice", config.scheduler.worker_nice, 0, 19));
+  // The method selector's table (docs/method_selector.md), resolved against the data directory below.
+  const std::string selector_table = recognition.String("selector_table", "");
   config.recognition = CheckedOptions(recognition, config.recognition);
   config.scheduler = CheckedOptions(recognition, config.scheduler);
 
@@ -107,6 +109,7 @@ DaemonConfig Read(const std::filesystem::path& path, const ConfigOverrides& over
 
   if (overrides.socket_path) config.server.socket_path = *overrides.socket_path;
   if (overrides.data_dir) config.data_dir = *overrides.data_dir;
+  if (!selector_table.empty()) config.scheduler.selector_table = ModelPath(config.data_dir, selector_table);
   config.panorama.output_dir = config.data_dir / "panoramas";
   config.panorama = CheckedOptions(navigation, config.panorama);
   config.goto_options.picture_path = config.data_dir / "goto" / "last-goto.png";

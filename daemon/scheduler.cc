@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <thread>
 
 #include "core/clock.h"
@@ -37,6 +38,24 @@ PercentileSummary Summarize(const SlidingPercentiles& samples) {
   return {samples.Percentile(0.5), samples.Percentile(0.95), samples.Percentile(0.99)};
 }
 
+double ThreadCpuMs() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) * 1e3 + static_cast<double>(now.tv_nsec) * 1e-6;
+}
+
+nlohmann::json SelectorJson(const SelectorStats& s) {
+  return {{"active", s.active},
+          {"table", s.table},
+          {"error", s.error},
+          {"describe", s.describe},
+          {"decisions", s.decisions},
+          {"discarded", s.discarded},
+          {"chosen", s.chosen},
+          {"cpu_ms", SummaryJson(s.cpu_ms)},
+          {"mean_cpu_ms", s.mean_cpu_ms}};
+}
+
 }  // namespace scheduler
 
 nlohmann::json ToJson(const SchedulerStats& s) {
@@ -64,7 +83,8 @@ nlohmann::json ToJson(const SchedulerStats& s) {
       {"busy_workers", s.busy_workers},
       {"worker_utilisation", s.worker_utilisation},
       {"budget_ms", s.budget_ms},
-      {"last_sequence", s.last_sequence}};
+      {"last_sequence", s.last_sequence},
+      {"selector", scheduler::SelectorJson(s.selector)}};
 }
 
 void SchedulerOptions::Check() const {
@@ -106,6 +126,22 @@ void Scheduler::Start() {
   // heartbeat fresh while no frames come.
   wait_timeout_ = Seconds(std::min(0.25, 2 * period_s));
   have_sequence_ = false;
+  std::shared_ptr<const perception::MethodSelector> selector;
+  SelectorStats selector_stats;
+  selector_stats.table = options_.selector_table.string();
+  if (!options_.selector_table.empty()) {
+    try {
+      selector = std::make_shared<const perception::MethodSelector>(
+          perception::MethodSelector::Read(options_.selector_table));
+      selector_stats.active = true;
+      selector_stats.describe = selector->Describe();
+      Logger("scheduler")
+          ->info("method selector {} ({})", options_.selector_table.string(), selector->Describe());
+    } catch (const std::exception& e) {
+      selector_stats.error = e.what();
+      Logger("scheduler")->warn("method selector not used, the fixed policy runs: {}", e.what());
+    }
+  }
   const int count = options_.workers > 0 ? options_.workers : DefaultWorkerCount();
   std::vector<std::unique_ptr<Worker>> workers;
   for (int i = 0; i < count; ++i) {
@@ -119,6 +155,8 @@ void Scheduler::Start() {
     workers_ = std::move(workers);
     stats_.budget_ms = budget_ms_;
     stats_.workers = count;
+    stats_.selector = selector_stats;
+    selector_ = std::move(selector);
     started_ = std::chrono::steady_clock::now();
     last_probe_ = started_;
   }
@@ -152,6 +190,9 @@ SchedulerStats Scheduler::Stats() const {
   stats.processing_ms = scheduler::Summarize(processing_ms_);
   for (const auto& [stage, samples] : stage_ms_) stats.stage_ms[stage] = scheduler::Summarize(samples);
   stats.cost_estimate_ms = cost_ms_;
+  stats.selector.cpu_ms = scheduler::Summarize(selector_cpu_ms_);
+  if (stats.selector.decisions > 0)
+    stats.selector.mean_cpu_ms = selector_total_cpu_ms_ / stats.selector.decisions;
   stats.busy_workers = 0;
   for (const auto& worker : workers_) stats.busy_workers += worker->job ? 1 : 0;
   const double elapsed_ms = scheduler::MillisecondsBetween(started_, std::chrono::steady_clock::now());
@@ -254,7 +295,8 @@ void Scheduler::Step() {
   // One-shots first: a request waits for a worker, frames of the stream do not.
   DispatchOneShots(frame);
   if (!frame) return;
-  const MethodChoice choice = policy_(*frame, /*one_shot=*/false);
+  MethodChoice choice = policy_(*frame, /*one_shot=*/false);
+  if (selector_ && !choice.method.empty()) ApplySelector(*frame, choice);
   const double age_ms = (clock_->Now() - frame->timestamp).count() * 1000;
   std::lock_guard lock(mutex_);
   ++stats_.frames_seen;
@@ -311,6 +353,36 @@ void Scheduler::Step() {
   worker->job =
       Job{frame, WorkPlan{choice.method, *scale}, frame->timestamp + Seconds(budget_ms_ / 1000), probe, {}};
   worker->loop->Wake();
+}
+
+void Scheduler::ApplySelector(const drivers::Frame& frame, MethodChoice& choice) {
+  const double started = scheduler::ThreadCpuMs();
+  perception::SelectorDecision decision = perception::SelectorDecision::kSift;
+  std::string error;
+  try {
+    decision = selector_->Select(frame.image);
+  } catch (const std::exception& e) {  // e.g. a frame too small for the attributes: run it as the policy says
+    error = e.what();
+  }
+  const double cpu_ms = scheduler::ThreadCpuMs() - started;
+  std::lock_guard lock(mutex_);
+  selector_cpu_ms_.Add(cpu_ms);
+  selector_total_cpu_ms_ += cpu_ms;
+  ++stats_.selector.decisions;
+  if (!error.empty()) {
+    Logger("scheduler")->warn("frame {}: method selector: {}", frame.sequence, error);
+    return;
+  }
+  if (decision == perception::SelectorDecision::kDiscard) {
+    ++stats_.selector.discarded;
+    choice = {"", "selector"};
+    return;
+  }
+  const std::string method = perception::DecisionName(decision);
+  ++stats_.selector.chosen[method];
+  // Stage 2 chooses only when the policy has both recognizers' models ("both"); with a single
+  // method configured only stage 1 (discard) applies.
+  if (choice.method == "both") choice.method = method;
 }
 
 void Scheduler::WorkerStep(Worker& worker) {

@@ -12,6 +12,7 @@
 // the camera itself.
 #include <chrono>
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
@@ -26,6 +27,7 @@
 #include "daemon/frame_work.h"
 #include "daemon/latency_stats.h"
 #include "drivers/camera.h"
+#include "perception/method_selection/method_selector.h"
 
 namespace robotd {
 
@@ -48,6 +50,10 @@ struct SchedulerOptions {
   // Workers run this much nicer than the daemon's loops, so the camera feed, the navigator's
   // panorama shots and the server preempt recognition (ours; 0 = same priority).
   int worker_nice = 5;
+  // The method selector's table (robotd-selector train; docs/method_selector.md), absolute; empty:
+  // every frame the policy lets through runs the policy's method. Loaded at Start; a missing or
+  // corrupt table leaves the fixed policy on, with a warning and the reason in the stats.
+  std::filesystem::path selector_table;
 
   // Throws std::invalid_argument naming the field (core/options_check.h).
   void Check() const;
@@ -72,6 +78,19 @@ using OneShotCallback = std::function<void(const drivers::Frame& frame, const Wo
 
 struct PercentileSummary {
   double p50 = 0, p95 = 0, p99 = 0;
+};
+
+// The method selector's part (thesis ch. 7): stream frames it discarded (also counted as skipped,
+// reason "selector"), the methods it chose, and its own cost per frame on the loop thread.
+struct SelectorStats {
+  bool active = false;
+  std::string table;     // the file, as configured
+  std::string error;     // why the table is not used (missing, corrupt); empty when active or unset
+  std::string describe;  // "MSE 10x10, 12 x 12 x 12 cells"
+  uint64_t decisions = 0, discarded = 0;
+  std::map<std::string, uint64_t> chosen;  // "sift", "vt": stage-2 choices
+  PercentileSummary cpu_ms;                // attributes + table look-up, thread CPU time
+  double mean_cpu_ms = 0;
 };
 
 struct SchedulerStats {
@@ -99,6 +118,7 @@ struct SchedulerStats {
   double worker_utilisation = 0;  // busy time / (workers x time since start), 0..1
   double budget_ms = 0;
   uint64_t last_sequence = 0;
+  SelectorStats selector;
 };
 nlohmann::json ToJson(const SchedulerStats& stats);
 
@@ -143,6 +163,9 @@ class Scheduler {
   };
 
   void Step();  // one frame: account, decide, dispatch
+  // The selector's verdict on a stream frame the policy let through: `choice` keeps its method or
+  // takes the selector's (policy "both"), or is emptied with skip reason "selector". Loop thread.
+  void ApplySelector(const drivers::Frame& frame, MethodChoice& choice);
   void WorkerStep(Worker& worker);
   void DispatchOneShots(const SharedFrame& frame);  // mutex_ not held
   Worker* IdleWorker();                             // mutex_ held
@@ -163,7 +186,8 @@ class Scheduler {
   Seconds wait_timeout_{0.1};
   bool have_sequence_ = false;  // loop thread only
   uint64_t last_sequence_ = 0;
-  std::vector<std::unique_ptr<Worker>> workers_;  // fixed between Start and Stop
+  std::vector<std::unique_ptr<Worker>> workers_;                // fixed between Start and Stop
+  std::shared_ptr<const perception::MethodSelector> selector_;  // set at Start; null: fixed policy
 
   mutable std::mutex mutex_;
   SchedulerStats stats_;
@@ -173,6 +197,8 @@ class Scheduler {
   SlidingPercentiles latency_ms_;
   SlidingPercentiles processing_ms_;
   std::map<std::string, SlidingPercentiles> stage_ms_;
+  SlidingPercentiles selector_cpu_ms_{256};
+  double selector_total_cpu_ms_ = 0;
   double busy_ms_ = 0;
   std::chrono::steady_clock::time_point started_;
   std::chrono::steady_clock::time_point last_probe_;

@@ -102,12 +102,16 @@ void MethodSelectorOptions::Check() const {
   learning.Check();
 }
 
-ImageAttributeOptions MethodSelector::attribute_options() const {
+ImageAttributeOptions SelectorAttributeOptions(AttributeSet set, int reduced_side_px) {
   ImageAttributeOptions options;
-  options.reduced_side_px = reduced_side_px_;
-  options.count_dog = attributes_ == AttributeSet::kMeanStdDog;
+  options.reduced_side_px = reduced_side_px;
+  options.count_dog = set == AttributeSet::kMeanStdDog;
   options.dog.first_octave_scale = method_selector::kDogFirstOctaveScale;
   return options;
+}
+
+ImageAttributeOptions MethodSelector::attribute_options() const {
+  return SelectorAttributeOptions(attributes_, reduced_side_px_);
 }
 
 MethodSelector MethodSelector::Train(const std::vector<SelectorSample>& samples,

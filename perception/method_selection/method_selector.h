@@ -43,6 +43,10 @@ const std::vector<AttributeSet>& AllAttributeSets();
 std::vector<double> SelectorAttributes(const ImageAttributes& attributes, AttributeSet set,
                                        AttributeImage image);
 
+// The attribute computation a set needs: the 10 x 10 (reduced_side_px) statistics always, the DoG
+// count (at the frame's own resolution, first_octave_scale 1) only for the DoG set.
+ImageAttributeOptions SelectorAttributeOptions(AttributeSet set, int reduced_side_px = 10);
+
 // One axis of the discretization: `bins` equal cells over [low, high]; values outside go to the
 // end cells.
 struct AttributeAxis {

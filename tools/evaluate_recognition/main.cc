@@ -25,6 +25,7 @@
 #include "core/heap_settings.h"
 #include "perception/evaluation/detections_json.h"
 #include "perception/evaluation/recognition_evaluation.h"
+#include "perception/evaluation/sequence_models.h"
 #include "perception/sift_recognition/blurred_model_views.h"
 #include "perception/sift_recognition/sift_frame_recognizer.h"
 #include "perception/sift_recognition/sift_presets.h"
@@ -78,29 +79,8 @@ std::string Shortest(double value) {
   return out.str();
 }
 
-SiftObjectDatabase TrainFromSequence(const AnnotatedSequence& sequence, const std::string& detectors,
-                                     const BlurredViewOptions& blurred) {
-  SiftObjectDatabase database(detectors);
-  for (const SequenceObject& object : sequence.objects) {
-    std::vector<ModelImage> images;
-    for (const std::string& file : object.model_images) {
-      const cv::Mat image = cv::imread(sequence.Resolve(file).string(), cv::IMREAD_COLOR);
-      if (image.empty())
-        throw std::runtime_error(sequence.Resolve(file).string() + ": cannot read the model image");
-      images.push_back({image, {}, {}});
-    }
-    if (images.empty()) {
-      std::cerr << "evaluate_recognition: object \"" << object.name << "\" has no model image; skipped\n";
-      continue;
-    }
-    try {
-      database.AddObject(object.name, WithBlurredViews(images, blurred));
-    } catch (const std::invalid_argument& error) {  // e.g. an untextured model without features
-      std::cerr << "evaluate_recognition: object \"" << object.name << "\" not trained: " << error.what()
-                << "\n";
-    }
-  }
-  return database;
+void PrintWarnings(const std::vector<std::string>& warnings) {
+  for (const std::string& warning : warnings) std::cerr << "evaluate_recognition: " << warning << "\n";
 }
 
 std::unique_ptr<FrameRecognizer> MakeSift(const AnnotatedSequence& sequence, const ToolOptions& tool) {
@@ -116,9 +96,12 @@ std::unique_ptr<FrameRecognizer> MakeSift(const AnnotatedSequence& sequence, con
   if (tool.fixed_thresholds) options.frame_adaptation.enabled = false;
   BlurredViewOptions blurred;
   blurred.lengths_px = tool.blurred_views;
+  std::vector<std::string> warnings;
   auto database = std::make_shared<SiftObjectDatabase>(
-      tool.database_file.empty() ? TrainFromSequence(sequence, options.detectors, blurred)
-                                 : SiftObjectDatabase::Load(tool.database_file));
+      tool.database_file.empty()
+          ? TrainSiftDatabaseFromSequence(sequence, options.detectors, blurred, warnings)
+          : SiftObjectDatabase::Load(tool.database_file));
+  PrintWarnings(warnings);
   if (!tool.save_database_file.empty()) database->Save(tool.save_database_file);
   std::cerr << "database: " << database->objects().size() << " objects, " << database->FeatureCount()
             << " features (" << database->detectors() << ")\n";
@@ -133,39 +116,6 @@ std::unique_ptr<FrameRecognizer> MakeSift(const AnnotatedSequence& sequence, con
   if (tool.fixed_thresholds) name += " fixed-thresholds";
   for (double length : tool.blurred_views) name += " blur-view " + Shortest(length);
   return std::make_unique<SiftFrameRecognizer>(SiftRecognizer(database, options), name);
-}
-
-std::vector<LabelledImage> ModelImagesOf(const AnnotatedSequence& sequence) {
-  std::vector<LabelledImage> models;
-  for (const SequenceObject& object : sequence.objects) {
-    if (object.model_images.empty())
-      std::cerr << "evaluate_recognition: object \"" << object.name << "\" has no model image; skipped\n";
-    for (const std::string& file : object.model_images) {
-      const cv::Mat image = cv::imread(sequence.Resolve(file).string(), cv::IMREAD_COLOR);
-      if (image.empty())
-        throw std::runtime_error(sequence.Resolve(file).string() + ": cannot read the model image");
-      models.push_back({object.name, image});
-    }
-  }
-  return models;
-}
-
-// Frames of the training sequence with every annotated instance (ignored ones too) as a box to
-// keep out of the background windows.
-std::vector<BackgroundImage> BackgroundImagesOf(const AnnotatedSequence& sequence, size_t max_frames) {
-  const size_t count = sequence.frames.size();
-  const size_t used = max_frames == 0 ? count : std::min(count, max_frames);
-  std::vector<BackgroundImage> backgrounds;
-  for (size_t i = 0; i < used; ++i) {
-    const AnnotatedFrame& frame = sequence.frames[i * count / used];
-    BackgroundImage background;
-    background.image = cv::imread(sequence.Resolve(frame.image).string(), cv::IMREAD_COLOR);
-    if (background.image.empty())
-      throw std::runtime_error(sequence.Resolve(frame.image).string() + ": cannot read the frame image");
-    for (const GroundTruthObject& truth : frame.objects) background.objects.push_back(truth.box);
-    backgrounds.push_back(std::move(background));
-  }
-  return backgrounds;
 }
 
 std::unique_ptr<FrameRecognizer> MakeVocabularyTree(const AnnotatedSequence& sequence,
@@ -221,8 +171,10 @@ std::unique_ptr<FrameRecognizer> MakeVocabularyTree(const AnnotatedSequence& seq
       std::cerr << "evaluate_recognition: no --background-sequence: no background documents (every window "
                    "is classified as some object)\n";
     }
+    std::vector<std::string> warnings;
     const TrainedVocabularyRecognizer trained =
-        TrainVocabularyRecognizer(ModelImagesOf(sequence), backgrounds, training);
+        TrainVocabularyRecognizer(ModelImagesOf(sequence, warnings), backgrounds, training);
+    PrintWarnings(warnings);
     const VocabularyRecognizerTrainingReport& report = trained.report;
     for (const std::string& label : report.untrained_labels)
       std::cerr << "evaluate_recognition: object \"" << label << "\" not trained: no model image has "

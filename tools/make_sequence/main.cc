@@ -22,6 +22,9 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingDirectory);
   app.add_option("--objects", options.objects, "Photo file names of the objects (in --photo-dir)");
   app.add_option("--distractors", options.distractors, "Photo file names of clutter posters");
+  app.add_option("--poster-spacing", options.poster_spacing_m,
+                 "Poster centres along the corridor, metres (larger: more frames without an object)")
+      ->check(CLI::Range(0.5, 100.0));
   app.add_option("--occluder-every", options.occluder_every, "A box in front of every n-th poster (0 = none)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--blur-share", options.blur_share, "Share of motion-blurred frames")
