@@ -36,6 +36,7 @@ void WriteStage(BinaryWriter& writer, const QClassifier& stage) {
   writer.Put<int32_t>(stage.default_class());
   writer.Put<double>(stage.reward());
   writer.Put<double>(stage.gamma());
+  writer.Put<double>(stage.class1_weight());
   writer.PutVector(stage.q_values());
   writer.PutVector(stage.reward_signs());
 }
@@ -44,10 +45,12 @@ QClassifier ReadStage(BinaryReader& reader, const std::vector<int>& bins, const 
   const int32_t default_class = reader.Get<int32_t>();
   const double reward = reader.Get<double>();
   const double gamma = reader.Get<double>();
+  const double class1_weight = reader.Get<double>();
   std::vector<double> q = reader.GetVector<double>();
   std::vector<int8_t> signs = reader.GetVector<int8_t>();
   try {
-    return QClassifier::FromStored(bins, default_class, reward, gamma, std::move(q), std::move(signs));
+    return QClassifier::FromStored(bins, default_class, reward, gamma, class1_weight, std::move(q),
+                                   std::move(signs));
   } catch (const std::invalid_argument& error) {
     reader.Fail(std::string(name) + " stage: " + error.what());
   }
@@ -98,7 +101,8 @@ void MethodSelectorOptions::Check() const {
   OptionsCheck("MethodSelectorOptions")
       .InRange("bins", bins, 2, 256)
       .InRange("range_margin", range_margin, 0, 1)
-      .InRange("reduced_side_px", reduced_side_px, 2, 64);
+      .InRange("reduced_side_px", reduced_side_px, 2, 64)
+      .InRange("analyse_weight", analyse_weight, 0.01, 100);
   learning.Check();
 }
 
@@ -167,7 +171,7 @@ MethodSelector MethodSelector::Train(const std::vector<SelectorSample>& samples,
     }
   }
   QLearningOptions stage_options = options.learning;
-  local.discard_stage = selector.discard_stage_.Train(discard_samples, stage_options);
+  local.discard_stage = selector.discard_stage_.Train(discard_samples, stage_options, options.analyse_weight);
   stage_options.seed = options.learning.seed + 1;  // the stages draw independent walks
   local.method_stage = selector.method_stage_.Train(method_samples, stage_options);
   if (report != nullptr) *report = local;

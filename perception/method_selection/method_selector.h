@@ -64,6 +64,10 @@ struct MethodSelectorOptions {
   // Each axis spans the training samples' range widened by this share of it on both sides (ours).
   double range_margin = 0.05;
   int reduced_side_px = 10;  // side of the reduced image; thesis 7.4
+  // Stage 1: weight of the object frames' rewards against the background's. Discarding an object
+  // frame loses its objects, analysing a background frame only costs time, so > 1 discards less
+  // (ours; 1 = the thesis' symmetric +-10; tuned in docs/method_selector.md).
+  double analyse_weight = 1;
   QLearningOptions learning;
 
   void Check() const;  // throws std::invalid_argument naming the field

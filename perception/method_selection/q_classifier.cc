@@ -78,8 +78,11 @@ double QClassifier::MaxQ(int layer, int cell) const {
   return best;
 }
 
-QTrainingReport QClassifier::Train(const std::vector<ClassSample>& samples, const QLearningOptions& options) {
+QTrainingReport QClassifier::Train(const std::vector<ClassSample>& samples, const QLearningOptions& options,
+                                   double class1_weight) {
   options.Check();
+  if (!(class1_weight > 0)) throw std::invalid_argument("QClassifier::Train: class1_weight must be > 0");
+  class1_weight_ = class1_weight;
   reward_ = options.reward;
   gamma_ = options.gamma;
   // The reinforcement table (Fig. 7.5): a cell's majority class pays in its layer, costs in the other.
@@ -153,27 +156,29 @@ double QClassifier::ArrivalValue(int cell, int label) const {
 }
 
 int QClassifier::Classify(int cell) const {
-  const double value0 = ArrivalValue(cell, 0), value1 = ArrivalValue(cell, 1);
+  const double value0 = ArrivalValue(cell, 0), value1 = class1_weight_ * ArrivalValue(cell, 1);
   if (std::abs(value0 - value1) < 1e-12) return default_class_;
   return value1 > value0 ? 1 : 0;
 }
 
 QClassifier QClassifier::FromStored(std::vector<int> bins, int default_class, double reward, double gamma,
-                                    std::vector<double> q_values, std::vector<int8_t> reward_signs) {
+                                    double class1_weight, std::vector<double> q_values,
+                                    std::vector<int8_t> reward_signs) {
   QClassifier classifier(std::move(bins), default_class);
   if (q_values.size() != classifier.q_.size() || reward_signs.size() != classifier.reward_sign_.size())
     throw std::invalid_argument("QClassifier: stored table has " + std::to_string(q_values.size()) +
                                 " Q values and " + std::to_string(reward_signs.size()) +
                                 " rewards, the grid needs " + std::to_string(classifier.q_.size()) + " and " +
                                 std::to_string(classifier.reward_sign_.size()));
-  if (!(reward > 0) || !(gamma >= 0 && gamma < 1))
-    throw std::invalid_argument("QClassifier: stored reward or gamma out of range");
+  if (!(reward > 0) || !(gamma >= 0 && gamma < 1) || !(class1_weight > 0 && class1_weight < 1e6))
+    throw std::invalid_argument("QClassifier: stored reward, gamma or class weight out of range");
   for (double q : q_values)
     if (!std::isfinite(q)) throw std::invalid_argument("QClassifier: stored Q value is not finite");
   for (int8_t sign : reward_signs)
     if (sign < -1 || sign > 1) throw std::invalid_argument("QClassifier: stored reward sign out of range");
   classifier.reward_ = reward;
   classifier.gamma_ = gamma;
+  classifier.class1_weight_ = class1_weight;
   classifier.q_ = std::move(q_values);
   classifier.reward_sign_ = std::move(reward_signs);
   return classifier;

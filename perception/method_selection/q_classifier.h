@@ -54,12 +54,16 @@ class QClassifier {
 
   // Trains both layers on `samples` (cells in range, labels 0 or 1). A class without samples has
   // only penalties in its layer, so every cell goes to the other one; no sample at all leaves
-  // every cell at default_class.
-  QTrainingReport Train(const std::vector<ClassSample>& samples, const QLearningOptions& options);
+  // every cell at default_class. `class1_weight` scales the rewards of layer 1 (> 1: class 1 wins
+  // more of the cells between the samples, for when mistaking a class-1 sample costs more); since
+  // each layer's values are linear in its rewards, it is applied where the layers are compared.
+  QTrainingReport Train(const std::vector<ClassSample>& samples, const QLearningOptions& options,
+                        double class1_weight = 1);
 
   // The learned class of a cell; default_class where both layers are equal (never reached).
   int Classify(int cell) const;
-  // R(cell) + gamma max_a Q(cell, a) in the layer of `label`: the value of arriving at the cell.
+  // R(cell) + gamma max_a Q(cell, a) in the layer of `label`: the value of arriving at the cell
+  // (before class1_weight).
   double ArrivalValue(int cell, int label) const;
 
   int CellOf(const std::vector<int>& coordinates) const;  // row-major, axis 0 slowest
@@ -75,10 +79,12 @@ class QClassifier {
   const std::vector<int8_t>& reward_signs() const { return reward_sign_; }
   double reward() const { return reward_; }
   double gamma() const { return gamma_; }
+  double class1_weight() const { return class1_weight_; }
   // Rebuilds a trained classifier from the stored state; throws std::invalid_argument on sizes
   // that do not fit the grid.
   static QClassifier FromStored(std::vector<int> bins, int default_class, double reward, double gamma,
-                                std::vector<double> q_values, std::vector<int8_t> reward_signs);
+                                double class1_weight, std::vector<double> q_values,
+                                std::vector<int8_t> reward_signs);
 
  private:
   int Neighbor(int cell, int action) const;  // -1 when the move leaves the grid
@@ -99,6 +105,7 @@ class QClassifier {
   int default_class_ = 0;
   double reward_ = 10;
   double gamma_ = 0.9;
+  double class1_weight_ = 1;
   std::vector<double> q_;            // (layer, cell, action)
   std::vector<int8_t> reward_sign_;  // (layer, cell): +1, -1, 0
   std::vector<int> neighbors_;       // (cell, action): the neighbour cell, -1 off the grid

@@ -89,6 +89,7 @@ class SchedulerSelectorTest : public ::testing::Test {
         },
         [this] { return std::make_unique<RecordingWorker>(mutex_, ran_); }, {});
     scheduler.Start();
+    uint64_t fed = 0;
     for (int r = 0; r < rounds; ++r)
       for (Kind kind : {Kind::kFlat, Kind::kNoise, Kind::kHalves}) {
         auto frame = std::make_shared<drivers::Frame>();
@@ -97,11 +98,12 @@ class SchedulerSelectorTest : public ::testing::Test {
         frame->timestamp = clock_->Now();
         kinds_[frame->sequence] = kind;
         mailbox_.Put(frame);
+        ++fed;
         // The next frame only after this one was seen and its worker is idle again.
         EXPECT_TRUE(test_support::WaitUntil(
             [&] {
               const SchedulerStats s = scheduler.Stats();
-              return s.frames_seen == sequence_ && s.busy_workers == 0;
+              return s.frames_seen == fed && s.busy_workers == 0;
             },
             10));
       }
@@ -158,7 +160,9 @@ TEST_F(SchedulerSelectorTest, AMissingOrCorruptTableLeavesTheFixedPolicyWithTheR
   EXPECT_EQ(stats.selector.decisions, 0u);
 
   const auto corrupt = dir_.path() / "corrupt.rsel";
-  WriteFileAtomically(corrupt, "RBDSELQT but not a table");
+  WriteTable(corrupt);
+  const std::string bytes = ReadWholeFile(corrupt);
+  WriteFileAtomically(corrupt, bytes.substr(0, bytes.size() / 2));
   stats = Run(corrupt, 1);
   EXPECT_FALSE(stats.selector.active);
   EXPECT_NE(stats.selector.error.find(corrupt.string()), std::string::npos) << stats.selector.error;

@@ -71,6 +71,21 @@ TEST(QClassifierTest, UpdateActionsPropagateTheRewardToNeighboursDiscountedByGam
   EXPECT_EQ(classifier.Classify(classifier.CellOf({12, 12})), 0);
 }
 
+TEST(QClassifierTest, AClassWeightMovesTheBoundaryTowardsTheOtherClass) {
+  const auto count_class1 = [](double weight) {
+    QClassifier classifier({16, 16});
+    classifier.Train({{classifier.CellOf({8, 3}), 1}, {classifier.CellOf({8, 12}), 0}}, {}, weight);
+    int ones = 0;
+    for (int x = 0; x < 16; ++x) ones += classifier.Classify(classifier.CellOf({8, x}));
+    return ones;
+  };
+  // Along the row, values fall by gamma per cell from each sample: without a weight the cells
+  // nearer the class-1 sample at x = 3 are class 1 (x <= 7). Weight 2 is worth
+  // log 2 / log(1 / 0.9) = 6.6 cells of distance: class 1 while (x - 3) - (12 - x) < 6.6, x <= 10.
+  EXPECT_EQ(count_class1(1), 8);
+  EXPECT_EQ(count_class1(2), 11);
+}
+
 TEST(QClassifierTest, ThreeAxesUseSixNeighbours) {
   QClassifier classifier({6, 6, 6});
   EXPECT_EQ(classifier.action_count(), 6);
@@ -131,7 +146,7 @@ TEST(QClassifierTest, OptionsAndGridAreChecked) {
   EXPECT_THROW(QClassifier({16, 1}), std::invalid_argument);
   QClassifier classifier({4, 4});
   EXPECT_THROW(classifier.Train({{16, 0}}, {}), std::invalid_argument);
-  EXPECT_THROW(QClassifier::FromStored({4, 4}, 0, 10, 0.9, {1.0}, {}), std::invalid_argument);
+  EXPECT_THROW(QClassifier::FromStored({4, 4}, 0, 10, 0.9, 1, {1.0}, {}), std::invalid_argument);
 }
 
 }  // namespace method_selection_q_classifier_test

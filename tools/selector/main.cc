@@ -162,10 +162,11 @@ const char* kEndToEndHeader =
     "which "
     "the policy |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
 
-// The oracle: the frame's own label (what the labelling says is right), for an upper bound.
-FramePolicy OraclePolicy() {
+// The frames' own labels as a policy: what the labelling says is right (not an upper bound on F:
+// a VT-labelled frame brings the vocabulary tree's false positives along).
+FramePolicy LabelsPolicy() {
   FramePolicy policy;
-  policy.name = "oracle (the labels)";
+  policy.name = "the labels as a policy";
   policy.analyse = [](const LabelledFrame& f) {
     return f.label == FrameLabel::kSift || f.label == FrameLabel::kVocabularyTree;
   };
@@ -186,21 +187,29 @@ int Evaluate(const std::vector<LabelledFrame>& tune, const std::vector<LabelledF
   std::vector<PolicySettings> tuned;
   for (PolicyKind kind : {PolicyKind::kQLearning, PolicyKind::kNearestNeighbors, PolicyKind::kDecisionTree})
     tuned.push_back(Tune(tune, kind, out));
-  // The end-to-end configuration of each kind: the experiment with the best tuning F (then cost).
+  // The end-to-end configuration of each kind: the experiment (and for Q-learning the analyse
+  // weight) with the best tuning F-measure, then the lowest CPU per frame.
   std::vector<PolicySettings> chosen;
-  for (const PolicySettings& settings : tuned) {
+  for (PolicySettings& settings : tuned) {
     PolicySettings best = settings;
     double best_f = -1, best_cost = 1e18;
-    for (const Experiment& e : Experiments()) {
-      const PolicySettings s = With(settings, e);
-      const EndToEnd r = LeaveOneOut(tune, [&](const auto& t) { return TrainPolicy(t, s); }).end_to_end;
-      const double cost = r.cpu_ms / std::max<size_t>(r.frames, 1);
-      if (r.FMeasure() > best_f + 1e-9 || (std::abs(r.FMeasure() - best_f) <= 1e-9 && cost < best_cost))
-        best = s, best_f = r.FMeasure(), best_cost = cost;
-    }
-    out << "End-to-end configuration chosen on the tuning sequences for " << PolicyKindName(settings.kind)
-        << ": " << best.Describe() << " (tuning F " << Fixed(best_f, 3) << ", " << Fixed(best_cost)
-        << " ms / frame)\n";
+    const std::vector<double> weights =
+        settings.kind == PolicyKind::kQLearning ? std::vector<double>{1, 1.5, 2, 3} : std::vector<double>{1};
+    out << "| " << PolicyKindName(settings.kind)
+        << " configuration | tuning F | CPU ms / frame |\n|---|---:|---:|\n";
+    for (double weight : weights)
+      for (const Experiment& e : Experiments()) {
+        PolicySettings s = With(settings, e);
+        s.analyse_weight = weight;
+        const EndToEnd r = LeaveOneOut(tune, [&](const auto& t) { return TrainPolicy(t, s); }).end_to_end;
+        const double cost = r.cpu_ms / std::max<size_t>(r.frames, 1);
+        out << "| " << s.Describe() << " | " << Fixed(r.FMeasure(), 3) << " | " << Fixed(cost) << " |\n";
+        if (r.FMeasure() > best_f + 1e-9 || (std::abs(r.FMeasure() - best_f) <= 1e-9 && cost < best_cost))
+          best = s, best_f = r.FMeasure(), best_cost = cost;
+      }
+    out << "\nChosen: " << best.Describe() << " (tuning F " << Fixed(best_f, 3) << ", " << Fixed(best_cost)
+        << " ms / frame)\n\n";
+    settings.analyse_weight = best.analyse_weight;  // the tables use the chosen weight too
     chosen.push_back(best);
   }
   out << "\n### Report (leave-one-out over the report sequences:";
@@ -238,8 +247,8 @@ int Evaluate(const std::vector<LabelledFrame>& tune, const std::vector<LabelledF
     rows.push_back(row);
   }
   {
-    Row row{"oracle (the frame's own label; upper bound)", {}};
-    LeaveOneOut(report, fixed(OraclePolicy()), &row.folds);
+    Row row{"the labels as a policy (discard background and unrecognized, else the labelled method)", {}};
+    LeaveOneOut(report, fixed(LabelsPolicy()), &row.folds);
     rows.push_back(row);
   }
   const auto print_group = [&](const std::string& title, const std::vector<std::string>& names) {
@@ -266,6 +275,7 @@ int Evaluate(const std::vector<LabelledFrame>& tune, const std::vector<LabelledF
   options.attributes = chosen.front().attributes;
   options.image = chosen.front().image;
   options.bins = chosen.front().bins;
+  options.analyse_weight = chosen.front().analyse_weight;
   const MethodSelector selector = MethodSelector::Train(samples, options);
   const auto started = std::chrono::steady_clock::now();
   size_t discarded = 0;
@@ -334,6 +344,10 @@ int main(int argc, char** argv) {
   train->add_option("--image", image, "full or 10x10")->check(CLI::IsMember({"full", "10x10"}));
   train->add_option("--bins", train_options.bins, "Cells per attribute axis")->check(CLI::Range(2, 256));
   train->add_option("--seed", train_options.learning.seed, "Q-learning seed");
+  train
+      ->add_option("--analyse-weight", train_options.analyse_weight,
+                   "Stage 1: reward weight of object frames against background (> 1 discards less)")
+      ->check(CLI::Range(0.01, 100.0));
   train->add_option("--out", table_file, "Selector table file (daemon: [recognition] selector_table)")
       ->required();
 

@@ -106,7 +106,7 @@ std::string PolicySettings::Describe() const {
   std::ostringstream out;
   out << PolicyKindName(kind) << " " << perception::AttributeSetName(attributes) << " "
       << perception::AttributeImageName(image);
-  if (kind == PolicyKind::kQLearning) out << " " << bins << " bins";
+  if (kind == PolicyKind::kQLearning) out << " " << bins << " bins, analyse weight " << analyse_weight;
   if (kind == PolicyKind::kNearestNeighbors) out << " k " << neighbors;
   if (kind == PolicyKind::kDecisionTree) out << " depth " << max_depth;
   return out.str();
@@ -127,6 +127,7 @@ FramePolicy TrainPolicy(const std::vector<LabelledFrame>& training, const Policy
     options.attributes = settings.attributes;
     options.image = settings.image;
     options.bins = settings.bins;
+    options.analyse_weight = settings.analyse_weight;
     options.learning.seed = settings.seed;
     auto selector = std::make_shared<const MethodSelector>(MethodSelector::Train(samples, options));
     policy.analyse = [selector](const LabelledFrame& frame) { return selector->Analyse(frame.attributes); };
