@@ -85,9 +85,9 @@ PolicySettings Tune(const std::vector<LabelledFrame>& tune, PolicyKind kind, std
   if (kind == PolicyKind::kQLearning)
     for (int bins : {6, 8, 12, 16}) grid.push_back({kind, {}, {}, bins});
   if (kind == PolicyKind::kNearestNeighbors)
-    for (int k : {1, 3, 5, 9}) grid.push_back({kind, {}, {}, 12, k});
+    for (int k : {1, 3, 5, 9}) grid.push_back({kind, {}, {}, 12, 1, k});
   if (kind == PolicyKind::kDecisionTree)
-    for (int depth : {2, 3, 5, 8}) grid.push_back({kind, {}, {}, 12, 5, depth});
+    for (int depth : {2, 3, 5, 8}) grid.push_back({kind, {}, {}, 12, 1, 5, depth});
   out << "| " << PolicyKindName(kind)
       << " setting | balanced accuracy % (mean of the 6 experiments) |\n|---|---:|\n";
   for (const PolicySettings& settings : grid) {
@@ -190,13 +190,18 @@ int Evaluate(const std::vector<LabelledFrame>& tune, const std::vector<LabelledF
   // The end-to-end configuration of each kind: the experiment (and for Q-learning the analyse
   // weight) with the best tuning F-measure, then the lowest CPU per frame.
   std::vector<PolicySettings> chosen;
-  for (PolicySettings& settings : tuned) {
-    PolicySettings best = settings;
-    double best_f = -1, best_cost = 1e18;
-    const std::vector<double> weights =
-        settings.kind == PolicyKind::kQLearning ? std::vector<double>{1, 1.5, 2, 3} : std::vector<double>{1};
+  PolicySettings selector_settings;  // the Q-learning configuration the cost line below uses
+  for (const PolicySettings& settings : tuned) {
+    PolicySettings best = settings, best_even = settings;  // best_even: the thesis' symmetric rewards
+    double best_f = -1, best_cost = 1e18, best_even_f = -1, best_even_cost = 1e18;
+    const std::vector<double> weights = settings.kind == PolicyKind::kQLearning
+                                            ? std::vector<double>{1, 1.25, 1.5, 2, 3}
+                                            : std::vector<double>{1};
     out << "| " << PolicyKindName(settings.kind)
         << " configuration | tuning F | CPU ms / frame |\n|---|---:|---:|\n";
+    const auto better = [](double f, double cost, double best_f, double best_cost) {
+      return f > best_f + 1e-9 || (std::abs(f - best_f) <= 1e-9 && cost < best_cost);
+    };
     for (double weight : weights)
       for (const Experiment& e : Experiments()) {
         PolicySettings s = With(settings, e);
@@ -204,12 +209,19 @@ int Evaluate(const std::vector<LabelledFrame>& tune, const std::vector<LabelledF
         const EndToEnd r = LeaveOneOut(tune, [&](const auto& t) { return TrainPolicy(t, s); }).end_to_end;
         const double cost = r.cpu_ms / std::max<size_t>(r.frames, 1);
         out << "| " << s.Describe() << " | " << Fixed(r.FMeasure(), 3) << " | " << Fixed(cost) << " |\n";
-        if (r.FMeasure() > best_f + 1e-9 || (std::abs(r.FMeasure() - best_f) <= 1e-9 && cost < best_cost))
-          best = s, best_f = r.FMeasure(), best_cost = cost;
+        if (better(r.FMeasure(), cost, best_f, best_cost)) best = s, best_f = r.FMeasure(), best_cost = cost;
+        if (weight == 1 && better(r.FMeasure(), cost, best_even_f, best_even_cost))
+          best_even = s, best_even_f = r.FMeasure(), best_even_cost = cost;
       }
     out << "\nChosen: " << best.Describe() << " (tuning F " << Fixed(best_f, 3) << ", " << Fixed(best_cost)
-        << " ms / frame)\n\n";
-    settings.analyse_weight = best.analyse_weight;  // the tables use the chosen weight too
+        << " ms / frame)";
+    if (settings.kind == PolicyKind::kQLearning && best.analyse_weight != 1) {
+      out << "; with the thesis' symmetric rewards: " << best_even.Describe() << " (tuning F "
+          << Fixed(best_even_f, 3) << ", " << Fixed(best_even_cost) << " ms / frame)";
+      chosen.push_back(best_even);
+    }
+    out << "\n\n";
+    if (settings.kind == PolicyKind::kQLearning) selector_settings = best;
     chosen.push_back(best);
   }
   out << "\n### Report (leave-one-out over the report sequences:";
@@ -272,10 +284,10 @@ int Evaluate(const std::vector<LabelledFrame>& tune, const std::vector<LabelledF
   std::vector<SelectorSample> samples;
   for (const LabelledFrame& f : report) samples.push_back({f.attributes, f.label});
   MethodSelectorOptions options;
-  options.attributes = chosen.front().attributes;
-  options.image = chosen.front().image;
-  options.bins = chosen.front().bins;
-  options.analyse_weight = chosen.front().analyse_weight;
+  options.attributes = selector_settings.attributes;
+  options.image = selector_settings.image;
+  options.bins = selector_settings.bins;
+  options.analyse_weight = selector_settings.analyse_weight;
   const MethodSelector selector = MethodSelector::Train(samples, options);
   const auto started = std::chrono::steady_clock::now();
   size_t discarded = 0;

@@ -29,10 +29,11 @@ struct PolicySettings {
   PolicyKind kind = PolicyKind::kQLearning;
   perception::AttributeSet attributes = perception::AttributeSet::kMeanStdEntropy;
   perception::AttributeImage image = perception::AttributeImage::kReduced;
-  int bins = 12;      // Q-learning
-  int neighbors = 5;  // k-NN
-  int max_depth = 5;  // decision tree
-  uint64_t seed = 1;  // Q-learning
+  int bins = 12;              // Q-learning
+  double analyse_weight = 1;  // Q-learning, stage 1 (MethodSelectorOptions)
+  int neighbors = 5;          // k-NN
+  int max_depth = 5;          // decision tree
+  uint64_t seed = 1;          // Q-learning
   std::string Describe() const;
 };
 
