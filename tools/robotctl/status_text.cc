@@ -98,6 +98,18 @@ std::string StatusText(const json& s) {
         << Fixed(sch["latency_ms"].value("p95", 0.0), 1) << " ms, p99 " << Fixed(sch["latency_ms"].value("p99", 0.0), 1)
         << " ms (budget " << Fixed(sch.value("budget_ms", 0.0), 1) << " ms), " << sch.value("workers", 0)
         << " workers " << Fixed(100 * sch.value("worker_utilisation", 0.0), 0) << "% busy\n";
+    if (sch.contains("selector") && !sch["selector"].value("table", std::string()).empty()) {
+      const json& sel = sch["selector"];
+      out << "selector   ";
+      if (sel.value("active", false)) {
+        out << sel.value("describe", std::string()) << ": " << sel.value("decisions", 0) << " decisions, "
+            << sel.value("discarded", 0) << " discarded";
+        for (const auto& [method, count] : sel["chosen"].items()) out << ", " << method << " " << count.get<uint64_t>();
+        out << "; " << Fixed(sel.value("mean_cpu_ms", 0.0), 2) << " ms CPU per frame\n";
+      } else {
+        out << "not used (fixed policy): " << sel.value("error", std::string()) << "\n";
+      }
+    }
     const json& server = s["stats"]["server"];
     out << "clients    " << server.value("clients", 0) << " connected, " << server.value("requests", 0) << " requests\n";
   }
