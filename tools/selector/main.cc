@@ -281,14 +281,9 @@ int Evaluate(const std::vector<LabelledFrame>& tune, const std::vector<LabelledF
   print_group("sequences with fewer background frames", light);
 
   // The selector's own cost: the attributes (measured while labelling) and the table look-up.
+  const MethodSelector selector = TrainSelector(report, selector_settings);
   std::vector<SelectorSample> samples;
   for (const LabelledFrame& f : report) samples.push_back({f.attributes, f.label});
-  MethodSelectorOptions options;
-  options.attributes = selector_settings.attributes;
-  options.image = selector_settings.image;
-  options.bins = selector_settings.bins;
-  options.analyse_weight = selector_settings.analyse_weight;
-  const MethodSelector selector = MethodSelector::Train(samples, options);
   const auto started = std::chrono::steady_clock::now();
   size_t discarded = 0;
   constexpr int kRepeats = 200;

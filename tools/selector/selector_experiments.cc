@@ -112,6 +112,19 @@ std::string PolicySettings::Describe() const {
   return out.str();
 }
 
+perception::MethodSelector TrainSelector(const std::vector<LabelledFrame>& training,
+                                         const PolicySettings& settings) {
+  std::vector<perception::SelectorSample> samples;
+  for (const LabelledFrame& frame : training) samples.push_back({frame.attributes, frame.label});
+  perception::MethodSelectorOptions options;
+  options.attributes = settings.attributes;
+  options.image = settings.image;
+  options.bins = settings.bins;
+  options.analyse_weight = settings.analyse_weight;
+  options.learning.seed = settings.seed;
+  return perception::MethodSelector::Train(samples, options);
+}
+
 FramePolicy TrainPolicy(const std::vector<LabelledFrame>& training, const PolicySettings& settings) {
   using namespace perception;
   FramePolicy policy;
@@ -121,15 +134,7 @@ FramePolicy TrainPolicy(const std::vector<LabelledFrame>& training, const Policy
     return selector_experiments::PolicyCostMs(frame, set);
   };
   if (settings.kind == PolicyKind::kQLearning) {
-    std::vector<SelectorSample> samples;
-    for (const LabelledFrame& frame : training) samples.push_back({frame.attributes, frame.label});
-    MethodSelectorOptions options;
-    options.attributes = settings.attributes;
-    options.image = settings.image;
-    options.bins = settings.bins;
-    options.analyse_weight = settings.analyse_weight;
-    options.learning.seed = settings.seed;
-    auto selector = std::make_shared<const MethodSelector>(MethodSelector::Train(samples, options));
+    auto selector = std::make_shared<const MethodSelector>(TrainSelector(training, settings));
     policy.analyse = [selector](const LabelledFrame& frame) { return selector->Analyse(frame.attributes); };
     policy.method = [selector](const LabelledFrame& frame) { return selector->Method(frame.attributes); };
     return policy;

@@ -37,6 +37,9 @@ struct PolicySettings {
   std::string Describe() const;
 };
 
+// The Q-learning selector of `settings` trained on `training`.
+perception::MethodSelector TrainSelector(const std::vector<LabelledFrame>& training,
+                                         const PolicySettings& settings);
 // Trains the policy on `training`.
 FramePolicy TrainPolicy(const std::vector<LabelledFrame>& training, const PolicySettings& settings);
 FramePolicy AlwaysPolicy(perception::SelectorDecision decision);  // fixed: always SIFT / always VT
