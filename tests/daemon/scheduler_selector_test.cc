@@ -4,11 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <thread>
 
 #include "core/atomic_file.h"
+#include "daemon/daemon_config.h"
 #include "daemon/scheduler.h"
 #include "drivers/pattern/pattern_camera.h"
 #include "perception/method_selection/method_selector.h"
@@ -168,6 +170,17 @@ TEST_F(SchedulerSelectorTest, AMissingOrCorruptTableLeavesTheFixedPolicyWithTheR
   EXPECT_NE(stats.selector.error.find(corrupt.string()), std::string::npos) << stats.selector.error;
   EXPECT_NE(stats.selector.error.find("truncated"), std::string::npos) << stats.selector.error;
   EXPECT_EQ(stats.methods.at("both"), 3u);
+}
+
+TEST_F(SchedulerSelectorTest, TheConfigNamesTheTableRelativeToTheDataDirectory) {
+  const auto config = dir_.path() / "robotd.toml";
+  std::ofstream(config)
+      << "[daemon]\ndata_dir = \"/srv/robotd\"\n[recognition]\nselector_table = \"sel.rsel\"\n";
+  EXPECT_EQ(CheckConfig(config, {}).scheduler.selector_table, std::filesystem::path("/srv/robotd/sel.rsel"));
+  std::ofstream(config) << "[recognition]\nselector_table = \"/abs/sel.rsel\"\n";
+  EXPECT_EQ(CheckConfig(config, {}).scheduler.selector_table, std::filesystem::path("/abs/sel.rsel"));
+  std::ofstream(config) << "[recognition]\n";
+  EXPECT_TRUE(CheckConfig(config, {}).scheduler.selector_table.empty());
 }
 
 }  // namespace scheduler_selector_test
