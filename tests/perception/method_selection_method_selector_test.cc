@@ -98,7 +98,7 @@ TEST(MethodSelectorTest, TheDogSetNeedsTheCountAndSelectOnAFrameComputesIt) {
   EXPECT_THROW(selector.Select(without_count), std::invalid_argument);
   cv::Mat flat(120, 160, CV_8UC1, cv::Scalar(128));
   EXPECT_EQ(selector.Select(flat), SelectorDecision::kDiscard);  // flat: std 0, no DoG point
-  EXPECT_FALSE(MethodSelector::Train(SyntheticSamples(3, 10), SmallGrid()).attribute_options().count_dog);
+  EXPECT_FALSE(SelectorAttributeOptions(AttributeSet::kMeanStdEntropy).count_dog);
 }
 
 TEST(MethodSelectorTest, OptionsAreChecked) {
