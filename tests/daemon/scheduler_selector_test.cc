@@ -83,6 +83,7 @@ class SchedulerSelectorTest : public ::testing::Test {
     SchedulerOptions options;
     options.workers = 1;
     options.frame_budget_ms = 5000;  // no deadline drops: only the selector decides
+    options.worker_nice = 0;         // a loaded test machine would starve a nicer worker
     options.selector_table = table;
     Scheduler scheduler(
         options, camera_, mailbox_, clock_,
