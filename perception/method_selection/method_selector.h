@@ -58,8 +58,9 @@ struct AttributeAxis {
 struct MethodSelectorOptions {
   AttributeSet attributes = AttributeSet::kMeanStdEntropy;  // thesis Tables 7.1 / 7.2: MSE is best
   AttributeImage image = AttributeImage::kReduced;          // thesis: 10 x 10 as good as full for MSE
-  // Cells per attribute axis (ours, tuned on the tuning sequences, docs/method_selector.md; the
-  // thesis' 256 x 100 grid held 520 images, ours hold a few hundred frames).
+  // Cells per attribute axis (ours; the thesis' 256 x 100 grid held 520 images, ours hold a few
+  // hundred frames). The tuning run of docs/method_selector.md preferred 6 by a margin within its
+  // noise (65.3% balanced accuracy against 64.2-64.7% for 8-16); the daemon's table there uses 6.
   int bins = 12;
   // Each axis spans the training samples' range widened by this share of it on both sides (ours).
   double range_margin = 0.05;
