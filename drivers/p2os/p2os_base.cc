@@ -420,7 +420,11 @@ void P2osBase::SetWheelVelocities(double left_mps, double right_mps) {
   });
 }
 
-void P2osBase::Stop() {
+void P2osBase::Stop() { Halt(p2os::kStop); }
+
+void P2osBase::EmergencyStop() { Halt(p2os::kEStop); }
+
+void P2osBase::Halt(uint8_t command) {
   std::lock_guard port(port_mutex_);
   {
     std::lock_guard lock(state_mutex_);
@@ -429,20 +433,7 @@ void P2osBase::Stop() {
     // Nothing to stop when not connected: reconnecting starts with zero motion anyway.
     if (!connection_.connected() || !port_) return;
   }
-  WriteLocked(p2os::CommandPacket(p2os::kStop));
-  WriteLocked(p2os::CommandPacket(p2os::kVel, 0));
-  WriteLocked(p2os::CommandPacket(p2os::kRVel, 0));
-}
-
-void P2osBase::EmergencyStop() {
-  std::lock_guard port(port_mutex_);
-  {
-    std::lock_guard lock(state_mutex_);
-    motion_ = Motion::kStopped;
-    vel_mm_s_ = rvel_deg_s_ = vel2_argument_ = 0;
-    if (!connection_.connected() || !port_) return;
-  }
-  WriteLocked(p2os::CommandPacket(p2os::kEStop));
+  WriteLocked(p2os::CommandPacket(command));
   WriteLocked(p2os::CommandPacket(p2os::kVel, 0));
   WriteLocked(p2os::CommandPacket(p2os::kRVel, 0));
 }

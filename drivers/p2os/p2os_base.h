@@ -106,6 +106,8 @@ class P2osBase final : public Base {
   bool StopAfterInterruptionLocked();
   void SendSetpointLocked();  // the current setpoint (VEL+RVEL or VEL2), or PULSE when stopped
   void WriteLocked(const p2os::Bytes& packet);
+  // Stop / EmergencyStop: forgets the setpoint and sends `command` (STOP or ESTOP), VEL 0, RVEL 0.
+  void Halt(uint8_t command);
   void KeepAlive();  // link thread: the setpoint again when keepalive_period has passed
   // A motion command from a caller: `update` sets the setpoint (under state_mutex_), then it goes
   // out -- after zero motion when the link was interrupted.

@@ -14,6 +14,7 @@
 #include "drivers/p2os/p2os_base.h"
 #include "drivers/p2os/p2os_simulator.h"
 #include "support/wait_until.h"
+#include "tests/drivers/support/p2os_test_options.h"
 #include "tests/drivers/support/serial_test_support.h"
 
 namespace robotd {
@@ -51,14 +52,7 @@ class GoalDeviceFault : public ::testing::Test {
     sim.robot.watchdog = Seconds(0.5);
     sim.robot.acceleration_mm_s2 = 2000;
     sim_ = std::make_unique<drivers::p2os::P2osSimulator>(sim, MakeSteadyClock());
-    drivers::P2osOptions options;
-    options.serial.path = sim.link_path;
-    options.sync_step_timeout = Seconds(0.2);
-    options.keepalive_period = Seconds(0.1);
-    options.sip_timeout = Seconds(0.4);
-    options.reconnect_period = Seconds(0.05);
-    options.close_delay = Seconds(0.01);
-    options.connect_timeout = Seconds(1);
+    const drivers::P2osOptions options = drivers::fakes::FastP2osDriver(sim.link_path);
     base_ = std::make_unique<drivers::P2osBase>(options, MakeSteadyClock());
     base_->Open();
     ASSERT_TRUE(WaitUntil([&] { return base_->Health().connected; }, 3)) << base_->Health().last_error;

@@ -14,6 +14,7 @@
 #include "drivers/p2os/p2os_simulator.h"
 #include "support/error_of.h"
 #include "support/wait_until.h"
+#include "tests/drivers/support/p2os_test_options.h"
 #include "tests/drivers/support/serial_test_support.h"
 
 namespace robotd::drivers {
@@ -33,17 +34,7 @@ P2osSimulatorOptions FastSimulator() {
   return options;
 }
 
-P2osOptions FastDriver(const std::string& path) {
-  P2osOptions options;
-  options.serial.path = path;
-  options.sync_step_timeout = Seconds(0.2);
-  options.keepalive_period = Seconds(0.1);
-  options.sip_timeout = Seconds(0.4);
-  options.reconnect_period = Seconds(0.05);
-  options.close_delay = Seconds(0.01);
-  options.connect_timeout = Seconds(1.0);
-  return options;
-}
+P2osOptions FastDriver(const std::string& path) { return fakes::FastP2osDriver(path); }
 
 // Open() returns at once; the first connect attempt runs on the link thread.
 bool FirstAttemptDone(const P2osBase& base, double seconds = 3) {
