@@ -22,7 +22,7 @@ drivers::sim::World DefaultWorld() {
 }
 
 TEST(RecognitionModelStore, StoppingDuringTheFirstStartBuildReturnsPromptlyAndWritesNoFile) {
-  cv::setNumThreads(1);
+  cv::setNumThreads(1);  // as the daemon runs OpenCV; keeps TSan off TBB's uninstrumented hand-offs
   const drivers::sim::World world = DefaultWorld();
   test_support::TempDir dir;
   RecognitionOptions options;
@@ -48,6 +48,7 @@ TEST(RecognitionModelStore, StoppingDuringTheFirstStartBuildReturnsPromptlyAndWr
 }
 
 TEST(RecognitionModelStore, ABuildIsAskedBetweenPostersAndACancelledOneThrowsAndWritesNothing) {
+  cv::setNumThreads(1);  // as the daemon runs OpenCV; keeps TSan off TBB's uninstrumented hand-offs
   const drivers::sim::World world = DefaultWorld();
   test_support::TempDir dir;
   RecognitionOptions options;
