@@ -7,10 +7,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <thread>
 
 #include "core/clock.h"
+#include "core/thread_cpu_time.h"
 #include "core/logging.h"
 #include "core/options_check.h"
 
@@ -36,12 +36,6 @@ nlohmann::json SummaryJson(const PercentileSummary& s) {
 
 PercentileSummary Summarize(const SlidingPercentiles& samples) {
   return {samples.Percentile(0.5), samples.Percentile(0.95), samples.Percentile(0.99)};
-}
-
-double ThreadCpuMs() {
-  timespec now{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
-  return static_cast<double>(now.tv_sec) * 1e3 + static_cast<double>(now.tv_nsec) * 1e-6;
 }
 
 nlohmann::json SelectorJson(const SelectorStats& s) {
@@ -356,7 +350,7 @@ void Scheduler::Step() {
 }
 
 void Scheduler::ApplySelector(const drivers::Frame& frame, MethodChoice& choice) {
-  const double started = scheduler::ThreadCpuMs();
+  const double started = ThreadCpuMs();
   perception::SelectorDecision decision = perception::SelectorDecision::kSift;
   std::string error;
   try {
@@ -364,7 +358,7 @@ void Scheduler::ApplySelector(const drivers::Frame& frame, MethodChoice& choice)
   } catch (const std::exception& e) {  // e.g. a frame too small for the attributes: run it as the policy says
     error = e.what();
   }
-  const double cpu_ms = scheduler::ThreadCpuMs() - started;
+  const double cpu_ms = ThreadCpuMs() - started;
   std::lock_guard lock(mutex_);
   selector_cpu_ms_.Add(cpu_ms);
   selector_total_cpu_ms_ += cpu_ms;

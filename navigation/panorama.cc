@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "navigation/internal/thread_cpu_time.h"
+#include "core/thread_cpu_time.h"
 #include "perception/features/detect_features.h"
 
 namespace robotd::navigation {
@@ -37,14 +37,14 @@ PanoramaBuilder::PanoramaBuilder(double focal_length_px, const SweepPlan& plan, 
 
 void PanoramaBuilder::AddShot(const PanoramaShot& shot) {
   PanoramaStageTimes times;
-  double start = internal::ThreadCpuMs();
+  double start = ThreadCpuMs();
   ProjectedShot projected = ProjectToCylinder(shot.image, panorama_.focal_length_px);
-  double now = internal::ThreadCpuMs();
+  double now = ThreadCpuMs();
   times.projection_ms = now - start;
   start = now;
   perception::FeatureSet features =
       DetectShotFeatures(projected, detectors_, options_.features, options_.border_scales);
-  now = internal::ThreadCpuMs();
+  now = ThreadCpuMs();
   times.features_ms = now - start;
   start = now;
   if (!panorama_.shots.empty()) {
@@ -53,7 +53,7 @@ void PanoramaBuilder::AddShot(const PanoramaShot& shot) {
                                                     panorama_.shot_features.back(), projected, features,
                                                     reported_pan, options_.registration));
   }
-  times.registration_ms = internal::ThreadCpuMs() - start;
+  times.registration_ms = ThreadCpuMs() - start;
   panorama_.shots.push_back(shot);
   panorama_.projected.push_back(std::move(projected));
   panorama_.shot_features.push_back(std::move(features));
@@ -65,7 +65,7 @@ void PanoramaBuilder::AddShot(const PanoramaShot& shot) {
 
 Panorama PanoramaBuilder::Finish() {
   if (panorama_.shots.empty()) throw std::logic_error("PanoramaBuilder::Finish: no shots");
-  const double start = internal::ThreadCpuMs();
+  const double start = ThreadCpuMs();
   const double f = panorama_.focal_length_px;
   panorama_.placements.assign(panorama_.shots.size(), {});
   panorama_.placements[0].bearing_rad = panorama_.shots[0].ptu.pan_rad;
@@ -86,7 +86,7 @@ Panorama PanoramaBuilder::Finish() {
   panorama_.signature =
       BuildPlaceSignature(panorama_.projected, panorama_.shot_features, panorama_.signature_placements,
                           options_.detectors, covered_from_rad_, covered_to_rad_, &panorama_.signature_stats);
-  const double signature_ms = internal::ThreadCpuMs() - start;
+  const double signature_ms = ThreadCpuMs() - start;
   panorama_.all_shots.signature_ms = signature_ms;
   panorama_.after_last_shot = last_shot_;
   panorama_.after_last_shot.signature_ms = signature_ms;

@@ -6,7 +6,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
-#include "navigation/internal/thread_cpu_time.h"
+#include "core/thread_cpu_time.h"
 
 namespace robotd::navigation {
 
@@ -33,7 +33,7 @@ void PanoramaStitchingOptions::Check() const {
 
 StitchedPanorama StitchPanorama(const Panorama& panorama, const PanoramaStitchingOptions& options) {
   options.Check();
-  const double start = internal::ThreadCpuMs();
+  const double start = ThreadCpuMs();
   const size_t n = panorama.projected.size();
   if (n == 0 || panorama.placements.size() != n)
     throw std::invalid_argument("StitchPanorama: no placed shots");
@@ -142,7 +142,7 @@ StitchedPanorama StitchPanorama(const Panorama& panorama, const PanoramaStitchin
     cv::resize(result.image, result.image, cv::Size(), scale, scale, cv::INTER_AREA);
     result.focal_length_px = f * scale;
   }
-  result.cpu_ms = internal::ThreadCpuMs() - start;
+  result.cpu_ms = ThreadCpuMs() - start;
   return result;
 }
 
