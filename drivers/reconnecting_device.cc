@@ -67,13 +67,17 @@ void ReconnectingDevice::RecordFailure(const std::string& message) {
 }
 
 void ReconnectingDevice::Lost(const std::string& reason) {
+  // The reason is recorded before the driver releases the link, so a command that finds the link
+  // gone already finds why in last_error.
+  {
+    std::lock_guard lock(mutex_);
+    last_attempt_ = clock_->Now();
+    health_.connected = false;
+    health_.last_error = reason;
+    ++health_.errors;
+    in_outage_ = true;
+  }
   callbacks_.disconnect();
-  std::lock_guard lock(mutex_);
-  last_attempt_ = clock_->Now();
-  health_.connected = false;
-  health_.last_error = reason;
-  ++health_.errors;
-  in_outage_ = true;
   Logger(log_name_)->error("link lost: {} (reconnecting every {:.1f} s)", reason, interval_.count());
 }
 
