@@ -38,7 +38,7 @@ Ptu46SimulatorOptions FastSimulator() {
 Ptu46Options FastDriver(const std::string& path) {
   Ptu46Options options;
   options.serial.path = path;
-  options.reply_timeout = Seconds(0.15);
+  options.reply_timeout = Seconds(0.5);  // a loaded 2-core CI machine can take over 0.15 s to answer
   options.reconnect_period = Seconds(0.05);
   options.keepalive_period = Seconds(0.1);
   options.await_poll_period = Seconds(0.01);

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "core/tool_main.h"
 #include "drivers/sim/renderer.h"
 #include "navigation/map_render.h"
 #include "navigation/panorama.h"
@@ -61,11 +62,12 @@ int main(int argc, char** argv) {
   app.add_option("--png", png, "Also write a picture of the map");
   CLI11_PARSE(app, argc, argv);
 
-  try {
+  return robotd::RunTool("robotd-build-map", [&] {
     const auto world = std::make_shared<const drivers::sim::World>(drivers::sim::LoadWorld(world_file));
     std::vector<const drivers::sim::Spot*> spots;
     for (const drivers::sim::Spot& spot : world->spots) {
-      if (only.empty() || std::find(only.begin(), only.end(), spot.name) != only.end()) spots.push_back(&spot);
+      if (only.empty() || std::find(only.begin(), only.end(), spot.name) != only.end())
+        spots.push_back(&spot);
     }
     if (spots.empty()) throw std::invalid_argument("no spots to map in " + world_file);
     navigation::TopologicalMap map = navigation::TopologicalMap::LoadIfExists(map_file);
@@ -116,9 +118,5 @@ int main(int argc, char** argv) {
       navigation::WriteMapPng(map, png);
       std::printf("wrote %s\n", png.c_str());
     }
-  } catch (const std::exception& error) {
-    std::cerr << "robotd-build-map: " << error.what() << "\n";
-    return 1;
-  }
-  return 0;
+  });
 }

@@ -25,6 +25,7 @@
 #include <string>
 
 #include "core/logging.h"
+#include "core/tool_main.h"
 #include "drivers/p2os/p2os_simulator.h"
 #include "drivers/ptu46/ptu46_simulator.h"
 
@@ -93,7 +94,7 @@ int main(int argc, char** argv) {
   std::signal(SIGPIPE, SIG_IGN);
   auto clock = MakeSteadyClock();
 
-  try {
+  return robotd::RunTool("robotd-device-sim", [&] {
     std::unique_ptr<ptu46::Ptu46Simulator> ptu_sim;
     std::unique_ptr<p2os::P2osSimulator> p2os_sim;
     if (ptu->parsed()) {
@@ -193,9 +194,5 @@ int main(int argc, char** argv) {
       }
       Reply("ok");
     }
-  } catch (const std::exception& error) {
-    std::cerr << "robotd-device-sim: " << error.what() << "\n";
-    return 1;
-  }
-  return 0;
+  });
 }

@@ -23,6 +23,7 @@
 #include <thread>
 
 #include "core/statistics.h"
+#include "core/tool_main.h"
 #include "daemon/client.h"
 #include "drivers/sim/world_file.h"
 
@@ -85,7 +86,7 @@ int main(int argc, char** argv) {
   app.add_option("--keep", out_dir, "keep the data directory (pictures, log) here");
   CLI11_PARSE(app, argc, argv);
 
-  try {
+  return robotd::RunTool("robotd-evaluate-goto", [&]() -> int {
     const auto world = robotd::drivers::sim::LoadWorld(world_file);
     if (world.spots.size() < 2) throw std::invalid_argument("the world needs at least two spots");
     const fs::path dir =
@@ -208,8 +209,5 @@ int main(int argc, char** argv) {
     ::waitpid(daemon, nullptr, 0);
     if (out_dir.empty()) fs::remove_all(dir);
     return 0;
-  } catch (const std::exception& error) {
-    std::fprintf(stderr, "robotd-evaluate-goto: %s\n", error.what());
-    return 1;
-  }
+  });
 }

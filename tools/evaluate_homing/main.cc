@@ -24,6 +24,7 @@
 
 #include "core/atomic_file.h"
 #include "core/enum_names.h"
+#include "core/tool_main.h"
 #include "drivers/sim/world_file.h"
 #include "navigation/average_landmark_vector.h"
 #include "navigation/homing_evaluation/grid_database.h"
@@ -122,7 +123,7 @@ int main(int argc, char** argv) {
   }
   cv::setNumThreads(1);  // CPU times below are single-threaded
 
-  try {
+  return robotd::RunTool("evaluate_homing", [&]() -> int {
     std::optional<drivers::sim::World> world;
     if (!world_file.empty()) world = drivers::sim::LoadWorld(world_file);
     if (region.size() == 4)
@@ -294,8 +295,5 @@ int main(int argc, char** argv) {
     }
     std::cout << "\n" << timing.str();
     return 0;
-  } catch (const std::exception& error) {
-    std::cerr << "evaluate_homing: " << error.what() << "\n";
-    return 1;
-  }
+  });
 }

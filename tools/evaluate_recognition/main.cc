@@ -23,6 +23,7 @@
 
 #include "core/atomic_file.h"
 #include "core/heap_settings.h"
+#include "core/tool_main.h"
 #include "perception/evaluation/detections_json.h"
 #include "perception/evaluation/recognition_evaluation.h"
 #include "perception/evaluation/sequence_models.h"
@@ -434,7 +435,7 @@ int main(int argc, char** argv) {
   }
   if (!default_malloc) robotd::KeepImageBuffersInHeap();
 
-  try {
+  return robotd::RunTool("evaluate_recognition", [&] {
     cv::setNumThreads(threads);
     const AnnotatedSequence sequence = ReadAnnotatedSequence(sequence_file);
     std::unique_ptr<FrameRecognizer> recognizer = recognizers.at(method)(sequence, tool);
@@ -470,9 +471,5 @@ int main(int argc, char** argv) {
     }
     std::cout << evaluation.FormatTables();
     if (vocabulary != nullptr) std::cout << proposals.Format();
-  } catch (const std::exception& error) {
-    std::cerr << "evaluate_recognition: " << error.what() << "\n";
-    return 1;
-  }
-  return 0;
+  });
 }

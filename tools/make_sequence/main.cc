@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "core/tool_main.h"
 #include "tools/make_sequence/sequence_generator.h"
 
 int main(int argc, char** argv) {
@@ -40,7 +41,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 90.0));
   app.add_option("--seed", options.seed, "Seed of the layout, conditions and noise");
   CLI11_PARSE(app, argc, argv);
-  try {
+  return robotd::RunTool("make_sequence", [&] {
     const auto sequence = robotd::tools::GenerateSequence(options, output);
     size_t instances = 0, ignored = 0, occluded = 0;
     for (const auto& frame : sequence.frames)
@@ -52,9 +53,5 @@ int main(int argc, char** argv) {
     std::cout << "wrote " << output << "/sequence.json: " << sequence.frames.size() << " frames, "
               << sequence.objects.size() << " objects, " << instances << " instances (" << occluded
               << " occluded, " << ignored << " ignored)\n";
-  } catch (const std::exception& error) {
-    std::cerr << "make_sequence: " << error.what() << "\n";
-    return 1;
-  }
-  return 0;
+  });
 }

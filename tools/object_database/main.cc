@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "core/atomic_file.h"
+#include "core/tool_main.h"
 #include "perception/sift_recognition/object_database.h"
 
 namespace fs = std::filesystem;
@@ -188,15 +189,14 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& error) {
     return app.exit(error) == 0 ? 0 : 2;
   }
-  try {
-    if (add_command->parsed()) return Add(add, *add_command);
-    if (list_command->parsed()) return List(file, json);
-    return Remove(file, name);
-  } catch (const CLI::ValidationError& error) {
-    std::cerr << "robotd-objects: " << error.what() << "\n";
-    return 2;
-  } catch (const std::exception& error) {  // ToolError, robotd::FileError, cv::Exception
-    std::cerr << "robotd-objects: " << error.what() << "\n";
-    return 1;
-  }
+  return robotd::RunTool("robotd-objects", [&]() -> int {
+    try {
+      if (add_command->parsed()) return Add(add, *add_command);
+      if (list_command->parsed()) return List(file, json);
+      return Remove(file, name);
+    } catch (const CLI::ValidationError& error) {  // a usage error found while running: status 2
+      std::cerr << "robotd-objects: " << error.what() << "\n";
+      return 2;
+    }
+  });
 }

@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/heap_settings.h"
+#include "core/tool_main.h"
 #include "navigation/map_render.h"
 #include "navigation/panorama.h"
 #include "navigation/panorama_acquisition.h"
@@ -63,7 +64,7 @@ int main(int argc, char** argv) {
   }
   acquisition_options.sweep.overlap_fraction = overlap;
 
-  try {
+  return robotd::RunTool("robotd-panorama", [&] {
     const auto world = std::make_shared<const drivers::sim::World>(drivers::sim::LoadWorld(world_file));
     if (!spot.empty()) {
       rig_options.simulation.start_pose = tools::panorama::SpotPose(*world, spot);
@@ -159,9 +160,5 @@ int main(int argc, char** argv) {
         std::printf("wrote %s\n", map_png.c_str());
       }
     }
-  } catch (const std::exception& error) {
-    std::cerr << "robotd-panorama: " << error.what() << "\n";
-    return 1;
-  }
-  return 0;
+  });
 }

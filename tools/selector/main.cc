@@ -19,6 +19,7 @@
 #include <sstream>
 
 #include "core/heap_settings.h"
+#include "core/tool_main.h"
 #include "tools/selector/frame_labels.h"
 #include "tools/selector/selector_experiments.h"
 
@@ -363,7 +364,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& error) {
     return app.exit(error) == 0 ? 0 : 2;
   }
-  try {
+  return robotd::RunTool("robotd-selector", [&]() -> int {
     cv::setNumThreads(1);  // the daemon's setting; CPU times are one core's
     if (*label) {
       robotd::KeepImageBuffersInHeap();
@@ -400,9 +401,6 @@ int main(int argc, char** argv) {
                 << report.method_stage.epochs << " epochs"
                 << (report.method_stage.converged ? "" : " (not converged)") << "\n";
     }
-  } catch (const std::exception& error) {
-    std::cerr << "robotd-selector: " << error.what() << "\n";
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

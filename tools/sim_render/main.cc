@@ -2,14 +2,14 @@
 // angles and writes it to an image file, so a person can look at the simulated world.
 //   robotd-sim-render --world config/worlds/multi_room.toml --pose 2.0 1.1 90 --pan 20 out.png
 // Angles are in degrees. Exit status: 0 written, 1 bad world or pose, 2 usage error.
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <iostream>
 #include <numbers>
-
-#include <CLI/CLI.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/config_reader.h"
+#include "core/tool_main.h"
 #include "drivers/sim/camera_mount.h"
 #include "drivers/sim/renderer.h"
 #include "drivers/sim/world_file.h"
@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
   app.add_option("output", output, "Image file to write (.png, .jpg, ...)")->required();
   CLI11_PARSE(app, argc, argv);
 
-  try {
+  return robotd::RunTool("robotd-sim-render", [&] {
     const sim::World world = sim::LoadWorld(world_file);
     Pose2D base;
     if (!spot.empty()) {
@@ -51,9 +51,5 @@ int main(int argc, char** argv) {
     std::cout << "wrote " << output << " (" << image.cols << "x" << image.rows << ") from x=" << base.x_m
               << " y=" << base.y_m << " theta=" << base.theta_rad / kDeg << " deg, pan=" << pan_deg
               << " tilt=" << tilt_deg << " deg\n";
-  } catch (const std::exception& error) {
-    std::cerr << "robotd-sim-render: " << error.what() << "\n";
-    return 1;
-  }
-  return 0;
+  });
 }
