@@ -18,10 +18,7 @@
 namespace robotd::perception {
 namespace {
 
-using test_support::ClutterFrame;
-using test_support::ModelPhoto;
-using test_support::PasteAffine;
-using test_support::SimilarityPose;
+using namespace test_support;  // the pasted scenes of opencv-doc photos
 
 const cv::Size kFrame(320, 240);
 
