@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
   int runs = 20;
   uint64_t seed = 1;
   bool no_compass = false;
-  double time_scale = 3, offset_m = 0.4, run_timeout_s = 1800;
+  double time_scale = 3, offset_m = 0.4, run_timeout_s = 1800, frame_timeout_s = 5;
   app.add_option("--robotd", robotd, "the daemon binary")->capture_default_str();
   app.add_option("--map", map_file, "map of the world (robotd-build-map)")
       ->required()
@@ -83,6 +83,11 @@ int main(int argc, char** argv) {
   app.add_option("--time-scale", time_scale, "simulated seconds per real second")->capture_default_str();
   app.add_option("--offset", offset_m, "largest distance of a start from its spot, metres")
       ->capture_default_str();
+  app.add_option("--frame-timeout", frame_timeout_s,
+                 "[navigation] frame_timeout_s: the simulated camera renders on the CPU, and on a loaded "
+                 "machine a frame can take longer than the daemon's 1 s default")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 60.0));
   app.add_option("--keep", out_dir, "keep the data directory (pictures, log) here");
   CLI11_PARSE(app, argc, argv);
 
@@ -105,7 +110,8 @@ int main(int argc, char** argv) {
         << "[base]\ndriver = \"sim\"\n"  // odometry noise and wheel slip: the driver's defaults
         << "[heading]\ndriver = \"" << (no_compass ? "none" : "sim") << "\"\n"
         << "[sim]\nworld = \"" << fs::absolute(world_file).string() << "\"\ntime_scale = " << time_scale
-        << "\n[navigation.homing]\nhome_vector = \"" << home_vector << "\"\nseed = " << seed << "\n";
+        << "\n[navigation]\nframe_timeout_s = " << frame_timeout_s << "\n[navigation.homing]\nhome_vector = \""
+        << home_vector << "\"\nseed = " << seed << "\n";
     const fs::path socket = dir / "robotd.sock";
     const pid_t daemon = Spawn({robotd, "--config", config.string(), "--socket", socket.string(),
                                 "--data-dir", (dir / "data").string(), "--log-target", "stderr"},
