@@ -41,6 +41,9 @@ void ReadHoming(ConfigSection section, GotoOptions& options) {
   options.timeout_s = section.Number("timeout_s", options.timeout_s, 1, 86400);
   options.min_confidence = section.Number("min_confidence", options.min_confidence, 0, 1);
   options.replan_confidence = section.Number("replan_confidence", options.replan_confidence, 0, 1);
+  options.relocalize_moves =
+      static_cast<int>(section.Integer("relocalize_moves", options.relocalize_moves, 0, 20));
+  options.relocalize_step_m = section.Number("relocalize_step_m", options.relocalize_step_m, 0.05, 5);
   options.motion.linear_speed_mps = section.Number("speed_mps", options.motion.linear_speed_mps, 0.01, 2);
   options.motion.angular_speed_radps =
       section.Number("turn_rate_deg_s", options.motion.angular_speed_radps / kDegree, 3, 340) * kDegree;

@@ -1,6 +1,7 @@
 #include "daemon/goto_task.h"
 
 #include <cmath>
+#include <random>
 
 #include "core/logging.h"
 #include "core/options_check.h"
@@ -47,6 +48,8 @@ void GotoOptions::Check() const {
   check.InRange("timeout_s", timeout_s, 1, 86400);
   check.InRange("max_replans", max_replans, 0, 100);
   check.InRange("min_confidence", min_confidence, 0, 1);
+  check.InRange("relocalize_moves", relocalize_moves, 0, 20);
+  check.InRange("relocalize_step_m", relocalize_step_m, 0.05, 5);
   check.InRange("replan_confidence", replan_confidence, 0, 1);
 }
 
@@ -336,10 +339,30 @@ void GotoTask::Conclude(Thought thought, const GoalFeedback& feedback) {
     event["phase"] = "localized";
     feedback(event);
     if (!where.localized || where.confidence < options_.min_confidence) {
-      throw GoalFailure("not_localized",
-                        where.localized ? "the robot is most likely at \"" + where.node_name + "\", but only with confidence " +
-                                              FormatOptionNumber(where.confidence) + " (below navigation.homing.min_confidence)"
-                                        : "no node of the map matches what the robot sees");
+      const std::string why =
+          where.localized ? "the robot is most likely at \"" + where.node_name + "\", but only with confidence " +
+                                FormatOptionNumber(where.confidence) + " (below navigation.homing.min_confidence)"
+                          : "no node of the map matches what the robot sees";
+      if (relocalize_moves_ >= options_.relocalize_moves) {
+        const std::string moves = relocalize_moves_ == 1 ? " short move" : " short moves";
+        throw GoalFailure("not_localized", why + (relocalize_moves_ > 0
+                                                      ? ", also after " + std::to_string(relocalize_moves_) + moves
+                                                      : std::string()));
+      }
+      // A short move in a random direction, then localize again.
+      ++relocalize_moves_;
+      std::mt19937_64 random(options_.homing.seed + 7919 * static_cast<uint64_t>(relocalize_moves_));
+      const double turn = std::uniform_real_distribution<double>(-M_PI, M_PI)(random);
+      log->info("goto: {}; moving {} m to localize again (move {} of {})", why,
+                FormatOptionNumber(options_.relocalize_step_m), relocalize_moves_, options_.relocalize_moves);
+      feedback({{"phase", "relocalize"},
+                {"move", relocalize_moves_},
+                {"turn_deg", turn / kDegree},
+                {"distance_m", options_.relocalize_step_m},
+                {"reason", why}});
+      StartMotion(turn, options_.relocalize_step_m, false);
+      motion_is_relocalize_ = true;
+      return;
     }
     Plan(where.node_name);
     StartHoming(feedback);
@@ -418,6 +441,7 @@ void GotoTask::Conclude(Thought thought, const GoalFeedback& feedback) {
 void GotoTask::StartMotion(double turn_rad, double distance_m, bool approach) {
   motion_ = std::make_unique<navigation::BaseMotion>(turn_rad, distance_m, options_.motion);
   motion_is_approach_ = approach;
+  motion_is_relocalize_ = false;
   phase_ = Phase::kMove;
 }
 
@@ -437,6 +461,11 @@ void GotoTask::StepMotion(const GoalFeedback& feedback) {
   Record();
   stalled_ = motion_->status() == navigation::MotionStatus::kStalled ||
              motion_->status() == navigation::MotionStatus::kTimedOut;
+  if (motion_is_relocalize_) {
+    stalled_ = false;  // a wall in the way only shortens the move; the view has changed either way
+    StartCapture(Purpose::kLocalize);
+    return;
+  }
   if (motion_is_approach_) {
     if (stalled_) {
       feedback({{"phase", "approach"}, {"stalled", true}, {"driven_m", motion_->driven_m()}});
@@ -454,6 +483,7 @@ void GotoTask::Succeed() {
              {"path", path_},
              {"homing_steps", steps_},
              {"replans", replans_},
+             {"relocalize_moves", relocalize_moves_},
              {"captures", captures_},
              {"capture_s", capture_s_},
              {"time_s", (drivers_.clock->Now() - started_).count()},

@@ -57,6 +57,11 @@ struct GotoOptions {
   // confidence). Low: two nodes 1 m apart share most of their view (confidence ~0.25 between
   // them), and homing to the nearer-looking one is right either way.
   double min_confidence = 0.05;
+  // A start localization below min_confidence (or none) is retried after a short move in a random
+  // direction (ch. 4.1's answer to a vanishing home vector; between two nodes of a corridor the
+  // view is ambiguous, a step along it is not), at most this many times before not_localized.
+  int relocalize_moves = 2;
+  double relocalize_step_m = 0.4;  // length of such a move
   // A re-plan (the arrival check localized the robot at another node) needs this much.
   double replan_confidence = 0.3;
   // Where the picture of the last goal's path is written ("" = none).
@@ -139,6 +144,7 @@ class GotoTask : public GoalTask {
   std::future<Thought> thinking_;
   std::unique_ptr<navigation::BaseMotion> motion_;
   bool motion_is_approach_ = false;
+  bool motion_is_relocalize_ = false;  // a move before localizing again (relocalize_moves)
   bool stalled_ = false;
 
   std::vector<std::string> path_;  // nodes still to reach, path_[hop_] is the one homed to now
@@ -147,7 +153,7 @@ class GotoTask : public GoalTask {
   navigation::MapNode target_;
   std::optional<navigation::LocalizationResult> arrival_;  // the last arrival check's localization
   navigation::HomingAction last_action_;
-  int steps_ = 0, replans_ = 0, captures_ = 0;
+  int steps_ = 0, replans_ = 0, captures_ = 0, relocalize_moves_ = 0;
   double capture_s_ = 0;
 
   Seconds started_{0};

@@ -43,6 +43,7 @@ class GotoEndToEnd : public test_support::DaemonTest {
                            << "[sim]\nworld = \"" << ROBOTD_SOURCE_DIR
                            << "/config/worlds/multi_room.toml\"\ntime_scale = 3.0\n"
                            << "[navigation]\ndetectors = \"M\"\nframe_timeout_s = 6\n"
+                           << "[navigation.homing]\nrelocalize_moves = 1\n"
                            << "[recognition]\nenabled = false\n";  // not under test here; off to leave the CPU to navigation
     StartDaemon();
   }
@@ -108,6 +109,16 @@ TEST_F(GotoEndToEnd, GotoFailsClearlyWithoutAMapOrAPath) {
   auto unknown = Ctl({"goto", "kitchen", "--wait"});
   EXPECT_EQ(unknown.exit_code, 1);
   EXPECT_NE(unknown.out.find("no_path"), std::string::npos) << unknown.out;
+
+  // In another room nothing matches: one short move, a second look, then not_localized.
+  Place(6.5, -1.4, 30);
+  auto lost = Ctl({"--json", "goto", "alone", "--wait", "--wait-timeout", "600"});
+  EXPECT_EQ(lost.exit_code, 1) << lost.out << Log();
+  EXPECT_NE(lost.out.find("\"phase\":\"relocalize\""), std::string::npos) << lost.out;
+  EXPECT_NE(lost.out.find("not_localized"), std::string::npos) << lost.out;
+  EXPECT_NE(lost.out.find("also after 1 short move"), std::string::npos) << lost.out;
+  const json moved = json::parse(Ctl({"--json", "sim", "pose"}).out)["result"];
+  EXPECT_GT(std::hypot(moved["x_m"].get<double>() - 6.5, moved["y_m"].get<double>() + 1.4), 0.1) << moved.dump();
 
   // A goto can be cancelled at any step: the goal ends cancelled, the base stands still, and the
   // devices are free again.
