@@ -48,6 +48,7 @@ robotd_pkg(SERIALPORT libserialport libserialport-dev)
 robotd_pkg(DC1394 libdc1394-2 libdc1394-dev)
 robotd_pkg(V4L2 libv4l2 libv4l-dev)
 robotd_pkg(SYSTEMD libsystemd libsystemd-dev)
+robotd_pkg(HTTPLIB cpp-httplib libcpp-httplib-dev)
 
 # VLFeat ships no pkg-config or CMake file on Debian.
 find_path(VLFEAT_INCLUDE_DIR vl/covdet.h)

@@ -65,6 +65,14 @@ Daemon::Daemon(LoadedConfig loaded, ConfigOverrides overrides)
       NavigationCommandsDeps{*navigator_, map_, drivers_, *navigator_frames, ownership_, *localization_,
                              config_.panorama, config_.goto_options, config_.data_dir});
   RegisterCommands();
+  if (config_.dashboard.enabled) {
+    // A mailbox like any consumer's: the page's encoder can only miss frames, never hold the feed.
+    std::shared_ptr<FrameMailbox> dashboard_frames = camera_feed_->AddConsumer("dashboard");
+    dashboard_ = std::make_unique<DashboardServer>(
+        config_.dashboard, *server_, map_, dashboard_frames,
+        drivers_.simulation ? WorldPlanJson(drivers_.simulation->world()) : Json(nullptr));
+    server_->SetEventObserver([this](const Event& event) { dashboard_->OnEvent(event); });
+  }
 }
 
 Daemon::~Daemon() { Stop(); }
@@ -77,6 +85,7 @@ void Daemon::Start() {
   std::filesystem::create_directories(config_.data_dir, ec);
   if (ec) Logger("daemon")->warn("cannot create data directory {}: {}", config_.data_dir.string(), ec.message());
   server_->Bind();
+  if (dashboard_) dashboard_->Bind();
   map_.Load();
   OpenDrivers();
   running_ = true;
@@ -85,6 +94,7 @@ void Daemon::Start() {
   scheduler_->Start();
   navigator_->Start();
   server_->Start();
+  if (dashboard_) dashboard_->Start();
   Logger("daemon")->info("robotd {} started (config {}, data {})", Version(), config_.config_path.string(),
                          config_.data_dir.string());
 }
@@ -96,7 +106,9 @@ void Daemon::Stop() {
   // cancellation takes effect within 0.3 s), then the frame work (recognition), then the base is
   // stopped (a robot must not keep driving while the rest winds down), then the socket (whose
   // clients could command the base until now: it is stopped again if they did), then the camera
-  // feed, then the devices.
+  // feed, then the devices. The dashboard goes before all of them: its pages can command motion
+  // (through the command server) and must not while the rest winds down.
+  if (dashboard_) dashboard_->Stop();
   navigator_->Stop();
   scheduler_->Stop();
   models_->Stop();
@@ -248,7 +260,8 @@ Json Daemon::Status() const {
           {"healthy", Healthy(2.0)},
           {"navigator", NavigatorJson()},
           {"recognition", models_->Status()},
-          {"stats", StatsJson()}};
+          {"stats", StatsJson()},
+          {"dashboard", dashboard_ ? dashboard_->Status() : Json(nullptr)}};
 }
 
 Json Daemon::NavigatorJson() const {

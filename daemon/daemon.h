@@ -12,6 +12,7 @@
 #include "daemon/camera_feed.h"
 #include "daemon/command_registry.h"
 #include "daemon/daemon_config.h"
+#include "daemon/dashboard_server.h"
 #include "daemon/device_commands.h"
 #include "daemon/device_ownership.h"
 #include "daemon/event_hub.h"
@@ -82,6 +83,7 @@ class Daemon {
   std::unique_ptr<LocalizationService> localization_;
   std::unique_ptr<Navigator> navigator_;
   std::unique_ptr<NavigationCommands> navigation_commands_;
+  std::unique_ptr<DashboardServer> dashboard_;  // null unless [dashboard] listen is set
   std::chrono::steady_clock::time_point started_;
   std::chrono::steady_clock::time_point last_stats_;
   std::chrono::steady_clock::time_point last_watchdog_;

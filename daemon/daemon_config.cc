@@ -46,6 +46,40 @@ void ReadHoming(ConfigSection section, GotoOptions& options) {
       section.Number("turn_rate_deg_s", options.motion.angular_speed_radps / kDegree, 3, 340) * kDegree;
 }
 
+// [dashboard]; token_file is resolved against the data directory by the caller.
+void ReadDashboard(ConfigSection section, DashboardOptions& options) {
+  const std::string listen = section.String("listen", "");
+  options.enabled = !listen.empty();
+  if (options.enabled) {
+    // HOST:PORT, or [IPv6]:PORT.
+    const size_t colon = listen.rfind(':');
+    std::string host = colon == std::string::npos ? "" : listen.substr(0, colon);
+    if (host.size() >= 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
+    const std::string port = colon == std::string::npos ? "" : listen.substr(colon + 1);
+    const bool digits = !port.empty() && port.size() <= 5 && port.find_first_not_of("0123456789") == std::string::npos;
+    if (host.empty() || !digits || std::stoi(port) > 65535) {
+      section.Fail("listen", "must be \"HOST:PORT\" (e.g. \"127.0.0.1:8080\"; port 0 picks a free one), got \"" +
+                                 listen + "\"");
+    }
+    options.host = host;
+    options.port = std::stoi(port);
+  }
+  options.allow_remote = section.Bool("allow_remote", options.allow_remote);
+  if (options.enabled && !options.allow_remote && options.host != "localhost" && options.host != "::1" &&
+      options.host.rfind("127.", 0) != 0) {
+    section.Fail("listen", "\"" + options.host + "\" is not a loopback address; set allow_remote = true to serve other hosts");
+  }
+  options.token = section.String("token", options.token);
+  options.token_file = section.String("token_file", "");
+  options.threads = static_cast<int>(section.Integer("threads", options.threads, 2, 64));
+  options.max_streams = static_cast<int>(section.Integer("max_streams", options.max_streams, 1, 64));
+  options.events.queue_messages =
+      static_cast<size_t>(section.Integer("event_queue", static_cast<int64_t>(options.events.queue_messages), 2, 1 << 16));
+  options.frames.max_rate_hz = section.Number("frame_rate_hz", options.frames.max_rate_hz, 0.1, 30);
+  options.frames.jpeg_quality = static_cast<int>(section.Integer("jpeg_quality", options.frames.jpeg_quality, 1, 100));
+  options.frames.max_width_px = static_cast<int>(section.Integer("frame_width_px", options.frames.max_width_px, 16, 8192));
+}
+
 // Reads and checks the whole file; constructs the drivers into `drivers` when given, else only
 // checks their sections.
 DaemonConfig Read(const std::filesystem::path& path, const ConfigOverrides& overrides,
@@ -99,6 +133,9 @@ DaemonConfig Read(const std::filesystem::path& path, const ConfigOverrides& over
   ReadLocalization(navigation.Section("localization"), panorama.panorama.detectors, config.localizer);
   ReadHoming(navigation.Section("homing"), config.goto_options);
 
+  ConfigSection dashboard = root.Section("dashboard");
+  ReadDashboard(dashboard, config.dashboard);
+
   if (drivers != nullptr) {
     *drivers = drivers::MakeDrivers(root);
   } else {
@@ -114,6 +151,8 @@ DaemonConfig Read(const std::filesystem::path& path, const ConfigOverrides& over
   config.panorama = CheckedOptions(navigation, config.panorama);
   config.goto_options.picture_path = config.data_dir / "goto" / "last-goto.png";
   config.localizer = CheckedOptions(navigation.Section("localization"), config.localizer);
+  if (!config.dashboard.token_file.empty()) config.dashboard.token_file = std::filesystem::absolute(ModelPath(config.data_dir, config.dashboard.token_file));
+  config.dashboard = CheckedOptions(dashboard, config.dashboard);
   config.goto_options = CheckedOptions(navigation.Section("homing"), config.goto_options);
   if (overrides.log_level) {
     if (!ParseLogLevel(*overrides.log_level)) {

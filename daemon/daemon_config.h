@@ -8,6 +8,7 @@
 #include <string>
 
 #include "daemon/camera_feed.h"
+#include "daemon/dashboard_server.h"
 #include "daemon/goto_task.h"
 #include "daemon/panorama_task.h"
 #include "daemon/recognition_models.h"
@@ -40,6 +41,8 @@ struct DaemonConfig {
   // [recognition]: model files (relative to data_dir), the fixed method policy; its `workers`
   // key sets scheduler.workers.
   RecognitionOptions recognition;
+  // [dashboard]: the browser dashboard (docs/dashboard.md); off unless `listen` is given.
+  DashboardOptions dashboard;
   double stats_period_s = 1.0;  // period of the "stats" event stream
   std::map<std::string, std::string> flattened;  // every key as loaded, for SIGHUP diffs
 };

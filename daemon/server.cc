@@ -94,11 +94,20 @@ void Server::Bind() {
 
 void Server::Start() {
   if (listen_fd_ < 0) throw std::logic_error("Server::Start before Bind");
+  {
+    std::lock_guard lock(foreign_mutex_);
+    accepting_foreign_ = true;
+  }
   loop_.Start([this] { Step(); }, [this] { FlushAndClose(); });
 }
 
 void Server::Stop() {
+  {
+    std::lock_guard lock(foreign_mutex_);
+    accepting_foreign_ = false;
+  }
   loop_.Stop();
+  RunForeignRequests();  // none is left waiting: they get `busy` now that the loop has ended
   events_.SetWakeFd(-1);
   if (listen_fd_ >= 0) {
     ::close(listen_fd_);
@@ -130,6 +139,7 @@ void Server::Step() {
       [[maybe_unused]] ssize_t n = ::read(wake_fd_, &count, sizeof(count));
     }
     DeliverEvents();
+    RunForeignRequests();
     if (fds[1].revents & POLLIN) Accept();
     for (size_t i = 0; i < ids.size(); ++i) {
       auto found = clients_.find(ids[i]);
@@ -248,6 +258,41 @@ void Server::DeliverEvents() {
       client->outbox += message;
       WriteTo(*client);
     }
+    if (event_observer_) event_observer_(event);
+  }
+}
+
+std::future<std::string> Server::Execute(CommandContext context, protocol::Request request) {
+  std::promise<std::string> reply;
+  std::future<std::string> future = reply.get_future();
+  {
+    std::lock_guard lock(foreign_mutex_);
+    if (accepting_foreign_ && foreign_.size() < kMaxForeignRequests) {
+      foreign_.push_back(ForeignRequest{context, std::move(request), std::move(reply)});
+      loop_.Wake();
+      return future;
+    }
+  }
+  reply.set_value(protocol::ErrorReply(request.id, protocol::kBusy,
+                                       "the command server is not running or has too many requests waiting"));
+  return future;
+}
+
+void Server::RunForeignRequests() {
+  std::deque<ForeignRequest> requests;
+  bool running;
+  {
+    std::lock_guard lock(foreign_mutex_);
+    requests.swap(foreign_);
+    running = accepting_foreign_ && loop_.running();
+  }
+  for (ForeignRequest& foreign : requests) {
+    requests_.fetch_add(1);
+    if (!running) {
+      foreign.reply.set_value(protocol::ErrorReply(foreign.request.id, protocol::kBusy, "the daemon is stopping"));
+      continue;
+    }
+    foreign.reply.set_value(commands_.Dispatch(foreign.context, foreign.request));
   }
 }
 

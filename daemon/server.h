@@ -4,7 +4,10 @@
 // is handed to its own thread and reports back through the EventHub).
 #include <atomic>
 #include <cstdint>
+#include <deque>
 #include <filesystem>
+#include <functional>
+#include <future>
 #include <map>
 #include <memory>
 #include <set>
@@ -48,6 +51,16 @@ class Server {
   // Sends what is queued (briefly), closes every client, removes the socket file.
   void Stop();
 
+  // Runs a request on the server thread, as if a socket client with id `context.client_id` had
+  // sent it (another front end, the dashboard, uses the very same command handlers); the future
+  // holds the reply line. At most kMaxForeignRequests wait at a time: beyond that the reply is
+  // `busy` at once. Thread-safe; after Stop() the reply is `busy` too.
+  static constexpr size_t kMaxForeignRequests = 16;
+  std::future<std::string> Execute(CommandContext context, protocol::Request request);
+  // Sees every event the server delivers (on the server thread, once per event, after the
+  // socket clients got it). Set before Start(); it must be quick and must not block.
+  void SetEventObserver(std::function<void(const Event&)> observer) { event_observer_ = std::move(observer); }
+
   // Called by command handlers, on the server thread.
   void Subscribe(uint64_t client_id, const std::vector<std::string>& streams);
   void Unsubscribe(uint64_t client_id, const std::vector<std::string>& streams);
@@ -74,6 +87,13 @@ class Server {
   void WriteTo(Client& client);
   void DeliverEvents();
   void CloseClient(uint64_t id);
+  void RunForeignRequests();
+
+  struct ForeignRequest {
+    CommandContext context;
+    protocol::Request request;
+    std::promise<std::string> reply;
+  };
 
   ServerOptions options_;
   const CommandRegistry& commands_;
@@ -84,6 +104,10 @@ class Server {
   uint64_t next_client_id_ = 1;
   std::atomic<size_t> client_count_{0};
   std::atomic<uint64_t> requests_{0};
+  std::function<void(const Event&)> event_observer_;
+  std::mutex foreign_mutex_;
+  std::deque<ForeignRequest> foreign_;  // guarded by foreign_mutex_
+  bool accepting_foreign_ = false;      // guarded by foreign_mutex_: between Start() and Stop()
   LoopThread loop_{"server"};
 };
 
