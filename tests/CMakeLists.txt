@@ -55,6 +55,17 @@ if(TARGET robotd_recognition_tests)
   add_dependencies(robotd_recognition_tests robotd-objects)
 endif()
 
+# The dashboard in a real headless browser (tests/browser: Debian's chromium driven by
+# playwright-core, installed by `npm ci` on first run) against the daemon on the simulated world.
+# Not in the sanitizer builds: it runs a whole daemon and a browser, and the HTTP layer's own
+# tests (tests/daemon/dashboard_server_test.cc) run under ASan and TSan there.
+if(NOT ROBOTD_SANITIZE)
+  add_test(NAME dashboard_browser
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/browser/run_dashboard_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(dashboard_browser PROPERTIES LABELS "browser" TIMEOUT 180)
+  add_dependencies(robotd_tests robotd robotd-build-map)
+endif()
+
 # The shipped unit file must pass systemd's own checks.
 find_program(SYSTEMD_ANALYZE systemd-analyze)
 if(SYSTEMD_ANALYZE)
