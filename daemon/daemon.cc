@@ -85,7 +85,16 @@ void Daemon::Start() {
   std::filesystem::create_directories(config_.data_dir, ec);
   if (ec) Logger("daemon")->warn("cannot create data directory {}: {}", config_.data_dir.string(), ec.message());
   server_->Bind();
-  if (dashboard_) dashboard_->Bind();
+  if (dashboard_) {
+    // Not fatal: the robot works without its dashboard (e.g. under the shipped systemd unit,
+    // which allows only Unix sockets; docs/dashboard.md says how to allow it).
+    try {
+      dashboard_->Bind();
+    } catch (const std::exception& error) {
+      dashboard_error_ = error.what();
+      Logger("daemon")->error("{}; running without the dashboard", error.what());
+    }
+  }
   map_.Load();
   OpenDrivers();
   running_ = true;
@@ -94,7 +103,7 @@ void Daemon::Start() {
   scheduler_->Start();
   navigator_->Start();
   server_->Start();
-  if (dashboard_) dashboard_->Start();
+  if (dashboard_ && dashboard_error_.empty()) dashboard_->Start();
   Logger("daemon")->info("robotd {} started (config {}, data {})", Version(), config_.config_path.string(),
                          config_.data_dir.string());
 }
@@ -261,7 +270,14 @@ Json Daemon::Status() const {
           {"navigator", NavigatorJson()},
           {"recognition", models_->Status()},
           {"stats", StatsJson()},
-          {"dashboard", dashboard_ ? dashboard_->Status() : Json(nullptr)}};
+          {"dashboard", DashboardJson()}};
+}
+
+Json Daemon::DashboardJson() const {
+  if (!dashboard_) return nullptr;
+  Json json = dashboard_->Status();
+  if (!dashboard_error_.empty()) json["error"] = dashboard_error_;
+  return json;
 }
 
 Json Daemon::NavigatorJson() const {

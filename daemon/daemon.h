@@ -65,6 +65,7 @@ class Daemon {
   nlohmann::json StatsJson() const;
   nlohmann::json DriversJson() const;
   nlohmann::json NavigatorJson() const;
+  nlohmann::json DashboardJson() const;
 
   DaemonConfig config_;
   mutable std::mutex log_level_mutex_;  // config_.log_level: written on SIGHUP, read by `status`
@@ -84,6 +85,7 @@ class Daemon {
   std::unique_ptr<Navigator> navigator_;
   std::unique_ptr<NavigationCommands> navigation_commands_;
   std::unique_ptr<DashboardServer> dashboard_;  // null unless [dashboard] listen is set
+  std::string dashboard_error_;                 // why it could not listen (set in Start only)
   std::chrono::steady_clock::time_point started_;
   std::chrono::steady_clock::time_point last_stats_;
   std::chrono::steady_clock::time_point last_watchdog_;

@@ -2,7 +2,9 @@
 
 #include <httplib.h>
 
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <thread>
 
 #include "core/atomic_file.h"
@@ -162,7 +164,11 @@ void DashboardServer::Bind() {
     bound_ = http_->bind_to_port(options_.host, options_.port);
     bound_port_ = options_.port;
   }
-  if (!bound_) throw ServerError("dashboard: cannot listen on " + options_.host + ":" + std::to_string(options_.port));
+  if (!bound_) {
+    // httplib reports no cause; errno is the failed socket()/bind()'s.
+    throw ServerError("dashboard: cannot listen on " + options_.host + ":" + std::to_string(options_.port) + ": " +
+                      std::strerror(errno));
+  }
   log->info("dashboard on {}{}", url(),
             options_.token_file.empty() ? "" : " (token in " + options_.token_file.string() + ")");
 }

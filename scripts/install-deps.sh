@@ -9,6 +9,12 @@ packages=(
   libserialport-dev libdc1394-dev libv4l-dev libsystemd-dev systemd
   libgtest-dev libgmock-dev libbenchmark-dev
 )
+# The browser dashboard (docs/dashboard.md): its HTTP server, and the browser test's browser and
+# node (tests/browser installs playwright-core with `npm ci` itself).
+packages+=(libcpp-httplib-dev chromium)
+# Debian's node and npm, unless a node with npm is installed already (NodeSource's nodejs package
+# brings its own npm and conflicts with Debian's).
+if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

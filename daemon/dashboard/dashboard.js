@@ -222,11 +222,28 @@ function drawMap() {
     const title = svg('title', {}, g);
     title.textContent = `${n.name}: ${n.features} features; click to go there`;
     g.addEventListener('click', () => startGoto(n.name));
+    g.addEventListener('mouseenter', () => { hoveredNode = n.name; showNode(); });
+    g.addEventListener('mouseleave', () => { hoveredNode = null; showNode(); });
   }
+  showNode();
   if (state.poses.odometry) poseMarker(state.poses.odometry, 'odometry', root);
   if (state.poses.true_pose) poseMarker(state.poses.true_pose, 'truth', root);
   $('map-info').textContent = state.map ? `${nodes.length} nodes, ${state.map.edges.length} edges` +
       (state.localized ? `; localized at ${state.localized}` : '') : 'no map';
+}
+
+// The panorama thumbnail of the hovered node, else of the node the robot is localized at.
+let hoveredNode = null;
+$('map').addEventListener('mouseleave', () => { hoveredNode = null; showNode(); });
+function showNode() {
+  const name = hoveredNode || state.localized;
+  const what = hoveredNode ? 'node' : 'localized at';
+  const figure = $('node-preview');
+  if (!name) { figure.hidden = true; return; }
+  const source = '/api/thumbnail?node=' + encodeURIComponent(name);
+  if ($('node-thumbnail').getAttribute('src') !== source) $('node-thumbnail').setAttribute('src', source);
+  $('node-caption').textContent = `${what} ${name}: its panorama`;
+  figure.hidden = false;
 }
 
 async function refreshMap() {

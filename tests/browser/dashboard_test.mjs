@@ -138,6 +138,11 @@ try {
                 10000, 'a click on a node starts a goto: "accepted" appears');
   await waitFor(page, () => [...document.querySelectorAll('#nav-log li')].some((li) => /active panorama shot/.test(li.textContent)),
                 15000, 'its feedback appears (panorama shots)');
+  if (args.screenshot) {
+    // For the picture: let the goal localize and plan, so the map shows where the robot is and its path.
+    await waitFor(page, () => window.robotdDashboard.localized && window.robotdDashboard.path.length > 0, 90000,
+                  'the goal localized the robot and planned its path');
+  }
   await page.click('#cancel-button');
   await waitFor(page, () => [...document.querySelectorAll('#nav-log li')].some((li) => / cancelled/.test(li.textContent)),
                 10000, 'cancel ends the goal ("cancelled" appears)');
