@@ -67,7 +67,8 @@ void ReadDashboard(ConfigSection section, DashboardOptions& options) {
   options.allow_remote = section.Bool("allow_remote", options.allow_remote);
   if (options.enabled && !options.allow_remote && options.host != "localhost" && options.host != "::1" &&
       options.host.rfind("127.", 0) != 0) {
-    section.Fail("listen", "\"" + options.host + "\" is not a loopback address; set allow_remote = true to serve other hosts");
+    section.Fail("listen", "\"" + options.host +
+                               "\" is not a loopback address; set allow_remote = true to serve other hosts");
   }
   options.token = section.String("token", options.token);
   options.token_file = section.String("token_file", "");
@@ -151,7 +152,9 @@ DaemonConfig Read(const std::filesystem::path& path, const ConfigOverrides& over
   config.panorama = CheckedOptions(navigation, config.panorama);
   config.goto_options.picture_path = config.data_dir / "goto" / "last-goto.png";
   config.localizer = CheckedOptions(navigation.Section("localization"), config.localizer);
-  if (!config.dashboard.token_file.empty()) config.dashboard.token_file = std::filesystem::absolute(ModelPath(config.data_dir, config.dashboard.token_file));
+  if (!config.dashboard.token_file.empty()) {
+    config.dashboard.token_file = std::filesystem::absolute(ModelPath(config.data_dir, config.dashboard.token_file));
+  }
   config.dashboard = CheckedOptions(dashboard, config.dashboard);
   config.goto_options = CheckedOptions(navigation.Section("homing"), config.goto_options);
   if (overrides.log_level) {

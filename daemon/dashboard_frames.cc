@@ -1,10 +1,9 @@
 #include "daemon/dashboard_frames.h"
 
 #include <cmath>
-#include <vector>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 #include "core/options_check.h"
 
@@ -12,7 +11,8 @@ namespace robotd {
 namespace dashboard_frames_cc {
 
 int64_t NowNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
 
@@ -69,9 +69,9 @@ void DashboardFrames::Step() {
   // Bounded so that a stop request or the heartbeat is never late by more than this.
   SharedFrame frame = frames_->TakeNext(std::chrono::milliseconds(250));
   if (!frame || frame->image.empty()) return;
-  next_encode_ = std::chrono::steady_clock::now() +
-                 std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                     std::chrono::duration<double>(1.0 / options_.max_rate_hz));
+  next_encode_ =
+      std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                             std::chrono::duration<double>(1.0 / options_.max_rate_hz));
   Encode(*frame);
 }
 
@@ -84,8 +84,10 @@ void DashboardFrames::Encode(const drivers::Frame& frame) {
   cv::Mat image = frame.image;
   if (image.cols > options_.max_width_px) {
     const double scale = static_cast<double>(options_.max_width_px) / image.cols;
-    cv::resize(frame.image, image, cv::Size(options_.max_width_px, std::max(1, static_cast<int>(std::lround(image.rows * scale)))),
-               0, 0, cv::INTER_AREA);
+    cv::resize(
+        frame.image, image,
+        cv::Size(options_.max_width_px, std::max(1, static_cast<int>(std::lround(image.rows * scale)))), 0, 0,
+        cv::INTER_AREA);
   }
   encoded->encoded_width_px = image.cols;
   encoded->encoded_height_px = image.rows;
@@ -102,7 +104,8 @@ void DashboardFrames::Encode(const drivers::Frame& frame) {
   changed_.notify_all();
 }
 
-std::shared_ptr<const EncodedFrame> DashboardFrames::Next(uint64_t have, std::chrono::duration<double> timeout) {
+std::shared_ptr<const EncodedFrame> DashboardFrames::Next(uint64_t have,
+                                                          std::chrono::duration<double> timeout) {
   const bool was_watched = watched();
   last_request_ns_.store(dashboard_frames_cc::NowNs());
   if (!was_watched) loop_.Wake();

@@ -17,18 +17,18 @@
 namespace robotd {
 
 struct DashboardFramesOptions {
-  double max_rate_hz = 5;    // frames encoded per second at most (the issue: a few are enough)
-  int jpeg_quality = 75;     // 1..100; 75: about 25 KB for a 640x480 view of the simulated world
-  int max_width_px = 640;    // wider frames are scaled down (aspect kept) before encoding
-  double idle_after_s = 3;   // stop encoding this long after the last request for a frame
+  double max_rate_hz = 5;   // frames encoded per second at most (the issue: a few are enough)
+  int jpeg_quality = 75;    // 1..100; 75: about 25 KB for a 640x480 view of the simulated world
+  int max_width_px = 640;   // wider frames are scaled down (aspect kept) before encoding
+  double idle_after_s = 3;  // stop encoding this long after the last request for a frame
   void Check() const;
 };
 
 struct EncodedFrame {
   std::string jpeg;
-  uint64_t sequence = 0;       // the camera frame's sequence number
-  double exposure_s = 0;       // on the driver set's clock, as in `detections` events
-  int width_px = 0, height_px = 0;                // of the camera frame (detection coordinates)
+  uint64_t sequence = 0;                            // the camera frame's sequence number
+  double exposure_s = 0;                            // on the driver set's clock, as in `detections` events
+  int width_px = 0, height_px = 0;                  // of the camera frame (detection coordinates)
   int encoded_width_px = 0, encoded_height_px = 0;  // of the JPEG
 };
 
@@ -55,7 +55,7 @@ class DashboardFrames {
 
   const DashboardFramesOptions options_;
   std::shared_ptr<FrameMailbox> frames_;
-  std::atomic<int64_t> last_request_ns_{0};  // steady clock; 0: never
+  std::atomic<int64_t> last_request_ns_{0};            // steady clock; 0: never
   std::chrono::steady_clock::time_point next_encode_;  // loop thread only
 
   mutable std::mutex mutex_;

@@ -119,7 +119,8 @@ void DashboardOptions::Check() const {
                 std::to_string(threads))
       .That(allow_remote || IsLoopbackHost(host), "host",
             "\"" + host + "\" is not a loopback address; set allow_remote = true to serve other hosts")
-      .That(token_file.empty() || token_file.is_absolute(), "token_file", "must be absolute, got " + token_file.string())
+      .That(token_file.empty() || token_file.is_absolute(), "token_file",
+            "must be absolute, got " + token_file.string())
       .InRange("frame_poll_s", frame_poll_s, 0.1, 30);
   events.Check();
   frames.Check();
@@ -156,7 +157,8 @@ void DashboardServer::Bind() {
   if (options_.token.empty() && !options_.token_file.empty()) {
     options_.token = LoadOrCreateToken(options_.token_file);
   }
-  if (options_.token.empty()) log->warn("no token configured: the dashboard is read-only (goto and cancel refused)");
+  if (options_.token.empty())
+    log->warn("no token configured: the dashboard is read-only (goto and cancel refused)");
   if (options_.port == 0) {
     bound_port_ = http_->bind_to_any_port(options_.host);
     bound_ = bound_port_ > 0;
@@ -166,8 +168,8 @@ void DashboardServer::Bind() {
   }
   if (!bound_) {
     // httplib reports no cause; errno is the failed socket()/bind()'s.
-    throw ServerError("dashboard: cannot listen on " + options_.host + ":" + std::to_string(options_.port) + ": " +
-                      std::strerror(errno));
+    throw ServerError("dashboard: cannot listen on " + options_.host + ":" + std::to_string(options_.port) +
+                      ": " + std::strerror(errno));
   }
   log->info("dashboard on {}{}", url(),
             options_.token_file.empty() ? "" : " (token in " + options_.token_file.string() + ")");
@@ -175,7 +177,8 @@ void DashboardServer::Bind() {
 
 std::string DashboardServer::url() const {
   const bool v6 = options_.host.find(':') != std::string::npos;
-  return "http://" + (v6 ? "[" + options_.host + "]" : options_.host) + ":" + std::to_string(bound_port_) + "/";
+  return "http://" + (v6 ? "[" + options_.host + "]" : options_.host) + ":" + std::to_string(bound_port_) +
+         "/";
 }
 
 void DashboardServer::Start() {
@@ -185,7 +188,8 @@ void DashboardServer::Start() {
     in_listen_.store(true);
     if (!listener_.stop_requested()) {
       http_->listen_after_bind();
-      if (!listener_.stop_requested()) Logger("dashboard")->error("the HTTP listener ended; the dashboard is down");
+      if (!listener_.stop_requested())
+        Logger("dashboard")->error("the HTTP listener ended; the dashboard is down");
     }
     in_listen_.store(false);
     listener_.WaitFor(std::chrono::seconds(1));
@@ -211,14 +215,16 @@ void DashboardServer::Stop() {
 
 void DashboardServer::OnEvent(const Event& event) {
   if (fanout_.subscribers() == 0 || !IsPublicStream(event.stream)) return;
-  fanout_.Publish(event.stream, event.data.dump(-1, ' ', false, Json::error_handler_t::replace), Coalesces(event.stream));
+  fanout_.Publish(event.stream, event.data.dump(-1, ' ', false, Json::error_handler_t::replace),
+                  Coalesces(event.stream));
 }
 
 Json DashboardServer::Run(const std::string& cmd, Json args) {
   protocol::Request request{Json(next_request_id_.fetch_add(1)), cmd, std::move(args)};
   std::future<std::string> reply = commands_.Execute(CommandContext{kDashboardClientId}, std::move(request));
   if (reply.wait_for(std::chrono::seconds(5)) != std::future_status::ready) {
-    return {{"ok", false}, {"error", {{"code", protocol::kInternal}, {"message", cmd + ": no reply within 5 s"}}}};
+    return {{"ok", false},
+            {"error", {{"code", protocol::kInternal}, {"message", cmd + ": no reply within 5 s"}}}};
   }
   return Json::parse(reply.get());
 }
@@ -253,7 +259,8 @@ void DashboardServer::Routes() {
   httplib::Server& http = *http_;
   http.set_pre_routing_handler([this](const httplib::Request& request, httplib::Response& response) {
     if (!options_.allow_remote && !HostHeaderAllowed(request.get_header_value("Host"))) {
-      SendError(response, 403, protocol::kNotAllowed, "this dashboard answers only requests addressed to loopback");
+      SendError(response, 403, protocol::kNotAllowed,
+                "this dashboard answers only requests addressed to loopback");
       return httplib::Server::HandlerResponse::Handled;
     }
     return httplib::Server::HandlerResponse::Unhandled;
@@ -286,7 +293,8 @@ void DashboardServer::Routes() {
     const Json base = Run("base.status", Json::object());
     const Json truth = Run("sim.pose", Json::object());
     Json result{{"odometry", nullptr}, {"true_pose", nullptr}};
-    if (base.value("ok", false) && base["result"].contains("odometry")) result["odometry"] = base["result"]["odometry"];
+    if (base.value("ok", false) && base["result"].contains("odometry"))
+      result["odometry"] = base["result"]["odometry"];
     if (truth.value("ok", false)) result["true_pose"] = truth["result"];
     SendJson(response, {{"ok", true}, {"result", result}});
   });
@@ -295,11 +303,12 @@ void DashboardServer::Routes() {
   });
   http.Get("/api/thumbnail", [this](const httplib::Request& request, httplib::Response& response) {
     const std::string name = request.get_param_value("node");
-    std::optional<std::string> bytes = map_.Read([&](const navigation::TopologicalMap& map) -> std::optional<std::string> {
-      const navigation::MapNode* node = map.Find(name);
-      if (node == nullptr || node->thumbnail.empty()) return std::nullopt;
-      return node->thumbnail;
-    });
+    std::optional<std::string> bytes =
+        map_.Read([&](const navigation::TopologicalMap& map) -> std::optional<std::string> {
+          const navigation::MapNode* node = map.Find(name);
+          if (node == nullptr || node->thumbnail.empty()) return std::nullopt;
+          return node->thumbnail;
+        });
     if (!bytes) return SendError(response, 404, protocol::kNotFound, "no thumbnail of node \"" + name + "\"");
     response.set_header("Cache-Control", "max-age=10");
     response.set_content(*bytes, std::string(ImageTypeOf(*bytes)).c_str());
@@ -315,7 +324,8 @@ void DashboardServer::Routes() {
     } catch (const std::exception&) {
       return SendError(response, 400, protocol::kInvalidArgs, "have: not a frame sequence number");
     }
-    std::shared_ptr<const EncodedFrame> frame = frames_.Next(have, std::chrono::duration<double>(options_.frame_poll_s));
+    std::shared_ptr<const EncodedFrame> frame =
+        frames_.Next(have, std::chrono::duration<double>(options_.frame_poll_s));
     if (!frame) {
       response.status = 204;
       return;
@@ -336,7 +346,8 @@ void DashboardServer::Routes() {
     if (!subscription) return SendError(response, 503, protocol::kBusy, "too many event streams at once");
     response.set_header("Cache-Control", "no-store");
     response.set_header("X-Accel-Buffering", "no");
-    auto quiet_since = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
+    auto quiet_since =
+        std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
     auto greeted = std::make_shared<bool>(false);
     response.set_chunked_content_provider(
         "text/event-stream",
@@ -372,8 +383,9 @@ void DashboardServer::Routes() {
   auto authorized = [this](const httplib::Request& request, httplib::Response& response) {
     if (options_.token.empty()) {
       refused_.fetch_add(1);
-      SendError(response, 403, protocol::kNotAllowed,
-                "no dashboard token is configured ([dashboard] token or token_file): moving commands are off");
+      SendError(
+          response, 403, protocol::kNotAllowed,
+          "no dashboard token is configured ([dashboard] token or token_file): moving commands are off");
       return false;
     }
     const std::string header = request.get_header_value("Authorization");
@@ -381,8 +393,9 @@ void DashboardServer::Routes() {
     const std::string given = header.rfind(prefix, 0) == 0 ? header.substr(prefix.size()) : "";
     if (!TokenMatches(options_.token, given)) {
       refused_.fetch_add(1);
-      Logger("dashboard")->warn("refused {} from {}: {}", request.path, request.remote_addr,
-                                given.empty() ? "no token" : "wrong token");
+      Logger("dashboard")
+          ->warn("refused {} from {}: {}", request.path, request.remote_addr,
+                 given.empty() ? "no token" : "wrong token");
       SendError(response, 401, protocol::kNotAllowed, "a valid token is needed to move the robot");
       return false;
     }
@@ -396,26 +409,34 @@ void DashboardServer::Routes() {
     }
     return body;
   };
-  http.Post("/api/goto", [this, authorized, body_json](const httplib::Request& request, httplib::Response& response) {
-    if (!authorized(request, response)) return;
-    if (auto body = body_json(request, response)) SendReply(response, Run("goto", std::move(*body)));
-  });
-  http.Post("/api/cancel", [this, authorized, body_json](const httplib::Request& request, httplib::Response& response) {
-    if (!authorized(request, response)) return;
-    if (auto body = body_json(request, response)) SendReply(response, Run("cancel", std::move(*body)));
-  });
+  http.Post("/api/goto",
+            [this, authorized, body_json](const httplib::Request& request, httplib::Response& response) {
+              if (!authorized(request, response)) return;
+              if (auto body = body_json(request, response))
+                SendReply(response, Run("goto", std::move(*body)));
+            });
+  http.Post("/api/cancel",
+            [this, authorized, body_json](const httplib::Request& request, httplib::Response& response) {
+              if (!authorized(request, response)) return;
+              if (auto body = body_json(request, response))
+                SendReply(response, Run("cancel", std::move(*body)));
+            });
 }
 
 Json WorldPlanJson(const drivers::sim::World& world) {
   Json panels = Json::array();
   for (const drivers::sim::Panel& panel : world.panels) {
     if (panel.bottom_m > 1.5) continue;  // above a person's head: not part of the floor plan
-    panels.push_back({{"from", {panel.from.x, panel.from.y}}, {"to", {panel.to.x, panel.to.y}},
-                      {"obstacle", panel.obstacle}, {"owner", panel.owner}});
+    panels.push_back({{"from", {panel.from.x, panel.from.y}},
+                      {"to", {panel.to.x, panel.to.y}},
+                      {"obstacle", panel.obstacle},
+                      {"owner", panel.owner}});
   }
   Json spots = Json::array();
   for (const drivers::sim::Spot& spot : world.spots) {
-    spots.push_back({{"name", spot.name}, {"x_m", spot.pose.x_m}, {"y_m", spot.pose.y_m},
+    spots.push_back({{"name", spot.name},
+                     {"x_m", spot.pose.x_m},
+                     {"y_m", spot.pose.y_m},
                      {"theta_deg", spot.pose.theta_rad / kDegree}});
   }
   return {{"name", world.name}, {"panels", panels}, {"spots", spots}};

@@ -17,10 +17,9 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "core/loop_thread.h"
 #include "daemon/dashboard_frames.h"
@@ -37,10 +36,10 @@ class Server;
 namespace robotd {
 
 struct DashboardOptions {
-  bool enabled = false;             // [dashboard] listen given
-  std::string host = "127.0.0.1";   // numeric address or "localhost"
-  int port = 8080;                  // 0: any free port (tests; port() tells which)
-  bool allow_remote = false;        // a host other than loopback needs this (and the README's warning)
+  bool enabled = false;            // [dashboard] listen given
+  std::string host = "127.0.0.1";  // numeric address or "localhost"
+  int port = 8080;                 // 0: any free port (tests; port() tells which)
+  bool allow_remote = false;       // a host other than loopback needs this (and the README's warning)
   // The token of `goto` and `cancel`; empty: taken from token_file; both empty: moving commands
   // are refused (read-only views work).
   std::string token;
@@ -49,7 +48,7 @@ struct DashboardOptions {
   int max_streams = 3;               // concurrent event streams, and concurrent frame polls
   EventFanoutOptions events;         // max_subscribers is max_streams
   DashboardFramesOptions frames;
-  double frame_poll_s = 2;           // longest wait of a frame poll before "204 no new frame"
+  double frame_poll_s = 2;  // longest wait of a frame poll before "204 no new frame"
   void Check() const;
 };
 

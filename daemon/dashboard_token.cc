@@ -22,7 +22,8 @@ std::string Trimmed(const std::string& text) {
 std::string RandomHex(size_t bytes) {
   std::ifstream random("/dev/urandom", std::ios::binary);
   std::string raw(bytes, '\0');
-  if (!random.read(raw.data(), static_cast<std::streamsize>(bytes))) throw FileError("cannot read /dev/urandom");
+  if (!random.read(raw.data(), static_cast<std::streamsize>(bytes)))
+    throw FileError("cannot read /dev/urandom");
   static constexpr char kDigits[] = "0123456789abcdef";
   std::string hex;
   for (unsigned char byte : raw) {
@@ -41,8 +42,9 @@ void WritePrivateFile(const std::filesystem::path& path, const std::string& cont
   };
   const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
   if (fd < 0) fail("create");
-  const bool written = ::write(fd, contents.data(), contents.size()) == static_cast<ssize_t>(contents.size()) &&
-                       ::fsync(fd) == 0;
+  const bool written =
+      ::write(fd, contents.data(), contents.size()) == static_cast<ssize_t>(contents.size()) &&
+      ::fsync(fd) == 0;
   ::close(fd);
   if (!written) fail("write");
   if (::rename(temporary.c_str(), path.c_str()) != 0) fail("rename a temporary file to");

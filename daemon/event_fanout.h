@@ -24,7 +24,7 @@ struct EventFanoutOptions {
 
 struct FanoutMessage {
   std::string stream;
-  std::string data;        // one line of JSON
+  std::string data;             // one line of JSON
   uint64_t dropped_before = 0;  // messages this subscriber lost since the previous one it got
 };
 
@@ -69,8 +69,8 @@ class EventFanout {
   mutable std::mutex mutex_;
   std::condition_variable changed_;
   std::vector<Subscription*> subscriptions_;  // guarded by mutex_
-  bool closed_ = false;                        // guarded by mutex_
-  uint64_t dropped_ = 0;                       // guarded by mutex_
+  bool closed_ = false;                       // guarded by mutex_
+  uint64_t dropped_ = 0;                      // guarded by mutex_
 };
 
 }  // namespace robotd

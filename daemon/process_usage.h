@@ -5,8 +5,8 @@
 namespace robotd {
 
 struct ProcessUsage {
-  double cpu_s = 0;         // user + system time of every thread since the process started
-  double resident_mb = 0;   // resident set size, MiB
+  double cpu_s = 0;        // user + system time of every thread since the process started
+  double resident_mb = 0;  // resident set size, MiB
 };
 
 // Nullopt where /proc is not readable.

@@ -33,9 +33,10 @@ TEST_F(DashboardConfigTest, OffUnlessListenIsGiven) {
 }
 
 TEST_F(DashboardConfigTest, ReadsTheSection) {
-  const DaemonConfig config = CheckConfig(Write("[dashboard]\nlisten = \"127.0.0.1:9090\"\ntoken_file = \"t.token\"\n"
-                                                "frame_rate_hz = 2\njpeg_quality = 60\nmax_streams = 2\n"),
-                                          {});
+  const DaemonConfig config =
+      CheckConfig(Write("[dashboard]\nlisten = \"127.0.0.1:9090\"\ntoken_file = \"t.token\"\n"
+                        "frame_rate_hz = 2\njpeg_quality = 60\nmax_streams = 2\n"),
+                  {});
   EXPECT_TRUE(config.dashboard.enabled);
   EXPECT_EQ(config.dashboard.host, "127.0.0.1");
   EXPECT_EQ(config.dashboard.port, 9090);
@@ -50,19 +51,22 @@ TEST_F(DashboardConfigTest, ErrorsNameFileLineAndKey) {
   std::string error = ErrorOf("[dashboard]\nlisten = \"8080\"\n");
   EXPECT_THAT(error, ::testing::HasSubstr("robotd.toml:4"));
   EXPECT_THAT(error, ::testing::HasSubstr("dashboard.listen"));
-  EXPECT_THAT(ErrorOf("[dashboard]\nlisten = \"127.0.0.1:99999\"\n"), ::testing::HasSubstr("dashboard.listen"));
+  EXPECT_THAT(ErrorOf("[dashboard]\nlisten = \"127.0.0.1:99999\"\n"),
+              ::testing::HasSubstr("dashboard.listen"));
   EXPECT_THAT(ErrorOf("[dashboard]\nlisten = \"0.0.0.0:8080\"\n"), ::testing::HasSubstr("allow_remote"));
   EXPECT_EQ(ErrorOf("[dashboard]\nlisten = \"0.0.0.0:8080\"\nallow_remote = true\n"), "");
   EXPECT_THAT(ErrorOf("[dashboard]\nlisten = \"127.0.0.1:8080\"\nframe_rate_hz = 100\n"),
               ::testing::HasSubstr("dashboard.frame_rate_hz"));
-  EXPECT_THAT(ErrorOf("[dashboard]\nlisten = \"127.0.0.1:8080\"\ntoken = 5\n"), ::testing::HasSubstr("dashboard.token"));
+  EXPECT_THAT(ErrorOf("[dashboard]\nlisten = \"127.0.0.1:8080\"\ntoken = 5\n"),
+              ::testing::HasSubstr("dashboard.token"));
   EXPECT_THAT(ErrorOf("[dashboard]\nlisten = \"127.0.0.1:8080\"\nthreads = 4\nmax_streams = 3\n"),
               ::testing::HasSubstr("threads"));
   EXPECT_THAT(ErrorOf("[dashboard]\nlisen = \"127.0.0.1:8080\"\n"), ::testing::HasSubstr("lisen"));
 }
 
 TEST_F(DashboardConfigTest, ShippedSimulatedConfigTurnsTheDashboardOnAtLoopback) {
-  const DaemonConfig config = CheckConfig(std::filesystem::path(ROBOTD_SOURCE_DIR) / "config" / "robotd.toml", {});
+  const DaemonConfig config =
+      CheckConfig(std::filesystem::path(ROBOTD_SOURCE_DIR) / "config" / "robotd.toml", {});
   EXPECT_TRUE(config.dashboard.enabled);
   EXPECT_EQ(config.dashboard.host, "127.0.0.1");
   EXPECT_FALSE(config.dashboard.allow_remote);

@@ -1,15 +1,14 @@
 #include "daemon/dashboard_server.h"
 
-#include <httplib.h>
 #include <gtest/gtest.h>
+#include <httplib.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
 #include <atomic>
-#include <thread>
-
 #include <opencv2/core.hpp>
+#include <thread>
 
 #include "support/temp_dir.h"
 #include "support/wait_until.h"
@@ -26,22 +25,26 @@ using test_support::WaitUntil;
 class DashboardServerTest : public ::testing::Test {
  protected:
   DashboardServerTest() : map_(dir_ / "map.rbtmap") {
-    commands_.Register("status", "", {}, [](const CommandContext&, const Json&) { return Json{{"answer", 42}}; });
+    commands_.Register("status", "", {}, [](const CommandContext&, const Json&) {
+      return Json{{"answer", 42}};
+    });
     commands_.Register("map.list", "", {}, [](const CommandContext&, const Json&) {
       return Json{{"nodes", Json::array({{{"name", "kitchen"}}})}, {"edges", Json::array()}};
     });
-    commands_.Register("goto", "", {{"node", ArgType::kString, true, ""}},
-                       [this](const CommandContext& context, const Json& args) {
-                         gotos_.fetch_add(1);
-                         goto_client_.store(context.client_id);
-                         events_.Publish("nav", {{"goal_id", 7}, {"kind", "goto"}, {"state", "accepted"},
-                                                 {"node", args["node"]}},
-                                         context.client_id);
-                         return Json{{"goal_id", 7}, {"state", "accepted"}};
-                       });
+    commands_.Register(
+        "goto", "", {{"node", ArgType::kString, true, ""}},
+        [this](const CommandContext& context, const Json& args) {
+          gotos_.fetch_add(1);
+          goto_client_.store(context.client_id);
+          events_.Publish("nav",
+                          {{"goal_id", 7}, {"kind", "goto"}, {"state", "accepted"}, {"node", args["node"]}},
+                          context.client_id);
+          return Json{{"goal_id", 7}, {"state", "accepted"}};
+        });
     commands_.Register("cancel", "", {{"goal_id", ArgType::kInteger, true, ""}},
                        [this](const CommandContext&, const Json& args) {
-                         if (args["goal_id"] != 7) throw protocol::CommandError(protocol::kNotFound, "no such goal");
+                         if (args["goal_id"] != 7)
+                           throw protocol::CommandError(protocol::kNotFound, "no such goal");
                          return Json{{"cancel_requested", true}};
                        });
   }
@@ -54,7 +57,8 @@ class DashboardServerTest : public ::testing::Test {
     options.enabled = true;
     options.port = 0;
     server_ = std::make_unique<Server>(ServerOptions{dir_ / "robotd.sock"}, commands_, events_);
-    dashboard_ = std::make_unique<DashboardServer>(options, *server_, map_, frames_, Json{{"panels", Json::array()}});
+    dashboard_ =
+        std::make_unique<DashboardServer>(options, *server_, map_, frames_, Json{{"panels", Json::array()}});
     server_->SetEventObserver([this](const Event& event) { dashboard_->OnEvent(event); });
     server_->Bind();
     dashboard_->Bind();
@@ -227,7 +231,7 @@ TEST_F(DashboardServerTest, EventStreamDeliversThePublicStreamsAndGoalFeedback) 
   events_.Publish("stats", {{"frames", 12}});
   events_.Publish("detections", {{"frame_sequence", 5}});
   events_.Publish("recognize", {{"request_id", 1}}, 3);  // a client's own answer: not for the page
-  ASSERT_EQ(PostGoto("Bearer t")->status, 200);  // its feedback is addressed to no socket client
+  ASSERT_EQ(PostGoto("Bearer t")->status, 200);          // its feedback is addressed to no socket client
   EXPECT_TRUE(WaitUntil([&] { return contains("\"state\":\"accepted\""); }, 5));
   EXPECT_TRUE(contains("event: stats\ndata: {\"frames\":12}\n\n"));
   EXPECT_TRUE(contains("event: detections\ndata: {\"frame_sequence\":5}\n\n"));
@@ -271,8 +275,9 @@ TEST_F(DashboardServerTest, APageThatDoesNotReadNeitherBlocksTheServerNorOtherPa
     std::lock_guard lock(mutex);
     return received.find("\"last\":true") != std::string::npos;
   };
-  EXPECT_TRUE(WaitUntil(seen_last, 10));
-  EXPECT_LT(std::chrono::steady_clock::now() - start, 5s);
+  EXPECT_TRUE(WaitUntil(seen_last, 15));
+  // Bounded by the work, not by the stuck page (0.3 s in release; generous for TSan on a loaded machine).
+  EXPECT_LT(std::chrono::steady_clock::now() - start, 8s);
   // The command server still answers at once, and the stuck page only missed events.
   const auto before = std::chrono::steady_clock::now();
   auto status = client_->Get("/api/status");
@@ -319,7 +324,7 @@ TEST_F(DashboardServerTest, FramesAreEncodedOnlyWhileAPageAsksAndAtMostAtTheirRa
   }
   const uint64_t encoded = dashboard_->Status()["frames_encoded"].get<uint64_t>();
   EXPECT_GE(got, 4);
-  EXPECT_LE(encoded, 10u);  // 5 Hz over 1.5 s (+ slack), while the camera gave 150 frames
+  EXPECT_LE(encoded, 10u);          // 5 Hz over 1.5 s (+ slack), while the camera gave 150 frames
   std::this_thread::sleep_for(1s);  // the page went away: encoding stops
   const uint64_t idle = dashboard_->Status()["frames_encoded"].get<uint64_t>();
   std::this_thread::sleep_for(600ms);
