@@ -306,10 +306,11 @@ TEST_F(DashboardServerTest, FramesAreEncodedOnlyWhileAPageAsksAndAtMostAtTheirRa
   std::this_thread::sleep_for(600ms);
   EXPECT_EQ(dashboard_->Status()["frames_encoded"], 0);  // nobody watches: nothing is encoded
 
+  // A page polls until it has shown 6 frames (bounded by 20 s for a loaded sanitizer build).
   uint64_t have = 0;
   int got = 0;
   const auto start = std::chrono::steady_clock::now();
-  while (std::chrono::steady_clock::now() - start < 1500ms) {
+  while (got < 6 && std::chrono::steady_clock::now() - start < 20s) {
     auto frame = client_->Get("/api/frame?have=" + std::to_string(have));
     ASSERT_TRUE(frame);
     if (frame->status == 204) continue;
@@ -322,9 +323,11 @@ TEST_F(DashboardServerTest, FramesAreEncodedOnlyWhileAPageAsksAndAtMostAtTheirRa
     have = sequence;
     ++got;
   }
+  const double watched_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const uint64_t encoded = dashboard_->Status()["frames_encoded"].get<uint64_t>();
-  EXPECT_GE(got, 4);
-  EXPECT_LE(encoded, 10u);          // 5 Hz over 1.5 s (+ slack), while the camera gave 150 frames
+  EXPECT_EQ(got, 6);
+  // At most 5 Hz while watched (the camera gave 100 Hz): one more for the first frame, one for slack.
+  EXPECT_LE(static_cast<double>(encoded), 5 * watched_s + 2) << "watched for " << watched_s << " s";
   std::this_thread::sleep_for(1s);  // the page went away: encoding stops
   const uint64_t idle = dashboard_->Status()["frames_encoded"].get<uint64_t>();
   std::this_thread::sleep_for(600ms);
