@@ -126,6 +126,16 @@ std::string StatusText(const json& s) {
     if (nav.contains("last_goal")) out << "; last " << Goal(nav["last_goal"]);
     out << "\n";
   }
+  if (s.contains("dashboard") && s["dashboard"].is_object()) {
+    const json& dash = s["dashboard"];
+    out << "dashboard  ";
+    if (dash.contains("error")) {
+      out << "off: " << dash.value("error", std::string()) << "\n";
+    } else {
+      out << dash.value("url", std::string()) << " (" << dash.value("event_streams", 0) << " pages open"
+          << (dash.value("moving_commands", false) ? "" : "; read-only, no token") << ")\n";
+    }
+  }
   return out.str();
 }
 
