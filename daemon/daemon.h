@@ -12,6 +12,7 @@
 #include "daemon/camera_feed.h"
 #include "daemon/command_registry.h"
 #include "daemon/daemon_config.h"
+#include "daemon/dashboard_server.h"
 #include "daemon/device_commands.h"
 #include "daemon/device_ownership.h"
 #include "daemon/event_hub.h"
@@ -64,6 +65,7 @@ class Daemon {
   nlohmann::json StatsJson() const;
   nlohmann::json DriversJson() const;
   nlohmann::json NavigatorJson() const;
+  nlohmann::json DashboardJson() const;
 
   DaemonConfig config_;
   mutable std::mutex log_level_mutex_;  // config_.log_level: written on SIGHUP, read by `status`
@@ -82,6 +84,8 @@ class Daemon {
   std::unique_ptr<LocalizationService> localization_;
   std::unique_ptr<Navigator> navigator_;
   std::unique_ptr<NavigationCommands> navigation_commands_;
+  std::unique_ptr<DashboardServer> dashboard_;  // null unless [dashboard] listen is set
+  std::string dashboard_error_;                 // why it could not listen (set in Start only)
   std::chrono::steady_clock::time_point started_;
   std::chrono::steady_clock::time_point last_stats_;
   std::chrono::steady_clock::time_point last_watchdog_;
