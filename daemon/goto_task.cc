@@ -95,8 +95,9 @@ bool LocalizeTask::Step(const GoalFeedback& feedback) {
   if (drivers_.simulation) {
     result_["true_pose"] = PoseJson(drivers_.simulation->TrueBasePose());
     if (result.localized) {
+      const std::string& node_name = result.node_name;  // clang 14 cannot capture a structured binding
       map_.Read([&](const navigation::TopologicalMap& m) {
-        const navigation::MapNode* node = m.Find(result.node_name);
+        const navigation::MapNode* node = m.Find(node_name);
         if (node && node->true_pose) result_["node_true_pose"] = PoseJson(*node->true_pose);
         return 0;
       });

@@ -42,6 +42,7 @@ std::vector<UnitEvent> ReplyParser::Feed(std::string_view bytes) {
       line_.clear();
       continue;
     }
+    if (line_.size() == kMaxLineBytes) line_.clear();  // noise: no reply is this long
     line_.push_back(c);
     // "!P" / "!T" are tokens of their own wherever they appear (error texts start "! ").
     const size_t n = line_.size();
@@ -78,7 +79,8 @@ std::optional<double> FirstNumber(std::string_view text) {
 
 std::optional<long> FirstInteger(std::string_view text) {
   const auto value = FirstNumber(text);
-  if (!value || std::floor(*value) != *value) return std::nullopt;
+  // Also refuses what does not fit a long (converting it would be undefined).
+  if (!value || std::floor(*value) != *value || !(std::fabs(*value) < 9.2e18)) return std::nullopt;
   return static_cast<long>(*value);
 }
 

@@ -9,6 +9,7 @@
 // - With echo on (EE) the command text comes back before the reply: "pp * 22".
 // - "!P" / "!T" arrive unsolicited, between or inside replies, when an axis hits its limit
 //   (with limits enabled: the unit lost steps). The reset (R) reply is "!T!T!P!P*".
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -34,6 +35,11 @@ struct LimitHit {
 
 using UnitEvent = std::variant<Reply, LimitHit>;
 
+// The longest line kept: the unit's replies are well under 100 bytes; a longer run without a line
+// end is noise and is dropped (limit tokens in it still count), so a babbling port cannot grow
+// memory.
+inline constexpr size_t kMaxLineBytes = 256;
+
 // Splits the unit's byte stream into replies and limit tokens. Lines that are neither (banners,
 // echoed commands without a reply, line noise) are dropped.
 class ReplyParser {
@@ -45,6 +51,7 @@ class ReplyParser {
   // Forgets a partial line (before a new command, so stale bytes cannot pair with it).
   void Clear() { line_.clear(); }
   bool HasPartialLine() const { return !line_.empty(); }
+  size_t PartialLineBytes() const { return line_.size(); }
 
  private:
   std::string line_;
