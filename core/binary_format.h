@@ -53,7 +53,10 @@ class BinaryReader {
     std::memcpy(&value, Take(sizeof(T)), sizeof(T));
     return value;
   }
-  void GetBytes(void* out, size_t size) { std::memcpy(out, Take(size), size); }
+  void GetBytes(void* out, size_t size) {
+    const char* from = Take(size);
+    if (size != 0) std::memcpy(out, from, size);  // `out` may be null then (an empty vector's data())
+  }
   std::string GetString() {
     const uint64_t size = Get<uint64_t>();
     return std::string(Take(size), size);

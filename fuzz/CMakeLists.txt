@@ -29,5 +29,5 @@ robotd_fuzzer(annotated_sequence robotd_perception)
 # Writes the valid seeds of fuzz/corpus/ and fuzz/data/tree.bin (run by hand after a format
 # change: build/fuzz/fuzz/robotd-make-corpus <source dir>/fuzz).
 add_executable(robotd-make-corpus make_corpus.cc)
-target_link_libraries(robotd-make-corpus PRIVATE robotd_navigation robotd_perception)
+target_link_libraries(robotd-make-corpus PRIVATE robotd_navigation robotd_perception robotd_drivers)
 target_include_directories(robotd-make-corpus PRIVATE ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Builds the `fuzz` preset (clang, libFuzzer + ASan + UBSan) and runs every fuzzer of fuzz/ on its
+# seed corpus (fuzz/corpus/<name>/) for a bounded time; fails on any crash, leak, timeout or
+# out-of-memory. Usage: scripts/fuzz.sh [seconds per fuzzer, default 10] [name ...]
+# New inputs the fuzzers find go to build/fuzz/corpus/<name>/ (not into the repo); a crashing input
+# is written to build/fuzz/artifacts/<name>/ and the script names it.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds="${1:-10}"
+shift || true
+export CMAKE_C_COMPILER_LAUNCHER="${CMAKE_C_COMPILER_LAUNCHER:-$(command -v ccache || true)}"
+export CMAKE_CXX_COMPILER_LAUNCHER="${CMAKE_CXX_COMPILER_LAUNCHER:-$(command -v ccache || true)}"
+cmake --preset fuzz >/dev/null
+cmake --build build/fuzz -j"${ROBOTD_FUZZ_JOBS:-2}" --target robotd_fuzzers
+names=("$@")
+if ((${#names[@]} == 0)); then
+  for dir in fuzz/corpus/*/; do names+=("$(basename "$dir")"); done
+fi
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:allocator_may_return_null=0"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+failed=()
+for name in "${names[@]}"; do
+  fuzzer="build/fuzz/fuzz/${name}_fuzzer"
+  work="build/fuzz/corpus/$name"
+  artifacts="build/fuzz/artifacts/$name"
+  mkdir -p "$work" "$artifacts"
+  start=$(date +%s)
+  # -timeout: one input over 10 s is a hang; -rss_limit_mb: a parser that allocates what the
+  # file says without checking it against the file's size fails here.
+  if "$fuzzer" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
+      -print_final_stats=1 -artifact_prefix="$artifacts/" "$work" "fuzz/corpus/$name" \
+      >"build/fuzz/$name.log" 2>&1; then
+    runs=$(grep -oE '^stat::number_of_executed_units: *[0-9]+' "build/fuzz/$name.log" | grep -oE '[0-9]+$' || echo "?")
+    echo "fuzz: $name: ok ($runs inputs in $(( $(date +%s) - start )) s, corpus $(ls "$work" | wc -l) found + $(ls "fuzz/corpus/$name" | wc -l) seeds)"
+  else
+    echo "fuzz: $name: FAILED (log build/fuzz/$name.log; input in $artifacts/)" >&2
+    grep -E "ERROR|SUMMARY|runtime error|Test unit written" "build/fuzz/$name.log" | head -5 >&2 || true
+    failed+=("$name")
+  fi
+done
+if ((${#failed[@]} > 0)); then
+  echo "fuzz: failed: ${failed[*]}" >&2
+  exit 1
+fi
+echo "fuzz: all ${#names[@]} fuzzers ran ${seconds} s each without a finding"
