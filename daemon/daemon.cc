@@ -10,6 +10,7 @@
 #include "core/logging.h"
 #include "daemon/systemd_notify.h"
 #include "drivers/sim/simulation.h"
+#include "perception/method_selection/method_selector.h"
 
 namespace robotd {
 
@@ -69,6 +70,35 @@ Daemon::Daemon(LoadedConfig loaded, ConfigOverrides overrides)
 
 Daemon::~Daemon() { Stop(); }
 
+void Daemon::CheckRequiredFiles() const {
+  if (config_.map_required) {
+    const std::filesystem::path path = map_.path();
+    if (const auto error = map_.load_error()) {
+      throw std::runtime_error("the map is required ([navigation] map_required) and " + path.string() +
+                               " does not load: " + *error);
+    }
+    if (!std::filesystem::exists(path)) {
+      throw std::runtime_error("the map is required ([navigation] map_required) and " + path.string() +
+                               " does not exist");
+    }
+  }
+  if (config_.models_required && config_.recognition.enabled) {
+    const RecognitionModels models = LoadRecognitionModels(config_.recognition, config_.data_dir);
+    if (!models.errors.empty()) {
+      throw std::runtime_error("the recognition models are required ([recognition] models_required): " +
+                               models.errors.front());
+    }
+    if (!config_.scheduler.selector_table.empty()) {
+      try {
+        (void)perception::MethodSelector::Read(config_.scheduler.selector_table);
+      } catch (const std::exception& error) {
+        throw std::runtime_error(std::string("the selector table is required ([recognition] models_required): ") +
+                                 error.what());
+      }
+    }
+  }
+}
+
 void Daemon::Start() {
   started_ = std::chrono::steady_clock::now();
   last_stats_ = last_watchdog_ = started_;
@@ -76,8 +106,9 @@ void Daemon::Start() {
   std::error_code ec;
   std::filesystem::create_directories(config_.data_dir, ec);
   if (ec) Logger("daemon")->warn("cannot create data directory {}: {}", config_.data_dir.string(), ec.message());
-  server_->Bind();
   map_.Load();
+  CheckRequiredFiles();
+  server_->Bind();
   OpenDrivers();
   running_ = true;
   camera_feed_->Start();

@@ -84,6 +84,7 @@ DaemonConfig Read(const std::filesystem::path& path, const ConfigOverrides& over
       static_cast<int>(recognition.Integer("worker_nice", config.scheduler.worker_nice, 0, 19));
   // The method selector's table (docs/method_selector.md), resolved against the data directory below.
   const std::string selector_table = recognition.String("selector_table", "");
+  config.models_required = recognition.Bool("models_required", false);
   config.recognition = CheckedOptions(recognition, config.recognition);
   config.scheduler = CheckedOptions(recognition, config.scheduler);
 
@@ -96,6 +97,7 @@ DaemonConfig Read(const std::filesystem::path& path, const ConfigOverrides& over
   panorama.acquisition.frame_timeout_s =
       navigation.Number("frame_timeout_s", panorama.acquisition.frame_timeout_s, 0.01, 60);
   panorama.focal_length_px = navigation.Number("focal_length_px", 0, 0, 1e5);
+  config.map_required = navigation.Bool("map_required", false);
   ReadLocalization(navigation.Section("localization"), panorama.panorama.detectors, config.localizer);
   ReadHoming(navigation.Section("homing"), config.goto_options);
 

@@ -41,6 +41,10 @@ struct DaemonConfig {
   // key sets scheduler.workers.
   RecognitionOptions recognition;
   double stats_period_s = 1.0;  // period of the "stats" event stream
+  // Refuse to start (naming the file and the reason) when the map, or the model files the policy
+  // uses and the selector table, are missing or do not load; else the daemon runs without them.
+  bool map_required = false;     // [navigation] map_required
+  bool models_required = false;  // [recognition] models_required
   std::map<std::string, std::string> flattened;  // every key as loaded, for SIGHUP diffs
 };
 

@@ -37,6 +37,23 @@ TEST_F(BinaryFormatTest, RoundTrips) {
   EXPECT_THROW(reader.Get<int32_t>(), FileError);
 }
 
+// Found by the fuzzers (fuzz/corpus/*/regression-empty-vector): an empty vector's data() is null,
+// and copying zero bytes into it was undefined (UBSan: null passed to memcpy).
+TEST_F(BinaryFormatTest, ReadsEmptyVectorsAndStrings) {
+  BinaryWriter writer;
+  writer.PutVector(std::vector<double>{});
+  writer.PutString("");
+  writer.PutVector(std::vector<uint32_t>{7});
+  BinaryReader reader(writer.bytes(), "empty.bin");
+  EXPECT_TRUE(reader.GetVector<double>().empty());
+  EXPECT_EQ(reader.GetString(), "");
+  EXPECT_EQ(reader.GetVector<uint32_t>(), (std::vector<uint32_t>{7}));
+  std::vector<char> none;
+  reader.GetBytes(none.data(), 0);
+  EXPECT_EQ(reader.remaining(), 0u);
+  EXPECT_THROW(reader.GetVector<uint32_t>(), FileError);
+}
+
 TEST_F(BinaryFormatTest, RejectsCorruptTruncatedAndForeignFiles) {
   WriteContainer(dir_ / "x.bin", "RBTDTEST", 1, std::string(100, 'a'));
   std::string bytes = ReadWholeFile(dir_ / "x.bin");

@@ -71,6 +71,21 @@ TEST(Ptu46Protocol, EchoedCommandsAndNoiseLines) {
   EXPECT_EQ(std::get<Reply>(events[0]).text, "5");
 }
 
+// Found by fuzz/ptu_reply_fuzzer: a babbling port grew the pending line without bound, and a
+// reply number beyond a long was converted anyway (undefined).
+TEST(Ptu46Protocol, NoiseWithoutLineEndsIsBoundedAndHugeNumbersRefused) {
+  ReplyParser parser;
+  const std::string noise(100000, 'x');
+  EXPECT_TRUE(parser.Feed(noise).empty());
+  EXPECT_LE(parser.PartialLineBytes(), kMaxLineBytes);
+  const auto events = parser.Feed(noise + "!P\r* 5\r");
+  ASSERT_EQ(events.size(), 2u);  // the limit token inside the noise still counts
+  EXPECT_EQ(std::get<LimitHit>(events[0]).axis, Axis::kPan);
+  EXPECT_EQ(std::get<Reply>(events[1]).text, "5");
+  EXPECT_FALSE(FirstInteger("* 99999999999999999999999").has_value());
+  EXPECT_EQ(FirstInteger("-9000000000000000000"), -9000000000000000000L);
+}
+
 TEST(Ptu46Protocol, NumbersInTerseAndVerboseText) {
   EXPECT_EQ(FirstInteger("1234"), 1234);
   EXPECT_EQ(FirstInteger("-907"), -907);
