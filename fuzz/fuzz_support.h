@@ -25,16 +25,24 @@ inline void QuietLogs() {
   (void)done;
 }
 
-// A folder of this process (in /dev/shm when there is one: no disk writes per input).
+// A folder of this process (in /dev/shm when there is one: no disk writes per input), removed
+// when the fuzzer exits.
 inline const std::filesystem::path& ScratchDir() {
-  static const std::filesystem::path dir = [] {
-    std::filesystem::path base =
-        std::filesystem::is_directory("/dev/shm") ? std::filesystem::path("/dev/shm") : std::filesystem::temp_directory_path();
-    std::filesystem::path made = base / ("robotd-fuzz-" + std::to_string(::getpid()));
-    std::filesystem::create_directories(made);
-    return made;
-  }();
-  return dir;
+  struct Folder {
+    Folder() {
+      const std::filesystem::path base = std::filesystem::is_directory("/dev/shm") ? std::filesystem::path("/dev/shm")
+                                                                                 : std::filesystem::temp_directory_path();
+      path = base / ("robotd-fuzz-" + std::to_string(::getpid()));
+      std::filesystem::create_directories(path);
+    }
+    ~Folder() {
+      std::error_code error;
+      std::filesystem::remove_all(path, error);
+    }
+    std::filesystem::path path;
+  };
+  static const Folder folder;
+  return folder.path;
 }
 
 // Writes `bytes` to ScratchDir()/name (plainly: the fuzzed parser is the reader, not the writer).

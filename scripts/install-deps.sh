@@ -9,6 +9,8 @@ packages=(
   libserialport-dev libdc1394-dev libv4l-dev libsystemd-dev systemd
   libgtest-dev libgmock-dev libbenchmark-dev
 )
+# The fuzz preset (scripts/fuzz.sh): clang 14 and its libFuzzer / sanitizer runtimes.
+packages+=(clang-14 libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

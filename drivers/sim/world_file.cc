@@ -70,7 +70,14 @@ class WorldBuilder {
   void ReadTextures() {
     std::optional<TomlFields> textures = root_.Table("textures");
     if (!textures) return;
-    for (const std::string& name : textures->Keys()) {
+    // Each texture costs up to ~6 MB (1024 px side and its mip pyramid): a short file must not
+    // be able to ask for gigabytes (the shipped worlds have at most 43).
+    constexpr size_t kMaxTextures = 256;
+    const std::vector<std::string> names = textures->Keys();
+    if (names.size() > kMaxTextures) {
+      root_.Fail("textures", std::to_string(names.size()) + " textures, at most " + std::to_string(kMaxTextures));
+    }
+    for (const std::string& name : names) {
       std::optional<TomlFields> entry = textures->Table(name);
       ProceduralSpec spec;
       const std::string kind = entry->String("procedural", "blobs");

@@ -78,7 +78,9 @@ TEST_F(CorruptDataFiles, AMapThatDoesNotLoadIsNamedAndNeverOverwritten) {
   map.Save(path);
   const std::string good = ReadWholeFile(path);
   for (const Damage& damage : Damages()) {
-    if (std::string(damage.name) == "flipped") continue;  // salvaged record by record (topological_map_test)
+    // A sound header with a damaged or cut payload is salvaged record by record instead
+    // (topological_map_test); the file is then kept aside before it is next written.
+    if (std::string(damage.name) == "flipped" || std::string(damage.name) == "truncated") continue;
     SCOPED_TRACE(damage.name);
     const std::string bytes = Damaged(path, good, damage);
     MapStore store(path);
@@ -134,12 +136,14 @@ TEST_F(CorruptDataFiles, ModelFilesAreNamedWithTheReasonAndRecognitionStartsWith
 TEST_F(CorruptDataFiles, SelectorTableIsNamedWithTheReason) {
   std::vector<perception::SelectorSample> samples;
   for (int i = 0; i < 6; ++i) {
-    for (auto label : {perception::FrameLabel::kBackground, perception::FrameLabel::kSift}) {
+    for (auto label : {perception::FrameLabel::kBackground, perception::FrameLabel::kSift,
+                       perception::FrameLabel::kVocabularyTree}) {
       perception::SelectorSample sample;
       sample.label = label;
       sample.attributes.reduced = {100.0 + 10 * i, label == perception::FrameLabel::kSift ? 50.0 : 5.0,
                                    label == perception::FrameLabel::kSift ? 6.5 : 2.0};
       sample.attributes.full = sample.attributes.reduced;
+      sample.attributes.dog_count = label == perception::FrameLabel::kBackground ? 5 : 800;
       samples.push_back(sample);
     }
   }

@@ -89,6 +89,19 @@ TEST(SimWorldFile, MissingPhotoFallsBackToProceduralTexture) {
   EXPECT_FALSE(world.textures[*photo].levels.empty());
 }
 
+// A short file must not ask for gigabytes of textures (fuzz/world_file_fuzzer's concern).
+TEST(SimWorldFile, AtMost256Textures) {
+  std::string text;
+  for (int i = 0; i < 257; ++i) text += "[textures.t" + std::to_string(i) + "]\nprocedural = \"solid\"\nsize_px = 8\n";
+  try {
+    ParseWorld(text, "many.toml", ".");
+    ADD_FAILURE() << "257 textures accepted";
+  } catch (const ConfigError& error) {
+    EXPECT_NE(std::string(error.what()).find("257 textures, at most 256"), std::string::npos) << error.what();
+    EXPECT_NE(std::string(error.what()).find("many.toml"), std::string::npos) << error.what();
+  }
+}
+
 TEST(SimWorldFile, PhotoTexturesLoadFromRelativeAndAbsolutePaths) {
   const std::filesystem::path data(ROBOTD_OPENCV_DATA_DIR);
   if (!std::filesystem::exists(data / "box.png")) GTEST_SKIP() << "opencv-doc photos not installed";

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <csignal>
 #include <fstream>
+#include <iostream>
 #include <random>
 #include <thread>
 
@@ -170,7 +171,8 @@ TEST_F(CrashSafetyDaemon, KilledDuringMapAddNodeLeavesTheOldOrTheNewMap) {
     ASSERT_EQ(Ctl({"map", "add-node", name, "--no-wait"}).exit_code, 0) << Log();
     // Anywhere in the add-node, its end (the map write) included.
     std::uniform_real_distribution<double> when(0, add_node_s * 1.1);
-    std::this_thread::sleep_for(std::chrono::duration<double>(when(random)));
+    const double after_s = when(random);
+    std::this_thread::sleep_for(std::chrono::duration<double>(after_s));
     daemon_->Signal(SIGKILL);
     ASSERT_TRUE(daemon_->Wait(std::chrono::seconds(10)).has_value());
     daemon_.reset();
@@ -181,8 +183,8 @@ TEST_F(CrashSafetyDaemon, KilledDuringMapAddNodeLeavesTheOldOrTheNewMap) {
       EXPECT_NE(map.Find(name), nullptr);
       ++nodes;
     }
-    std::cout << "[ crash ] daemon kill " << kill << " after " << when.min() << ".." << when.max()
-              << " s: map has " << map.nodes().size() << " nodes\n";
+    std::cout << "[ crash ] daemon kill " << kill << " " << after_s << " s into a " << add_node_s
+              << " s add-node: map has " << map.nodes().size() << " nodes\n";
   }
   // The restarted daemon serves the map it finds.
   StartDaemon();
