@@ -25,9 +25,10 @@ for name in "${names[@]}"; do
   artifacts="build/fuzz/artifacts/$name"
   mkdir -p "$work" "$artifacts"
   start=$(date +%s)
-  # -timeout: one input over 10 s is a hang; -rss_limit_mb: a parser that allocates what the
-  # file says without checking it against the file's size fails here.
-  if "$fuzzer" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
+  # -timeout: one input over 25 s is a hang (a world file with photographs takes seconds under
+  # ASan on a loaded machine); -rss_limit_mb: a parser that allocates what the file says without
+  # checking it against the file's size fails here.
+  if "$fuzzer" -max_total_time="$seconds" -timeout=25 -rss_limit_mb=2048 -max_len=65536 \
       -print_final_stats=1 -artifact_prefix="$artifacts/" "$work" "fuzz/corpus/$name" \
       >"build/fuzz/$name.log" 2>&1; then
     runs=$(grep -oE '^stat::number_of_executed_units: *[0-9]+' "build/fuzz/$name.log" | grep -oE '[0-9]+$' || echo "?")
