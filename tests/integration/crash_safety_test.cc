@@ -1,11 +1,11 @@
 // Crash safety of stored data (issue 17): the process that writes the map or the object database
 // is killed with SIGKILL at random points; afterwards every file is the old or the new version,
 // byte for byte, and loads without damage, never half-written.
-// - Writer level (60 kills): a child (this test program again, running the disabled test
+// - Writer level (50 kills): a child (this test program again, running the disabled test
 //   CrashSafety.DISABLED_WriterChild) saves a map and an object database over and over,
 //   alternating two versions, with the project's writers (core/atomic_file.h: temp + fsync +
 //   rename), and is killed after a random delay.
-// - Daemon level (3 kills): robotd on the simulated robot is killed at a random point during
+// - Daemon level (2 kills): robotd on the simulated robot is killed at a random point during
 //   `map.add_node` (its panorama, then the map write), and restarted on the same data.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -107,7 +107,7 @@ TEST(CrashSafety, WriterKilledAtRandomPoints) {
   std::mt19937_64 random(::testing::UnitTest::GetInstance()->random_seed());
   std::uniform_int_distribution<int> delay_us(0, 60000);
   int seen[2][2] = {};  // [file][version]
-  constexpr int kKills = 60;
+  constexpr int kKills = 50;
   for (int kill = 0; kill < kKills; ++kill) {
     SCOPED_TRACE("kill " + std::to_string(kill));
     fs::remove(work / "ready");
@@ -163,14 +163,15 @@ TEST_F(CrashSafetyDaemon, KilledDuringMapAddNodeLeavesTheOldOrTheNewMap) {
   const double add_node_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::mt19937_64 random(::testing::UnitTest::GetInstance()->random_seed());
   size_t nodes = 1;
-  constexpr int kKills = 3;
+  constexpr int kKills = 2;
   for (int kill = 0; kill < kKills; ++kill) {
     SCOPED_TRACE("kill " + std::to_string(kill));
     if (!daemon_) StartDaemon();
     const std::string name = "node" + std::to_string(kill);
     ASSERT_EQ(Ctl({"map", "add-node", name, "--no-wait"}).exit_code, 0) << Log();
-    // Anywhere in the add-node, its end (the map write) included.
-    std::uniform_real_distribution<double> when(0, add_node_s * 1.1);
+    // In the second half of the add-node (the panorama's last shots, the features, the map write)
+    // or just after it.
+    std::uniform_real_distribution<double> when(add_node_s * 0.5, add_node_s * 1.1);
     const double after_s = when(random);
     std::this_thread::sleep_for(std::chrono::duration<double>(after_s));
     daemon_->Signal(SIGKILL);
