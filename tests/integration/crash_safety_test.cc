@@ -68,16 +68,16 @@ perception::SiftObjectDatabase ObjectsVersion(int v) {
   return database;
 }
 
-// Not run by itself: the child of WriterKilledAtRandomPoints. Writes both files' versions 0, then
-// "ready", then alternates versions until killed.
+// Not run by itself: the child of WriterKilledAtRandomPoints. Writes both files' versions 0 when
+// there are none yet, then "ready", then alternates versions until killed.
 TEST(CrashSafety, DISABLED_WriterChild) {
   const char* dir_text = std::getenv(kChildDirVariable);
   if (dir_text == nullptr) GTEST_SKIP() << "only as the child of WriterKilledAtRandomPoints";
   const fs::path dir = dir_text;
   navigation::TopologicalMap maps[2] = {MapVersion(0), MapVersion(1)};
   const perception::SiftObjectDatabase objects[2] = {ObjectsVersion(0), ObjectsVersion(1)};
-  maps[0].Save(dir / "map.rbtmap");
-  objects[0].Save(dir / "objects.rdb");
+  if (!fs::exists(dir / "map.rbtmap")) maps[0].Save(dir / "map.rbtmap");  // the first child only
+  if (!fs::exists(dir / "objects.rdb")) objects[0].Save(dir / "objects.rdb");
   WriteFileAtomically(dir / "ready", "");
   for (uint64_t i = 1;; ++i) {
     maps[i % 2].Save(dir / "map.rbtmap");
