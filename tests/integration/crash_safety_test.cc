@@ -1,12 +1,13 @@
 // Crash safety of stored data (issue 17): the process that writes the map or the object database
 // is killed with SIGKILL at random points; afterwards every file is the old or the new version,
 // byte for byte, and loads without damage, never half-written.
-// - Writer level (50 kills): a child (this test program again, running the disabled test
-//   CrashSafety.DISABLED_WriterChild) saves a map and an object database over and over,
-//   alternating two versions, with the project's writers (core/atomic_file.h: temp + fsync +
-//   rename), and is killed after a random delay.
-// - Daemon level (2 kills): robotd on the simulated robot is killed at a random point during
-//   `map.add_node` (its panorama, then the map write), and restarted on the same data.
+// - Writer level (50 kills; fewer under the sanitizers, see kWriterKills): a child (this test
+//   program again, running the disabled test CrashSafety.DISABLED_WriterChild) saves a map and an
+//   object database over and over, alternating two versions, with the project's writers
+//   (core/atomic_file.h: temp + fsync + rename), and is killed after a random delay.
+// - Daemon level (2 kills; see kDaemonKills): robotd on the simulated robot is killed at a random
+//   point in the second half of a `map.add_node` (its panorama, then the map write), and
+//   restarted on the same data.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -29,6 +30,19 @@ namespace fs = std::filesystem;
 using std::chrono::milliseconds;
 
 constexpr const char* kChildDirVariable = "ROBOTD_CRASH_SAFETY_DIR";
+
+// The repetitions fit the CI budget: all of them in the optimized build; fewer under the
+// sanitizers, which check the same code paths for memory and thread errors (the kills themselves
+// only need repeating in one build). Under ThreadSanitizer the daemon-level kills are left out:
+// an add-node takes minutes there, and the daemon's threads run under TSan in the other
+// end-to-end tests.
+#if defined(__SANITIZE_THREAD__)
+constexpr int kWriterKills = 10, kDaemonKills = 0;
+#elif defined(__SANITIZE_ADDRESS__)
+constexpr int kWriterKills = 20, kDaemonKills = 1;
+#else
+constexpr int kWriterKills = 50, kDaemonKills = 2;
+#endif
 
 // Version `v` (0 or 1) of the map: v + 1 nodes of 600 features each (~80 KB a node), so that a
 // write takes long enough to be hit.
@@ -107,7 +121,7 @@ TEST(CrashSafety, WriterKilledAtRandomPoints) {
   std::mt19937_64 random(::testing::UnitTest::GetInstance()->random_seed());
   std::uniform_int_distribution<int> delay_us(0, 60000);
   int seen[2][2] = {};  // [file][version]
-  constexpr int kKills = 50;
+  constexpr int kKills = kWriterKills;
   for (int kill = 0; kill < kKills; ++kill) {
     SCOPED_TRACE("kill " + std::to_string(kill));
     fs::remove(work / "ready");
@@ -156,6 +170,7 @@ class CrashSafetyDaemon : public test_support::DaemonTest {
 };
 
 TEST_F(CrashSafetyDaemon, KilledDuringMapAddNodeLeavesTheOldOrTheNewMap) {
+  if (kDaemonKills == 0) GTEST_SKIP() << "not under ThreadSanitizer (see kDaemonKills)";
   StartDaemon();
   const auto start = std::chrono::steady_clock::now();
   auto first = Ctl({"map", "add-node", "first"});
@@ -163,7 +178,7 @@ TEST_F(CrashSafetyDaemon, KilledDuringMapAddNodeLeavesTheOldOrTheNewMap) {
   const double add_node_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::mt19937_64 random(::testing::UnitTest::GetInstance()->random_seed());
   size_t nodes = 1;
-  constexpr int kKills = 2;
+  constexpr int kKills = kDaemonKills;
   for (int kill = 0; kill < kKills; ++kill) {
     SCOPED_TRACE("kill " + std::to_string(kill));
     if (!daemon_) StartDaemon();
