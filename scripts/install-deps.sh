@@ -15,6 +15,8 @@ packages+=(libcpp-httplib-dev chromium)
 # Debian's node and npm, unless a node with npm is installed already (NodeSource's nodejs package
 # brings its own npm and conflicts with Debian's).
 if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
+# The fuzz preset (scripts/fuzz.sh): clang 14 and its libFuzzer / sanitizer runtimes.
+packages+=(clang-14 libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
