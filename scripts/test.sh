@@ -1,13 +1,20 @@
 #!/usr/bin/env bash
 # Installs dependencies, builds and runs the whole test suite: the optimized build, then the
-# AddressSanitizer+UBSan build, then the threaded parts under ThreadSanitizer.
+# AddressSanitizer+UBSan build, then the threaded parts under ThreadSanitizer, then every parser's
+# libFuzzer target for a few seconds (scripts/fuzz.sh; clang).
 # Exits non-zero when any test fails. ROBOTD_TEST_PRESETS="release" limits the runs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
-presets="${ROBOTD_TEST_PRESETS:-release asan tsan}"
+presets="${ROBOTD_TEST_PRESETS:-release asan tsan fuzz}"
 for preset in $presets; do
   t0=$(date +%s)
+  if [ "$preset" = fuzz ]; then
+    echo "=== fuzz: build and run ===" >&2
+    ROBOTD_FUZZ_PARALLEL=2 scripts/fuzz.sh "${ROBOTD_FUZZ_SECONDS:-5}"
+    echo "=== fuzz: $(( $(date +%s) - t0 )) s ===" >&2
+    continue
+  fi
   echo "=== $preset: build ===" >&2
   scripts/build.sh "$preset"
   t1=$(date +%s)
