@@ -363,12 +363,17 @@ void P2osBase::Command(Update update) {
     if (!connection_.connected() || !port_)
       throw DriverError("p2os", "cannot drive: not connected (" + connection_.last_error() + ")");
   }
-  StopAfterInterruptionLocked();  // zero motion first if we stalled; the new setpoint follows
-  {
-    std::lock_guard lock(state_mutex_);
-    update();
+  try {
+    StopAfterInterruptionLocked();  // zero motion first if we stalled; the new setpoint follows
+    {
+      std::lock_guard lock(state_mutex_);
+      update();
+    }
+    SendSetpointLocked();
+  } catch (const DriverError& error) {
+    // The link went while we wrote (the link thread drops it): say what failed, as the check above.
+    throw DriverError("p2os", std::string("cannot drive: ") + error.what());
   }
-  SendSetpointLocked();
 }
 
 void P2osBase::Step() {
