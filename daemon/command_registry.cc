@@ -19,7 +19,9 @@ const char* TypeName(ArgType type) {
   return "?";
 }
 
-bool HasType(const Json& value, ArgType type) {
+}  // namespace
+
+bool HasArgType(const Json& value, ArgType type) {
   switch (type) {
     case ArgType::kString: return value.is_string();
     case ArgType::kNumber: return value.is_number();
@@ -35,8 +37,6 @@ bool HasType(const Json& value, ArgType type) {
   }
   return false;
 }
-
-}  // namespace
 
 void CommandRegistry::Register(std::string name, std::string help, std::vector<ArgSpec> args,
                                CommandHandler handler) {
@@ -71,7 +71,7 @@ std::string CommandRegistry::Dispatch(const CommandContext& context, const proto
       }
       continue;
     }
-    if (!HasType(request.args[spec.name], spec.type)) {
+    if (!HasArgType(request.args[spec.name], spec.type)) {
       return protocol::ErrorReply(request.id, protocol::kInvalidArgs,
                                   request.cmd + ": argument \"" + spec.name + "\" must be " + TypeName(spec.type));
     }

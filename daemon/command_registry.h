@@ -13,6 +13,8 @@
 namespace robotd {
 
 enum class ArgType { kString, kNumber, kInteger, kBool, kStringList, kObject };
+// Whether `value` is of `type` (a kStringList is an array of strings only).
+bool HasArgType(const protocol::Json& value, ArgType type);
 
 struct ArgSpec {
   std::string name;

@@ -20,6 +20,7 @@
 #include "perception/sift_recognition/object_database.h"
 #include "perception/vocabulary_tree/vocabulary_database.h"
 #include "perception/vocabulary_tree/vocabulary_tree_training.h"
+#include "tests/support/random_descriptors.h"
 
 namespace fs = std::filesystem;
 using namespace robotd;
@@ -47,23 +48,12 @@ void PutContainer(const std::string& fuzzer, const std::string& name, const fs::
   Put(fuzzer, name + "-flipped", flipped);
 }
 
-cv::Mat Descriptors(int rows, uint64_t seed) {
-  std::mt19937_64 random(seed);
-  std::uniform_real_distribution<float> u(0, 0.2f);
-  cv::Mat descriptors(rows, perception::kSiftDimensions, CV_32F);
-  for (int r = 0; r < rows; ++r) {
-    for (int c = 0; c < descriptors.cols; ++c) descriptors.at<float>(r, c) = u(random);
-    cv::normalize(descriptors.row(r), descriptors.row(r));
-  }
-  return descriptors;
-}
-
 void MakeMap(const fs::path& scratch) {
   navigation::TopologicalMap map;
   for (int i = 0; i < 2; ++i) {
     navigation::MapNode node;
     node.name = i == 0 ? "office" : "office_door";
-    node.signature.descriptors = Descriptors(3, i);
+    node.signature.descriptors = robotd::test_support::RandomUnitDescriptors(3, i);
     for (int f = 0; f < 3; ++f) node.signature.features.push_back({0.5 * f - 1, 0.1 * f, 2.0f + f});
     node.signature.detectors = "D";
     node.signature.focal_length_px = 300;
@@ -101,7 +91,7 @@ void MakeVocabulary(const fs::path& scratch) {
   perception::VocabularyTrainingOptions options;
   options.shape = {3, 2};
   options.num_threads = 1;
-  const cv::Mat training = Descriptors(60, 7);
+  const cv::Mat training = robotd::test_support::RandomUnitDescriptors(60, 7);
   perception::VocabularyTree tree = perception::TrainVocabularyTree(training, options);
   tree.set_detectors("D");
   fs::create_directories(root / "data");
@@ -113,8 +103,8 @@ void MakeVocabulary(const fs::path& scratch) {
 
   auto shared = std::make_shared<const perception::VocabularyTree>(perception::VocabularyTree::Read(root / "data" / "tree.bin"));
   perception::VocabularyDatabase database(shared);
-  database.AddDocument(Descriptors(10, 8), "book");
-  database.AddDocument(Descriptors(10, 9), "background");
+  database.AddDocument(robotd::test_support::RandomUnitDescriptors(10, 8), "book");
+  database.AddDocument(robotd::test_support::RandomUnitDescriptors(10, 9), "background");
   database.Build();
   database.Write(scratch / "database.bin");
   PutContainer("vocabulary_database", "two-documents", scratch / "database.bin", 0);

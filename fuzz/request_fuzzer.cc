@@ -17,23 +17,6 @@ using robotd::ArgType;
 using robotd::CommandContext;
 using robotd::protocol::Json;
 
-bool Typed(const Json& value, ArgType type) {
-  switch (type) {
-    case ArgType::kString: return value.is_string();
-    case ArgType::kNumber: return value.is_number();
-    case ArgType::kInteger: return value.is_number_integer();
-    case ArgType::kBool: return value.is_boolean();
-    case ArgType::kObject: return value.is_object();
-    case ArgType::kStringList:
-      if (!value.is_array()) return false;
-      for (const Json& element : value) {
-        if (!element.is_string()) return false;
-      }
-      return true;
-  }
-  return false;
-}
-
 const robotd::CommandRegistry& Registry() {
   static const robotd::CommandRegistry registry = [] {
     robotd::CommandRegistry made;
@@ -42,7 +25,7 @@ const robotd::CommandRegistry& Registry() {
                                         {"l", ArgType::kStringList, false, ""}, {"o", ArgType::kObject, false, ""}};
     made.Register("typed", "", specs, [specs](const CommandContext&, const Json& args) {
       for (const ArgSpec& spec : specs) {
-        if (args.contains(spec.name) && !Typed(args[spec.name], spec.type)) std::abort();
+        if (args.contains(spec.name) && !robotd::HasArgType(args[spec.name], spec.type)) std::abort();
       }
       if (!args.contains("s")) std::abort();
       return args;

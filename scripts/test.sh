@@ -19,6 +19,10 @@ for preset in $presets; do
   scripts/build.sh "$preset"
   t1=$(date +%s)
   echo "=== $preset: test ===" >&2
+  # A fresh build has no ctest cost data, and ctest -j would start the longest tests (the goto
+  # drive: over 2 minutes) last: seed it with the costs of the tests over 5 s of a release run.
+  costs="build/$preset/Testing/Temporary/CTestCostData.txt"
+  if [ ! -f "$costs" ]; then mkdir -p "$(dirname "$costs")" && cp tests/ctest_costs.txt "$costs"; fi
   ctest --preset "$preset"
   echo "=== $preset: build $(( t1 - t0 )) s, tests $(( $(date +%s) - t1 )) s ===" >&2
 done

@@ -16,6 +16,7 @@
 #include "perception/sift_recognition/object_database.h"
 #include "perception/vocabulary_tree/vocabulary_database.h"
 #include "perception/vocabulary_tree/vocabulary_tree_training.h"
+#include "support/random_descriptors.h"
 #include "support/temp_dir.h"
 
 namespace robotd {
@@ -44,17 +45,6 @@ const std::vector<Damage>& Damages() {
   return damages;
 }
 
-cv::Mat Descriptors(int rows, uint64_t seed) {
-  std::mt19937_64 random(seed);
-  std::uniform_real_distribution<float> u(0, 0.2f);
-  cv::Mat descriptors(rows, perception::kSiftDimensions, CV_32F);
-  for (int r = 0; r < rows; ++r) {
-    for (int c = 0; c < descriptors.cols; ++c) descriptors.at<float>(r, c) = u(random);
-    cv::normalize(descriptors.row(r), descriptors.row(r));
-  }
-  return descriptors;
-}
-
 class CorruptDataFiles : public ::testing::Test {
  protected:
   void SetUp() override { cv::setNumThreads(1); }
@@ -71,7 +61,7 @@ TEST_F(CorruptDataFiles, AMapThatDoesNotLoadIsNamedAndNeverOverwritten) {
   navigation::TopologicalMap map;
   navigation::MapNode node;
   node.name = "office";
-  node.signature.descriptors = Descriptors(4, 1);
+  node.signature.descriptors = test_support::RandomUnitDescriptors(4, 1);
   node.signature.features.resize(4);
   map.AddNode(node);
   const fs::path path = dir_ / "map.rbtmap";
@@ -103,12 +93,12 @@ TEST_F(CorruptDataFiles, ModelFilesAreNamedWithTheReasonAndRecognitionStartsWith
   perception::VocabularyTrainingOptions training;
   training.shape = {3, 2};
   training.num_threads = 1;
-  perception::VocabularyTree trained = perception::TrainVocabularyTree(Descriptors(60, 2), training);
+  perception::VocabularyTree trained = perception::TrainVocabularyTree(test_support::RandomUnitDescriptors(60, 2), training);
   trained.set_detectors("D");
   trained.Write(dir_ / "objects.vt");
   auto tree = std::make_shared<const perception::VocabularyTree>(perception::VocabularyTree::Read(dir_ / "objects.vt"));
   perception::VocabularyDatabase database(tree);
-  database.AddDocument(Descriptors(10, 3), "poster");
+  database.AddDocument(test_support::RandomUnitDescriptors(10, 3), "poster");
   database.Build();
   database.Write(dir_ / "objects.vtdb");
   RecognitionOptions options;
