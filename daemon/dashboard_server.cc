@@ -1,5 +1,6 @@
 #include "daemon/dashboard_server.h"
 
+#include <arpa/inet.h>
 #include <httplib.h>
 
 #include <cerrno>
@@ -20,8 +21,11 @@ namespace dashboard_server_cc {
 
 using protocol::Json;
 
+// "localhost", "::1" or an IPv4 literal in 127.0.0.0/8; a name such as "127.example.com" is not.
 bool IsLoopbackHost(const std::string& host) {
-  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
+  if (host == "localhost" || host == "::1") return true;
+  in_addr address{};
+  return inet_pton(AF_INET, host.c_str(), &address) == 1 && (ntohl(address.s_addr) >> 24) == 127;
 }
 
 // The Host header of a request to a loopback dashboard must name loopback too: a page of another

@@ -211,9 +211,15 @@ TEST_F(DashboardServerTest, RefusesRequestsAddressedToAnotherHost) {
   auto rebound = client_->Get("/api/status", {{"Host", "attacker.example:8080"}});
   ASSERT_TRUE(rebound);
   EXPECT_EQ(rebound->status, 403);
-  auto localhost = client_->Get("/api/status", {{"Host", "localhost:8080"}});
-  ASSERT_TRUE(localhost);
-  EXPECT_EQ(localhost->status, 200);
+  // A name that only starts like a loopback address is another host.
+  auto lookalike = client_->Get("/api/status", {{"Host", "127.attacker.example:8080"}});
+  ASSERT_TRUE(lookalike);
+  EXPECT_EQ(lookalike->status, 403);
+  for (const char* host : {"localhost:8080", "127.0.0.1:8080", "127.1.2.3", "[::1]:8080"}) {
+    auto loopback = client_->Get("/api/status", {{"Host", host}});
+    ASSERT_TRUE(loopback);
+    EXPECT_EQ(loopback->status, 200) << host;
+  }
 }
 
 TEST_F(DashboardServerTest, EventStreamDeliversThePublicStreamsAndGoalFeedback) {
