@@ -106,8 +106,11 @@ TopologicalMap TopologicalMap::Load(const std::filesystem::path& path) {
     }
   }
   for (MapEdge& edge : parsed.edges) {
-    if (map.Find(edge.from) == nullptr || map.Find(edge.to) == nullptr) {
-      map.damage_.push_back({"", "edge " + edge.from + " - " + edge.to + " dropped: its node is missing"});
+    // The same checks as Link(): a file is held to what the API would have let it contain.
+    std::string problem = map.EdgeProblem(edge.from, edge.to, edge.length_m);
+    if (problem.empty() && map.FindEdge(edge.from, edge.to) != nullptr) problem = "stored twice; the first copy was kept";
+    if (!problem.empty()) {
+      map.damage_.push_back({"", "edge " + edge.from + " - " + edge.to + " dropped: " + problem});
       continue;
     }
     map.edges_.push_back(std::move(edge));
@@ -177,15 +180,22 @@ bool TopologicalMap::Remove(const std::string& name) {
   return true;
 }
 
+std::string TopologicalMap::EdgeProblem(const std::string& from, const std::string& to,
+                                       std::optional<double> length_m) const {
+  for (const std::string* name : {&from, &to}) {
+    if (Find(*name) == nullptr) return "no map node \"" + *name + "\"";
+  }
+  if (from == to) return "an edge needs two different nodes, got \"" + from + "\" twice";
+  if (length_m && !(*length_m >= 0 && std::isfinite(*length_m))) {
+    return "edge length must be a finite non-negative number of metres";
+  }
+  return "";
+}
+
 void TopologicalMap::Link(const std::string& from, const std::string& to, std::optional<double> length_m,
                           bool traversable) {
-  for (const std::string* name : {&from, &to}) {
-    if (Find(*name) == nullptr) throw std::invalid_argument("no map node \"" + *name + "\"");
-  }
-  if (from == to)
-    throw std::invalid_argument("an edge needs two different nodes, got \"" + from + "\" twice");
-  if (length_m && !(*length_m >= 0 && std::isfinite(*length_m))) {
-    throw std::invalid_argument("edge length must be a finite non-negative number of metres");
+  if (std::string problem = EdgeProblem(from, to, length_m); !problem.empty()) {
+    throw std::invalid_argument(problem);
   }
   for (MapEdge& edge : edges_) {
     if (SameEdge(edge, from, to)) {

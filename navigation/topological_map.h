@@ -112,6 +112,10 @@ class TopologicalMap {
  private:
   std::vector<MapNode> nodes_;
   std::vector<MapEdge> edges_;
+  // Why an edge between these nodes cannot exist ("" when it can): a missing node, a self-loop,
+  // a negative or non-finite length.
+  std::string EdgeProblem(const std::string& from, const std::string& to, std::optional<double> length_m) const;
+
   std::vector<MapDamage> damage_;
   std::filesystem::path loaded_from_;
   std::filesystem::path kept_damaged_file_;

@@ -39,7 +39,16 @@ run_one() {
     echo "fuzz: $name: ok ($runs inputs in $(( $(date +%s) - start )) s, corpus $(ls "$work" | wc -l) found + $(ls "fuzz/corpus/$name" | wc -l) seeds)"
   else
     echo "fuzz: $name: FAILED (log build/fuzz/$name.log; input in $artifacts/)" >&2
-    grep -E "ERROR|SUMMARY|runtime error|Test unit written" "build/fuzz/$name.log" | head -5 >&2 || true
+    # What a CI log needs to reproduce the finding without the machine: the report with its stack,
+    # and the input itself (base64; decode it into a file and run the fuzzer on that file).
+    sed -n '/ERROR: \|runtime error/,/Test unit written/p' "build/fuzz/$name.log" | head -60 >&2 || true
+    local crash
+    crash=$(ls -t "$artifacts"/* 2>/dev/null | head -1 || true)
+    if [ -n "$crash" ] && (($(stat -c %s "$crash") <= 16384)); then
+      echo "fuzz: $name: the input, base64 ($(stat -c %s "$crash") bytes):" >&2
+      base64 -w 0 "$crash" >&2
+      echo >&2
+    fi
     return 1
   fi
 }

@@ -12,6 +12,7 @@
 
 #include "core/atomic_file.h"
 #include "core/binary_format.h"
+#include "navigation/internal/map_records.h"
 #include "support/error_of.h"
 #include "support/temp_dir.h"
 
@@ -220,6 +221,31 @@ TEST(TopologicalMap, DamagedHeaderBytesAreSkippedToTheNextRecord) {
   for (const MapDamage& damage : loaded.damage())
     unaccounted |= damage.reason.find("unaccounted") != std::string::npos;
   EXPECT_TRUE(unaccounted);
+}
+
+// A file is held to what Link() allows: an edge stored twice, a self-loop or a negative length
+// is dropped and listed, and what loads round-trips through the editing API (found by the map
+// fuzzer: a file with the same edge twice loaded both, and relinking its edges lost one).
+TEST(TopologicalMap, EdgesTheApiWouldRefuseAreDroppedAndListed) {
+  test_support::TempDir dir;
+  const std::filesystem::path path = dir / "map.rbd";
+  SavedThreeNodes(path);
+  std::string payload = ReadContainer(path, "RBDTOMAP", {TopologicalMap::kFormatVersion});
+  internal::AppendRecord(payload, internal::kEdgesRecord, "",
+                         internal::EncodeEdges({{"hall", "kitchen", true, 1.0},
+                                                {"office", "office", true, std::nullopt},
+                                                {"kitchen", "office", true, -2.0}}));
+  WriteContainer(path, "RBDTOMAP", TopologicalMap::kFormatVersion, payload);
+  const TopologicalMap loaded = TopologicalMap::Load(path);
+  ASSERT_EQ(loaded.edges().size(), 2u);
+  ASSERT_NE(loaded.FindEdge("kitchen", "hall"), nullptr);
+  EXPECT_EQ(loaded.FindEdge("kitchen", "hall")->length_m, 3.2);  // the first copy
+  EXPECT_EQ(loaded.FindEdge("kitchen", "office"), nullptr);
+  std::vector<std::string> reasons;
+  for (const MapDamage& damage : loaded.damage()) reasons.push_back(damage.reason);
+  EXPECT_THAT(reasons, ::testing::UnorderedElementsAre(::testing::HasSubstr("stored twice"),
+                                                       ::testing::HasSubstr("two different nodes"),
+                                                       ::testing::HasSubstr("non-negative")));
 }
 
 }  // namespace topological_map_test
