@@ -232,7 +232,7 @@ void NavigationCommands::Register(CommandRegistry& registry) {
                     {{"from", ArgType::kString, true, "node"},
                      {"to", ArgType::kString, true, "node"},
                      {"length_m", ArgType::kNumber, false, "measured length; default: the pose hints' distance"}},
-                    [this, modify](const CommandContext&, const Json& args) {
+                    [modify](const CommandContext&, const Json& args) {
                       const std::string from = args["from"].get<std::string>(), to = args["to"].get<std::string>();
                       std::optional<double> length;
                       if (args.contains("length_m")) length = args["length_m"].get<double>();
