@@ -156,6 +156,20 @@ std::vector<double> ConfigSection::NumberArray(std::string_view key, std::vector
   return values;
 }
 
+std::vector<std::string> ConfigSection::StringArray(std::string_view key, std::vector<std::string> fallback) {
+  const toml::node* node = Find(key);
+  if (node == nullptr) return fallback;
+  const toml::array* array = node->as_array();
+  if (array == nullptr) Fail(key, "must be an array of strings, got " + TypeName(*node));
+  std::vector<std::string> values;
+  for (const auto& element : *array) {
+    const auto* text = element.as_string();
+    if (text == nullptr) Fail(key, "must be an array of strings, has " + TypeName(element));
+    values.push_back(text->get());
+  }
+  return values;
+}
+
 ConfigSection ConfigSection::Section(std::string_view key) {
   const toml::node* node = Find(key);
   if (node == nullptr) return ConfigSection(doc_, nullptr, KeyPath(key));

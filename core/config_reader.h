@@ -38,6 +38,7 @@ class ConfigSection : public toml_values::TypedFields<ConfigSection> {
   // A string that must be one of `allowed`.
   std::string Choice(std::string_view key, std::string fallback, const std::vector<std::string>& allowed);
   std::vector<double> NumberArray(std::string_view key, std::vector<double> fallback);
+  std::vector<std::string> StringArray(std::string_view key, std::vector<std::string> fallback);
   // A sub-table; an empty section when absent, an error when the key holds something else.
   ConfigSection Section(std::string_view key);
   // Marks a key as known without reading it (e.g. the section of a driver that is not selected).

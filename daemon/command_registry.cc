@@ -19,6 +19,15 @@ const char* TypeName(ArgType type) {
   return "?";
 }
 
+const char* AccessName(CommandAccess access) {
+  switch (access) {
+    case CommandAccess::kRead: return "read";
+    case CommandAccess::kStop: return "stop";
+    case CommandAccess::kControl: return "control";
+  }
+  return "?";
+}
+
 }  // namespace
 
 bool HasArgType(const Json& value, ArgType type) {
@@ -39,10 +48,72 @@ bool HasArgType(const Json& value, ArgType type) {
 }
 
 void CommandRegistry::Register(std::string name, std::string help, std::vector<ArgSpec> args,
-                               CommandHandler handler) {
-  if (!commands_.emplace(std::move(name), Command{std::move(help), std::move(args), std::move(handler)}).second) {
+                               CommandHandler handler, CommandAccess access) {
+  Command command{std::move(help), std::move(args), std::move(handler), access, true};
+  if (!commands_.emplace(std::move(name), std::move(command)).second) {
     throw std::logic_error("command registered twice");
   }
+}
+
+void CommandRegistry::SetAllowed(const std::vector<std::string>& patterns) {
+  auto matches = [](const std::string& pattern, const std::string& name) {
+    if (pattern == "*") return true;
+    if (pattern.size() >= 2 && pattern.ends_with(".*")) {
+      return name.starts_with(std::string_view(pattern).substr(0, pattern.size() - 1));
+    }
+    return pattern == name;
+  };
+  for (const std::string& pattern : patterns) {
+    bool any = false;
+    for (const auto& [name, command] : commands_) any = any || matches(pattern, name);
+    if (!any) throw std::invalid_argument("\"" + pattern + "\" matches no command (see `robotctl help`)");
+  }
+  for (auto& [name, command] : commands_) {
+    bool allowed = name == "help" || name == "status" || command.access == CommandAccess::kStop;
+    for (const std::string& pattern : patterns) allowed = allowed || matches(pattern, name);
+    command.allowed = allowed;
+  }
+}
+
+std::string CommandRegistry::AccessError(const CommandContext& context, const protocol::Request& request,
+                                         const Command& command) const {
+  if (!command.allowed) {
+    return protocol::ErrorReply(request.id, protocol::kNotAllowed,
+                                request.cmd + " is not in this daemon's daemon.allowed_commands");
+  }
+  if (context.read_only && command.access != CommandAccess::kRead) {
+    return protocol::ErrorReply(request.id, protocol::kNotAllowed,
+                                request.cmd + " is refused on the read-only socket (it " +
+                                    (command.access == CommandAccess::kStop ? "stops the robot or a goal"
+                                                                            : "moves the robot or changes its data") +
+                                    "); use the daemon's main socket");
+  }
+  return "";
+}
+
+std::string CommandRegistry::LimitError(const protocol::Request& request) const {
+  for (const auto& [key, value] : request.args.items()) {
+    if (value.is_string() && value.get_ref<const std::string&>().size() > kMaxStringArgBytes) {
+      return protocol::ErrorReply(request.id, protocol::kInvalidArgs,
+                                  request.cmd + ": argument \"" + key + "\" is longer than " +
+                                      std::to_string(kMaxStringArgBytes) + " bytes");
+    }
+    if (value.is_array() && value.size() > kMaxListArgItems) {
+      return protocol::ErrorReply(request.id, protocol::kInvalidArgs,
+                                  request.cmd + ": argument \"" + key + "\" has more than " +
+                                      std::to_string(kMaxListArgItems) + " items");
+    }
+    if (value.is_array()) {
+      for (const Json& item : value) {
+        if (item.is_string() && item.get_ref<const std::string&>().size() > kMaxStringArgBytes) {
+          return protocol::ErrorReply(request.id, protocol::kInvalidArgs,
+                                      request.cmd + ": an item of argument \"" + key + "\" is longer than " +
+                                          std::to_string(kMaxStringArgBytes) + " bytes");
+        }
+      }
+    }
+  }
+  return "";
 }
 
 std::string CommandRegistry::Dispatch(const CommandContext& context, const protocol::Request& request) const {
@@ -52,6 +123,8 @@ std::string CommandRegistry::Dispatch(const CommandContext& context, const proto
                                 "unknown command \"" + request.cmd + "\" (try \"help\")");
   }
   const Command& command = found->second;
+  if (std::string error = AccessError(context, request, command); !error.empty()) return error;
+  if (std::string error = LimitError(request); !error.empty()) return error;
   for (const auto& [key, value] : request.args.items()) {
     bool known = false;
     for (const ArgSpec& spec : command.args) known = known || spec.name == key;
@@ -92,7 +165,11 @@ Json CommandRegistry::Describe() const {
     for (const ArgSpec& spec : command.args) {
       args.push_back({{"name", spec.name}, {"type", TypeName(spec.type)}, {"required", spec.required}, {"help", spec.help}});
     }
-    list.push_back({{"cmd", name}, {"help", command.help}, {"args", args}});
+    list.push_back({{"cmd", name},
+                    {"help", command.help},
+                    {"args", args},
+                    {"access", AccessName(command.access)},
+                    {"allowed", command.allowed}});
   }
   return list;
 }

@@ -56,7 +56,8 @@ Daemon::Daemon(LoadedConfig loaded, ConfigOverrides overrides)
   // own thread only: see cv::setNumThreads above).
   models_ = std::make_unique<RecognitionModelStore>(
       config_.recognition, config_.data_dir, drivers_.simulation ? &drivers_.simulation->world() : nullptr);
-  recognition_ = std::make_unique<RecognitionCommands>(*models_, events_, ownership_, config_.data_dir);
+  files_ = std::make_unique<FileAccess>(config_.files);
+  recognition_ = std::make_unique<RecognitionCommands>(*models_, events_, ownership_, *files_);
   scheduler_ = std::make_unique<Scheduler>(config_.scheduler, *drivers_.camera, *scheduler_frames, drivers_.clock,
                                            recognition_->Policy(), recognition_->Workers(), recognition_->Sink());
   navigator_ = std::make_unique<Navigator>(events_, ownership_);
@@ -64,8 +65,13 @@ Daemon::Daemon(LoadedConfig loaded, ConfigOverrides overrides)
   localization_ = std::make_unique<LocalizationService>(map_, config_.localizer);
   navigation_commands_ = std::make_unique<NavigationCommands>(
       NavigationCommandsDeps{*navigator_, map_, drivers_, *navigator_frames, ownership_, *localization_,
-                             config_.panorama, config_.goto_options, config_.data_dir});
+                             config_.panorama, config_.goto_options, config_.data_dir, *files_});
   RegisterCommands();
+  try {
+    commands_.SetAllowed(config_.allowed_commands);
+  } catch (const std::invalid_argument& error) {
+    throw ConfigError(config_.config_path.string() + ": daemon.allowed_commands: " + error.what());
+  }
   if (config_.dashboard.enabled) {
     // A mailbox like any consumer's: the page's encoder can only miss frames, never hold the feed.
     std::shared_ptr<FrameMailbox> dashboard_frames = camera_feed_->AddConsumer("dashboard");
@@ -275,7 +281,8 @@ Json Daemon::StatsJson() const {
   return {{"scheduler", ToJson(scheduler)},
           {"camera", ToJson(camera)},
           {"server", {{"clients", server_->client_count()}, {"requests", server_->requests_served()},
-                      {"events_dropped", events_.dropped()}}}};
+                      {"events_dropped", events_.dropped()},
+                      {"events_missed_by_slow_clients", server_->events_missed()}}}};
 }
 
 Json Daemon::Status() const {
@@ -322,9 +329,9 @@ Json Daemon::NavigatorJson() const {
 void Daemon::RegisterCommands() {
   device_commands_->Register(commands_);
   commands_.Register("help", "list the commands and their arguments", {},
-                     [this](const CommandContext&, const Json&) { return commands_.Describe(); });
+                     [this](const CommandContext&, const Json&) { return commands_.Describe(); }, CommandAccess::kRead);
   commands_.Register("status", "version, uptime, configuration, drivers, thread health and stats", {},
-                     [this](const CommandContext&, const Json&) { return Status(); });
+                     [this](const CommandContext&, const Json&) { return Status(); }, CommandAccess::kRead);
   std::string stream_list;
   for (const std::string& stream : protocol::StreamNames())
     stream_list += (stream_list.empty() ? "" : ", ") + stream;
@@ -346,13 +353,13 @@ void Daemon::RegisterCommands() {
                        auto streams = check_streams(args);
                        server_->Subscribe(context.client_id, streams);
                        return Json{{"subscribed", streams}};
-                     });
+                     }, CommandAccess::kRead);
   commands_.Register("unsubscribe", "stop events of the named streams on this connection", stream_args,
                      [this, check_streams](const CommandContext& context, const Json& args) {
                        auto streams = check_streams(args);
                        server_->Unsubscribe(context.client_id, streams);
                        return Json{{"unsubscribed", streams}};
-                     });
+                     }, CommandAccess::kRead);
   navigation_commands_->Register(commands_);
   recognition_->Register(commands_, *scheduler_);
   commands_.Register("shutdown", "stop the daemon (if daemon.allow_shutdown)", {},

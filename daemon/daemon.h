@@ -79,6 +79,7 @@ class Daemon {
   CommandRegistry commands_;
   std::unique_ptr<Server> server_;
   std::unique_ptr<CameraFeed> camera_feed_;
+  std::unique_ptr<FileAccess> files_;
   std::unique_ptr<RecognitionModelStore> models_;
   std::unique_ptr<RecognitionCommands> recognition_;
   std::unique_ptr<Scheduler> scheduler_;

@@ -102,7 +102,16 @@ DaemonConfig Read(const std::filesystem::path& path, const ConfigOverrides& over
   config.allow_shutdown = daemon.Bool("allow_shutdown", true);
   config.server.max_clients = static_cast<size_t>(daemon.Integer("max_clients", 64, 1, 4096));
   config.server.max_line_bytes = static_cast<size_t>(daemon.Integer("max_line_bytes", 64 * 1024, 256, 16 << 20));
+  config.server.read_only_socket_path = daemon.String("read_only_socket", "");
   config.server = CheckedOptions(daemon, config.server);
+  config.allowed_commands = daemon.StringArray("allowed_commands", config.allowed_commands);
+  for (const std::string& dir : daemon.StringArray("file_dirs", {})) {
+    if (!std::filesystem::path(dir).is_absolute()) daemon.Fail("file_dirs", "\"" + dir + "\" is not an absolute path");
+    config.files.dirs.emplace_back(dir);
+  }
+  config.files.max_image_bytes =
+      static_cast<uint64_t>(daemon.Integer("max_image_bytes", static_cast<int64_t>(config.files.max_image_bytes),
+                                           1024, int64_t{4} << 30));
 
   ConfigSection scheduler = root.Section("scheduler");
   config.scheduler.frame_budget_ms = scheduler.Number("frame_budget_ms", 0, 0, 10000);
@@ -152,6 +161,8 @@ DaemonConfig Read(const std::filesystem::path& path, const ConfigOverrides& over
 
   if (overrides.socket_path) config.server.socket_path = *overrides.socket_path;
   if (overrides.data_dir) config.data_dir = *overrides.data_dir;
+  config.files.data_dir = config.data_dir;
+  config.files = CheckedOptions(daemon, config.files);
   if (!selector_table.empty()) config.scheduler.selector_table = ModelPath(config.data_dir, selector_table);
   config.panorama.output_dir = config.data_dir / "panoramas";
   config.panorama = CheckedOptions(navigation, config.panorama);

@@ -9,6 +9,7 @@
 
 #include "daemon/camera_feed.h"
 #include "daemon/dashboard_server.h"
+#include "daemon/file_access.h"
 #include "daemon/goto_task.h"
 #include "daemon/panorama_task.h"
 #include "daemon/recognition_models.h"
@@ -30,7 +31,11 @@ struct DaemonConfig {
   std::filesystem::path data_dir;
   std::string log_level = "info";
   bool allow_shutdown = true;  // whether the `shutdown` command is honoured
+  // [daemon] allowed_commands: names, "prefix.*" or "*" (CommandRegistry::SetAllowed).
+  std::vector<std::string> allowed_commands = {"*"};
   ServerOptions server;
+  // [daemon] file_dirs and max_image_bytes: the files commands may name (data_dir included).
+  FileAccessOptions files;
   SchedulerOptions scheduler;
   CameraFeedOptions camera_feed;
   // [navigation]: panoramas and map nodes; output_dir is <data_dir>/panoramas.

@@ -165,7 +165,7 @@ void DeviceCommands::Tick() {
 
 void DeviceCommands::Register(CommandRegistry& registry) {
   registry.Register("ptu.status", "pan-tilt position (deg), limits and health", {},
-                    [this](const CommandContext&, const Json&) { return PtuStatus(); });
+                    [this](const CommandContext&, const Json&) { return PtuStatus(); }, CommandAccess::kRead);
   registry.Register("ptu.move", "start an absolute pan-tilt move (refused while the navigator owns the unit)",
                     {{"pan_deg", ArgType::kNumber, false, "pan target in degrees (left positive)"},
                      {"tilt_deg", ArgType::kNumber, false, "tilt target in degrees (up positive)"}},
@@ -173,7 +173,7 @@ void DeviceCommands::Register(CommandRegistry& registry) {
   registry.Register(
       "ptu.await", "whether the last pan-tilt move has completed and settled (waits at most timeout_s)",
       {{"timeout_s", ArgType::kNumber, false, "seconds to wait for completion, 0 to 0.2 (default 0)"}},
-      [this](const CommandContext&, const Json& args) { return PtuAwait(args); });
+      [this](const CommandContext&, const Json& args) { return PtuAwait(args); }, CommandAccess::kRead);
   registry.Register("ptu.halt", "stop the pan-tilt unit where it is", {}, [this](const CommandContext&, const Json&) {
     drivers::PanTilt& ptu = Ptu();
     RequireFree("ptu");
@@ -182,9 +182,9 @@ void DeviceCommands::Register(CommandRegistry& registry) {
       return 0;
     });
     return Json{{"halted", true}};
-  });
+  }, CommandAccess::kStop);
   registry.Register("base.status", "odometry, speeds, stall, battery and health of the base", {},
-                    [this](const CommandContext&, const Json&) { return BaseStatus(); });
+                    [this](const CommandContext&, const Json&) { return BaseStatus(); }, CommandAccess::kRead);
   registry.Register("base.drive", "drive at a velocity for a while, then stop (refused while the navigator owns the base)",
                     {{"linear_mps", ArgType::kNumber, false, "forward speed, m/s, |v| <= 1"},
                      {"angular_dps", ArgType::kNumber, false, "turn rate, deg/s, counter-clockwise positive"},
@@ -201,7 +201,7 @@ void DeviceCommands::Register(CommandRegistry& registry) {
       return 0;
     });
     return Json{{"stopped", true}};
-  });
+  }, CommandAccess::kStop);
 }
 
 }  // namespace robotd

@@ -5,12 +5,14 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 #include "core/clock.h"
 #include "core/config_reader.h"
 #include "core/heap_settings.h"
 #include "core/logging.h"
 #include "daemon/daemon.h"
+#include "daemon/file_access.h"
 #include "daemon/systemd_notify.h"
 
 namespace {
@@ -35,6 +37,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   robotd::KeepImageBuffersInHeap();
+  robotd::LimitDecodedImagePixels();  // before anything is decoded (world textures, client images)
 
   robotd::ConfigOverrides overrides;
   if (!socket.empty()) overrides.socket_path = socket;
@@ -70,7 +73,16 @@ int main(int argc, char** argv) {
   signal(SIGPIPE, SIG_IGN);
 
   auto log = robotd::Logger("daemon");
-  robotd::Daemon daemon(std::move(*loaded), overrides);
+  std::optional<robotd::Daemon> constructed;
+  try {
+    // Settings that need the daemon's parts to be checked (daemon.allowed_commands names commands).
+    constructed.emplace(std::move(*loaded), overrides);
+  } catch (const std::exception& error) {
+    std::cerr << "robotd: configuration error: " << error.what() << "\n";
+    log->critical("configuration error: {}", error.what());
+    return 2;
+  }
+  robotd::Daemon& daemon = *constructed;
   try {
     daemon.Start();
   } catch (const std::exception& error) {

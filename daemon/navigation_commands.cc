@@ -181,7 +181,7 @@ void NavigationCommands::Register(CommandRegistry& registry) {
                         throw ToCommandError(error);
                       }
                       return Json{{"goal_id", goal}, {"cancel_requested", true}};
-                    });
+                    }, CommandAccess::kStop);
   registry.Register(
       "panorama", "sweep the pan-tilt unit and stitch a panorama here; the result comes as a \"nav\" event", {},
       [this](const CommandContext& context, const Json&) {
@@ -266,16 +266,16 @@ void NavigationCommands::Register(CommandRegistry& registry) {
                       return Json{{"name", name}, {"removed", true}};
                     });
   registry.Register("map.list", "the map's nodes and edges", {},
-                    [this](const CommandContext&, const Json&) { return MapList(); });
+                    [this](const CommandContext&, const Json&) { return MapList(); }, CommandAccess::kRead);
   registry.Register("map.show", "one node: features, heading, pose hint, neighbours",
                     {{"name", ArgType::kString, true, "node"}},
-                    [this](const CommandContext&, const Json& args) { return MapShow(args["name"].get<std::string>()); });
+                    [this](const CommandContext&, const Json& args) { return MapShow(args["name"].get<std::string>()); }, CommandAccess::kRead);
   registry.Register(
       "map.render", "draw the map (nodes by pose hint, thumbnails, edges) as a PNG",
-      {{"path", ArgType::kString, false, "PNG to write; default <data_dir>/map.png"}},
+      {{"path", ArgType::kString, false, "PNG to write, inside data_dir or daemon.file_dirs; default <data_dir>/map.png"}},
       [this](const CommandContext&, const Json& args) {
         const std::filesystem::path path =
-            args.contains("path") ? std::filesystem::path(args["path"].get<std::string>()) : deps_.data_dir / "map.png";
+            args.contains("path") ? deps_.files.Resolve(args["path"].get<std::string>()) : deps_.data_dir / "map.png";
         if (path.extension() != ".png") throw CommandError(protocol::kInvalidArgs, "the path must end in .png");
         try {
           deps_.map.Read([&](const navigation::TopologicalMap& map) { navigation::WriteMapPng(map, path); return 0; });
@@ -305,7 +305,7 @@ void NavigationCommands::Register(CommandRegistry& registry) {
                     [this, require_sim](const CommandContext&, const Json&) {
                       require_sim("sim.pose");
                       return SimPose();
-                    });
+                    }, CommandAccess::kRead);
 }
 
 }  // namespace robotd

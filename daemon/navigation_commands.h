@@ -5,6 +5,7 @@
 // their reply is "accepted" with a goal id, their progress and result come as "nav" events.
 #include "daemon/command_registry.h"
 #include "daemon/device_ownership.h"
+#include "daemon/file_access.h"
 #include "daemon/frame_mailbox.h"
 #include "daemon/goto_task.h"
 #include "daemon/localization_service.h"
@@ -25,6 +26,7 @@ struct NavigationCommandsDeps {
   PanoramaTaskOptions panorama;
   GotoOptions goto_options;
   std::filesystem::path data_dir;
+  const FileAccess& files;  // where map.render may write
 };
 
 class NavigationCommands {

@@ -86,8 +86,8 @@ cv::Mat DrawDetections(const cv::Mat& frame, const std::vector<perception::Detec
 }
 
 RecognitionCommands::RecognitionCommands(RecognitionModelStore& models, EventHub& events,
-                                         const DeviceOwnership& ownership, std::filesystem::path data_dir)
-    : models_(models), events_(events), ownership_(ownership), data_dir_(std::move(data_dir)) {}
+                                         const DeviceOwnership& ownership, const FileAccess& files)
+    : models_(models), events_(events), ownership_(ownership), files_(files) {}
 
 MethodPolicy RecognitionCommands::Policy() {
   return [this](const drivers::Frame&, bool one_shot) -> MethodChoice {
@@ -115,7 +115,7 @@ FrameResultSink RecognitionCommands::Sink() {
 
 void RecognitionCommands::Register(CommandRegistry& commands, Scheduler& scheduler) {
   commands.Register("objects.list", "the recognition models loaded: state, files, objects per method", {},
-                    [this](const CommandContext&, const Json&) { return models_.List(); });
+                    [this](const CommandContext&, const Json&) { return models_.List(); }, CommandAccess::kRead);
   commands.Register(
       "objects.reload", "read the model files again (recognition goes on with the old ones meanwhile)", {},
       [this](const CommandContext&, const Json&) {
@@ -131,17 +131,14 @@ void RecognitionCommands::Register(CommandRegistry& commands, Scheduler& schedul
       "recognize objects once, in the next camera frame or in an image file; the answer comes as a "
       "\"recognize\" event",
       {{"path", ArgType::kString, false,
-        "an image file the daemon can read (default: the next camera frame)"},
+        "an image file inside data_dir or daemon.file_dirs (default: the next camera frame)"},
        {"draw", ArgType::kBool, false,
         "also write the frame with the detections drawn (PNG in <data_dir>/recognitions)"},
        {"timeout_s", ArgType::kNumber, false, "seconds to wait for a frame and an idle worker (default 5)"}},
       [this, &scheduler](const CommandContext& context, const Json& args) {
         cv::Mat image;
         const std::string path = args.value("path", "");
-        if (!path.empty()) {
-          image = cv::imread(path, cv::IMREAD_COLOR);
-          if (image.empty()) throw CommandError(protocol::kNotFound, "cannot read an image from " + path);
-        }
+        if (!path.empty()) image = files_.ReadImage(path);
         const double timeout_s = args.value("timeout_s", 5.0);
         if (!(timeout_s > 0 && timeout_s <= 60))
           throw CommandError(protocol::kInvalidArgs, "timeout_s must be in (0, 60]");
@@ -163,7 +160,7 @@ void RecognitionCommands::Register(CommandRegistry& commands, Scheduler& schedul
                 data["source"] = path.empty() ? "camera" : path;
                 if (draw) {
                   const std::filesystem::path out =
-                      data_dir_ / "recognitions" / ("recognize-" + std::to_string(request) + ".png");
+                      files_.options().data_dir / "recognitions" / ("recognize-" + std::to_string(request) + ".png");
                   try {
                     std::filesystem::create_directories(out.parent_path());
                     if (!cv::imwrite(out.string(), DrawDetections(frame.image, result.detections)))

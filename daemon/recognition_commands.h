@@ -11,6 +11,7 @@
 #include "daemon/command_registry.h"
 #include "daemon/device_ownership.h"
 #include "daemon/event_hub.h"
+#include "daemon/file_access.h"
 #include "daemon/recognition_model_store.h"
 #include "daemon/scheduler.h"
 
@@ -26,8 +27,10 @@ cv::Mat DrawDetections(const cv::Mat& frame, const std::vector<perception::Detec
 
 class RecognitionCommands {
  public:
+  // `files` says which image files `recognize path=...` may read; the drawn pictures go to
+  // <data_dir>/recognitions.
   RecognitionCommands(RecognitionModelStore& models, EventHub& events, const DeviceOwnership& ownership,
-                      std::filesystem::path data_dir);
+                      const FileAccess& files);
 
   // What the scheduler asks per frame: the configured policy while its models are loaded and
   // no navigation goal holds the pan-tilt unit or the base (then the navigator's panorama shots
@@ -42,7 +45,7 @@ class RecognitionCommands {
   RecognitionModelStore& models_;
   EventHub& events_;
   const DeviceOwnership& ownership_;
-  const std::filesystem::path data_dir_;
+  const FileAccess& files_;
   std::atomic<uint64_t> next_request_{1};
 };
 

@@ -40,7 +40,9 @@ void ServerOptions::Check() const {
       .InRange("max_clients", static_cast<double>(max_clients), 1, 4096)
       .Positive("max_event_backlog_bytes", static_cast<double>(max_event_backlog_bytes))
       .AtLeast("max_backlog_bytes", static_cast<double>(max_backlog_bytes),
-               static_cast<double>(max_event_backlog_bytes));
+               static_cast<double>(max_event_backlog_bytes))
+      .That(read_only_socket_path.empty() || read_only_socket_path != socket_path, "read_only_socket_path",
+            "must differ from socket_path");
 }
 
 Server::Server(ServerOptions options, const CommandRegistry& commands, EventHub& events)
@@ -59,13 +61,18 @@ Server::~Server() {
   if (wake_fd_ >= 0) ::close(wake_fd_);
 }
 
-void Server::Bind() {
-  const std::filesystem::path& path = options_.socket_path;
+namespace {
+
+// Binds and listens on a Unix socket at `path` with permissions `mode`; returns the fd.
+int BindSocket(const std::filesystem::path& path, mode_t mode, mode_t directory_mode) {
   const sockaddr_un address = MakeAddress(path);
   std::error_code ec;
   if (path.has_parent_path() && !std::filesystem::exists(path.parent_path(), ec)) {
     std::filesystem::create_directories(path.parent_path(), ec);
     if (ec) throw ServerError("cannot create socket directory " + path.parent_path().string() + ": " + ec.message());
+    if (::chmod(path.parent_path().c_str(), directory_mode) != 0) {
+      throw ServerError("cannot set the mode of socket directory " + path.parent_path().string() + ": " + ErrnoText());
+    }
   }
   struct stat st {};
   if (::lstat(path.c_str(), &st) == 0) {
@@ -76,20 +83,44 @@ void Server::Bind() {
     if (alive) throw ServerError("another daemon is already listening on " + path.string());
     ::unlink(path.c_str());  // stale: left by a daemon that did not shut down cleanly
   }
-  listen_fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-  if (listen_fd_ < 0) throw ServerError("socket(): " + ErrnoText());
-  if (::bind(listen_fd_, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) != 0) {
-    const std::string error = ErrnoText();
-    ::close(listen_fd_);
-    listen_fd_ = -1;
-    throw ServerError("cannot bind " + path.string() + ": " + error);
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  if (fd < 0) throw ServerError("socket(): " + ErrnoText());
+  auto fail = [&](const std::string& what) {
+    const std::string error = what + ErrnoText();
+    ::close(fd);
+    throw ServerError(error);
+  };
+  if (::bind(fd, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) != 0) {
+    fail("cannot bind " + path.string() + ": ");
   }
-  ::chmod(path.c_str(), 0660);
-  if (::listen(listen_fd_, 64) != 0) throw ServerError("listen(): " + ErrnoText());
+  // Connecting needs write permission on the socket file: the mode is the access control.
+  if (::chmod(path.c_str(), mode) != 0) {
+    ::unlink(path.c_str());
+    fail("cannot set the mode of " + path.string() + ": ");
+  }
+  if (::listen(fd, 64) != 0) fail("listen() on " + path.string() + ": ");
+  return fd;
+}
+
+}  // namespace
+
+void Server::Bind() {
+  listen_fd_ = BindSocket(options_.socket_path, 0660, 0750);
+  if (!options_.read_only_socket_path.empty()) {
+    try {
+      read_only_fd_ = BindSocket(options_.read_only_socket_path, 0666, 0755);
+    } catch (...) {
+      ::close(listen_fd_);
+      listen_fd_ = -1;
+      ::unlink(options_.socket_path.c_str());
+      throw;
+    }
+  }
   wake_fd_ = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
   if (wake_fd_ < 0) throw ServerError("eventfd(): " + ErrnoText());
   events_.SetWakeFd(wake_fd_);
-  Logger("server")->info("listening on {}", path.string());
+  Logger("server")->info("listening on {}", options_.socket_path.string());
+  if (read_only_fd_ >= 0) Logger("server")->info("read-only socket on {}", options_.read_only_socket_path.string());
 }
 
 void Server::Start() {
@@ -114,14 +145,21 @@ void Server::Stop() {
     listen_fd_ = -1;
     ::unlink(options_.socket_path.c_str());
   }
+  if (read_only_fd_ >= 0) {
+    ::close(read_only_fd_);
+    read_only_fd_ = -1;
+    ::unlink(options_.read_only_socket_path.c_str());
+  }
 }
 
 void Server::Step() {
+  constexpr size_t kFixedFds = 3;  // the wake-up eventfd and the two listening sockets
   std::vector<pollfd> fds;
   std::vector<uint64_t> ids;
   {
     fds.push_back({wake_fd_, POLLIN, 0});
     fds.push_back({listen_fd_, POLLIN, 0});
+    fds.push_back({read_only_fd_, POLLIN, 0});  // a negative fd is ignored by poll()
     for (auto& [id, client] : clients_) {
       short wanted = client->closing ? 0 : POLLIN;
       if (!client->outbox.empty()) wanted |= POLLOUT;
@@ -140,12 +178,13 @@ void Server::Step() {
     }
     DeliverEvents();
     RunForeignRequests();
-    if (fds[1].revents & POLLIN) Accept();
+    if (fds[1].revents & POLLIN) Accept(listen_fd_, false);
+    if (fds[2].revents & POLLIN) Accept(read_only_fd_, true);
     for (size_t i = 0; i < ids.size(); ++i) {
       auto found = clients_.find(ids[i]);
       if (found == clients_.end()) continue;
       Client& client = *found->second;
-      const short revents = fds[i + 2].revents;
+      const short revents = fds[i + kFixedFds].revents;
       if (revents & (POLLIN | POLLHUP | POLLERR)) ReadFrom(ids[i], client);
       found = clients_.find(ids[i]);
       if (found == clients_.end()) continue;
@@ -168,10 +207,10 @@ void Server::FlushAndClose() {
   while (!clients_.empty()) CloseClient(clients_.begin()->first);
 }
 
-void Server::Accept() {
+void Server::Accept(int listen_fd, bool read_only) {
   auto log = Logger("server");
   for (;;) {
-    const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
+    const int fd = ::accept4(listen_fd, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
     if (fd < 0) {
       if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) log->warn("accept failed: {}", ErrnoText());
       return;
@@ -185,10 +224,10 @@ void Server::Accept() {
       continue;
     }
     const uint64_t id = next_client_id_++;
-    auto client = std::make_unique<Client>(Client{fd, LineFramer(options_.max_line_bytes), {}, {}, 0, false});
+    auto client = std::make_unique<Client>(Client{fd, read_only, LineFramer(options_.max_line_bytes), {}, {}, 0, false});
     clients_.emplace(id, std::move(client));
     client_count_.store(clients_.size());
-    log->debug("client {} connected", id);
+    log->debug("client {} connected{}", id, read_only ? " (read-only socket)" : "");
   }
 }
 
@@ -217,7 +256,7 @@ void Server::ReadFrom(uint64_t id, Client& client) {
         client.outbox += protocol::ErrorReply(error->id, error->code, error->message);
         continue;
       }
-      client.outbox += commands_.Dispatch(CommandContext{id}, std::get<protocol::Request>(parsed));
+      client.outbox += commands_.Dispatch(CommandContext{id, client.read_only}, std::get<protocol::Request>(parsed));
     }
     if (client.outbox.size() > options_.max_backlog_bytes) {
       Logger("server")->warn("client {} does not read its replies; disconnecting", id);
@@ -252,6 +291,7 @@ void Server::DeliverEvents() {
       if (event.target_client != id && !client->streams.contains(event.stream)) continue;
       if (client->outbox.size() > options_.max_event_backlog_bytes) {
         ++client->events_dropped;
+        events_missed_.fetch_add(1, std::memory_order_relaxed);
         continue;
       }
       if (message.empty()) message = protocol::EventMessage(event.stream, event.data);

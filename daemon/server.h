@@ -22,7 +22,11 @@
 namespace robotd {
 
 struct ServerOptions {
-  std::filesystem::path socket_path;
+  std::filesystem::path socket_path;  // mode 0660: the service's user and group control the robot
+  // A second socket (none when empty), mode 0666, on which only read-only commands run (status,
+  // subscriptions, *.status, map.list...; docs/security.md): for monitors that must not move
+  // anything. Its directory must let them in.
+  std::filesystem::path read_only_socket_path;
   size_t max_line_bytes = 64 * 1024;     // longest request line; longer ones get line_too_long
   size_t max_clients = 64;               // more are told "busy" and closed
   size_t max_event_backlog_bytes = 1 << 20;  // a client this far behind misses events (counted)
@@ -44,8 +48,10 @@ class Server {
   Server(const Server&) = delete;
   Server& operator=(const Server&) = delete;
 
-  // Creates the socket (mode 0660); throws ServerError when the path is unusable or another
-  // daemon listens there. A stale socket file from a crashed daemon is replaced.
+  // Creates the socket (mode 0660) and the read-only one, if configured (0666); throws
+  // ServerError when a path is unusable or another daemon listens there. A stale socket file
+  // from a crashed daemon is replaced. A socket directory that does not exist is created 0750
+  // (0755 for the read-only socket's).
   void Bind();
   void Start();
   // Sends what is queued (briefly), closes every client, removes the socket file.
@@ -67,12 +73,15 @@ class Server {
 
   size_t client_count() const { return client_count_.load(); }
   uint64_t requests_served() const { return requests_.load(); }
+  // Events not delivered because the client was max_event_backlog_bytes behind (all clients).
+  uint64_t events_missed() const { return events_missed_.load(std::memory_order_relaxed); }
   const Heartbeat& heartbeat() const { return loop_.heartbeat(); }
   const std::filesystem::path& socket_path() const { return options_.socket_path; }
 
  private:
   struct Client {
     int fd = -1;
+    bool read_only = false;  // connected through the read-only socket
     LineFramer framer;
     std::string outbox;
     std::set<std::string> streams;
@@ -82,7 +91,7 @@ class Server {
 
   void Step();           // one poll() round
   void FlushAndClose();  // when the loop ends
-  void Accept();
+  void Accept(int listen_fd, bool read_only);
   void ReadFrom(uint64_t id, Client& client);
   void WriteTo(Client& client);
   void DeliverEvents();
@@ -99,11 +108,13 @@ class Server {
   const CommandRegistry& commands_;
   EventHub& events_;
   int listen_fd_ = -1;
+  int read_only_fd_ = -1;
   int wake_fd_ = -1;
   std::map<uint64_t, std::unique_ptr<Client>> clients_;
   uint64_t next_client_id_ = 1;
   std::atomic<size_t> client_count_{0};
   std::atomic<uint64_t> requests_{0};
+  std::atomic<uint64_t> events_missed_{0};
   std::function<void(const Event&)> event_observer_;
   std::mutex foreign_mutex_;
   std::deque<ForeignRequest> foreign_;  // guarded by foreign_mutex_

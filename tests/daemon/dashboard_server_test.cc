@@ -56,7 +56,9 @@ class DashboardServerTest : public ::testing::Test {
   void Start(DashboardOptions options) {
     options.enabled = true;
     options.port = 0;
-    server_ = std::make_unique<Server>(ServerOptions{dir_ / "robotd.sock"}, commands_, events_);
+    ServerOptions server_options;
+    server_options.socket_path = dir_ / "robotd.sock";
+    server_ = std::make_unique<Server>(server_options, commands_, events_);
     dashboard_ =
         std::make_unique<DashboardServer>(options, *server_, map_, frames_, Json{{"panels", Json::array()}});
     server_->SetEventObserver([this](const Event& event) { dashboard_->OnEvent(event); });

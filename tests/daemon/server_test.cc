@@ -1,9 +1,11 @@
 #include "daemon/server.h"
 
 #include <gtest/gtest.h>
+#include <grp.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstring>
@@ -169,6 +171,72 @@ TEST(ServerBind, StaleSocketIsReplacedAndRegularFileIsNot) {
   Server server(options, registry, hub);
   EXPECT_THROW(server.Bind(), ServerError);
   EXPECT_TRUE(std::filesystem::exists(options.socket_path));
+}
+
+// Connects to `path` as another user (uid `uid`, primary group `gid`, no supplementary groups)
+// in a child process; returns the child's connect() errno, 0 when it connected.
+int ConnectErrnoAs(const std::filesystem::path& path, uid_t uid, gid_t gid) {
+  const pid_t child = ::fork();
+  if (child == 0) {
+    if (::setgroups(0, nullptr) != 0 || ::setgid(gid) != 0 || ::setuid(uid) != 0) ::_exit(200);
+    const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+    sockaddr_un address{};
+    address.sun_family = AF_UNIX;
+    std::strncpy(address.sun_path, path.c_str(), sizeof(address.sun_path) - 1);
+    const int result = ::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address));
+    ::_exit(result == 0 ? 0 : (errno & 0x7f));
+  }
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// The socket's mode is the access control: another user gets EACCES on the 0660 socket unless it
+// is in the socket's group, and reaches the 0666 read-only one, where it can only read.
+TEST(ServerAccess, AnotherUserIsRefusedTheSocketButNotItsGroupOrTheReadOnlySocket) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root to act as a second user";
+  test_support::TempDir dir;
+  std::filesystem::permissions(dir.path(), std::filesystem::perms(0755));  // only the sockets' modes guard
+  CommandRegistry registry;
+  registry.Register("status", "", {}, [](const CommandContext&, const Json&) { return Json{{"up", true}}; },
+                    CommandAccess::kRead);
+  registry.Register("goto", "", {}, [](const CommandContext&, const Json&) { return Json{{"moving", true}}; });
+  EventHub hub;
+  ServerOptions options;
+  options.socket_path = dir / "robotd.sock";
+  options.read_only_socket_path = dir / "ro" / "robotd-ro.sock";  // its directory is created 0755
+  Server server(options, registry, hub);
+  server.Bind();
+  server.Start();
+  struct stat st {};
+  ASSERT_EQ(::stat(options.read_only_socket_path.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0666u);
+  ASSERT_EQ(::stat(options.read_only_socket_path.parent_path().c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0755u);
+  constexpr uid_t kNobody = 65534;
+  constexpr gid_t kNogroup = 65534;
+  EXPECT_EQ(ConnectErrnoAs(options.socket_path, kNobody, kNogroup), EACCES);
+  EXPECT_EQ(ConnectErrnoAs(options.socket_path, kNobody, 0), 0);  // in the socket's group (root's)
+  EXPECT_EQ(ConnectErrnoAs(options.read_only_socket_path, kNobody, kNogroup), 0);
+
+  Client read_only(options.read_only_socket_path);
+  EXPECT_TRUE(read_only.Call("status", Json::object(), milliseconds(2000))["ok"].get<bool>());
+  const Json refused = read_only.Call("goto", Json::object(), milliseconds(2000));
+  EXPECT_EQ(refused["error"]["code"], protocol::kNotAllowed);
+  Client control(options.socket_path);
+  EXPECT_TRUE(control.Call("goto", Json::object(), milliseconds(2000))["ok"].get<bool>());
+  server.Stop();
+  EXPECT_FALSE(std::filesystem::exists(options.read_only_socket_path));
+  EXPECT_FALSE(std::filesystem::exists(options.socket_path));
+}
+
+TEST(ServerAccess, TheReadOnlySocketMustDifferFromTheMainOne) {
+  CommandRegistry registry;
+  EventHub hub;
+  ServerOptions options;
+  options.socket_path = "/tmp/robotd-test-same.sock";
+  options.read_only_socket_path = options.socket_path;
+  EXPECT_THROW(Server(options, registry, hub), std::invalid_argument);
 }
 
 }  // namespace server_test

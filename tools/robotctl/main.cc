@@ -128,7 +128,12 @@ int main(int argc, char** argv) {
       return Report(client.Call("help", json::object(), timeout), options, [](const json& list) {
         std::string text;
         for (const json& command : list) {
-          text += command.value("cmd", "") + "  " + command.value("help", "") + "\n";
+          // What the daemon says of access (docs/security.md): read-only commands, and those its
+          // allow list refuses.
+          std::string marks;
+          if (command.value("access", "") == "read") marks += " [read-only]";
+          if (!command.value("allowed", true)) marks += " [not allowed here]";
+          text += command.value("cmd", "") + marks + "  " + command.value("help", "") + "\n";
           for (const json& arg : command["args"]) {
             text += "    " + arg.value("name", "") + " (" + arg.value("type", "") +
                     (arg.value("required", false) ? ", required" : "") + "): " + arg.value("help", "") + "\n";

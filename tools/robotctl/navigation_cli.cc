@@ -1,6 +1,7 @@
 #include "tools/robotctl/navigation_cli.h"
 
 #include <cstdio>
+#include <filesystem>
 
 namespace robotctl {
 
@@ -141,7 +142,7 @@ void NavigationCli::Add(CLI::App& app) {
   show_ = map->add_subcommand("show", "one node");
   show_->add_option("name", name_, "node")->required();
   render_ = map->add_subcommand("render", "draw the map as a PNG");
-  render_->add_option("--path", render_path_, "PNG to write (default: <data_dir>/map.png)");
+  render_->add_option("--path", render_path_, "PNG to write, in the daemon's data_dir or daemon.file_dirs (default: <data_dir>/map.png)");
 
   auto* sim = app.add_subcommand("sim", "the simulated world (only with the simulated drivers)");
   sim->require_subcommand(1);
@@ -190,7 +191,7 @@ std::optional<int> NavigationCli::Run(robotd::Client& client, const Options& opt
   if (*show_) return Report(client.Call("map.show", {{"name", name_}}, timeout), options, MapShowText);
   if (*render_) {
     json args = json::object();
-    if (!render_path_.empty()) args["path"] = render_path_;
+    if (!render_path_.empty()) args["path"] = std::filesystem::absolute(render_path_).string();
     return Report(client.Call("map.render", args, timeout), options,
                   [](const json& r) { return "wrote " + r.value("path", ""); });
   }

@@ -73,7 +73,7 @@ std::string ObjectsText(const json& list) {
 void RecognitionCli::Add(CLI::App& app) {
   recognize_ =
       app.add_subcommand("recognize", "recognize objects once: the next camera frame, or an image file");
-  recognize_->add_option("image", image_, "an image file (default: the next camera frame)");
+  recognize_->add_option("image", image_, "an image file in the daemon's data_dir or daemon.file_dirs (default: the next camera frame)");
   recognize_->add_option("--out", out_, "write the frame with the detections drawn to this PNG");
   recognize_->add_option("--wait-timeout", wait_s_, "seconds to wait for the answer")->capture_default_str();
   auto* objects = app.add_subcommand("objects", "the recognition models");
