@@ -52,15 +52,17 @@ std::filesystem::path FileAccess::Resolve(const std::string& requested) const {
   }
   std::string allowed = Resolved(std::filesystem::absolute(options_.data_dir)).string();
   for (const std::filesystem::path& dir : options_.dirs) allowed += ", " + dir.string();
-  throw CommandError(protocol::kNotAllowed, requested + " is outside the folders commands may use (" + allowed +
-                                                "; add one to daemon.file_dirs)");
+  throw CommandError(protocol::kNotAllowed, requested + " is outside the folders commands may use (" +
+                                                allowed + "; add one to daemon.file_dirs)");
 }
 
 cv::Mat FileAccess::ReadImage(const std::string& requested) const {
   const std::filesystem::path path = Resolve(requested);
   std::error_code ec;
   const uintmax_t bytes = std::filesystem::file_size(path, ec);
-  if (ec) throw CommandError(protocol::kNotFound, "cannot read an image from " + path.string() + ": " + ec.message());
+  if (ec)
+    throw CommandError(protocol::kNotFound,
+                       "cannot read an image from " + path.string() + ": " + ec.message());
   if (bytes > options_.max_image_bytes) {
     throw CommandError(protocol::kInvalidArgs, path.string() + " has " + std::to_string(bytes) +
                                                    " bytes, over daemon.max_image_bytes = " +

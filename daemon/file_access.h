@@ -6,10 +6,9 @@
 // it is decoded whole (docs/security.md).
 #include <cstdint>
 #include <filesystem>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 namespace robotd {
 
@@ -18,9 +17,9 @@ namespace robotd {
 inline constexpr uint64_t kMaxImagePixels = 64ull << 20;
 
 struct FileAccessOptions {
-  std::filesystem::path data_dir;             // always allowed
-  std::vector<std::filesystem::path> dirs;    // [daemon] file_dirs: absolute folders
-  uint64_t max_image_bytes = 64ull << 20;     // [daemon] max_image_bytes: an image file's size
+  std::filesystem::path data_dir;           // always allowed
+  std::vector<std::filesystem::path> dirs;  // [daemon] file_dirs: absolute folders
+  uint64_t max_image_bytes = 64ull << 20;   // [daemon] max_image_bytes: an image file's size
 
   // Throws std::invalid_argument naming the field (core/options_check.h).
   void Check() const;

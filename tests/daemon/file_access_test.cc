@@ -63,8 +63,10 @@ TEST_F(FileAccessTest, ASymlinkOutOfAnAllowedFolderIsFollowedAndRefused) {
   std::filesystem::create_directory_symlink(dir_ / "secret", dir_ / "pictures" / "link");
   std::ofstream(dir_ / "secret" / "key.png") << "x";
   const FileAccess files(options_);
-  EXPECT_EQ(CodeOf([&] { files.Resolve((dir_ / "pictures" / "link" / "key.png").string()); }), protocol::kNotAllowed);
-  EXPECT_EQ(CodeOf([&] { files.ReadImage((dir_ / "pictures" / "link" / "key.png").string()); }), protocol::kNotAllowed);
+  EXPECT_EQ(CodeOf([&] { files.Resolve((dir_ / "pictures" / "link" / "key.png").string()); }),
+            protocol::kNotAllowed);
+  EXPECT_EQ(CodeOf([&] { files.ReadImage((dir_ / "pictures" / "link" / "key.png").string()); }),
+            protocol::kNotAllowed);
 }
 
 TEST_F(FileAccessTest, ImagesAreReadWithinTheLimits) {

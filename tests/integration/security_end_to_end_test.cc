@@ -18,11 +18,12 @@ using test_support::kRobotd;
 class Security : public test_support::DaemonTest {
  protected:
   void WriteConfig(const std::string& daemon_keys) {
-    std::ofstream(config_) << "[daemon]\n"
-                           << daemon_keys << "\n[camera]\ndriver = \"pattern\"\nrate_hz = 30\nwidth_px = 320\n"
-                           << "height_px = 240\n[ptu]\ndriver = \"sim\"\n[base]\ndriver = \"sim\"\n[sim]\nworld = \""
-                           << ROBOTD_SOURCE_DIR << "/config/worlds/square_room.toml\"\n"
-                           << "[recognition]\nenabled = false\n";
+    std::ofstream(config_)
+        << "[daemon]\n"
+        << daemon_keys << "\n[camera]\ndriver = \"pattern\"\nrate_hz = 30\nwidth_px = 320\n"
+        << "height_px = 240\n[ptu]\ndriver = \"sim\"\n[base]\ndriver = \"sim\"\n[sim]\nworld = \""
+        << ROBOTD_SOURCE_DIR << "/config/worlds/square_room.toml\"\n"
+        << "[recognition]\nenabled = false\n";
   }
   // robotctl on the read-only socket.
   test_support::CommandResult ReadOnlyCtl(std::vector<std::string> args) {
@@ -33,8 +34,9 @@ class Security : public test_support::DaemonTest {
 };
 
 TEST_F(Security, TheAllowListAndTheReadOnlySocketRefuseWhatTheyShould) {
-  WriteConfig("read_only_socket = \"" + read_only_socket_.string() + "\"\nallowed_commands = [\"map.*\", \"ptu.*\"]\n" +
-              "file_dirs = [\"" + (dir_ / "pictures").string() + "\"]");
+  WriteConfig("read_only_socket = \"" + read_only_socket_.string() +
+              "\"\nallowed_commands = [\"map.*\", \"ptu.*\"]\n" + "file_dirs = [\"" +
+              (dir_ / "pictures").string() + "\"]");
   StartDaemon();
   // The allow list: manual driving is not in it, stopping always is.
   const auto drive = Ctl({"base", "drive", "--linear", "0.2", "--duration", "0.3"});
@@ -75,8 +77,8 @@ TEST_F(Security, TheAllowListAndTheReadOnlySocketRefuseWhatTheyShould) {
 
 TEST_F(Security, AnAllowListEntryThatMatchesNoCommandStopsStartUp) {
   WriteConfig("allowed_commands = [\"map.*\", \"gotoo\"]");
-  test_support::BackgroundProcess robotd({kRobotd, "--config", config_.string(), "--socket", socket_, "--data-dir",
-                                          (dir_ / "data").string(), "--log-target", "stderr"},
+  test_support::BackgroundProcess robotd({kRobotd, "--config", config_.string(), "--socket", socket_,
+                                          "--data-dir", (dir_ / "data").string(), "--log-target", "stderr"},
                                          dir_ / "robotd.log");
   const auto status = robotd.Wait(milliseconds(10000));
   ASSERT_TRUE(status.has_value());
