@@ -84,7 +84,7 @@ Daemon::Daemon(LoadedConfig loaded, ConfigOverrides overrides)
 
 Daemon::~Daemon() { Stop(); }
 
-void Daemon::CheckRequiredFiles() const {
+void Daemon::CheckRequiredFiles() {
   if (config_.map_required) {
     const std::filesystem::path path = map_.path();
     if (const auto error = map_.load_error()) {
@@ -97,10 +97,11 @@ void Daemon::CheckRequiredFiles() const {
     }
   }
   if (config_.models_required && config_.recognition.enabled) {
-    const RecognitionModels models = LoadRecognitionModels(config_.recognition, config_.data_dir);
-    if (!models.errors.empty()) {
+    // Loaded once, by the store that runs on them (they can be hundreds of MB).
+    const std::vector<std::string> errors = models_->LoadBeforeStart();
+    if (!errors.empty()) {
       throw std::runtime_error("the recognition models are required ([recognition] models_required): " +
-                               models.errors.front());
+                               errors.front());
     }
     if (!config_.scheduler.selector_table.empty()) {
       try {

@@ -56,7 +56,7 @@ class Daemon {
  private:
   void RegisterCommands();
   // Throws naming the file and the reason when a file the configuration requires does not load.
-  void CheckRequiredFiles() const;
+  void CheckRequiredFiles();
   // Runs `action` on each configured device, in `order` ("camera", "pan-tilt", "base",
   // "heading"); a failure is logged (as "failed to <failed>") and the others go on.
   void EachDevice(std::initializer_list<const char*> order, const char* failed,

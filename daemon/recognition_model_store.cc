@@ -1,5 +1,6 @@
 #include "daemon/recognition_model_store.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "core/logging.h"
@@ -80,6 +81,20 @@ void RecognitionModelStore::Step() {
       log->error("{}", build_note);
     }
   }
+  LoadAndPublish(wanted, build_note);
+}
+
+std::vector<std::string> RecognitionModelStore::LoadBeforeStart() {
+  {
+    std::lock_guard lock(mutex_);
+    built_ = true;  // required files are there or the daemon does not start: nothing to build
+  }
+  return LoadAndPublish(1, "")->errors;
+}
+
+std::shared_ptr<const RecognitionModels> RecognitionModelStore::LoadAndPublish(uint64_t wanted,
+                                                                             const std::string& build_note) {
+  auto log = Logger("recognition");
   auto models = std::make_shared<RecognitionModels>(LoadRecognitionModels(options_, data_dir_));
   if (models->Supports(options_.policy)) {
     size_t objects = models->objects ? models->objects->objects().size() : 0;
@@ -97,8 +112,9 @@ void RecognitionModelStore::Step() {
   std::lock_guard lock(mutex_);
   if (!build_note.empty()) build_note_ = build_note;
   state_ = models->Supports(options_.policy) ? "ready" : "off";
-  current_ = std::move(models);
-  generation_ = wanted;
+  current_ = models;
+  generation_ = std::max(generation_, wanted);
+  return models;
 }
 
 nlohmann::json RecognitionModelStore::Status() const {

@@ -11,6 +11,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "core/loop_thread.h"
 #include "daemon/recognition_models.h"
@@ -30,6 +31,11 @@ class RecognitionModelStore {
 
   // Starts the model thread, which loads (and first builds) the models in the background.
   void Start();
+  // For `[recognition] models_required`: loads the first generation now, on the caller's thread
+  // and without building anything, so that start-up can refuse a missing or corrupt file; the
+  // model thread then has nothing to load until a reload. Returns the files' errors. Call
+  // before Start().
+  std::vector<std::string> LoadBeforeStart();
   void Stop();
   // Asks for the files to be read again; returns the generation that will hold them (the result
   // shows in Status() once `generation` reaches it).
@@ -45,7 +51,8 @@ class RecognitionModelStore {
 
  private:
   void Step();
-  void Publish(std::shared_ptr<const RecognitionModels> models, uint64_t generation);
+  // Loads the files (no build), makes them current as `generation`, logs what loaded or why not.
+  std::shared_ptr<const RecognitionModels> LoadAndPublish(uint64_t generation, const std::string& build_note);
 
   const RecognitionOptions options_;
   const std::filesystem::path data_dir_;

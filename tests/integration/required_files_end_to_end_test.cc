@@ -5,8 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "core/atomic_file.h"
+#include "perception/sift_recognition/object_database.h"
 #include "support/wait_until.h"
 #include "tests/integration/support/daemon_under_test.h"
 
@@ -54,6 +58,29 @@ TEST_F(RequiredFiles, RequiredModelsThatDoNotLoadStopStartUpNamingThem) {
   EXPECT_NE(Log().find("models_required"), std::string::npos) << Log();
   EXPECT_NE(Log().find(objects.string() + ": unsupported format version 0"), std::string::npos) << Log();
   EXPECT_EQ(ReadWholeFile(objects).size(), 28u);
+}
+
+// Good required models are loaded once, before the socket opens, by the store recognition runs
+// on: the first status already has them, and the model thread does not read them again.
+TEST_F(RequiredFiles, RequiredModelsThatLoadAreReadOnceBeforeTheSocketOpens) {
+  cv::Mat image(120, 160, CV_8U);
+  cv::randu(image, 0, 255);
+  cv::GaussianBlur(image, image, cv::Size(0, 0), 2);
+  perception::SiftObjectDatabase objects("D");
+  objects.AddObject("poster", {perception::ModelImage{image, {}, {}}});
+  objects.Save(Data("objects.rdb"));
+  WriteConfig("[recognition]\npolicy = \"sift\"\nmodels_required = true\n");
+  StartDaemon();
+  const nlohmann::json status = nlohmann::json::parse(Ctl({"--json", "status"}).out)["result"];
+  const nlohmann::json& models = status["recognition"];
+  EXPECT_EQ(models["state"], "ready") << status.dump();
+  EXPECT_EQ(models["generation"], 1) << status.dump();
+  EXPECT_EQ(models["sift_objects"], 1) << status.dump();
+  StopDaemon();
+  const std::string log = Log();
+  const size_t first = log.find("recognition models loaded (generation 1");
+  ASSERT_NE(first, std::string::npos) << log;
+  EXPECT_EQ(log.find("recognition models loaded", first + 1), std::string::npos) << log;
 }
 
 TEST_F(RequiredFiles, WithoutRequiredTheDaemonStartsWithoutTheBrokenFiles) {
