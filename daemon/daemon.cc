@@ -349,18 +349,24 @@ void Daemon::RegisterCommands() {
     }
     return streams;
   };
-  commands_.Register("subscribe", "receive events of the named streams on this connection", stream_args,
-                     [this, check_streams](const CommandContext& context, const Json& args) {
-                       auto streams = check_streams(args);
-                       server_->Subscribe(context.client_id, streams);
-                       return Json{{"subscribed", streams}};
-                     }, CommandAccess::kRead);
-  commands_.Register("unsubscribe", "stop events of the named streams on this connection", stream_args,
-                     [this, check_streams](const CommandContext& context, const Json& args) {
-                       auto streams = check_streams(args);
-                       server_->Unsubscribe(context.client_id, streams);
-                       return Json{{"unsubscribed", streams}};
-                     }, CommandAccess::kRead);
+  // subscribe and unsubscribe: the same arguments and checks, opposite actions.
+  for (const bool on : {true, false}) {
+    const std::string name = on ? "subscribe" : "unsubscribe";
+    commands_.Register(
+        name,
+        on ? "receive events of the named streams on this connection" : "stop events of the named streams on this connection",
+        stream_args,
+        [this, check_streams, on, name](const CommandContext& context, const Json& args) {
+          auto streams = check_streams(args);
+          if (on) {
+            server_->Subscribe(context.client_id, streams);
+          } else {
+            server_->Unsubscribe(context.client_id, streams);
+          }
+          return Json{{name + "d", streams}};
+        },
+        CommandAccess::kRead);
+  }
   navigation_commands_->Register(commands_);
   recognition_->Register(commands_, *scheduler_);
   commands_.Register("shutdown", "stop the daemon (if daemon.allow_shutdown)", {},

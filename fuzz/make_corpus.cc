@@ -21,6 +21,7 @@
 #include "perception/vocabulary_tree/vocabulary_database.h"
 #include "perception/vocabulary_tree/vocabulary_tree_training.h"
 #include "tests/support/random_descriptors.h"
+#include "tests/support/selector_samples.h"
 
 namespace fs = std::filesystem;
 using namespace robotd;
@@ -111,21 +112,7 @@ void MakeVocabulary(const fs::path& scratch) {
 }
 
 void MakeSelector(const fs::path& scratch) {
-  std::mt19937_64 random(3);
-  std::uniform_real_distribution<double> u(0, 1);
-  std::vector<perception::SelectorSample> samples;
-  for (int i = 0; i < 10; ++i) {
-    for (auto label : {perception::FrameLabel::kBackground, perception::FrameLabel::kSift,
-                       perception::FrameLabel::kVocabularyTree}) {
-      perception::SelectorSample sample;
-      sample.label = label;
-      sample.attributes.reduced = {90 + 80 * u(random), label == perception::FrameLabel::kBackground ? 5.0 : 50.0,
-                                   label == perception::FrameLabel::kSift ? 6.5 : 4.0};
-      sample.attributes.full = sample.attributes.reduced;
-      sample.attributes.dog_count = label == perception::FrameLabel::kBackground ? 5 : 800;
-      samples.push_back(sample);
-    }
-  }
+  const std::vector<perception::SelectorSample> samples = robotd::test_support::SeparableSelectorSamples(10, 3);
   perception::MethodSelectorOptions options;
   options.bins = 4;
   perception::MethodSelector::Train(samples, options).Write(scratch / "selector.bin");

@@ -164,12 +164,19 @@ int QClassifier::Classify(int cell) const {
 QClassifier QClassifier::FromStored(std::vector<int> bins, int default_class, double reward, double gamma,
                                     double class1_weight, std::vector<double> q_values,
                                     std::vector<int8_t> reward_signs) {
-  QClassifier classifier(std::move(bins), default_class);
-  if (q_values.size() != classifier.q_.size() || reward_signs.size() != classifier.reward_sign_.size())
+  // The stored values must fill the grid the bins describe: checked before the grid is built, so
+  // that a file claiming 256 x 256 x 256 bins with a few values costs nothing (the table fuzzer
+  // found one taking over 30 s to allocate and fill).
+  size_t cells = 1;
+  for (int b : bins) cells *= static_cast<size_t>(std::clamp(b, 1, 256));
+  const size_t expected_q = 2 * cells * 2 * bins.size();
+  if (bins.size() >= 2 && bins.size() <= 3 && (q_values.size() != expected_q || reward_signs.size() != 2 * cells)) {
     throw std::invalid_argument("QClassifier: stored table has " + std::to_string(q_values.size()) +
                                 " Q values and " + std::to_string(reward_signs.size()) +
-                                " rewards, the grid needs " + std::to_string(classifier.q_.size()) + " and " +
-                                std::to_string(classifier.reward_sign_.size()));
+                                " rewards, the grid needs " + std::to_string(expected_q) + " and " +
+                                std::to_string(2 * cells));
+  }
+  QClassifier classifier(std::move(bins), default_class);  // checks the bins themselves
   if (!(reward > 0) || !(gamma >= 0 && gamma < 1) || !(class1_weight > 0 && class1_weight < 1e6))
     throw std::invalid_argument("QClassifier: stored reward, gamma or class weight out of range");
   for (double q : q_values)

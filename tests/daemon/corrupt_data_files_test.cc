@@ -6,7 +6,6 @@
 
 #include <cstring>
 #include <opencv2/core/utility.hpp>
-#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "core/atomic_file.h"
@@ -16,7 +15,9 @@
 #include "perception/sift_recognition/object_database.h"
 #include "perception/vocabulary_tree/vocabulary_database.h"
 #include "perception/vocabulary_tree/vocabulary_tree_training.h"
+#include "support/object_models.h"
 #include "support/random_descriptors.h"
+#include "support/selector_samples.h"
 #include "support/temp_dir.h"
 
 namespace robotd {
@@ -84,12 +85,7 @@ TEST_F(CorruptDataFiles, AMapThatDoesNotLoadIsNamedAndNeverOverwritten) {
 }
 
 TEST_F(CorruptDataFiles, ModelFilesAreNamedWithTheReasonAndRecognitionStartsWithout) {
-  cv::Mat image(120, 160, CV_8U);
-  cv::randu(image, 0, 255);
-  cv::GaussianBlur(image, image, cv::Size(0, 0), 2);
-  perception::SiftObjectDatabase objects("D");
-  objects.AddObject("poster", {perception::ModelImage{image, {}, {}}});
-  objects.Save(dir_ / "objects.rdb");
+  test_support::OnePosterDatabase().Save(dir_ / "objects.rdb");
   perception::VocabularyTrainingOptions training;
   training.shape = {3, 2};
   training.num_threads = 1;
@@ -124,19 +120,7 @@ TEST_F(CorruptDataFiles, ModelFilesAreNamedWithTheReasonAndRecognitionStartsWith
 }
 
 TEST_F(CorruptDataFiles, SelectorTableIsNamedWithTheReason) {
-  std::vector<perception::SelectorSample> samples;
-  for (int i = 0; i < 6; ++i) {
-    for (auto label : {perception::FrameLabel::kBackground, perception::FrameLabel::kSift,
-                       perception::FrameLabel::kVocabularyTree}) {
-      perception::SelectorSample sample;
-      sample.label = label;
-      sample.attributes.reduced = {100.0 + 10 * i, label == perception::FrameLabel::kSift ? 50.0 : 5.0,
-                                   label == perception::FrameLabel::kSift ? 6.5 : 2.0};
-      sample.attributes.full = sample.attributes.reduced;
-      sample.attributes.dog_count = label == perception::FrameLabel::kBackground ? 5 : 800;
-      samples.push_back(sample);
-    }
-  }
+  const std::vector<perception::SelectorSample> samples = test_support::SeparableSelectorSamples(6, 1);
   perception::MethodSelectorOptions options;
   options.bins = 4;
   const fs::path path = dir_ / "selector.bin";

@@ -5,29 +5,14 @@
 
 #include <fstream>
 
+#include "tests/daemon/support/config_file_test.h"
 #include "support/error_of.h"
 #include "support/temp_dir.h"
 
 namespace robotd {
 namespace daemon_config_test {
 
-class DaemonConfigTest : public ::testing::Test {
- protected:
-  std::filesystem::path Write(const std::string& text) {
-    const auto path = dir_ / "robotd.toml";
-    std::ofstream(path) << text;
-    return path;
-  }
-  std::string ErrorOf(const std::string& text) {
-    try {
-      LoadConfig(Write(text), {});
-    } catch (const ConfigError& error) {
-      return error.what();
-    }
-    return "";
-  }
-  test_support::TempDir dir_;
-};
+using DaemonConfigTest = test_support::ConfigFileTest;
 
 TEST_F(DaemonConfigTest, ShippedDefaultConfigLoads) {
   LoadedConfig loaded = LoadConfig(std::filesystem::path(ROBOTD_SOURCE_DIR) / "config" / "robotd.toml", {});

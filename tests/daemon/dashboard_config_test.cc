@@ -4,27 +4,18 @@
 #include <fstream>
 
 #include "daemon/daemon_config.h"
+#include "tests/daemon/support/config_file_test.h"
 #include "support/temp_dir.h"
 
 namespace robotd {
 namespace dashboard_config_test {
 
-class DashboardConfigTest : public ::testing::Test {
+class DashboardConfigTest : public test_support::ConfigFileTest {
  protected:
-  std::filesystem::path Write(const std::string& text) {
-    const auto path = dir_ / "robotd.toml";
-    std::ofstream(path) << "[daemon]\ndata_dir = \"" << (dir_ / "data").string() << "\"\n" << text;
-    return path;
+  DashboardConfigTest() {
+    prefix_ = "[daemon]\ndata_dir = \"" + (dir_ / "data").string() + "\"\n";
+    construct_drivers_ = false;
   }
-  std::string ErrorOf(const std::string& text) {
-    try {
-      CheckConfig(Write(text), {});
-    } catch (const ConfigError& error) {
-      return error.what();
-    }
-    return "";
-  }
-  test_support::TempDir dir_;
 };
 
 TEST_F(DashboardConfigTest, OffUnlessListenIsGiven) {

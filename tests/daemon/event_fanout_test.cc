@@ -3,11 +3,19 @@
 #include <gtest/gtest.h>
 
 #include <thread>
+#include <vector>
 
 namespace robotd {
 namespace event_fanout_test {
 
 using namespace std::chrono_literals;
+
+// Every message queued for `subscription`, without waiting.
+std::vector<FanoutMessage> Drain(EventFanout::Subscription& subscription) {
+  std::vector<FanoutMessage> messages;
+  while (auto message = subscription.Next(0s)) messages.push_back(*message);
+  return messages;
+}
 
 TEST(EventFanout, EverySubscriberGetsEveryMessageInOrder) {
   EventFanout fanout(EventFanoutOptions{});
@@ -16,13 +24,11 @@ TEST(EventFanout, EverySubscriberGetsEveryMessageInOrder) {
   fanout.Publish("nav", "1", false);
   fanout.Publish("detections", "2", false);
   for (auto* subscription : {a.get(), b.get()}) {
-    auto first = subscription->Next(0s);
-    auto second = subscription->Next(0s);
-    ASSERT_TRUE(first && second);
-    EXPECT_EQ(first->stream, "nav");
-    EXPECT_EQ(first->data, "1");
-    EXPECT_EQ(second->data, "2");
-    EXPECT_FALSE(subscription->Next(0s));
+    const auto queued = Drain(*subscription);
+    ASSERT_EQ(queued.size(), 2u);
+    EXPECT_EQ(queued[0].stream, "nav");
+    EXPECT_EQ(queued[0].data, "1");
+    EXPECT_EQ(queued[1].data, "2");
   }
 }
 
@@ -44,13 +50,11 @@ TEST(EventFanout, ACoalescingStreamKeepsOnlyTheFreshestQueuedValue) {
   fanout.Publish("stats", "old", true);
   fanout.Publish("nav", "goal", false);
   fanout.Publish("stats", "new", true);
-  auto first = subscription->Next(0s);
-  auto second = subscription->Next(0s);
-  ASSERT_TRUE(first && second);
-  EXPECT_EQ(first->stream, "stats");
-  EXPECT_EQ(first->data, "new");
-  EXPECT_EQ(second->data, "goal");
-  EXPECT_FALSE(subscription->Next(0s));
+  const auto queued = Drain(*subscription);
+  ASSERT_EQ(queued.size(), 2u);
+  EXPECT_EQ(queued[0].stream, "stats");
+  EXPECT_EQ(queued[0].data, "new");
+  EXPECT_EQ(queued[1].data, "goal");
   EXPECT_EQ(fanout.dropped(), 0u);
 }
 

@@ -6,11 +6,9 @@
 
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "core/atomic_file.h"
-#include "perception/sift_recognition/object_database.h"
+#include "support/object_models.h"
 #include "support/wait_until.h"
 #include "tests/integration/support/daemon_under_test.h"
 
@@ -63,12 +61,7 @@ TEST_F(RequiredFiles, RequiredModelsThatDoNotLoadStopStartUpNamingThem) {
 // Good required models are loaded once, before the socket opens, by the store recognition runs
 // on: the first status already has them, and the model thread does not read them again.
 TEST_F(RequiredFiles, RequiredModelsThatLoadAreReadOnceBeforeTheSocketOpens) {
-  cv::Mat image(120, 160, CV_8U);
-  cv::randu(image, 0, 255);
-  cv::GaussianBlur(image, image, cv::Size(0, 0), 2);
-  perception::SiftObjectDatabase objects("D");
-  objects.AddObject("poster", {perception::ModelImage{image, {}, {}}});
-  objects.Save(Data("objects.rdb"));
+  test_support::OnePosterDatabase().Save(Data("objects.rdb"));
   WriteConfig("[recognition]\npolicy = \"sift\"\nmodels_required = true\n");
   StartDaemon();
   const nlohmann::json status = nlohmann::json::parse(Ctl({"--json", "status"}).out)["result"];

@@ -147,6 +147,13 @@ TEST(QClassifierTest, OptionsAndGridAreChecked) {
   QClassifier classifier({4, 4});
   EXPECT_THROW(classifier.Train({{16, 0}}, {}), std::invalid_argument);
   EXPECT_THROW(QClassifier::FromStored({4, 4}, 0, 10, 0.9, 1, {1.0}, {}), std::invalid_argument);
+  // A stored grid of 256^3 cells with a few values is refused, before the grid is allocated (the
+  // table fuzzer's seed huge-grid-few-values took over 30 s when it was built and filled first).
+  EXPECT_THROW(QClassifier::FromStored({256, 256, 256}, 0, 10, 0.9, 1, {1.0, 2.0}, {0, 0}), std::invalid_argument);
+  // A stored table that fills its grid loads.
+  const QClassifier loaded =
+      QClassifier::FromStored({2, 2}, 1, 10, 0.9, 1, std::vector<double>(2 * 4 * 4, 0.5), std::vector<int8_t>(8, 0));
+  EXPECT_EQ(loaded.q_values().size(), 32u);
 }
 
 }  // namespace method_selection_q_classifier_test

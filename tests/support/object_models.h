@@ -1,0 +1,21 @@
+#pragma once
+// A small valid SIFT object database for tests that need a model file that loads (start-up,
+// corrupt-file handling): one object, "poster", from a blurred random image. Needs
+// robotd_perception (the daemon and integration areas link it).
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "perception/sift_recognition/object_database.h"
+
+namespace robotd::test_support {
+
+inline perception::SiftObjectDatabase OnePosterDatabase() {
+  cv::Mat image(120, 160, CV_8U);
+  cv::randu(image, 0, 255);
+  cv::GaussianBlur(image, image, cv::Size(0, 0), 2);
+  perception::SiftObjectDatabase objects("D");
+  objects.AddObject("poster", {perception::ModelImage{image, {}, {}}});
+  return objects;
+}
+
+}  // namespace robotd::test_support
