@@ -376,10 +376,14 @@ VocabularyDatabase VocabularyDatabase::Read(const std::filesystem::path& path,
       offsets.back() != database.histogram_entries_.size()) {
     reader.Fail("document offsets do not match the word counts");
   }
+  // All of them first: a later offset that falls back would leave an earlier document's range
+  // past the end of the entries (the database fuzzer found [0, 4, 0] over no entries).
+  for (size_t d = 0; d + 1 < offsets.size(); ++d) {
+    if (offsets[d] > offsets[d + 1]) reader.Fail("document offsets are not monotone");
+  }
   for (size_t d = 0; d < database.document_class_.size(); ++d) {
     if (database.document_class_[d] >= classes)
       reader.Fail("document " + std::to_string(d) + " has no class");
-    if (offsets[d] > offsets[d + 1]) reader.Fail("document offsets are not monotone");
     for (uint64_t e = offsets[d]; e < offsets[d + 1]; ++e) {
       const WordCount& entry = database.histogram_entries_[e];
       if (entry.word >= nodes || entry.count == 0 ||
