@@ -36,6 +36,19 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", robotd::Version());
   CLI11_PARSE(app, argc, argv);
 
+  // Signals are taken synchronously by this thread only; every other thread inherits the mask.
+  // Blocked before anything else runs: loading the configuration builds the drivers and the
+  // simulated world, and a thread started there (OpenCV's pool resizing a texture) with the
+  // signals open would take a SIGTERM by its default action and kill the process (status 143,
+  // seen once in ~15 load-test runs) instead of a clean shutdown.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGHUP);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
   robotd::KeepImageBuffersInHeap();
   robotd::LimitDecodedImagePixels();  // before anything is decoded (world textures, client images)
 
@@ -63,14 +76,6 @@ int main(int argc, char** argv) {
   }
   robotd::SetLogLevel(*robotd::ParseLogLevel(loaded->config.log_level));
 
-  // Signals are taken synchronously by this thread only; every other thread inherits the mask.
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGTERM);
-  sigaddset(&signals, SIGINT);
-  sigaddset(&signals, SIGHUP);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
-  signal(SIGPIPE, SIG_IGN);
 
   auto log = robotd::Logger("daemon");
   std::optional<robotd::Daemon> constructed;

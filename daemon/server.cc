@@ -232,39 +232,42 @@ void Server::Accept(int listen_fd, bool read_only) {
 }
 
 void Server::ReadFrom(uint64_t id, Client& client) {
+  // One read per poll round: a client that pipelines without pause takes its turn like the others
+  // (poll reports the rest of its input next round; reading until it stopped held every other
+  // client for up to a second in the load test), and the replies its requests produced are sent
+  // before its backlog is judged, so only a client that does not read is taken for one.
   char buffer[16384];
-  for (;;) {
-    const ssize_t n = ::recv(client.fd, buffer, sizeof(buffer), 0);
-    if (n == 0) {
-      client.closing = true;  // peer closed its side; a half-line it left is discarded
-      return;
+  ssize_t n;
+  do {
+    n = ::recv(client.fd, buffer, sizeof(buffer), 0);
+  } while (n < 0 && errno == EINTR);
+  if (n == 0) {
+    client.closing = true;  // peer closed its side; a half-line it left is discarded
+    return;
+  }
+  if (n < 0) {
+    if (errno != EAGAIN && errno != EWOULDBLOCK) client.closing = true;
+    return;
+  }
+  for (LineFramer::Line& line : client.framer.Feed(std::string_view(buffer, static_cast<size_t>(n)))) {
+    requests_.fetch_add(1);
+    if (line.too_long) {
+      client.outbox += protocol::ErrorReply(nullptr, protocol::kLineTooLong,
+                                            "request line exceeds " + std::to_string(options_.max_line_bytes) + " bytes");
+      continue;
     }
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      if (errno != EAGAIN && errno != EWOULDBLOCK) client.closing = true;
-      return;
+    auto parsed = protocol::ParseRequest(line.text);
+    if (auto* error = std::get_if<protocol::RequestError>(&parsed)) {
+      client.outbox += protocol::ErrorReply(error->id, error->code, error->message);
+      continue;
     }
-    for (LineFramer::Line& line : client.framer.Feed(std::string_view(buffer, static_cast<size_t>(n)))) {
-      requests_.fetch_add(1);
-      if (line.too_long) {
-        client.outbox += protocol::ErrorReply(nullptr, protocol::kLineTooLong,
-                                              "request line exceeds " + std::to_string(options_.max_line_bytes) + " bytes");
-        continue;
-      }
-      auto parsed = protocol::ParseRequest(line.text);
-      if (auto* error = std::get_if<protocol::RequestError>(&parsed)) {
-        client.outbox += protocol::ErrorReply(error->id, error->code, error->message);
-        continue;
-      }
-      client.outbox += commands_.Dispatch(CommandContext{id, client.read_only}, std::get<protocol::Request>(parsed));
-    }
-    if (client.outbox.size() > options_.max_backlog_bytes) {
-      Logger("server")->warn("client {} does not read its replies; disconnecting", id);
-      ::close(client.fd);
-      client.fd = -1;
-      return;
-    }
-    if (static_cast<size_t>(n) < sizeof(buffer)) return;
+    client.outbox += commands_.Dispatch(CommandContext{id, client.read_only}, std::get<protocol::Request>(parsed));
+  }
+  if (!client.outbox.empty()) WriteTo(client);
+  if (client.fd >= 0 && client.outbox.size() > options_.max_backlog_bytes) {
+    Logger("server")->warn("client {} does not read its replies; disconnecting", id);
+    ::close(client.fd);
+    client.fd = -1;
   }
 }
 
