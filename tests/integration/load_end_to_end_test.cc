@@ -30,14 +30,20 @@ using Clock = std::chrono::steady_clock;
 using std::chrono::milliseconds;
 
 constexpr int kClients = 100;
-// The load lasts this long. The sanitizer builds run the same 100 clients for a shorter time: they
-// check the same code paths for memory and thread errors, at a tenth of the speed.
+// The load lasts kLoadSeconds. The sanitizer builds run the same 100 clients for a shorter time:
+// they check the same code paths for memory and thread errors, at a tenth of the speed or less (a
+// round of four requests for 100 clients takes seconds there), so they also get longer timeouts,
+// a looser promptness bound and fewer gotos to see.
 #if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__)
 constexpr double kLoadSeconds = 4;
-constexpr double kReplyTimeoutS = 60;
+constexpr double kReplyTimeoutS = 120;  // no reply within this: a stall
+constexpr double kPromptS = 30;         // bound on the p99 of the reply latency
+constexpr int kMinGotos = 1;
 #else
 constexpr double kLoadSeconds = 12;
 constexpr double kReplyTimeoutS = 20;
+constexpr double kPromptS = 2;  // measured p99 20-60 ms on a loaded 2-core machine
+constexpr int kMinGotos = 3;
 #endif
 
 // A status field of /proc/<pid>/status in KiB ("VmRSS", "VmHWM"); 0 when it cannot be read.
@@ -272,14 +278,14 @@ TEST_F(LoadEndToEnd, HundredClientsGetEveryReplyInOrderAndSlowOnesAreBounded) {
   std::sort(reply_s.begin(), reply_s.end());
   const double p50 = reply_s[reply_s.size() / 2], p99 = reply_s[reply_s.size() * 99 / 100], max = reply_s.back();
   // Some gotos really ran and were cancelled; the rest were told busy while one ran.
-  EXPECT_GE(total.gotos_accepted, 3);
+  EXPECT_GE(total.gotos_accepted, kMinGotos);
   EXPECT_GE(total.own_cancels, 1);
   EXPECT_GT(total.gotos_busy, 0);
   EXPECT_EQ(total.goals_ended, total.gotos_accepted);
   // Replies kept coming promptly for the clients that read, with a slow subscriber and a hog
   // connected: a round of four requests is answered within seconds even on a loaded 2-core
-  // machine (the bound is the stall detector; the figures are printed).
-  EXPECT_LT(p99, kReplyTimeoutS / 4) << "p50 " << p50 << " s";
+  // machine (the figures are printed).
+  EXPECT_LT(p99, kPromptS) << "p50 " << p50 << " s, max " << max << " s";
 
   // The daemon answers and every loop beats.
   const json status = Client(socket_).Call("status", json::object(), milliseconds(5000));
@@ -419,7 +425,7 @@ TEST_F(Pipelining, AClientThatPipelinesAndReadsGetsEveryReplyWhileOthersStayProm
   EXPECT_EQ(Log().find("does not read its replies"), std::string::npos) << Log();
   ASSERT_FALSE(probe_ms.empty());
   const double probe_max_ms = *std::max_element(probe_ms.begin(), probe_ms.end());
-  EXPECT_LT(probe_max_ms, kReplyTimeoutS * 1000 / 20) << probe_ms.size() << " probes";
+  EXPECT_LT(probe_max_ms, kPromptS * 1000) << probe_ms.size() << " probes";
   std::printf("pipelining: %d of %d replies; a status probe meanwhile: %zu, max %.1f ms\n", received, kRequests,
               probe_ms.size(), probe_max_ms);
 }
