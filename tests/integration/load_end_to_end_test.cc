@@ -115,7 +115,9 @@ class LoadEndToEnd : public test_support::DaemonTest {
           if (open_goals.erase(data.value("goal_id", uint64_t{0})) > 0) ++tally.goals_ended;
         }
       };
-      while (Clock::now() < deadline && tally.failure.empty()) {
+      // At least one round, also for a client whose connection the daemon accepted late.
+      for (bool first_round = true; (first_round || Clock::now() < deadline) && tally.failure.empty();
+           first_round = false) {
         const uint64_t first = next_id;
         std::vector<std::string> cmds;
         std::string batch;
