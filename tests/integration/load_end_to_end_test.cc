@@ -85,7 +85,8 @@ class LoadEndToEnd : public test_support::DaemonTest {
     // 50 ms (a busy stream) and room for the 100 clients plus the slow ones.
     std::ofstream(config_) << "[daemon]\nlog_level = \"info\"\nmax_clients = 128\n"
                            << "[scheduler]\nstats_period_s = 0.05\n"
-                           << "[camera]\ndriver = \"sim\"\nrate_hz = 5\nwidth_px = 320\nheight_px = 240\nfocal_length_px = 386.25\n"
+                           << "[camera]\ndriver = \"sim\"\nrate_hz = 5\nwidth_px = 320\nheight_px = "
+                              "240\nfocal_length_px = 386.25\n"
                            << "[ptu]\ndriver = \"sim\"\nspeed_steps_s = 2500\nacceleration_steps_s2 = 8000\n"
                            << "[base]\ndriver = \"sim\"\n[heading]\ndriver = \"sim\"\n"
                            << "[sim]\nworld = \"" << ROBOTD_SOURCE_DIR
@@ -105,7 +106,8 @@ class LoadEndToEnd : public test_support::DaemonTest {
       uint64_t next_id = 1;
       uint64_t to_cancel = 0;  // a goal of this client to cancel in the next round; goal ids start at 1
       std::set<uint64_t> open_goals;
-      const auto timeout = std::chrono::duration_cast<milliseconds>(std::chrono::duration<double>(kReplyTimeoutS));
+      const auto timeout =
+          std::chrono::duration_cast<milliseconds>(std::chrono::duration<double>(kReplyTimeoutS));
       auto handle_event = [&](const json& message) {
         ++tally.events;
         if (message["event"] != "nav") return;
@@ -138,8 +140,8 @@ class LoadEndToEnd : public test_support::DaemonTest {
         for (uint64_t expected = first; expected < next_id;) {
           std::optional<json> message = client.NextMessage(timeout);
           if (!message) {
-            tally.failure = "no reply to request " + std::to_string(expected) + " (" + cmds[expected - first] +
-                            ") within " + std::to_string(kReplyTimeoutS) + " s";
+            tally.failure = "no reply to request " + std::to_string(expected) + " (" +
+                            cmds[expected - first] + ") within " + std::to_string(kReplyTimeoutS) + " s";
             return;
           }
           if (message->contains("event")) {
@@ -147,7 +149,8 @@ class LoadEndToEnd : public test_support::DaemonTest {
             continue;
           }
           if ((*message)["id"] != expected) {
-            tally.failure = "reply out of order: expected id " + std::to_string(expected) + ", got " + message->dump();
+            tally.failure =
+                "reply out of order: expected id " + std::to_string(expected) + ", got " + message->dump();
             return;
           }
           tally.reply_s.push_back(std::chrono::duration<double>(Clock::now() - sent).count());
@@ -217,8 +220,10 @@ TEST_F(LoadEndToEnd, HundredClientsGetEveryReplyInOrderAndSlowOnesAreBounded) {
   // never reads again: from then on it can only miss events.
   std::optional<Client> slow;
   slow.emplace(socket_);
-  ASSERT_TRUE(slow->Call("subscribe", {{"streams", {"stats", "nav", "detections"}}}, milliseconds(5000)).value("ok", false));
-  const size_t help_bytes = Client(socket_).Call("help", json::object(), milliseconds(5000)).dump().size() + 1;
+  ASSERT_TRUE(slow->Call("subscribe", {{"streams", {"stats", "nav", "detections"}}}, milliseconds(5000))
+                  .value("ok", false));
+  const size_t help_bytes =
+      Client(socket_).Call("help", json::object(), milliseconds(5000)).dump().size() + 1;
   const size_t help_requests = (3u << 20) / help_bytes + 1;
   {
     std::string batch;
@@ -241,7 +246,8 @@ TEST_F(LoadEndToEnd, HundredClientsGetEveryReplyInOrderAndSlowOnesAreBounded) {
   });
 
   const auto start = Clock::now();
-  const auto deadline = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kLoadSeconds));
+  const auto deadline =
+      start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kLoadSeconds));
   std::vector<Tally> tallies(kClients);
   std::vector<std::thread> clients;
   for (int i = 0; i < kClients; ++i) clients.emplace_back([&, i] { RunClient(i, deadline, tallies[i]); });
@@ -249,7 +255,8 @@ TEST_F(LoadEndToEnd, HundredClientsGetEveryReplyInOrderAndSlowOnesAreBounded) {
   std::vector<std::pair<double, size_t>> rss_series;
   std::thread sampler([&] {
     while (Clock::now() < deadline) {
-      rss_series.emplace_back(std::chrono::duration<double>(Clock::now() - start).count(), ProcStatusKiB(pid, "VmRSS"));
+      rss_series.emplace_back(std::chrono::duration<double>(Clock::now() - start).count(),
+                              ProcStatusKiB(pid, "VmRSS"));
       std::this_thread::sleep_for(milliseconds(500));
     }
   });
@@ -278,7 +285,8 @@ TEST_F(LoadEndToEnd, HundredClientsGetEveryReplyInOrderAndSlowOnesAreBounded) {
   }
   ASSERT_FALSE(reply_s.empty());
   std::sort(reply_s.begin(), reply_s.end());
-  const double p50 = reply_s[reply_s.size() / 2], p99 = reply_s[reply_s.size() * 99 / 100], max = reply_s.back();
+  const double p50 = reply_s[reply_s.size() / 2], p99 = reply_s[reply_s.size() * 99 / 100],
+               max = reply_s.back();
   // Some gotos really ran and were cancelled; the rest were told busy while one ran.
   EXPECT_GE(total.gotos_accepted, kMinGotos);
   EXPECT_GE(total.own_cancels, 1);
@@ -341,12 +349,14 @@ TEST_F(LoadEndToEnd, HundredClientsGetEveryReplyInOrderAndSlowOnesAreBounded) {
   daemon_.reset();
 
   std::printf(
-      "load: %d clients for %.1f s (%.1f s with the final waits): %d requests, %d replies (p50 %.0f ms, p99 %.0f ms, "
-      "max %.0f ms), %d events; gotos %d accepted, %d busy, %d cancelled by their client; slow subscriber missed %d "
+      "load: %d clients for %.1f s (%.1f s with the final waits): %d requests, %d replies (p50 %.0f ms, p99 "
+      "%.0f ms, "
+      "max %.0f ms), %d events; gotos %d accepted, %d busy, %d cancelled by their client; slow subscriber "
+      "missed %d "
       "events; daemon RSS %.1f MiB before, %.1f after, peak %.1f\n",
-      kClients, kLoadSeconds, load_s, total.requests, total.replies, p50 * 1000, p99 * 1000, max * 1000, total.events,
-      total.gotos_accepted, total.gotos_busy, total.own_cancels, missed_events, rss_before_kib / 1024.0,
-      rss_after_kib / 1024.0, rss_peak_kib / 1024.0);
+      kClients, kLoadSeconds, load_s, total.requests, total.replies, p50 * 1000, p99 * 1000, max * 1000,
+      total.events, total.gotos_accepted, total.gotos_busy, total.own_cancels, missed_events,
+      rss_before_kib / 1024.0, rss_after_kib / 1024.0, rss_peak_kib / 1024.0);
   std::printf("daemon RSS during the load (s: MiB):");
   for (const auto& [t, kib] : rss_series) std::printf(" %.1f: %.1f", t, kib / 1024.0);
   std::printf("\n");
@@ -359,8 +369,9 @@ TEST_F(LoadEndToEnd, HundredClientsGetEveryReplyInOrderAndSlowOnesAreBounded) {
 class Pipelining : public test_support::DaemonTest {
  protected:
   void SetUp() override {
-    std::ofstream(config_) << "[daemon]\nlog_level = \"info\"\n"
-                           << "[camera]\ndriver = \"pattern\"\nrate_hz = 10\nwidth_px = 160\nheight_px = 120\n";
+    std::ofstream(config_)
+        << "[daemon]\nlog_level = \"info\"\n"
+        << "[camera]\ndriver = \"pattern\"\nrate_hz = 10\nwidth_px = 160\nheight_px = 120\n";
     StartDaemon();
   }
 };
@@ -405,8 +416,8 @@ TEST_F(Pipelining, AClientThatPipelinesAndReadsGetsEveryReplyWhileOthersStayProm
   std::string failure;
   try {
     for (int expected = 1; expected <= kRequests; ++expected) {
-      std::optional<json> reply = flooder.NextMessage(std::chrono::duration_cast<milliseconds>(
-          std::chrono::duration<double>(kReplyTimeoutS)));
+      std::optional<json> reply = flooder.NextMessage(
+          std::chrono::duration_cast<milliseconds>(std::chrono::duration<double>(kReplyTimeoutS)));
       if (!reply) {
         failure = "no reply " + std::to_string(expected) + " within " + std::to_string(kReplyTimeoutS) + " s";
         break;
@@ -428,8 +439,8 @@ TEST_F(Pipelining, AClientThatPipelinesAndReadsGetsEveryReplyWhileOthersStayProm
   ASSERT_FALSE(probe_ms.empty());
   const double probe_max_ms = *std::max_element(probe_ms.begin(), probe_ms.end());
   EXPECT_LT(probe_max_ms, kPromptS * 1000) << probe_ms.size() << " probes";
-  std::printf("pipelining: %d of %d replies; a status probe meanwhile: %zu, max %.1f ms\n", received, kRequests,
-              probe_ms.size(), probe_max_ms);
+  std::printf("pipelining: %d of %d replies; a status probe meanwhile: %zu, max %.1f ms\n", received,
+              kRequests, probe_ms.size(), probe_max_ms);
 }
 
 }  // namespace load_end_to_end_test

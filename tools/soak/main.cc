@@ -73,7 +73,8 @@ ProcessSample SampleProcess(pid_t pid) {
     if (line.rfind("State:", 0) == 0) sample.alive = line.find('Z') == std::string::npos;
   }
   std::error_code ec;
-  for (auto it = fs::directory_iterator(proc / "fd", ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+  for (auto it = fs::directory_iterator(proc / "fd", ec); !ec && it != fs::directory_iterator();
+       it.increment(ec)) {
     ++sample.open_files;
   }
   std::ifstream stat(proc / "stat");
@@ -141,16 +142,22 @@ int main(int argc, char** argv) {
   soak::SoakBounds bounds;
   app.add_option("--robotd", robotd, "the daemon binary")->capture_default_str()->check(CLI::ExistingFile);
   app.add_option("--world", world_file, "world file")->capture_default_str()->check(CLI::ExistingFile);
-  app.add_option("--minutes", minutes, "length of the measured run")->capture_default_str()->check(CLI::Range(0.5, 1e4));
-  app.add_option("--sample", sample_s, "seconds between rows of the table")->capture_default_str()->check(CLI::Range(1.0, 600.0));
+  app.add_option("--minutes", minutes, "length of the measured run")
+      ->capture_default_str()
+      ->check(CLI::Range(0.5, 1e4));
+  app.add_option("--sample", sample_s, "seconds between rows of the table")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 600.0));
   app.add_option("--spots", spots, "the two spots of the world the gotos alternate between")
       ->capture_default_str()
       ->expected(2);
   app.add_option("--time-scale", time_scale, "simulated seconds per real second")->capture_default_str();
   app.add_option("--pause", pause_s, "seconds between gotos (recognition runs; it pauses during a goal)")
       ->capture_default_str();
-  app.add_option("--goal-timeout", goal_timeout_s, "a goto running longer is cancelled (seconds)")->capture_default_str();
-  app.add_option("--max-rss-slope", bounds.max_rss_slope_mib_per_10min, "bound: MiB per 10 min")->capture_default_str();
+  app.add_option("--goal-timeout", goal_timeout_s, "a goto running longer is cancelled (seconds)")
+      ->capture_default_str();
+  app.add_option("--max-rss-slope", bounds.max_rss_slope_mib_per_10min, "bound: MiB per 10 min")
+      ->capture_default_str();
   app.add_option("--max-latency-ratio", bounds.max_latency_ratio, "bound: last fifth over first fifth")
       ->capture_default_str();
   app.add_option("--latency-slack", bounds.latency_slack_ms, "bound: ms added to the ratio's bound")
@@ -167,18 +174,19 @@ int main(int argc, char** argv) {
     // The simulated robot with small frames at 10 Hz (a shared 2-core machine renders and
     // describes them), SIFT recognition with one worker, MSER place features for homing.
     const fs::path config = dir / "robotd.toml";
-    std::ofstream(config) << "[daemon]\nlog_level = \"info\"\n[scheduler]\nstats_period_s = 1\n"
-                          << "[recognition]\nenabled = true\npolicy = \"sift\"\nworkers = 1\nbuild_from_world = true\n"
-                          << "[camera]\ndriver = \"sim\"\nrate_hz = 10\nwidth_px = 320\nheight_px = 240\n"
-                          << "focal_length_px = 386.25\n"
-                          << "[ptu]\ndriver = \"sim\"\nspeed_steps_s = 2500\nacceleration_steps_s2 = 8000\n"
-                          << "[base]\ndriver = \"sim\"\n[heading]\ndriver = \"sim\"\n"
-                          << "[sim]\nworld = \"" << fs::absolute(world_file).string() << "\"\ntime_scale = " << time_scale
-                          << "\n[navigation]\ndetectors = \"M\"\nframe_timeout_s = 6\n";
+    std::ofstream(config)
+        << "[daemon]\nlog_level = \"info\"\n[scheduler]\nstats_period_s = 1\n"
+        << "[recognition]\nenabled = true\npolicy = \"sift\"\nworkers = 1\nbuild_from_world = true\n"
+        << "[camera]\ndriver = \"sim\"\nrate_hz = 10\nwidth_px = 320\nheight_px = 240\n"
+        << "focal_length_px = 386.25\n"
+        << "[ptu]\ndriver = \"sim\"\nspeed_steps_s = 2500\nacceleration_steps_s2 = 8000\n"
+        << "[base]\ndriver = \"sim\"\n[heading]\ndriver = \"sim\"\n"
+        << "[sim]\nworld = \"" << fs::absolute(world_file).string() << "\"\ntime_scale = " << time_scale
+        << "\n[navigation]\ndetectors = \"M\"\nframe_timeout_s = 6\n";
     const fs::path socket = dir / "robotd.sock", log = dir / "robotd.log";
     const auto started = Clock::now();
-    const pid_t daemon = Spawn({robotd, "--config", config.string(), "--socket", socket.string(), "--data-dir",
-                                (dir / "data").string(), "--log-target", "stderr"},
+    const pid_t daemon = Spawn({robotd, "--config", config.string(), "--socket", socket.string(),
+                                "--data-dir", (dir / "data").string(), "--log-target", "stderr"},
                                log);
     std::unique_ptr<robotd::Client> control;
     for (int i = 0; i < 300 && !control; ++i) {
@@ -196,7 +204,8 @@ int main(int argc, char** argv) {
       const json status = control->Call("status", json::object(), timeout);
       const std::string state = status["result"]["recognition"].value("state", "");
       if (state == "ready") break;
-      if (state == "off" || i > 600) throw std::runtime_error("recognition did not get ready: " + status["result"]["recognition"].dump());
+      if (state == "off" || i > 600)
+        throw std::runtime_error("recognition did not get ready: " + status["result"]["recognition"].dump());
       std::this_thread::sleep_for(milliseconds(200));
     }
     for (const std::string& spot : spots) {
@@ -205,8 +214,8 @@ int main(int argc, char** argv) {
       const json added = control->Call("map.add_node", {{"name", spot}}, timeout);
       if (!added.value("ok", false)) throw std::runtime_error("map.add_node " + spot + ": " + added.dump());
       json final_event;
-      const std::string state =
-          AwaitGoal(*control, added["result"]["goal_id"].get<uint64_t>(), goal_timeout_s, nullptr, &final_event);
+      const std::string state = AwaitGoal(*control, added["result"]["goal_id"].get<uint64_t>(),
+                                          goal_timeout_s, nullptr, &final_event);
       if (state != "succeeded") throw std::runtime_error("map.add_node " + spot + ": " + final_event.dump());
     }
     const json linked = control->Call("map.link", {{"from", spots[0]}, {"to", spots[1]}}, timeout);
@@ -217,13 +226,14 @@ int main(int argc, char** argv) {
       const json reply = control->Call("goto", {{"node", spots[0]}}, timeout);
       if (!reply.value("ok", false)) throw std::runtime_error("goto " + spots[0] + ": " + reply.dump());
       json final_event;
-      const std::string state =
-          AwaitGoal(*control, reply["result"]["goal_id"].get<uint64_t>(), goal_timeout_s, nullptr, &final_event);
+      const std::string state = AwaitGoal(*control, reply["result"]["goal_id"].get<uint64_t>(),
+                                          goal_timeout_s, nullptr, &final_event);
       if (state.empty()) throw std::runtime_error("the warm-up goto to " + spots[0] + " did not end");
     }
     const double warm_up_s = std::chrono::duration<double>(Clock::now() - started).count();
-    std::printf("robotd-soak: daemon pid %d, warm-up %.0f s (models, map of %s and %s, a goto); measuring %.1f min\n",
-                static_cast<int>(daemon), warm_up_s, spots[0].c_str(), spots[1].c_str(), minutes);
+    std::printf(
+        "robotd-soak: daemon pid %d, warm-up %.0f s (models, map of %s and %s, a goto); measuring %.1f min\n",
+        static_cast<int>(daemon), warm_up_s, spots[0].c_str(), spots[1].c_str(), minutes);
 
     Measurements m;
     std::atomic<bool> stop{false};
@@ -257,11 +267,15 @@ int main(int argc, char** argv) {
           }
           {
             std::lock_guard lock(m.mutex);
-            if (state == "succeeded") ++m.gotos_succeeded;
-            else if (state == "failed") ++m.gotos_failed;
-            else if (!cut) ++m.gotos_timed_out;  // cancelled over the goal timeout
+            if (state == "succeeded")
+              ++m.gotos_succeeded;
+            else if (state == "failed")
+              ++m.gotos_failed;
+            else if (!cut)
+              ++m.gotos_timed_out;  // cancelled over the goal timeout
           }
-          for (int i = 0; i < pause_s * 10 && !stop.load(); ++i) std::this_thread::sleep_for(milliseconds(100));
+          for (int i = 0; i < pause_s * 10 && !stop.load(); ++i)
+            std::this_thread::sleep_for(milliseconds(100));
         }
       } catch (const std::exception& error) {
         m.Error(std::string("goto client: ") + error.what());
@@ -312,8 +326,8 @@ int main(int argc, char** argv) {
     });
 
     // The table.
-    std::printf("%7s %8s %7s %5s %7s %9s %9s %9s %8s %7s %9s %8s\n", "t_s", "rss_MiB", "threads", "fds", "cpu_%",
-                "stat_p50", "stat_p99", "goto_ms", "goals", "events", "recog_p50", "frames");
+    std::printf("%7s %8s %7s %5s %7s %9s %9s %9s %8s %7s %9s %8s\n", "t_s", "rss_MiB", "threads", "fds",
+                "cpu_%", "stat_p50", "stat_p99", "goto_ms", "goals", "events", "recog_p50", "frames");
     std::vector<soak::TimedValue> rss;
     const double duration_s = minutes * 60;
     ProcessSample previous = SampleProcess(daemon);
@@ -337,15 +351,18 @@ int main(int argc, char** argv) {
       }
       std::vector<double> window, goto_window;
       std::lock_guard lock(m.mutex);
-      for (; status_seen < m.status_ms.size(); ++status_seen) window.push_back(m.status_ms[status_seen].value);
-      for (; goto_seen < m.goto_reply_ms.size(); ++goto_seen) goto_window.push_back(m.goto_reply_ms[goto_seen].value);
+      for (; status_seen < m.status_ms.size(); ++status_seen)
+        window.push_back(m.status_ms[status_seen].value);
+      for (; goto_seen < m.goto_reply_ms.size(); ++goto_seen)
+        goto_window.push_back(m.goto_reply_ms[goto_seen].value);
       const double cpu_percent = 100 * (last.cpu_s - previous.cpu_s) / std::max(1e-3, t - previous_t);
       char goals_text[32];
-      std::snprintf(goals_text, sizeof(goals_text), "%d/%d/%d", m.gotos_succeeded, m.gotos_failed, m.gotos_timed_out);
-      std::printf("%7.0f %8.1f %7d %5d %7.0f %9.2f %9.2f %9.2f %8s %7d %9.1f %8lld\n", t, last.rss_mib, last.threads,
-                  last.open_files, cpu_percent, robotd::Percentile(window, 0.5), robotd::Percentile(window, 0.99),
-                  goto_window.empty() ? NAN : robotd::Median(goto_window), goals_text, m.events,
-                  m.recognition_p50_ms, static_cast<long long>(m.frames_processed));
+      std::snprintf(goals_text, sizeof(goals_text), "%d/%d/%d", m.gotos_succeeded, m.gotos_failed,
+                    m.gotos_timed_out);
+      std::printf("%7.0f %8.1f %7d %5d %7.0f %9.2f %9.2f %9.2f %8s %7d %9.1f %8lld\n", t, last.rss_mib,
+                  last.threads, last.open_files, cpu_percent, robotd::Percentile(window, 0.5),
+                  robotd::Percentile(window, 0.99), goto_window.empty() ? NAN : robotd::Median(goto_window),
+                  goals_text, m.events, m.recognition_p50_ms, static_cast<long long>(m.frames_processed));
       std::fflush(stdout);
       previous = last;
       previous_t = t;
@@ -369,11 +386,13 @@ int main(int argc, char** argv) {
     }
     soak::SoakVerdict verdict = soak::JudgeSoak(rss, status_ms, duration_s, bounds);
     if (!WIFEXITED(wait_status) || WEXITSTATUS(wait_status) != 0) {
-      verdict.problems.push_back("the daemon did not exit cleanly on SIGTERM (status " + std::to_string(wait_status) + ")");
+      verdict.problems.push_back("the daemon did not exit cleanly on SIGTERM (status " +
+                                 std::to_string(wait_status) + ")");
     }
     for (const std::string& error : m.errors) verdict.problems.push_back(error);
     if (m.gotos_succeeded + m.gotos_failed == 0) verdict.problems.push_back("no goto finished");
-    if (m.unhealthy > 0) verdict.problems.push_back(std::to_string(m.unhealthy) + " status replies said unhealthy");
+    if (m.unhealthy > 0)
+      verdict.problems.push_back(std::to_string(m.unhealthy) + " status replies said unhealthy");
     if (last.open_files > max_first_fds + 16) {
       verdict.problems.push_back("open files grow: " + std::to_string(first_fds) + " at the start, " +
                                  std::to_string(last.open_files) + " at the end");
@@ -382,13 +401,15 @@ int main(int argc, char** argv) {
         "\nRSS after the warm-up fifth %.1f -> %.1f MiB (max %.1f), slope %+.2f MiB per 10 min (bound %.1f)\n"
         "status latency first fifth p50 %.2f ms p99 %.2f ms (%zu), last fifth p50 %.2f ms p99 %.2f ms (%zu); "
         "bound %.1fx + %.0f ms\n"
-        "gotos %d succeeded, %d failed, %d over the goal timeout; %d events (%d detections), %lld frames recognized; "
+        "gotos %d succeeded, %d failed, %d over the goal timeout; %d events (%d detections), %lld frames "
+        "recognized; "
         "warm-up %.0f s\n",
         verdict.rss_first_mib, verdict.rss_last_mib, verdict.rss_max_mib, verdict.rss_slope_mib_per_10min,
         bounds.max_rss_slope_mib_per_10min, verdict.first_fifth.p50_ms, verdict.first_fifth.p99_ms,
-        verdict.first_fifth.samples, verdict.last_fifth.p50_ms, verdict.last_fifth.p99_ms, verdict.last_fifth.samples,
-        bounds.max_latency_ratio, bounds.latency_slack_ms, m.gotos_succeeded, m.gotos_failed, m.gotos_timed_out,
-        m.events, m.detections, static_cast<long long>(m.frames_processed), warm_up_s);
+        verdict.first_fifth.samples, verdict.last_fifth.p50_ms, verdict.last_fifth.p99_ms,
+        verdict.last_fifth.samples, bounds.max_latency_ratio, bounds.latency_slack_ms, m.gotos_succeeded,
+        m.gotos_failed, m.gotos_timed_out, m.events, m.detections, static_cast<long long>(m.frames_processed),
+        warm_up_s);
     if (verdict.flat()) {
       std::printf("verdict: flat\n");
     } else {

@@ -49,8 +49,8 @@ double SlopePerSecond(const std::vector<TimedValue>& samples) {
   return variance > 0 ? covariance / variance : 0;
 }
 
-SoakVerdict JudgeSoak(const std::vector<TimedValue>& rss, const std::vector<TimedValue>& latency, double duration_s,
-                      const SoakBounds& bounds) {
+SoakVerdict JudgeSoak(const std::vector<TimedValue>& rss, const std::vector<TimedValue>& latency,
+                      double duration_s, const SoakBounds& bounds) {
   bounds.Check();
   SoakVerdict verdict;
   const double fifth = duration_s / 5;
@@ -79,9 +79,9 @@ SoakVerdict JudgeSoak(const std::vector<TimedValue>& rss, const std::vector<Time
   auto judge = [&](const char* name, double first_ms, double last_ms) {
     const double bound = bounds.max_latency_ratio * first_ms + bounds.latency_slack_ms;
     if (last_ms > bound) {
-      verdict.problems.push_back(std::string("latency grows: ") + name +
-                                 Format(" %.1f ms in the last fifth, %.1f in the first (bound %.1f)", last_ms, first_ms,
-                                        bound));
+      verdict.problems.push_back(
+          std::string("latency grows: ") + name +
+          Format(" %.1f ms in the last fifth, %.1f in the first (bound %.1f)", last_ms, first_ms, bound));
     }
   };
   judge("p50", verdict.first_fifth.p50_ms, verdict.last_fifth.p50_ms);

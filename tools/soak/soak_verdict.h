@@ -8,7 +8,7 @@
 namespace robotd::tools::soak {
 
 struct TimedValue {
-  double t_s = 0;   // since the measured part of the run began
+  double t_s = 0;    // since the measured part of the run began
   double value = 0;  // MiB for memory, ms for latency
 };
 
@@ -44,7 +44,7 @@ struct SoakVerdict {
 double SlopePerSecond(const std::vector<TimedValue>& samples);
 
 // `rss` sampled every few seconds, `latency` one value per request, over a run of `duration_s`.
-SoakVerdict JudgeSoak(const std::vector<TimedValue>& rss, const std::vector<TimedValue>& latency, double duration_s,
-                      const SoakBounds& bounds);
+SoakVerdict JudgeSoak(const std::vector<TimedValue>& rss, const std::vector<TimedValue>& latency,
+                      double duration_s, const SoakBounds& bounds);
 
 }  // namespace robotd::tools::soak
