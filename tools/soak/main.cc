@@ -390,7 +390,10 @@ int main(int argc, char** argv) {
                                  std::to_string(wait_status) + ")");
     }
     for (const std::string& error : m.errors) verdict.problems.push_back(error);
-    if (m.gotos_succeeded + m.gotos_failed == 0) verdict.problems.push_back("no goto finished");
+    // A goto takes about a minute: a shorter run (the CI one) may see none end after the warm-up's.
+    if (m.gotos_succeeded + m.gotos_failed == 0 && duration_s >= goal_timeout_s) {
+      verdict.problems.push_back("no goto finished");
+    }
     if (m.unhealthy > 0)
       verdict.problems.push_back(std::to_string(m.unhealthy) + " status replies said unhealthy");
     if (last.open_files > max_first_fds + 16) {
