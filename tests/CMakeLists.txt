@@ -70,12 +70,13 @@ endif()
 # minute of warm-up: models, map, a goto; a minute measured); its memory and latency must stay flat
 # (tools/soak, docs/reliability.md; the 30-minute run is not in CI). Over one minute a 0.5 MiB step
 # of the allocator reads as 8 MiB per 10 min, so the CI run only looks for gross leaks (32 MiB per
-# 10 min, ~55 KiB/s). Not in the sanitizer builds: it measures the optimized daemon's memory and
-# latency over time.
+# 10 min, ~55 KiB/s), and its fifths of 12 s make a p99 of one descheduled request, hence 100 ms
+# of latency slack (the 30-minute run keeps 25). Not in the sanitizer builds: it measures the
+# optimized daemon's memory and latency over time.
 if(NOT ROBOTD_SANITIZE)
   add_test(NAME soak
            COMMAND robotd-soak --robotd $<TARGET_FILE:robotd> --world ${PROJECT_SOURCE_DIR}/config/worlds/multi_room.toml
-                   --minutes 1 --sample 4 --max-rss-slope 32)
+                   --minutes 1 --sample 4 --max-rss-slope 32 --latency-slack 100)
   set_tests_properties(soak PROPERTIES LABELS "soak" TIMEOUT 420)
   add_dependencies(robotd_tests robotd robotd-soak)
 endif()
