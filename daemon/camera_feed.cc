@@ -1,5 +1,8 @@
 #include "daemon/camera_feed.h"
 
+#include <algorithm>
+#include <cstdio>
+#include <ctime>
 #include <stdexcept>
 
 #include "core/logging.h"
@@ -11,7 +14,39 @@ void CameraFeedOptions::Check() const {
   OptionsCheck("CameraFeedOptions")
       .That(grab_timeout_s > 0 && grab_timeout_s <= 2, "grab_timeout_s",
             "must be in (0, 2], got " + FormatOptionNumber(grab_timeout_s))
-      .InRange("ptu_poll_period_s", ptu_poll_period_s, 0, 10);
+      .InRange("ptu_poll_period_s", ptu_poll_period_s, 0, 10)
+      .InRange("stall_after_s", stall_after_s, 0.1, 60);
+}
+
+namespace {
+
+const char* StateName(int state) {
+  static const char* const names[] = {"starting", "streaming", "stalled", "wrong_size", "disconnected"};
+  return names[state];
+}
+
+std::string UtcIso8601(std::chrono::system_clock::time_point time) {
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(time.time_since_epoch()).count();
+  const std::time_t seconds = static_cast<std::time_t>(ms / 1000);
+  std::tm utc{};
+  gmtime_r(&seconds, &utc);
+  char text[40];
+  const size_t n = std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%S", &utc);
+  std::snprintf(text + n, sizeof text - n, ".%03dZ", static_cast<int>(ms % 1000));
+  return text;
+}
+
+}  // namespace
+
+nlohmann::json ToJson(const CameraFeedHealth& health) {
+  nlohmann::json json = {{"state", health.state},
+                         {"last_error", health.last_error},
+                         {"seconds_since_frame", health.seconds_since_frame},
+                         {"wrong_size_frames", health.wrong_size_frames},
+                         {"faults", health.faults}};
+  json["frames_missing_since"] =
+      health.frames_missing_since.empty() ? nlohmann::json(nullptr) : nlohmann::json(health.frames_missing_since);
+  return json;
 }
 
 nlohmann::json ToJson(const CameraFeedStats& stats) {
@@ -22,6 +57,7 @@ nlohmann::json ToJson(const CameraFeedStats& stats) {
   return {{"frames", stats.frames},
           {"camera_errors", stats.camera_errors},
           {"last_error", stats.last_error},
+          {"health", ToJson(stats.health)},
           {"consumers", consumers}};
 }
 
@@ -38,6 +74,11 @@ std::shared_ptr<FrameMailbox> CameraFeed::AddConsumer(std::string name) {
 }
 
 void CameraFeed::Start() {
+  {
+    std::lock_guard lock(mutex_);
+    last_good_frame_ = last_any_frame_ = std::chrono::steady_clock::now();
+    last_good_frame_utc_ = std::chrono::system_clock::now();
+  }
   loop_.Start([this] { Step(); });
 }
 
@@ -51,6 +92,10 @@ CameraFeedStats CameraFeed::Stats() const {
   {
     std::lock_guard lock(mutex_);
     stats = stats_;
+    stats.health.state = StateName(static_cast<int>(state_));
+    stats.health.seconds_since_frame =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - last_good_frame_).count();
+    if (state_ != State::kStreaming) stats.health.frames_missing_since = UtcIso8601(last_good_frame_utc_);
   }
   for (const auto& consumer : consumers_) {
     stats.consumers.push_back({consumer->name(), consumer->delivered(), consumer->missed()});
@@ -88,6 +133,59 @@ void CameraFeed::Stamp(drivers::Frame& frame) {
   }
 }
 
+std::string CameraFeed::WrongSize(const drivers::Frame& frame) const {
+  const drivers::CameraInfo info = camera_.Info();
+  const cv::Size size = frame.image.size();
+  if (frame.image.empty()) return "frame " + std::to_string(frame.sequence) + " has no image";
+  if (info.width_px <= 0 || info.height_px <= 0) return "";  // nothing negotiated to compare with
+  if (size.width == info.width_px && size.height == info.height_px) return "";
+  return "frame " + std::to_string(frame.sequence) + " is " + std::to_string(size.width) + "x" +
+         std::to_string(size.height) + ", the camera negotiated " + std::to_string(info.width_px) + "x" +
+         std::to_string(info.height_px) + ": dropped";
+}
+
+void CameraFeed::CheckSilence() {
+  const drivers::DeviceHealth device = camera_.Health();
+  if (!device.connected) {
+    Enter(State::kDisconnected, device.last_error.empty() ? "the camera is not connected" : device.last_error);
+    return;
+  }
+  const drivers::CameraInfo info = camera_.Info();
+  const double stall_after_s = std::max(options_.stall_after_s, info.rate_hz > 0 ? 3 / info.rate_hz : 0.0);
+  const double silent_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_any_frame_).count();
+  if (silent_s < stall_after_s) return;
+  char text[96];
+  std::snprintf(text, sizeof text, "no frame for %.1f s (the camera is connected)", silent_s);
+  Enter(State::kStalled, text);
+}
+
+void CameraFeed::Enter(State state, const std::string& message) {
+  const auto now = std::chrono::steady_clock::now();
+  State was;
+  double silent_s = 0;
+  {
+    std::lock_guard lock(mutex_);
+    stats_.last_error = message;
+    stats_.health.last_error = message;
+    was = state_;
+    if (state == was) return;
+    state_ = state;
+    if (state != State::kStreaming) ++stats_.health.faults;
+    silent_s = std::chrono::duration<double>(now - last_good_frame_).count();
+  }
+  health_changed_ = true;
+  auto log = Logger("camera");
+  if (state == State::kStreaming) {
+    if (was != State::kStarting) log->info("camera {}: frames again after {:.1f} s", camera_.Kind(), silent_s);
+    for (auto& consumer : consumers_) consumer->SetCameraFault(std::nullopt);
+    return;
+  }
+  // One line per fault; the driver logs its reconnect attempts itself.
+  log->error("camera {}: {}: {}", camera_.Kind(), StateName(static_cast<int>(state)), message);
+  const CameraFault fault{StateName(static_cast<int>(state)), message, now};
+  for (auto& consumer : consumers_) consumer->SetCameraFault(fault);
+}
+
 void CameraFeed::Step() {
   std::optional<drivers::Frame> frame;
   try {
@@ -96,27 +194,34 @@ void CameraFeed::Step() {
     {
       std::lock_guard lock(mutex_);
       ++stats_.camera_errors;
-      stats_.last_error = error.what();
     }
-    // One error line per outage; the driver logs its reconnect attempts itself.
-    if (!in_outage_) Logger("camera")->error("camera {}: {}", camera_.Kind(), error.what());
-    in_outage_ = true;
+    Enter(State::kDisconnected, error.what());
     // The driver's Grab may fail fast while disconnected: do not spin.
     loop_.WaitFor(std::chrono::duration<double>(0.05));
     return;
   }
-  if (!frame) return;  // timeout: the loop beats and checks for a stop
-  if (in_outage_) {
-    Logger("camera")->info("camera {}: frames again", camera_.Kind());
-    in_outage_ = false;
+  if (!frame) {  // timeout: the loop beats and checks for a stop
+    CheckSilence();
+    return;
+  }
+  last_any_frame_ = std::chrono::steady_clock::now();
+  if (const std::string wrong = WrongSize(*frame); !wrong.empty()) {
+    {
+      std::lock_guard lock(mutex_);
+      ++stats_.health.wrong_size_frames;
+    }
+    Enter(State::kWrongSize, wrong);
+    return;
   }
   Stamp(*frame);
   auto shared = std::make_shared<const drivers::Frame>(std::move(*frame));
   {
     std::lock_guard lock(mutex_);
     ++stats_.frames;
-    stats_.last_error.clear();
+    last_good_frame_ = last_any_frame_;
+    last_good_frame_utc_ = std::chrono::system_clock::now();
   }
+  Enter(State::kStreaming, "");
   for (auto& consumer : consumers_) consumer->Put(shared);
 }
 

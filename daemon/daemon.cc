@@ -218,7 +218,9 @@ void Daemon::Tick() {
     }
   }
   device_commands_->Tick();
-  if (now - last_stats_ >= std::chrono::duration<double>(config_.stats_period_s)) {
+  // A change of the camera's state (stalled, wrong_size, disconnected, streaming) goes out at once.
+  const bool camera_changed = camera_feed_->TakeHealthChange();
+  if (camera_changed || now - last_stats_ >= std::chrono::duration<double>(config_.stats_period_s)) {
     last_stats_ = now;
     events_.Publish(protocol::kStatsStream, StatsJson());
   }

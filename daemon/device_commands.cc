@@ -202,6 +202,29 @@ void DeviceCommands::Register(CommandRegistry& registry) {
     });
     return Json{{"stopped", true}};
   });
+  std::string fault_names;
+  for (const std::string& name : drivers::CameraFaultNames()) fault_names += (fault_names.empty() ? "" : ", ") + name;
+  registry.Register("sim.camera_fault",
+                    "simulator only: make the mock camera fail like hardware (stall, wrong_size, vanish), or heal it (none)",
+                    {{"mode", ArgType::kString, true, fault_names}},
+                    [this, fault_names](const CommandContext&, const Json& args) {
+                      return SimCameraFault(args["mode"].get<std::string>(), fault_names);
+                    });
+}
+
+Json DeviceCommands::SimCameraFault(const std::string& mode, const std::string& fault_names) {
+  if (!drivers_.camera_faults) {
+    throw protocol::CommandError(protocol::kNotAllowed, "sim.camera_fault needs a mock camera (sim, pattern or file); "
+                                                        "this daemon's camera is \"" + drivers_.camera->Kind() + "\"");
+  }
+  const std::optional<drivers::CameraFault> fault = drivers::ParseCameraFault(mode);
+  if (!fault) {
+    throw protocol::CommandError(protocol::kInvalidArgs, "unknown mode \"" + mode + "\" (modes: " + fault_names + ")");
+  }
+  const drivers::CameraFault was = drivers_.camera_faults->Get();
+  drivers_.camera_faults->Set(*fault);
+  if (*fault != was) Logger("sim")->warn("camera fault injected: {} (was {})", mode, drivers::CameraFaultName(was));
+  return Json{{"mode", mode}, {"previous", std::string(drivers::CameraFaultName(was))}};
 }
 
 }  // namespace robotd

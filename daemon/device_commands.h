@@ -1,7 +1,8 @@
 #pragma once
 // Manual control of the devices from a terminal: `ptu.status`, `ptu.move`, `ptu.halt`,
 // `base.status`, `base.drive`, `base.stop`. Degrees at this edge, radians inside. Moving
-// commands are refused while the navigator owns the device; `base.stop` never is.
+// commands are refused while the navigator owns the device; `base.stop` never is. With a mock
+// camera, `sim.camera_fault` injects camera faults (drivers/fault_injecting_camera.h).
 #include <chrono>
 #include <mutex>
 #include <optional>
@@ -27,6 +28,7 @@ class DeviceCommands {
   protocol::Json PtuAwait(const protocol::Json& args);
   protocol::Json BaseStatus();
   protocol::Json BaseDrive(const protocol::Json& args);
+  protocol::Json SimCameraFault(const std::string& mode, const std::string& fault_names);
   void RequireFree(const std::string& device) const;
   drivers::PanTilt& Ptu() const;
   drivers::Base& BaseDevice() const;

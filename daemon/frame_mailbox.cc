@@ -39,6 +39,16 @@ SharedFrame FrameMailbox::FirstExposedAfter(Seconds exposed_after, std::chrono::
   return Wait(timeout, [exposed_after](const drivers::Frame& frame) { return frame.timestamp > exposed_after; });
 }
 
+void FrameMailbox::SetCameraFault(std::optional<CameraFault> fault) {
+  std::lock_guard lock(mutex_);
+  camera_fault_ = std::move(fault);
+}
+
+std::optional<CameraFault> FrameMailbox::camera_fault() const {
+  std::lock_guard lock(mutex_);
+  return camera_fault_;
+}
+
 uint64_t FrameMailbox::missed() const {
   std::lock_guard lock(mutex_);
   return missed_;

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include "core/clock.h"
@@ -17,6 +18,14 @@
 namespace robotd {
 
 using SharedFrame = std::shared_ptr<const drivers::Frame>;
+
+// Why no usable frames come, as the camera feed sees it (daemon/camera_feed.h): what a consumer
+// waiting in vain (a goal's panorama) needs to fail with a clear reason instead of a bare timeout.
+struct CameraFault {
+  std::string state;    // "stalled", "wrong_size" or "disconnected"
+  std::string message;  // the feed's words when the fault began
+  std::chrono::steady_clock::time_point since;
+};
 
 class FrameMailbox {
  public:
@@ -37,6 +46,10 @@ class FrameMailbox {
   // T is as good as the first.
   SharedFrame FirstExposedAfter(Seconds exposed_after, std::chrono::duration<double> timeout);
 
+  // The feed's side: the camera's fault, nullopt once frames flow again.
+  void SetCameraFault(std::optional<CameraFault> fault);
+  std::optional<CameraFault> camera_fault() const;
+
   const std::string& name() const { return name_; }
   // Frames the feed put here that were overwritten before this consumer took them.
   uint64_t missed() const;
@@ -52,6 +65,7 @@ class FrameMailbox {
   SharedFrame latest_;         // guarded by mutex_
   bool latest_taken_ = true;   // the consumer has seen `latest_`
   bool closed_ = false;
+  std::optional<CameraFault> camera_fault_;  // guarded by mutex_
   uint64_t missed_ = 0;
   uint64_t delivered_ = 0;
 };

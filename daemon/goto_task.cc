@@ -304,6 +304,9 @@ bool GotoTask::StepPhase(const GoalFeedback& feedback) {
     throw GoalFailure("timeout", "the goal took longer than navigation.homing.timeout_s = " +
                                      FormatOptionNumber(options_.timeout_s) + " s");
   }
+  // Every step of the drive was decided on what the camera saw: with the camera gone the robot
+  // must not drive on blind to the end of a move (the navigator then stops the base).
+  RequireCameraFrames(frames_);
   switch (phase_) {
     case Phase::kCapture: {
       if (capture_->Step(feedback)) return true;

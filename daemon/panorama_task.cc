@@ -53,8 +53,22 @@ std::optional<drivers::Frame> MailboxFrameSource::FrameExposedAfter(Seconds afte
   return *frame;  // the image is shared, not copied
 }
 
+void RequireCameraFrames(const FrameMailbox& frames, double grace_s) {
+  const std::optional<CameraFault> fault = frames.camera_fault();
+  if (!fault) return;
+  const double lasted_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - fault->since).count();
+  if (lasted_s < grace_s) return;
+  throw GoalFailure("device_error", "the camera is " + fault->state + " (for " + FormatOptionNumber(std::round(lasted_s * 10) / 10) +
+                                        " s): " + fault->message);
+}
+
+std::string CameraFaultNote(const FrameMailbox& frames) {
+  const std::optional<CameraFault> fault = frames.camera_fault();
+  return fault ? " (camera " + fault->state + ": " + fault->message + ")" : "";
+}
+
 PanoramaTask::PanoramaTask(const PanoramaTaskOptions& options, drivers::DriverSet& drivers, FrameMailbox& frames)
-    : options_(options), drivers_(drivers), source_(frames, *drivers.clock) {
+    : options_(options), drivers_(drivers), frames_(frames), source_(frames, *drivers.clock) {
   options_.Check();
   if (!drivers_.pan_tilt) {
     throw GoalFailure("not_supported", "a panorama needs a pan-tilt unit, and [ptu] driver is \"none\"");
@@ -96,6 +110,7 @@ void PanoramaTask::StartWorker() {
 }
 
 bool PanoramaTask::Step(const GoalFeedback& feedback) {
+  if (!acquisition_->Done()) RequireCameraFrames(frames_);
   if (worker_.valid()) {
     if (worker_.wait_for(std::chrono::milliseconds(acquisition_->Done() ? 50 : 0)) == std::future_status::ready) {
       worker_.get();  // rethrows what the processing threw
@@ -106,7 +121,7 @@ bool PanoramaTask::Step(const GoalFeedback& feedback) {
     try {
       acquisition_->Step();
     } catch (const navigation::PanoramaAcquisitionError& error) {
-      throw GoalFailure("device_error", error.what());
+      throw GoalFailure("device_error", error.what() + CameraFaultNote(frames_));
     }
     if (std::optional<navigation::PanoramaShot> shot = acquisition_->TakeNewShot()) waiting_.push_back(std::move(*shot));
     if (acquisition_->shots_taken() != before) {

@@ -50,6 +50,13 @@ class MailboxFrameSource final : public navigation::FrameSource {
   const Clock& clock_;
 };
 
+// A goal that needs the camera fails (GoalFailure "device_error", the message saying what the
+// camera feed saw) once the camera has been faulty for `grace_s` of real time; one damaged frame
+// among good ones does not fail it (chosen: 0.5 s, a few frames at any supported rate).
+void RequireCameraFrames(const FrameMailbox& frames, double grace_s = 0.5);
+// " (camera stalled: no frame for 1.0 s)" when the camera is faulty, else "".
+std::string CameraFaultNote(const FrameMailbox& frames);
+
 class PanoramaTask : public GoalTask {
  public:
   // Throws GoalFailure when the devices cannot take a panorama (no PTU, unknown focal length).
@@ -71,6 +78,7 @@ class PanoramaTask : public GoalTask {
 
   PanoramaTaskOptions options_;
   drivers::DriverSet& drivers_;
+  FrameMailbox& frames_;
   MailboxFrameSource source_;
   double focal_length_px_ = 0;
   std::unique_ptr<navigation::PanoramaAcquisition> acquisition_;

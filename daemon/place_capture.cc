@@ -37,11 +37,13 @@ bool PlaceCapture::Step(const GoalFeedback& feedback) {
     return false;
   }
   if (!view_.valid()) {
+    RequireCameraFrames(frames_);
     // The first frame exposed from now on: not one already in flight when the robot stopped.
     SharedFrame frame = frames_.FirstExposedAfter(drivers_.clock->Now(), std::chrono::milliseconds(100));
     if (!frame) {
       if ((drivers_.clock->Now() - started_).count() > 2.0) {
-        throw GoalFailure("device_error", "no camera frame for 2 s: the camera does not deliver");
+        throw GoalFailure("device_error",
+                          "no camera frame for 2 s: the camera does not deliver" + CameraFaultNote(frames_));
       }
       return true;
     }

@@ -179,6 +179,11 @@ DriverSet ReadDrivers(ConfigSection root, bool build) {
   }
   set.pan_tilt = make_pan_tilt();
   set.camera = make_camera();
+  if (kinds.camera == "sim" || kinds.camera == "pattern" || kinds.camera == "file") {
+    // Mock cameras can be told to fail like hardware does (hardware-in-the-loop tests).
+    set.camera_faults = std::make_shared<CameraFaultSwitch>();
+    set.camera = std::make_unique<FaultInjectingCamera>(std::move(set.camera), set.camera_faults, set.clock);
+  }
   set.base = make_base();
   set.heading = make_heading();  // after the base: odometry reads it
   return set;

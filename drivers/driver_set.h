@@ -7,6 +7,7 @@
 #include "core/config_reader.h"
 #include "drivers/base.h"
 #include "drivers/camera.h"
+#include "drivers/fault_injecting_camera.h"
 #include "drivers/heading.h"
 #include "drivers/pan_tilt.h"
 
@@ -24,6 +25,9 @@ struct DriverSet {
   std::unique_ptr<Heading> heading;   // null when [heading] driver = "none"
   // The simulated world's truth (true pose, lighting, ...) when any driver is "sim", else null.
   std::shared_ptr<sim::Simulation> simulation;
+  // The fault switch of a mock camera ("sim", "pattern", "file": drivers/fault_injecting_camera.h),
+  // null for a real one: `sim.camera_fault` flips it.
+  std::shared_ptr<CameraFaultSwitch> camera_faults;
 };
 
 // Reads and validates [camera], [ptu], [base], [heading] (and the sections the chosen drivers

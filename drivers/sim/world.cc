@@ -7,7 +7,8 @@
 namespace robotd::drivers::sim {
 namespace {
 
-double PointSegmentDistance(cv::Point2d p, cv::Point2d a, cv::Point2d b) {
+// (Named apart from renderer.cc's copy: both may share a unity-build batch.)
+double PanelDistance(cv::Point2d p, cv::Point2d a, cv::Point2d b) {
   const cv::Point2d ab = b - a;
   const double length2 = ab.dot(ab);
   double t = length2 > 0 ? (p - a).dot(ab) / length2 : 0.0;
@@ -41,7 +42,7 @@ double ClearanceM(const World& world, cv::Point2d point, double height_m) {
   double nearest = std::numeric_limits<double>::infinity();
   for (const Panel& panel : world.panels) {
     if (!panel.obstacle || panel.bottom_m >= height_m || panel.top_m <= 0) continue;
-    nearest = std::min(nearest, PointSegmentDistance(point, panel.from, panel.to));
+    nearest = std::min(nearest, PanelDistance(point, panel.from, panel.to));
   }
   return nearest;
 }

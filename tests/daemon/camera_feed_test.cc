@@ -5,7 +5,9 @@
 #include <atomic>
 #include <thread>
 
+#include "drivers/fault_injecting_camera.h"
 #include "drivers/pattern/pattern_camera.h"
+#include "support/wait_until.h"
 
 namespace robotd {
 namespace camera_feed_test {
@@ -115,6 +117,117 @@ TEST(CameraFeed, EveryConsumerGetsFramesAndASlowOneOnlyMissesSome) {
   EXPECT_GT(stats.consumers[1].missed, 0u);
   EXPECT_EQ(stats.camera_errors, 0u);
   EXPECT_LT(feed.heartbeat().SecondsSinceBeat(), 1.0);
+}
+
+// A 64x48 pattern camera at 50 Hz behind the fault switch, on real time (the feed's stall
+// detection is real time), with a feed that calls 0.2 s without frames a stall.
+class CameraFeedFaults : public ::testing::Test {
+ protected:
+  CameraFeedFaults() {
+    drivers::PatternCameraOptions options;
+    options.width_px = 64;
+    options.height_px = 48;
+    options.rate_hz = 50;
+    drivers::FaultInjectingCameraOptions faulty;
+    faulty.reconnect_period_s = 0.1;
+    camera_ = std::make_unique<drivers::FaultInjectingCamera>(
+        std::make_unique<drivers::PatternCamera>(options, clock_), faults_, clock_, faulty);
+    camera_->Open();
+    CameraFeedOptions feed;
+    feed.grab_timeout_s = 0.05;
+    feed.stall_after_s = 0.2;
+    feed_ = std::make_unique<CameraFeed>(feed, *camera_, nullptr, nullptr, nullptr);
+    mailbox_ = feed_->AddConsumer("test");
+    feed_->Start();
+  }
+  ~CameraFeedFaults() override { feed_->Stop(); }
+
+  std::string State() const { return feed_->Stats().health.state; }
+  bool WaitForState(const std::string& state, double seconds = 3) {
+    return test_support::WaitUntil([&] { return State() == state; }, seconds);
+  }
+  // Takes frames until none comes for `quiet_s` (what was in flight when a fault began).
+  void Drain(double quiet_s = 0.1) {
+    while (mailbox_->TakeNext(std::chrono::duration<double>(quiet_s))) {
+    }
+  }
+
+  std::shared_ptr<Clock> clock_ = MakeSteadyClock();
+  std::shared_ptr<drivers::CameraFaultSwitch> faults_ = std::make_shared<drivers::CameraFaultSwitch>();
+  std::unique_ptr<drivers::FaultInjectingCamera> camera_;
+  std::unique_ptr<CameraFeed> feed_;
+  std::shared_ptr<FrameMailbox> mailbox_;
+};
+
+TEST_F(CameraFeedFaults, WrongSizeFramesAreDroppedCountedAndToldToTheConsumers) {
+  ASSERT_TRUE(WaitForState("streaming")) << State();
+  EXPECT_TRUE(mailbox_->TakeNext(std::chrono::seconds(1)));
+  EXPECT_FALSE(mailbox_->camera_fault().has_value());
+  while (feed_->TakeHealthChange()) {
+  }
+  faults_->Set(drivers::CameraFault::kWrongSize);
+  ASSERT_TRUE(WaitForState("wrong_size")) << State();
+  EXPECT_TRUE(feed_->TakeHealthChange());
+  Drain();
+  // Frames keep coming from the camera, but none of them reaches a consumer.
+  const uint64_t delivered = feed_->Stats().frames;
+  EXPECT_FALSE(mailbox_->TakeNext(std::chrono::milliseconds(200)));
+  const CameraFeedStats stats = feed_->Stats();
+  EXPECT_EQ(stats.frames, delivered);
+  EXPECT_GE(stats.health.wrong_size_frames, 5u);
+  EXPECT_NE(stats.health.last_error.find("64x24, the camera negotiated 64x48"), std::string::npos)
+      << stats.health.last_error;
+  EXPECT_FALSE(stats.health.frames_missing_since.empty());
+  EXPECT_GE(stats.health.seconds_since_frame, 0.2);
+  const std::optional<CameraFault> fault = mailbox_->camera_fault();
+  ASSERT_TRUE(fault.has_value());
+  EXPECT_EQ(fault->state, "wrong_size");
+  faults_->Set(drivers::CameraFault::kNone);
+  ASSERT_TRUE(WaitForState("streaming")) << State();
+  SharedFrame frame = mailbox_->TakeNext(std::chrono::seconds(1));
+  ASSERT_TRUE(frame);
+  EXPECT_EQ(frame->image.rows, 48);
+  EXPECT_FALSE(mailbox_->camera_fault().has_value());
+  EXPECT_TRUE(feed_->Stats().health.frames_missing_since.empty());
+  EXPECT_EQ(feed_->Stats().health.faults, 1u);
+}
+
+TEST_F(CameraFeedFaults, ASilentCameraIsStalledAfterTheThresholdAndRecovers) {
+  ASSERT_TRUE(WaitForState("streaming")) << State();
+  faults_->Set(drivers::CameraFault::kStall);
+  const auto stalled_at = std::chrono::steady_clock::now();
+  ASSERT_TRUE(WaitForState("stalled")) << State();
+  EXPECT_GE(std::chrono::duration<double>(std::chrono::steady_clock::now() - stalled_at).count(), 0.2);
+  EXPECT_NE(feed_->Stats().health.last_error.find("no frame for"), std::string::npos);
+  ASSERT_TRUE(mailbox_->camera_fault().has_value());
+  EXPECT_EQ(mailbox_->camera_fault()->state, "stalled");
+  faults_->Set(drivers::CameraFault::kNone);
+  ASSERT_TRUE(WaitForState("streaming")) << State();
+  EXPECT_FALSE(mailbox_->camera_fault().has_value());
+}
+
+TEST_F(CameraFeedFaults, AVanishedCameraIsDisconnectedUntilItReconnects) {
+  ASSERT_TRUE(WaitForState("streaming")) << State();
+  faults_->Set(drivers::CameraFault::kVanish);
+  ASSERT_TRUE(WaitForState("disconnected")) << State();
+  Drain();
+  // Still gone a while later (the reconnect attempts fail), and said so, not "stalled".
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  CameraFeedStats stats = feed_->Stats();
+  EXPECT_EQ(stats.health.state, "disconnected");
+  EXPECT_NE(stats.health.last_error.find("vanish"), std::string::npos) << stats.health.last_error;
+  EXPECT_GE(stats.camera_errors, 1u);
+  EXPECT_FALSE(mailbox_->TakeNext(std::chrono::milliseconds(0)));
+  faults_->Set(drivers::CameraFault::kNone);
+  ASSERT_TRUE(WaitForState("streaming")) << State();
+  EXPECT_TRUE(mailbox_->TakeNext(std::chrono::seconds(1)));
+  EXPECT_EQ(camera_->Health().reconnects, 1u);
+}
+
+TEST(CameraFeedOptions, StallAfterIsChecked) {
+  CameraFeedOptions options;
+  options.stall_after_s = 0;
+  EXPECT_THROW(options.Check(), std::invalid_argument);
 }
 
 }  // namespace camera_feed_test

@@ -151,6 +151,8 @@ void NavigationCli::Add(CLI::App& app) {
   sim_place_->add_option("--y", y_m_, "y, metres");
   sim_place_->add_option("--theta", theta_deg_, "heading, degrees counter-clockwise from +x");
   sim_pose_ = sim->add_subcommand("pose", "the robot's true pose");
+  sim_camera_fault_ = sim->add_subcommand("camera-fault", "make the mock camera fail like hardware, or heal it");
+  sim_camera_fault_->add_option("mode", camera_fault_, "stall, wrong_size, vanish or none")->required();
 }
 
 int NavigationCli::RunGoal(robotd::Client& client, const Options& options, const std::string& cmd, const json& args,
@@ -205,6 +207,11 @@ std::optional<int> NavigationCli::Run(robotd::Client& client, const Options& opt
   }
   if (*sim_pose_) {
     return Report(client.Call("sim.pose", json::object(), timeout), options, [](const json& r) { return PoseText(r); });
+  }
+  if (*sim_camera_fault_) {
+    return Report(client.Call("sim.camera_fault", {{"mode", camera_fault_}}, timeout), options, [](const json& r) {
+      return "camera fault " + r.value("mode", "") + " (was " + r.value("previous", "") + ")";
+    });
   }
   return std::nullopt;
 }

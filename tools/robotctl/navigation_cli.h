@@ -29,7 +29,8 @@ class NavigationCli {
   bool single_ = false;
   CLI::App *add_node_ = nullptr, *link_ = nullptr, *unlink_ = nullptr, *remove_ = nullptr, *list_ = nullptr,
            *show_ = nullptr, *render_ = nullptr;
-  CLI::App *sim_place_ = nullptr, *sim_pose_ = nullptr;
+  CLI::App *sim_place_ = nullptr, *sim_pose_ = nullptr, *sim_camera_fault_ = nullptr;
+  std::string camera_fault_;
   bool no_wait_ = false;
   double wait_s_ = 300;
   bool replace_ = false;

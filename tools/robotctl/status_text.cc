@@ -1,5 +1,6 @@
 #include "tools/robotctl/status_text.h"
 
+#include <cctype>
 #include <cstdio>
 #include <sstream>
 
@@ -26,6 +27,26 @@ std::string Device(const json& device) {
   if (!error.empty()) text += " (last error: " + error + ")";
   if (device.value("errors", 0) > 0) text += ", " + std::to_string(device["errors"].get<int64_t>()) + " errors";
   if (device.value("reconnects", 0) > 0) text += ", " + std::to_string(device["reconnects"].get<int64_t>()) + " reconnects";
+  return text;
+}
+
+// "streaming, 1234 frames" or "STALLED since 2026-12-20T21:03:04.123Z (3.2 s): no frame for 1.0 s".
+std::string CameraFeed(const json& camera) {
+  const json& health = camera["health"];
+  const std::string state = health.value("state", "?");
+  std::string text;
+  if (state == "streaming" || state == "starting") {
+    text = state;
+  } else {
+    for (char c : state) text += c == '_' ? ' ' : static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    if (health["frames_missing_since"].is_string()) text += " since " + health["frames_missing_since"].get<std::string>();
+    text += " (" + Fixed(health.value("seconds_since_frame", 0.0), 1) + " s without frames)";
+    const std::string error = health.value("last_error", "");
+    if (!error.empty()) text += ": " + error;
+  }
+  text += ", " + std::to_string(camera.value("frames", 0)) + " frames";
+  if (health.value("wrong_size_frames", 0) > 0) text += ", " + std::to_string(health["wrong_size_frames"].get<int64_t>()) + " wrong-size dropped";
+  if (health.value("faults", 0) > 0) text += ", " + std::to_string(health["faults"].get<int64_t>()) + " faults";
   return text;
 }
 
@@ -110,6 +131,9 @@ std::string StatusText(const json& s) {
         out << "not used (fixed policy): " << sel.value("error", std::string()) << "\n";
       }
     }
+    if (s["stats"].contains("camera") && s["stats"]["camera"].contains("health")) {
+      out << "camera feed " << CameraFeed(s["stats"]["camera"]) << "\n";
+    }
     const json& server = s["stats"]["server"];
     out << "clients    " << server.value("clients", 0) << " connected, " << server.value("requests", 0) << " requests\n";
   }
@@ -149,7 +173,8 @@ std::string EventText(const json& event) {
            std::to_string(sch.value("frames_dropped", 0)) + " dropped, " + std::to_string(sch.value("deadline_misses", 0)) +
            " late, latency p50 " + Fixed(sch["latency_ms"].value("p50", 0.0), 1) + " ms p99 " +
            Fixed(sch["latency_ms"].value("p99", 0.0), 1) + " ms, clients " +
-           std::to_string(data["server"].value("clients", 0));
+           std::to_string(data["server"].value("clients", 0)) +
+           (data.contains("camera") && data["camera"].contains("health") ? ", camera " + CameraFeed(data["camera"]) : "");
   }
   if (stream == "detections" && data.contains("detections")) {
     std::string text = "[detections] frame " + std::to_string(data.value("frame_sequence", 0)) + " (" +
