@@ -147,12 +147,20 @@ std::string CameraFeed::WrongSize(const drivers::Frame& frame) const {
 void CameraFeed::CheckSilence() {
   const drivers::DeviceHealth device = camera_.Health();
   if (!device.connected) {
+    connected_ = false;
     Enter(State::kDisconnected, device.last_error.empty() ? "the camera is not connected" : device.last_error);
+    return;
+  }
+  const auto now = std::chrono::steady_clock::now();
+  if (!connected_) {
+    // Back, but no frame yet: the stall clock starts now, not at the last frame before the outage.
+    connected_ = true;
+    last_any_frame_ = now;
     return;
   }
   const drivers::CameraInfo info = camera_.Info();
   const double stall_after_s = std::max(options_.stall_after_s, info.rate_hz > 0 ? 3 / info.rate_hz : 0.0);
-  const double silent_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_any_frame_).count();
+  const double silent_s = std::chrono::duration<double>(now - last_any_frame_).count();
   if (silent_s < stall_after_s) return;
   char text[96];
   std::snprintf(text, sizeof text, "no frame for %.1f s (the camera is connected)", silent_s);
@@ -195,6 +203,7 @@ void CameraFeed::Step() {
       std::lock_guard lock(mutex_);
       ++stats_.camera_errors;
     }
+    connected_ = false;
     Enter(State::kDisconnected, error.what());
     // The driver's Grab may fail fast while disconnected: do not spin.
     loop_.WaitFor(std::chrono::duration<double>(0.05));
@@ -205,6 +214,7 @@ void CameraFeed::Step() {
     return;
   }
   last_any_frame_ = std::chrono::steady_clock::now();
+  connected_ = true;
   if (const std::string wrong = WrongSize(*frame); !wrong.empty()) {
     {
       std::lock_guard lock(mutex_);
@@ -215,13 +225,13 @@ void CameraFeed::Step() {
   }
   Stamp(*frame);
   auto shared = std::make_shared<const drivers::Frame>(std::move(*frame));
+  Enter(State::kStreaming, "");  // before the time of the last good frame moves: it logs the gap
   {
     std::lock_guard lock(mutex_);
     ++stats_.frames;
     last_good_frame_ = last_any_frame_;
     last_good_frame_utc_ = std::chrono::system_clock::now();
   }
-  Enter(State::kStreaming, "");
   for (auto& consumer : consumers_) consumer->Put(shared);
 }
 

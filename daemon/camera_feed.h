@@ -112,7 +112,8 @@ class CameraFeed {
   State state_ = State::kStarting;                     // guarded by mutex_
   SteadyTime last_good_frame_{};                        // guarded by mutex_ (the start before the first)
   std::chrono::system_clock::time_point last_good_frame_utc_{};  // guarded by mutex_
-  SteadyTime last_any_frame_{};                         // loop thread only: good or wrong-size
+  SteadyTime last_any_frame_{};  // loop thread only: good or wrong-size, or when the camera came back
+  bool connected_ = true;        // loop thread only: the camera was connected at the last look
   std::atomic<bool> health_changed_{false};
   std::optional<drivers::PanTiltPose> last_ptu_;  // loop thread only
   Seconds last_ptu_poll_{-1e9};

@@ -25,20 +25,20 @@ using test_support::kRobotctl;
 
 class CameraFaults : public test_support::DaemonTest {
  protected:
-  // The simulated robot in the square room with a small, wide camera (few shots per panorama,
-  // cheap to render under the sanitizers), MSER place features and recognition off. Stats come
-  // only every 30 s on their own: a stats event within a few seconds is one the camera's change
-  // sent.
+  // The simulated robot in the square room with a small, wide camera (111 degrees: 4 shots per
+  // panorama, cheap to render under the sanitizers), a brisk pan-tilt unit, the simulated clock at
+  // twice real time, MSER place features and recognition off. Stats come only every 30 s on their
+  // own: a stats event within a few seconds is one the camera's change sent.
   void WriteConfig(const std::string& extra = "") {
     std::ofstream(config_) << "[daemon]\nlog_level = \"info\"\n"
                            << "[scheduler]\nstats_period_s = 30\n"
                            << "[camera]\ndriver = \"sim\"\nrate_hz = 15\nwidth_px = 160\nheight_px = 120\n"
-                           << "focal_length_px = 80\n"
+                           << "focal_length_px = 55\n"
                            << "[ptu]\ndriver = \"sim\"\nspeed_steps_s = 3000\nacceleration_steps_s2 = 10000\n"
                            << "[base]\ndriver = \"sim\"\n[heading]\ndriver = \"sim\"\n"
                            << "[sim]\nworld = \"" << ROBOTD_SOURCE_DIR
-                           << "/config/worlds/square_room.toml\"\ntime_scale = 1.0\n"
-                           << "[navigation]\ndetectors = \"M\"\nframe_timeout_s = 5\n"
+                           << "/config/worlds/square_room.toml\"\ntime_scale = 2.0\n"
+                           << "[navigation]\ndetectors = \"M\"\noverlap = 0.1\nframe_timeout_s = 5\n"
                            << "[recognition]\nenabled = false\n"
                            << extra;
   }
@@ -175,11 +175,12 @@ TEST_F(CameraFaults, AVanishedCameraIsDisconnectedOthersAreServedAndItReconnects
   // Everything else is served meanwhile, and a goal that needs a frame fails with the reason.
   EXPECT_EQ(Ctl({"ptu", "move", "--pan", "20", "--wait"}).exit_code, 0);
   EXPECT_EQ(Ctl({"base", "status"}).exit_code, 0);
-  auto single = Ctl({"--json", "localize", "--single"});
-  EXPECT_EQ(single.exit_code, 1);
-  const json failed = LastEvent(single.out);
-  EXPECT_EQ(failed["error"].value("code", ""), "device_error") << single.out;
-  EXPECT_NE(failed["error"].value("message", "").find("disconnected"), std::string::npos) << single.out;
+  auto add = Ctl({"--json", "map", "add-node", "here"});
+  EXPECT_EQ(add.exit_code, 1);
+  const json failed = LastEvent(add.out);
+  EXPECT_EQ(failed["error"].value("code", ""), "device_error") << add.out;
+  EXPECT_NE(failed["error"].value("message", "").find("disconnected"), std::string::npos) << add.out;
+  EXPECT_EQ(json::parse(Ctl({"--json", "map", "list"}).out)["result"]["nodes"].size(), 0u);
   // Still gone a second later: the reconnect attempts fail while the device is away.
   std::this_thread::sleep_for(milliseconds(1000));
   EXPECT_FALSE(Status()["drivers"]["camera"]["connected"].get<bool>());
@@ -198,7 +199,7 @@ TEST_F(CameraFaults, AVanishedCameraIsDisconnectedOthersAreServedAndItReconnects
 // features, so the start localization fails and the goal drives a long relocalization move: the
 // fault comes during that move.
 TEST_F(CameraFaults, AGotoWhoseCameraVanishesMidMoveFailsAndStopsTheBase) {
-  WriteConfig("[navigation.homing]\nrelocalize_moves = 1\nrelocalize_step_m = 1.2\nspeed_mps = 0.3\n"
+  WriteConfig("[navigation.homing]\nrelocalize_moves = 1\nrelocalize_step_m = 1.0\nspeed_mps = 0.3\n"
               "turn_rate_deg_s = 180\n");
   navigation::TopologicalMap map;
   std::mt19937_64 random(3);
@@ -206,7 +207,7 @@ TEST_F(CameraFaults, AGotoWhoseCameraVanishesMidMoveFailsAndStopsTheBase) {
     navigation::MapNode node;
     node.name = name;
     node.signature.detectors = "M";
-    node.signature.focal_length_px = 80;
+    node.signature.focal_length_px = 55;
     node.signature.descriptors = test_support::RandomUnitDescriptors(150, random());
     for (int i = 0; i < 150; ++i) {
       navigation::PlaceFeature feature;
@@ -225,6 +226,7 @@ TEST_F(CameraFaults, AGotoWhoseCameraVanishesMidMoveFailsAndStopsTheBase) {
   StartDaemon();
   ASSERT_TRUE(WaitForState("streaming")) << Health().dump() << Log();
 
+  const json start = json::parse(Ctl({"--json", "sim", "pose"}).out)["result"];
   test_support::BackgroundProcess go({kRobotctl, "--socket", socket_, "--json", "goto", "far_b", "--wait"},
                                      dir_ / "goto.log");
   auto goto_log = [&] { return test_support::ReadFileText(dir_ / "goto.log"); };
@@ -251,10 +253,17 @@ TEST_F(CameraFaults, AGotoWhoseCameraVanishesMidMoveFailsAndStopsTheBase) {
   EXPECT_EQ(failed.value("state", ""), "failed") << goto_log();
   EXPECT_EQ(failed["error"].value("code", ""), "device_error") << failed.dump();
   EXPECT_NE(failed["error"].value("message", "").find("camera is disconnected"), std::string::npos) << failed.dump();
-  EXPECT_LT(took_s, 2.5);  // 0.5 s of grace, not the rest of the 1.2 m move at 0.3 m/s
-  // The base stopped, and stays where it is.
-  std::this_thread::sleep_for(milliseconds(700));  // the deceleration ramp of the simulated base
-  const json base = json::parse(Ctl({"--json", "base", "status"}).out)["result"];
+  // 0.5 s of grace, not the rest of the move (a turn, then 1 m at 0.3 m/s: 1.7 s of real time at
+  // time_scale 2).
+  EXPECT_LT(took_s, 1.6);
+  // The base was told to stop: it is at rest once its deceleration ramp is over (from 180 deg/s at
+  // 100 deg/s^2: 0.9 s of real time), and stays where it is.
+  json base;
+  for (int i = 0; i < 60; ++i) {
+    base = json::parse(Ctl({"--json", "base", "status"}).out)["result"];
+    if (std::abs(base["linear_mps"].get<double>()) < 1e-3 && std::abs(base["angular_dps"].get<double>()) < 0.1) break;
+    std::this_thread::sleep_for(milliseconds(50));
+  }
   EXPECT_NEAR(base["linear_mps"].get<double>(), 0.0, 1e-3) << base.dump();
   EXPECT_NEAR(base["angular_dps"].get<double>(), 0.0, 0.1) << base.dump();
   const json pose = json::parse(Ctl({"--json", "sim", "pose"}).out)["result"];
@@ -262,9 +271,12 @@ TEST_F(CameraFaults, AGotoWhoseCameraVanishesMidMoveFailsAndStopsTheBase) {
   const json later = json::parse(Ctl({"--json", "sim", "pose"}).out)["result"];
   EXPECT_NEAR(later["x_m"].get<double>(), pose["x_m"].get<double>(), 1e-3);
   EXPECT_NEAR(later["y_m"].get<double>(), pose["y_m"].get<double>(), 1e-3);
+  // Far short of the 1 m the move would have driven.
+  EXPECT_LT(std::hypot(later["x_m"].get<double>() - start["x_m"].get<double>(),
+                       later["y_m"].get<double>() - start["y_m"].get<double>()),
+            0.5)
+      << start.dump() << " " << later.dump();
   EXPECT_EQ(Status()["navigator"]["state"], "idle");
-  Inject("none");
-  EXPECT_TRUE(WaitForState("streaming")) << Health().dump();
 }
 
 }  // namespace camera_faults_end_to_end_test
