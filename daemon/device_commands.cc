@@ -214,8 +214,9 @@ void DeviceCommands::Register(CommandRegistry& registry) {
 
 Json DeviceCommands::SimCameraFault(const std::string& mode, const std::string& fault_names) {
   if (!drivers_.camera_faults) {
+    const std::string kind = drivers_.camera ? drivers_.camera->Kind() : "none";
     throw protocol::CommandError(protocol::kNotAllowed, "sim.camera_fault needs a mock camera (sim, pattern or file); "
-                                                        "this daemon's camera is \"" + drivers_.camera->Kind() + "\"");
+                                                        "this daemon's camera is \"" + kind + "\"");
   }
   const std::optional<drivers::CameraFault> fault = drivers::ParseCameraFault(mode);
   if (!fault) {

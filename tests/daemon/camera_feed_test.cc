@@ -5,6 +5,7 @@
 #include <atomic>
 #include <thread>
 
+#include "daemon/panorama_task.h"
 #include "drivers/fault_injecting_camera.h"
 #include "drivers/pattern/pattern_camera.h"
 #include "support/wait_until.h"
@@ -222,6 +223,28 @@ TEST_F(CameraFeedFaults, AVanishedCameraIsDisconnectedUntilItReconnects) {
   ASSERT_TRUE(WaitForState("streaming")) << State();
   EXPECT_TRUE(mailbox_->TakeNext(std::chrono::seconds(1)));
   EXPECT_EQ(camera_->Health().reconnects, 1u);
+}
+
+TEST(RequireCameraFrames, AGoalFailsOnlyOnceTheFaultOutlastedTheGrace) {
+  FrameMailbox mailbox("navigator");
+  EXPECT_NO_THROW(RequireCameraFrames(mailbox));
+  EXPECT_EQ(CameraFaultNote(mailbox), "");
+  const auto now = std::chrono::steady_clock::now();
+  mailbox.SetCameraFault(CameraFault{"wrong_size", "frame 9 is 64x24, the camera negotiated 64x48: dropped", now});
+  EXPECT_NO_THROW(RequireCameraFrames(mailbox, 0.5));  // one bad frame among good ones
+  EXPECT_NE(CameraFaultNote(mailbox).find("camera wrong_size: frame 9"), std::string::npos);
+  mailbox.SetCameraFault(CameraFault{"disconnected", "sim camera: device gone", now - std::chrono::seconds(2)});
+  try {
+    RequireCameraFrames(mailbox, 0.5);
+    ADD_FAILURE() << "no failure";
+  } catch (const GoalFailure& failure) {
+    EXPECT_EQ(failure.code(), "device_error");
+    EXPECT_NE(std::string(failure.what()).find("the camera is disconnected (for 2 s): sim camera: device gone"),
+              std::string::npos)
+        << failure.what();
+  }
+  mailbox.SetCameraFault(std::nullopt);
+  EXPECT_NO_THROW(RequireCameraFrames(mailbox));
 }
 
 TEST(CameraFeedOptions, StallAfterIsChecked) {

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "drivers/pattern/pattern_camera.h"
+
 namespace robotd {
 namespace device_commands_test {
 
@@ -99,6 +101,34 @@ TEST(DeviceCommandsWithoutDevices, SayWhatIsMissing) {
   EXPECT_NE(reply["error"]["message"].get<std::string>().find("no pan-tilt unit configured"), std::string::npos);
   reply = Json::parse(registry.Dispatch(CommandContext{1}, protocol::Request{1, "base.stop", Json::object()}));
   EXPECT_EQ(reply["error"]["code"], protocol::kNotFound);
+}
+
+TEST_F(DeviceCommandsTest, CameraFaultFlipsTheMockCamerasSwitch) {
+  ASSERT_TRUE(drivers_.camera_faults);  // the pattern camera is a mock
+  Json reply = Run("sim.camera_fault", {{"mode", "vanish"}});
+  ASSERT_TRUE(reply["ok"].get<bool>()) << reply;
+  EXPECT_EQ(reply["result"]["previous"], "none");
+  EXPECT_EQ(drivers_.camera_faults->Get(), drivers::CameraFault::kVanish);
+  reply = Run("sim.camera_fault", {{"mode", "unplugged"}});
+  EXPECT_EQ(reply["error"]["code"], protocol::kInvalidArgs);
+  EXPECT_NE(reply["error"]["message"].get<std::string>().find("none, stall, wrong_size, vanish"), std::string::npos);
+  EXPECT_EQ(drivers_.camera_faults->Get(), drivers::CameraFault::kVanish);  // a refused mode changes nothing
+  reply = Run("sim.camera_fault", {{"mode", "none"}});
+  EXPECT_EQ(reply["result"]["previous"], "vanish");
+  EXPECT_EQ(drivers_.camera_faults->Get(), drivers::CameraFault::kNone);
+}
+
+TEST(DeviceCommandsWithoutDevices, CameraFaultsNeedAMockCamera) {
+  drivers::DriverSet real;  // a camera without a fault switch: what iidc and v4l2 are
+  real.camera = std::make_unique<drivers::PatternCamera>(drivers::PatternCameraOptions{}, MakeSteadyClock());
+  DeviceOwnership ownership;
+  CommandRegistry registry;
+  DeviceCommands commands(real, ownership);
+  commands.Register(registry);
+  const Json reply = Json::parse(
+      registry.Dispatch(CommandContext{1}, protocol::Request{1, "sim.camera_fault", Json{{"mode", "stall"}}}));
+  EXPECT_EQ(reply["error"]["code"], protocol::kNotAllowed);
+  EXPECT_NE(reply["error"]["message"].get<std::string>().find("needs a mock camera"), std::string::npos) << reply;
 }
 
 TEST(DeviceOwnership, OneOwnerAtATime) {
