@@ -183,13 +183,22 @@ void CameraFeed::Enter(State state, const std::string& message) {
   }
   health_changed_ = true;
   auto log = Logger("camera");
+  // One line per fault and per recovery; a camera that flaps (a bad frame among good ones, again
+  // and again) gets at most one error line a second, the rest at debug level. The driver logs
+  // its reconnect attempts itself.
   if (state == State::kStreaming) {
-    if (was != State::kStarting) log->info("camera {}: frames again after {:.1f} s", camera_.Kind(), silent_s);
+    if (was != State::kStarting) {
+      log->log(fault_logged_ ? spdlog::level::info : spdlog::level::debug, "camera {}: frames again after {:.1f} s",
+               camera_.Kind(), silent_s);
+    }
     for (auto& consumer : consumers_) consumer->SetCameraFault(std::nullopt);
     return;
   }
-  // One line per fault; the driver logs its reconnect attempts itself.
-  log->error("camera {}: {}: {}", camera_.Kind(), StateName(static_cast<int>(state)), message);
+  const bool quiet = now - last_fault_log_ < std::chrono::seconds(1);
+  if (!quiet) last_fault_log_ = now;
+  fault_logged_ = !quiet;
+  log->log(quiet ? spdlog::level::debug : spdlog::level::err, "camera {}: {}: {}", camera_.Kind(),
+           StateName(static_cast<int>(state)), message);
   const CameraFault fault{StateName(static_cast<int>(state)), message, now};
   for (auto& consumer : consumers_) consumer->SetCameraFault(fault);
 }

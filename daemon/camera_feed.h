@@ -114,6 +114,8 @@ class CameraFeed {
   std::chrono::system_clock::time_point last_good_frame_utc_{};  // guarded by mutex_
   SteadyTime last_any_frame_{};  // loop thread only: good or wrong-size, or when the camera came back
   bool connected_ = true;        // loop thread only: the camera was connected at the last look
+  SteadyTime last_fault_log_{};  // loop thread only: the last fault logged as an error
+  bool fault_logged_ = false;     // loop thread only: the current fault was
   std::atomic<bool> health_changed_{false};
   std::optional<drivers::PanTiltPose> last_ptu_;  // loop thread only
   Seconds last_ptu_poll_{-1e9};

@@ -45,7 +45,8 @@ void FaultInjectingCameraOptions::Check() const {
   OptionsCheck("FaultInjectingCameraOptions").InRange("reconnect_period_s", reconnect_period_s, 0.01, 60);
 }
 
-FaultInjectingCamera::FaultInjectingCamera(std::unique_ptr<Camera> camera, std::shared_ptr<CameraFaultSwitch> faults,
+FaultInjectingCamera::FaultInjectingCamera(std::unique_ptr<Camera> camera,
+                                           std::shared_ptr<CameraFaultSwitch> faults,
                                            std::shared_ptr<Clock> clock, FaultInjectingCameraOptions options)
     : Camera(camera->Kind()),
       camera_(std::move(camera)),
@@ -93,7 +94,8 @@ std::optional<Frame> FaultInjectingCamera::Grab(Seconds timeout) {
     case CameraFault::kWrongSize: {
       std::optional<Frame> frame = camera_->Grab(timeout);
       // A transfer cut short: only the first half of the rows arrived.
-      if (frame && frame->image.rows > 1) frame->image = frame->image.rowRange(0, frame->image.rows / 2).clone();
+      if (frame && frame->image.rows > 1)
+        frame->image = frame->image.rowRange(0, frame->image.rows / 2).clone();
       return frame;
     }
     case CameraFault::kNone:

@@ -24,8 +24,8 @@ class FaultInjectingCameraTest : public ::testing::Test {
     options.rate_hz = 10;
     FaultInjectingCameraOptions faulty;
     faulty.reconnect_period_s = 0.5;
-    camera_ = std::make_unique<FaultInjectingCamera>(std::make_unique<PatternCamera>(options, clock_), faults_,
-                                                     clock_, faulty);
+    camera_ = std::make_unique<FaultInjectingCamera>(std::make_unique<PatternCamera>(options, clock_),
+                                                     faults_, clock_, faulty);
   }
 
   std::shared_ptr<SteppingClock> clock_ = std::make_shared<SteppingClock>();
@@ -72,7 +72,7 @@ TEST_F(FaultInjectingCameraTest, AStalledCameraAnswersButDeliversNothingUntilHea
   const Seconds before = clock_->Now();
   for (int i = 0; i < 5; ++i) EXPECT_FALSE(camera_->Grab(Seconds(0.25)).has_value());
   EXPECT_NEAR((clock_->Now() - before).count(), 1.25, 1e-9);  // each grab waited its whole timeout
-  EXPECT_TRUE(camera_->Health().connected);  // a stall is not a disconnect
+  EXPECT_TRUE(camera_->Health().connected);                   // a stall is not a disconnect
   faults_->Set(CameraFault::kNone);
   const std::optional<Frame> frame = camera_->Grab(Seconds(1));
   ASSERT_TRUE(frame.has_value());

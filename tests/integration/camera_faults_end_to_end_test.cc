@@ -66,7 +66,8 @@ class CameraFaults : public test_support::DaemonTest {
   // `robotctl --json watch stats` in the background; its lines are read from a file.
   void WatchStats() {
     watch_ = std::make_unique<test_support::BackgroundProcess>(
-        std::vector<std::string>{kRobotctl, "--socket", socket_, "--json", "watch", "stats"}, dir_ / "watch.log");
+        std::vector<std::string>{kRobotctl, "--socket", socket_, "--json", "watch", "stats"},
+        dir_ / "watch.log");
     // Subscribed once the daemon counts a second client.
     for (int i = 0; i < 200 && Status()["stats"]["server"]["clients"].get<int>() < 2; ++i) {
       std::this_thread::sleep_for(milliseconds(10));
@@ -105,7 +106,8 @@ TEST_F(CameraFaults, AStalledCameraIsReportedInStatusAndOnTheStatsStreamAndRecov
   ASSERT_FALSE(event.is_null()) << test_support::ReadFileText(dir_ / "watch.log") << Log();
   const double after_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - injected).count();
   EXPECT_LT(after_s, 4.0);  // 1 s without frames, then at once (not at the 30 s stats period)
-  EXPECT_NE(event["camera"]["health"]["last_error"].get<std::string>().find("no frame for"), std::string::npos)
+  EXPECT_NE(event["camera"]["health"]["last_error"].get<std::string>().find("no frame for"),
+            std::string::npos)
       << event.dump();
   const json health = Health();
   EXPECT_EQ(health["state"], "stalled");
@@ -157,7 +159,8 @@ TEST_F(CameraFaults, WrongSizeFramesAreDroppedAndAPanoramaFailsWithTheReason) {
 
   Inject("none");
   ASSERT_TRUE(WaitForState("streaming")) << Health().dump();
-  EXPECT_GT(Status()["stats"]["scheduler"]["frames_seen"].get<int>(), after["scheduler"]["frames_seen"].get<int>());
+  EXPECT_GT(Status()["stats"]["scheduler"]["frames_seen"].get<int>(),
+            after["scheduler"]["frames_seen"].get<int>());
 }
 
 TEST_F(CameraFaults, AVanishedCameraIsDisconnectedOthersAreServedAndItReconnectsWhenBack) {
@@ -186,7 +189,8 @@ TEST_F(CameraFaults, AVanishedCameraIsDisconnectedOthersAreServedAndItReconnects
   EXPECT_FALSE(Status()["drivers"]["camera"]["connected"].get<bool>());
 
   Inject("none");
-  ASSERT_FALSE(WaitForStatsEvent("streaming").is_null()) << test_support::ReadFileText(dir_ / "watch.log") << Log();
+  ASSERT_FALSE(WaitForStatsEvent("streaming").is_null())
+      << test_support::ReadFileText(dir_ / "watch.log") << Log();
   const json back = Status()["drivers"]["camera"];
   EXPECT_TRUE(back["connected"].get<bool>()) << back.dump();
   EXPECT_GE(back["reconnects"].get<int>(), 1) << back.dump();
@@ -199,8 +203,9 @@ TEST_F(CameraFaults, AVanishedCameraIsDisconnectedOthersAreServedAndItReconnects
 // features, so the start localization fails and the goal drives a long relocalization move: the
 // fault comes during that move.
 TEST_F(CameraFaults, AGotoWhoseCameraVanishesMidMoveFailsAndStopsTheBase) {
-  WriteConfig("[navigation.homing]\nrelocalize_moves = 1\nrelocalize_step_m = 1.0\nspeed_mps = 0.3\n"
-              "turn_rate_deg_s = 180\n");
+  WriteConfig(
+      "[navigation.homing]\nrelocalize_moves = 1\nrelocalize_step_m = 1.0\nspeed_mps = 0.3\n"
+      "turn_rate_deg_s = 180\n");
   navigation::TopologicalMap map;
   std::mt19937_64 random(3);
   for (const char* name : {"far_a", "far_b"}) {
@@ -231,13 +236,14 @@ TEST_F(CameraFaults, AGotoWhoseCameraVanishesMidMoveFailsAndStopsTheBase) {
                                      dir_ / "goto.log");
   auto goto_log = [&] { return test_support::ReadFileText(dir_ / "goto.log"); };
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (goto_log().find("\"relocalize\"") == std::string::npos && std::chrono::steady_clock::now() < deadline &&
-         !go.Wait(milliseconds(20)).has_value()) {
+  while (goto_log().find("\"relocalize\"") == std::string::npos &&
+         std::chrono::steady_clock::now() < deadline && !go.Wait(milliseconds(20)).has_value()) {
   }
   ASSERT_NE(goto_log().find("\"relocalize\""), std::string::npos) << goto_log() << Log();
   auto moving = [&] {
     const json base = json::parse(Ctl({"--json", "base", "status"}).out)["result"];
-    return std::abs(base["linear_mps"].get<double>()) > 0.02 || std::abs(base["angular_dps"].get<double>()) > 2;
+    return std::abs(base["linear_mps"].get<double>()) > 0.02 ||
+           std::abs(base["angular_dps"].get<double>()) > 2;
   };
   bool was_moving = false;
   for (int i = 0; i < 100 && !(was_moving = moving()); ++i) std::this_thread::sleep_for(milliseconds(20));
@@ -252,7 +258,8 @@ TEST_F(CameraFaults, AGotoWhoseCameraVanishesMidMoveFailsAndStopsTheBase) {
   const json failed = LastEvent(goto_log());
   EXPECT_EQ(failed.value("state", ""), "failed") << goto_log();
   EXPECT_EQ(failed["error"].value("code", ""), "device_error") << failed.dump();
-  EXPECT_NE(failed["error"].value("message", "").find("camera is disconnected"), std::string::npos) << failed.dump();
+  EXPECT_NE(failed["error"].value("message", "").find("camera is disconnected"), std::string::npos)
+      << failed.dump();
   // 0.5 s of grace, not the rest of the move (a turn, then 1 m at 0.3 m/s: 1.7 s of real time at
   // time_scale 2).
   EXPECT_LT(took_s, 1.6);
@@ -261,7 +268,9 @@ TEST_F(CameraFaults, AGotoWhoseCameraVanishesMidMoveFailsAndStopsTheBase) {
   json base;
   for (int i = 0; i < 60; ++i) {
     base = json::parse(Ctl({"--json", "base", "status"}).out)["result"];
-    if (std::abs(base["linear_mps"].get<double>()) < 1e-3 && std::abs(base["angular_dps"].get<double>()) < 0.1) break;
+    if (std::abs(base["linear_mps"].get<double>()) < 1e-3 &&
+        std::abs(base["angular_dps"].get<double>()) < 0.1)
+      break;
     std::this_thread::sleep_for(milliseconds(50));
   }
   EXPECT_NEAR(base["linear_mps"].get<double>(), 0.0, 1e-3) << base.dump();
