@@ -180,8 +180,8 @@ void CameraFeed::Enter(State state, const std::string& message) {
     state_ = state;
     if (state != State::kStreaming) ++stats_.health.faults;
     silent_s = std::chrono::duration<double>(now - last_good_frame_).count();
+    health_changed_ = true;  // under the lock: whoever sees the new state sees the flag
   }
-  health_changed_ = true;
   auto log = Logger("camera");
   // One line per fault and per recovery; a camera that flaps (a bad frame among good ones, again
   // and again) gets at most one error line a second, the rest at debug level. The driver logs

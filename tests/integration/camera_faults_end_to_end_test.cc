@@ -184,8 +184,8 @@ TEST_F(CameraFaults, AVanishedCameraIsDisconnectedOthersAreServedAndItReconnects
   EXPECT_EQ(failed["error"].value("code", ""), "device_error") << add.out;
   EXPECT_NE(failed["error"].value("message", "").find("disconnected"), std::string::npos) << add.out;
   EXPECT_EQ(json::parse(Ctl({"--json", "map", "list"}).out)["result"]["nodes"].size(), 0u);
-  // Still gone a second later: the reconnect attempts fail while the device is away.
-  std::this_thread::sleep_for(milliseconds(1000));
+  // Still gone after more than one reconnect interval (0.5 s): the attempts fail while it is away.
+  std::this_thread::sleep_for(milliseconds(700));
   EXPECT_FALSE(Status()["drivers"]["camera"]["connected"].get<bool>());
 
   Inject("none");
