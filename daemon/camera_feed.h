@@ -48,7 +48,7 @@ struct CameraFeedHealth {
   std::string state = "starting";
   std::string last_error;            // why, while not streaming
   double seconds_since_frame = 0;    // real time since the last good frame (or since the start)
-  std::string frames_missing_since;  // UTC, ISO 8601: the last good frame (or the start); empty while streaming
+  std::string frames_missing_since;  // UTC ISO 8601 of the last good frame (or the start); empty while streaming
   uint64_t wrong_size_frames = 0;    // dropped since start-up
   uint64_t faults = 0;               // times the state became stalled, wrong_size or disconnected
 };
@@ -109,13 +109,13 @@ class CameraFeed {
 
   mutable std::mutex mutex_;
   CameraFeedStats stats_;  // guarded by mutex_ (consumers filled in by Stats())
-  State state_ = State::kStarting;                     // guarded by mutex_
-  SteadyTime last_good_frame_{};                        // guarded by mutex_ (the start before the first)
+  State state_ = State::kStarting;  // guarded by mutex_
+  SteadyTime last_good_frame_{};    // guarded by mutex_ (the start before the first)
   std::chrono::system_clock::time_point last_good_frame_utc_{};  // guarded by mutex_
   SteadyTime last_any_frame_{};  // loop thread only: good or wrong-size, or when the camera came back
   bool connected_ = true;        // loop thread only: the camera was connected at the last look
   SteadyTime last_fault_log_{};  // loop thread only: the last fault logged as an error
-  bool fault_logged_ = false;     // loop thread only: the current fault was
+  bool fault_logged_ = false;    // loop thread only: the current fault was
   std::atomic<bool> health_changed_{false};
   std::optional<drivers::PanTiltPose> last_ptu_;  // loop thread only
   Seconds last_ptu_poll_{-1e9};

@@ -56,9 +56,11 @@ std::optional<drivers::Frame> MailboxFrameSource::FrameExposedAfter(Seconds afte
 void RequireCameraFrames(const FrameMailbox& frames, double grace_s) {
   const std::optional<CameraFault> fault = frames.camera_fault();
   if (!fault) return;
-  const double lasted_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - fault->since).count();
+  const double lasted_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - fault->since).count();
   if (lasted_s < grace_s) return;
-  throw GoalFailure("device_error", "the camera is " + fault->state + " (for " + FormatOptionNumber(std::round(lasted_s * 10) / 10) +
+  throw GoalFailure("device_error", "the camera is " + fault->state + " (for " +
+                                        FormatOptionNumber(std::round(lasted_s * 10) / 10) +
                                         " s): " + fault->message);
 }
 
