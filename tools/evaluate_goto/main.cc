@@ -26,6 +26,7 @@
 #include "core/tool_main.h"
 #include "daemon/client.h"
 #include "drivers/sim/world_file.h"
+#include "tools/child_process.h"
 
 namespace {
 
@@ -41,25 +42,6 @@ struct Run {
   double error_m = NAN, time_s = 0, capture_s = 0;
   int steps = 0, captures = 0, hops = 0;
 };
-
-pid_t Spawn(const std::vector<std::string>& argv, const fs::path& log) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-    std::FILE* out = std::fopen(log.c_str(), "w");
-    if (out) {
-      ::dup2(fileno(out), 1);
-      ::dup2(fileno(out), 2);
-    }
-    std::vector<char*> args;
-    for (const auto& arg : argv) args.push_back(const_cast<char*>(arg.c_str()));
-    args.push_back(nullptr);
-    ::execv(args[0], args.data());
-    std::perror("execv");
-    ::_exit(127);
-  }
-  return pid;
-}
 
 }  // namespace
 
@@ -113,7 +95,7 @@ int main(int argc, char** argv) {
         << "\n[navigation]\nframe_timeout_s = " << frame_timeout_s << "\n[navigation.homing]\nhome_vector = \""
         << home_vector << "\"\nseed = " << seed << "\n";
     const fs::path socket = dir / "robotd.sock";
-    const pid_t daemon = Spawn({robotd, "--config", config.string(), "--socket", socket.string(),
+    const pid_t daemon = robotd::tools::SpawnLogged({robotd, "--config", config.string(), "--socket", socket.string(),
                                 "--data-dir", (dir / "data").string(), "--log-target", "stderr"},
                                dir / "robotd.log");
     std::unique_ptr<robotd::Client> client;

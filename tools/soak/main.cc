@@ -27,6 +27,7 @@
 #include "core/tool_main.h"
 #include "daemon/client.h"
 #include "tools/soak/soak_verdict.h"
+#include "tools/child_process.h"
 
 namespace {
 
@@ -35,25 +36,6 @@ using Clock = std::chrono::steady_clock;
 using std::chrono::milliseconds;
 namespace fs = std::filesystem;
 namespace soak = robotd::tools::soak;
-
-pid_t Spawn(const std::vector<std::string>& argv, const fs::path& log) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-    std::FILE* out = std::fopen(log.c_str(), "w");
-    if (out) {
-      ::dup2(fileno(out), 1);
-      ::dup2(fileno(out), 2);
-    }
-    std::vector<char*> args;
-    for (const auto& arg : argv) args.push_back(const_cast<char*>(arg.c_str()));
-    args.push_back(nullptr);
-    ::execv(args[0], args.data());
-    std::perror("execv");
-    ::_exit(127);
-  }
-  return pid;
-}
 
 // What /proc says about the daemon.
 struct ProcessSample {
@@ -185,7 +167,7 @@ int main(int argc, char** argv) {
         << "\n[navigation]\ndetectors = \"M\"\nframe_timeout_s = 6\n";
     const fs::path socket = dir / "robotd.sock", log = dir / "robotd.log";
     const auto started = Clock::now();
-    const pid_t daemon = Spawn({robotd, "--config", config.string(), "--socket", socket.string(),
+    const pid_t daemon = robotd::tools::SpawnLogged({robotd, "--config", config.string(), "--socket", socket.string(),
                                 "--data-dir", (dir / "data").string(), "--log-target", "stderr"},
                                log);
     std::unique_ptr<robotd::Client> control;
