@@ -3,6 +3,7 @@
 // corrupt-file handling): one object, "poster", from a blurred random image. Needs
 // robotd_perception (the daemon and integration areas link it).
 #include <opencv2/core.hpp>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "perception/sift_recognition/object_database.h"
@@ -10,6 +11,9 @@
 namespace robotd::test_support {
 
 inline perception::SiftObjectDatabase OnePosterDatabase() {
+  // One thread, as in the daemon: OpenCV's TBB pool would run the detectors on threads that
+  // ThreadSanitizer cannot see synchronize (a false race report in the tsan build).
+  cv::setNumThreads(1);
   cv::Mat image(120, 160, CV_8U);
   cv::randu(image, 0, 255);
   cv::GaussianBlur(image, image, cv::Size(0, 0), 2);
