@@ -5,6 +5,7 @@
 #include <ctime>
 #include <stdexcept>
 
+#include "core/enum_names.h"
 #include "core/logging.h"
 #include "core/options_check.h"
 
@@ -20,11 +21,6 @@ void CameraFeedOptions::Check() const {
 
 namespace {
 
-const char* StateName(int state) {
-  static const char* const names[] = {"starting", "streaming", "stalled", "wrong_size", "disconnected"};
-  return names[state];
-}
-
 std::string UtcIso8601(std::chrono::system_clock::time_point time) {
   const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(time.time_since_epoch()).count();
   const std::time_t seconds = static_cast<std::time_t>(ms / 1000);
@@ -37,6 +33,15 @@ std::string UtcIso8601(std::chrono::system_clock::time_point time) {
 }
 
 }  // namespace
+
+const char* CameraFeed::StateName(State state) {
+  static constexpr EnumName<State> kNames[] = {{State::kStarting, "starting"},
+                                               {State::kStreaming, "streaming"},
+                                               {State::kStalled, "stalled"},
+                                               {State::kWrongSize, "wrong_size"},
+                                               {State::kDisconnected, "disconnected"}};
+  return NameIn(kNames, state);
+}
 
 nlohmann::json ToJson(const CameraFeedHealth& health) {
   nlohmann::json json = {{"state", health.state},
@@ -92,7 +97,7 @@ CameraFeedStats CameraFeed::Stats() const {
   {
     std::lock_guard lock(mutex_);
     stats = stats_;
-    stats.health.state = StateName(static_cast<int>(state_));
+    stats.health.state = StateName(state_);
     stats.health.seconds_since_frame =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - last_good_frame_).count();
     if (state_ != State::kStreaming) stats.health.frames_missing_since = UtcIso8601(last_good_frame_utc_);
@@ -198,8 +203,8 @@ void CameraFeed::Enter(State state, const std::string& message) {
   if (!quiet) last_fault_log_ = now;
   fault_logged_ = !quiet;
   log->log(quiet ? spdlog::level::debug : spdlog::level::err, "camera {}: {}: {}", camera_.Kind(),
-           StateName(static_cast<int>(state)), message);
-  const CameraFault fault{StateName(static_cast<int>(state)), message, now};
+           StateName(state), message);
+  const CameraFault fault{StateName(state), message, now};
   for (auto& consumer : consumers_) consumer->SetCameraFault(fault);
 }
 

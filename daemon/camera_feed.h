@@ -89,6 +89,7 @@ class CameraFeed {
 
  private:
   enum class State { kStarting, kStreaming, kStalled, kWrongSize, kDisconnected };
+  static const char* StateName(State state);  // "starting", "streaming", ... (CameraFeedHealth::state)
   using SteadyTime = std::chrono::steady_clock::time_point;
 
   void Step();

@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "core/enum_names.h"
+
 namespace robotd {
 namespace {
 
@@ -19,14 +21,11 @@ const char* TypeName(ArgType type) {
   return "?";
 }
 
-const char* AccessName(CommandAccess access) {
-  switch (access) {
-    case CommandAccess::kRead: return "read";
-    case CommandAccess::kStop: return "stop";
-    case CommandAccess::kControl: return "control";
-  }
-  return "?";
-}
+constexpr EnumName<CommandAccess> kAccessNames[] = {
+    {CommandAccess::kRead, "read"},
+    {CommandAccess::kStop, "stop"},
+    {CommandAccess::kControl, "control"},
+};
 
 }  // namespace
 
@@ -168,7 +167,7 @@ Json CommandRegistry::Describe() const {
     list.push_back({{"cmd", name},
                     {"help", command.help},
                     {"args", args},
-                    {"access", AccessName(command.access)},
+                    {"access", NameIn(kAccessNames, command.access, "?")},
                     {"allowed", command.allowed}});
   }
   return list;

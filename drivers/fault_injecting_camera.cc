@@ -1,7 +1,6 @@
 #include "drivers/fault_injecting_camera.h"
 
-#include <array>
-
+#include "core/enum_names.h"
 #include "core/logging.h"
 #include "core/options_check.h"
 
@@ -9,28 +8,18 @@ namespace robotd::drivers {
 
 namespace {
 
-constexpr std::array<std::pair<CameraFault, std::string_view>, 4> kFaultNames = {{
+constexpr EnumName<CameraFault> kFaultNames[] = {
     {CameraFault::kNone, "none"},
     {CameraFault::kStall, "stall"},
     {CameraFault::kWrongSize, "wrong_size"},
     {CameraFault::kVanish, "vanish"},
-}};
+};
 
 }  // namespace
 
-std::string_view CameraFaultName(CameraFault fault) {
-  for (const auto& [value, name] : kFaultNames) {
-    if (value == fault) return name;
-  }
-  return "?";
-}
+std::string_view CameraFaultName(CameraFault fault) { return NameIn(kFaultNames, fault, "?"); }
 
-std::optional<CameraFault> ParseCameraFault(std::string_view name) {
-  for (const auto& [value, known] : kFaultNames) {
-    if (known == name) return value;
-  }
-  return std::nullopt;
-}
+std::optional<CameraFault> ParseCameraFault(std::string_view name) { return ValueIn(kFaultNames, name); }
 
 const std::vector<std::string>& CameraFaultNames() {
   static const std::vector<std::string> names = [] {
