@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <ctime>
 #include <stdexcept>
 
 #include "core/enum_names.h"
 #include "core/logging.h"
 #include "core/options_check.h"
+#include "core/utc_time.h"
 
 namespace robotd {
 
@@ -18,21 +18,6 @@ void CameraFeedOptions::Check() const {
       .InRange("ptu_poll_period_s", ptu_poll_period_s, 0, 10)
       .InRange("stall_after_s", stall_after_s, 0.1, 60);
 }
-
-namespace {
-
-std::string UtcIso8601(std::chrono::system_clock::time_point time) {
-  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(time.time_since_epoch()).count();
-  const std::time_t seconds = static_cast<std::time_t>(ms / 1000);
-  std::tm utc{};
-  gmtime_r(&seconds, &utc);
-  char text[40];
-  const size_t n = std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%S", &utc);
-  std::snprintf(text + n, sizeof text - n, ".%03dZ", static_cast<int>(ms % 1000));
-  return text;
-}
-
-}  // namespace
 
 const char* CameraFeed::StateName(State state) {
   static constexpr EnumName<State> kNames[] = {{State::kStarting, "starting"},

@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <ctime>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/logging.h"
 #include "core/units.h"
+#include "core/utc_time.h"
 #include "core/options_check.h"
 #include "navigation/node_homing.h"
 #include "navigation/panorama_node.h"
@@ -18,16 +18,6 @@
 namespace robotd {
 
 namespace {
-
-
-std::string UtcStamp() {
-  const std::time_t now = std::time(nullptr);
-  std::tm utc{};
-  gmtime_r(&now, &utc);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y%m%dT%H%M%SZ", &utc);
-  return text;
-}
 
 double WallSecondsSinceEpoch() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -151,7 +141,7 @@ void PanoramaTask::CollectResult() {
   if (stitched_) {
     std::error_code ec;
     std::filesystem::create_directories(options_.output_dir, ec);
-    path = options_.output_dir / ("panorama-" + UtcStamp() + ".png");
+    path = options_.output_dir / ("panorama-" + UtcFileStamp() + ".png");
     if (!cv::imwrite(path.string(), stitched_->image)) {
       throw GoalFailure("io_error", "cannot write the panorama to " + path.string());
     }

@@ -8,6 +8,7 @@
 
 #include "core/binary_format.h"
 #include "core/logging.h"
+#include "core/utc_time.h"
 #include "navigation/internal/map_records.h"
 
 namespace robotd::navigation {
@@ -29,15 +30,6 @@ void CheckName(const std::string& name) {
 
 bool SameEdge(const MapEdge& edge, const std::string& a, const std::string& b) {
   return (edge.from == a && edge.to == b) || (edge.from == b && edge.to == a);
-}
-
-std::string UtcStamp() {
-  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm utc{};
-  gmtime_r(&now, &utc);
-  char text[32];
-  std::strftime(text, sizeof(text), "%Y%m%dT%H%M%SZ", &utc);
-  return text;
 }
 
 }  // namespace topological_map_cc
@@ -134,7 +126,7 @@ TopologicalMap TopologicalMap::LoadIfExists(const std::filesystem::path& path) {
 void TopologicalMap::Save(const std::filesystem::path& path, const MapSaveOptions& options) {
   if (!damage_.empty() && kept_damaged_file_.empty() && !loaded_from_.empty()) {
     std::filesystem::path kept = loaded_from_;
-    kept += ".damaged-" + UtcStamp();
+    kept += ".damaged-" + UtcFileStamp();
     std::error_code error;
     std::filesystem::copy_file(loaded_from_, kept, std::filesystem::copy_options::overwrite_existing, error);
     if (error) {
