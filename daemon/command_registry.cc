@@ -1,5 +1,6 @@
 #include "daemon/command_registry.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "core/enum_names.h"
@@ -91,26 +92,21 @@ std::string CommandRegistry::AccessError(const CommandContext& context, const pr
 }
 
 std::string CommandRegistry::LimitError(const protocol::Request& request) const {
+  auto too_long = [](const Json& value) {
+    return value.is_string() && value.get_ref<const std::string&>().size() > kMaxStringArgBytes;
+  };
+  auto refuse = [&](const std::string& what) {
+    return protocol::ErrorReply(request.id, protocol::kInvalidArgs, request.cmd + ": " + what);
+  };
+  const std::string longer = " is longer than " + std::to_string(kMaxStringArgBytes) + " bytes";
   for (const auto& [key, value] : request.args.items()) {
-    if (value.is_string() && value.get_ref<const std::string&>().size() > kMaxStringArgBytes) {
-      return protocol::ErrorReply(request.id, protocol::kInvalidArgs,
-                                  request.cmd + ": argument \"" + key + "\" is longer than " +
-                                      std::to_string(kMaxStringArgBytes) + " bytes");
+    const std::string argument = "argument \"" + key + "\"";
+    if (too_long(value)) return refuse(argument + longer);
+    if (!value.is_array()) continue;
+    if (value.size() > kMaxListArgItems) {
+      return refuse(argument + " has more than " + std::to_string(kMaxListArgItems) + " items");
     }
-    if (value.is_array() && value.size() > kMaxListArgItems) {
-      return protocol::ErrorReply(request.id, protocol::kInvalidArgs,
-                                  request.cmd + ": argument \"" + key + "\" has more than " +
-                                      std::to_string(kMaxListArgItems) + " items");
-    }
-    if (value.is_array()) {
-      for (const Json& item : value) {
-        if (item.is_string() && item.get_ref<const std::string&>().size() > kMaxStringArgBytes) {
-          return protocol::ErrorReply(request.id, protocol::kInvalidArgs,
-                                      request.cmd + ": an item of argument \"" + key + "\" is longer than " +
-                                          std::to_string(kMaxStringArgBytes) + " bytes");
-        }
-      }
-    }
+    if (std::any_of(value.begin(), value.end(), too_long)) return refuse("an item of " + argument + longer);
   }
   return "";
 }

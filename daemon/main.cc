@@ -76,7 +76,6 @@ int main(int argc, char** argv) {
   }
   robotd::SetLogLevel(*robotd::ParseLogLevel(loaded->config.log_level));
 
-
   auto log = robotd::Logger("daemon");
   std::optional<robotd::Daemon> constructed;
   try {

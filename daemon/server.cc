@@ -102,6 +102,14 @@ int BindSocket(const std::filesystem::path& path, mode_t mode, mode_t directory_
   return fd;
 }
 
+// Closes a listening socket of ours (if open) and removes its file.
+void CloseListening(int& fd, const std::filesystem::path& path) {
+  if (fd < 0) return;
+  ::close(fd);
+  fd = -1;
+  ::unlink(path.c_str());
+}
+
 }  // namespace
 
 void Server::Bind() {
@@ -110,9 +118,7 @@ void Server::Bind() {
     try {
       read_only_fd_ = BindSocket(options_.read_only_socket_path, 0666, 0755);
     } catch (...) {
-      ::close(listen_fd_);
-      listen_fd_ = -1;
-      ::unlink(options_.socket_path.c_str());
+      CloseListening(listen_fd_, options_.socket_path);
       throw;
     }
   }
@@ -140,16 +146,8 @@ void Server::Stop() {
   loop_.Stop();
   RunForeignRequests();  // none is left waiting: they get `busy` now that the loop has ended
   events_.SetWakeFd(-1);
-  if (listen_fd_ >= 0) {
-    ::close(listen_fd_);
-    listen_fd_ = -1;
-    ::unlink(options_.socket_path.c_str());
-  }
-  if (read_only_fd_ >= 0) {
-    ::close(read_only_fd_);
-    read_only_fd_ = -1;
-    ::unlink(options_.read_only_socket_path.c_str());
-  }
+  CloseListening(listen_fd_, options_.socket_path);
+  CloseListening(read_only_fd_, options_.read_only_socket_path);
 }
 
 void Server::Step() {
