@@ -171,6 +171,11 @@ void CameraFeed::Enter(State state, const std::string& message) {
     if (state != State::kStreaming) ++stats_.health.faults;
     silent_s = std::chrono::duration<double>(now - last_good_frame_).count();
     health_changed_ = true;  // under the lock: whoever sees the new state sees the flag
+    // The consumers learn of it under the same lock (feed, then mailbox: the order Stats takes),
+    // so whoever sees the new state also finds it in every mailbox.
+    std::optional<CameraFault> fault;
+    if (state != State::kStreaming) fault = CameraFault{StateName(state), message, now};
+    for (auto& consumer : consumers_) consumer->SetCameraFault(fault);
   }
   auto log = Logger("camera");
   // One line per fault and per recovery; a camera that flaps (a bad frame among good ones, again
@@ -181,7 +186,6 @@ void CameraFeed::Enter(State state, const std::string& message) {
       log->log(fault_logged_ ? spdlog::level::info : spdlog::level::debug, "camera {}: frames again after {:.1f} s",
                camera_.Kind(), silent_s);
     }
-    for (auto& consumer : consumers_) consumer->SetCameraFault(std::nullopt);
     return;
   }
   const bool quiet = now - last_fault_log_ < std::chrono::seconds(1);
@@ -189,8 +193,6 @@ void CameraFeed::Enter(State state, const std::string& message) {
   fault_logged_ = !quiet;
   log->log(quiet ? spdlog::level::debug : spdlog::level::err, "camera {}: {}: {}", camera_.Kind(),
            StateName(state), message);
-  const CameraFault fault{StateName(state), message, now};
-  for (auto& consumer : consumers_) consumer->SetCameraFault(fault);
 }
 
 void CameraFeed::Step() {
