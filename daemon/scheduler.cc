@@ -10,9 +10,9 @@
 #include <thread>
 
 #include "core/clock.h"
-#include "core/thread_cpu_time.h"
 #include "core/logging.h"
 #include "core/options_check.h"
+#include "core/thread_cpu_time.h"
 
 namespace robotd {
 
@@ -30,31 +30,18 @@ std::string CostKey(const std::string& method, double scale) {
   return key;
 }
 
-nlohmann::json SummaryJson(const PercentileSummary& s) {
-  return {{"p50", s.p50}, {"p95", s.p95}, {"p99", s.p99}};
-}
-
 PercentileSummary Summarize(const SlidingPercentiles& samples) {
   return {samples.Percentile(0.5), samples.Percentile(0.95), samples.Percentile(0.99)};
 }
 
-nlohmann::json SelectorJson(const SelectorStats& s) {
-  return {{"active", s.active},
-          {"table", s.table},
-          {"error", s.error},
-          {"describe", s.describe},
-          {"decisions", s.decisions},
-          {"discarded", s.discarded},
-          {"chosen", s.chosen},
-          {"cpu_ms", SummaryJson(s.cpu_ms)},
-          {"mean_cpu_ms", s.mean_cpu_ms}};
-}
-
 }  // namespace scheduler
 
+// The status reply's field names are the structs' own (docs/protocol.md).
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PercentileSummary, p50, p95, p99)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(SelectorStats, active, table, error, describe, decisions, discarded,
+                                   chosen, cpu_ms, mean_cpu_ms)
+
 nlohmann::json ToJson(const SchedulerStats& s) {
-  nlohmann::json stages = nlohmann::json::object();
-  for (const auto& [stage, summary] : s.stage_ms) stages[stage] = scheduler::SummaryJson(summary);
   return {
       {"frames_seen", s.frames_seen},
       {"frames_processed", s.frames_processed},
@@ -69,16 +56,16 @@ nlohmann::json ToJson(const SchedulerStats& s) {
       {"one_shots", s.one_shots},
       {"camera_errors", s.camera_errors},
       {"methods", s.methods},
-      {"latency_ms", scheduler::SummaryJson(s.latency_ms)},
-      {"processing_ms", scheduler::SummaryJson(s.processing_ms)},
-      {"stage_ms", stages},
+      {"latency_ms", s.latency_ms},
+      {"processing_ms", s.processing_ms},
+      {"stage_ms", s.stage_ms},
       {"cost_estimate_ms", s.cost_estimate_ms},
       {"workers", s.workers},
       {"busy_workers", s.busy_workers},
       {"worker_utilisation", s.worker_utilisation},
       {"budget_ms", s.budget_ms},
       {"last_sequence", s.last_sequence},
-      {"selector", scheduler::SelectorJson(s.selector)}};
+      {"selector", s.selector}};
 }
 
 void SchedulerOptions::Check() const {

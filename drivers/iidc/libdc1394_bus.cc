@@ -32,6 +32,12 @@ void Check(dc1394error_t error, const char* call) {
   if (error != DC1394_SUCCESS) throw IidcError(call, static_cast<int>(error), dc1394_error_get_string(error));
 }
 
+// Calls a libdc1394 function and throws IidcError naming it when it fails: the name in the error
+// is the function's own, never a string that can drift from the call.
+#define ROBOTD_DC1394(function, ...) Check(function(__VA_ARGS__), #function)
+
+dc1394feature_t Native(IidcFeature feature) { return static_cast<dc1394feature_t>(feature); }
+
 dc1394switch_t Switch(bool on) { return on ? DC1394_ON : DC1394_OFF; }
 
 dc1394speed_t IsoSpeed(int mbps) {
@@ -79,7 +85,7 @@ class Libdc1394Device final : public IidcDevice {
 
   std::vector<IidcVideoMode> SupportedModes() override {
     dc1394video_modes_t modes;
-    Check(dc1394_video_get_supported_modes(camera_, &modes), "dc1394_video_get_supported_modes");
+    ROBOTD_DC1394(dc1394_video_get_supported_modes, camera_, &modes);
     std::vector<IidcVideoMode> result;
     for (uint32_t i = 0; i < modes.num; ++i) result.push_back(static_cast<IidcVideoMode>(modes.modes[i]));
     return result;
@@ -87,8 +93,8 @@ class Libdc1394Device final : public IidcDevice {
 
   std::vector<IidcFramerate> SupportedFramerates(IidcVideoMode mode) override {
     dc1394framerates_t rates;
-    Check(dc1394_video_get_supported_framerates(camera_, static_cast<dc1394video_mode_t>(mode), &rates),
-          "dc1394_video_get_supported_framerates");
+    ROBOTD_DC1394(dc1394_video_get_supported_framerates, camera_, static_cast<dc1394video_mode_t>(mode),
+                  &rates);
     std::vector<IidcFramerate> result;
     for (uint32_t i = 0; i < rates.num; ++i)
       result.push_back(static_cast<IidcFramerate>(rates.framerates[i]));
@@ -97,7 +103,7 @@ class Libdc1394Device final : public IidcDevice {
 
   std::vector<IidcFeatureInfo> Features() override {
     dc1394featureset_t set;
-    Check(dc1394_feature_get_all(camera_, &set), "dc1394_feature_get_all");
+    ROBOTD_DC1394(dc1394_feature_get_all, camera_, &set);
     std::vector<IidcFeatureInfo> result;
     for (const dc1394feature_info_t& f : set.feature) {
       IidcFeatureInfo info;
@@ -123,74 +129,63 @@ class Libdc1394Device final : public IidcDevice {
     return result;
   }
 
-  void ResetCamera() override { Check(dc1394_camera_reset(camera_), "dc1394_camera_reset"); }
+  void ResetCamera() override { ROBOTD_DC1394(dc1394_camera_reset, camera_); }
   void SetOperationMode1394b(bool b_mode) override {
-    Check(dc1394_video_set_operation_mode(
-              camera_, b_mode ? DC1394_OPERATION_MODE_1394B : DC1394_OPERATION_MODE_LEGACY),
-          "dc1394_video_set_operation_mode");
+    ROBOTD_DC1394(dc1394_video_set_operation_mode, camera_,
+                  b_mode ? DC1394_OPERATION_MODE_1394B : DC1394_OPERATION_MODE_LEGACY);
   }
-  void SetIsoSpeed(int mbps) override {
-    Check(dc1394_video_set_iso_speed(camera_, IsoSpeed(mbps)), "dc1394_video_set_iso_speed");
-  }
+  void SetIsoSpeed(int mbps) override { ROBOTD_DC1394(dc1394_video_set_iso_speed, camera_, IsoSpeed(mbps)); }
   void SetVideoMode(IidcVideoMode mode) override {
-    Check(dc1394_video_set_mode(camera_, static_cast<dc1394video_mode_t>(mode)), "dc1394_video_set_mode");
+    ROBOTD_DC1394(dc1394_video_set_mode, camera_, static_cast<dc1394video_mode_t>(mode));
   }
   void SetFramerate(IidcFramerate rate) override {
-    Check(dc1394_video_set_framerate(camera_, static_cast<dc1394framerate_t>(rate)),
-          "dc1394_video_set_framerate");
+    ROBOTD_DC1394(dc1394_video_set_framerate, camera_, static_cast<dc1394framerate_t>(rate));
   }
   void SetFeaturePower(IidcFeature feature, bool on) override {
-    Check(dc1394_feature_set_power(camera_, static_cast<dc1394feature_t>(feature), Switch(on)),
-          "dc1394_feature_set_power");
+    ROBOTD_DC1394(dc1394_feature_set_power, camera_, Native(feature), Switch(on));
   }
   void SetFeatureMode(IidcFeature feature, IidcFeatureMode mode) override {
-    Check(dc1394_feature_set_mode(camera_, static_cast<dc1394feature_t>(feature),
-                                  static_cast<dc1394feature_mode_t>(mode)),
-          "dc1394_feature_set_mode");
+    ROBOTD_DC1394(dc1394_feature_set_mode, camera_, Native(feature), static_cast<dc1394feature_mode_t>(mode));
   }
   void SetFeatureValue(IidcFeature feature, uint32_t value) override {
-    Check(dc1394_feature_set_value(camera_, static_cast<dc1394feature_t>(feature), value),
-          "dc1394_feature_set_value");
+    ROBOTD_DC1394(dc1394_feature_set_value, camera_, Native(feature), value);
   }
   void SetWhiteBalance(uint32_t bu, uint32_t rv) override {
-    Check(dc1394_feature_whitebalance_set_value(camera_, bu, rv), "dc1394_feature_whitebalance_set_value");
+    ROBOTD_DC1394(dc1394_feature_whitebalance_set_value, camera_, bu, rv);
   }
   void SetAbsoluteControl(IidcFeature feature, bool on) override {
-    Check(dc1394_feature_set_absolute_control(camera_, static_cast<dc1394feature_t>(feature), Switch(on)),
-          "dc1394_feature_set_absolute_control");
+    ROBOTD_DC1394(dc1394_feature_set_absolute_control, camera_, Native(feature), Switch(on));
   }
   void SetAbsoluteValue(IidcFeature feature, double value) override {
-    Check(dc1394_feature_set_absolute_value(camera_, static_cast<dc1394feature_t>(feature),
-                                            static_cast<float>(value)),
-          "dc1394_feature_set_absolute_value");
+    ROBOTD_DC1394(dc1394_feature_set_absolute_value, camera_, Native(feature), static_cast<float>(value));
   }
 
   void CaptureSetup(int dma_buffers) override {
-    Check(dc1394_capture_setup(camera_, static_cast<uint32_t>(dma_buffers), DC1394_CAPTURE_FLAGS_DEFAULT),
-          "dc1394_capture_setup");
+    ROBOTD_DC1394(dc1394_capture_setup, camera_, static_cast<uint32_t>(dma_buffers),
+                  DC1394_CAPTURE_FLAGS_DEFAULT);
   }
-  void CaptureStop() override { Check(dc1394_capture_stop(camera_), "dc1394_capture_stop"); }
+  void CaptureStop() override { ROBOTD_DC1394(dc1394_capture_stop, camera_); }
   void SetTransmission(bool on) override {
-    Check(dc1394_video_set_transmission(camera_, Switch(on)), "dc1394_video_set_transmission");
+    ROBOTD_DC1394(dc1394_video_set_transmission, camera_, Switch(on));
   }
   uint32_t IsoChannel() override {
     uint32_t channel = 0;
-    Check(dc1394_video_get_iso_channel(camera_, &channel), "dc1394_video_get_iso_channel");
+    ROBOTD_DC1394(dc1394_video_get_iso_channel, camera_, &channel);
     return channel;
   }
   uint32_t BandwidthUsage() override {
     uint32_t units = 0;
-    Check(dc1394_video_get_bandwidth_usage(camera_, &units), "dc1394_video_get_bandwidth_usage");
+    ROBOTD_DC1394(dc1394_video_get_bandwidth_usage, camera_, &units);
     return units;
   }
-  void ReleaseAllIso() override { Check(dc1394_iso_release_all(camera_), "dc1394_iso_release_all"); }
+  void ReleaseAllIso() override { ROBOTD_DC1394(dc1394_iso_release_all, camera_); }
   void ReleaseIsoChannel(uint32_t channel) override {
-    Check(dc1394_iso_release_channel(camera_, static_cast<int>(channel)), "dc1394_iso_release_channel");
+    ROBOTD_DC1394(dc1394_iso_release_channel, camera_, static_cast<int>(channel));
   }
   void ReleaseIsoBandwidth(uint32_t units) override {
-    Check(dc1394_iso_release_bandwidth(camera_, static_cast<int>(units)), "dc1394_iso_release_bandwidth");
+    ROBOTD_DC1394(dc1394_iso_release_bandwidth, camera_, static_cast<int>(units));
   }
-  void ResetBus() override { Check(dc1394_reset_bus(camera_), "dc1394_reset_bus"); }
+  void ResetBus() override { ROBOTD_DC1394(dc1394_reset_bus, camera_); }
 
   bool WaitForFrame(Seconds timeout) override {
     pollfd descriptor{};
@@ -212,7 +207,7 @@ class Libdc1394Device final : public IidcDevice {
 
   std::optional<IidcRawFrame> DequeuePoll() override {
     dc1394video_frame_t* frame = nullptr;
-    Check(dc1394_capture_dequeue(camera_, DC1394_CAPTURE_POLICY_POLL, &frame), "dc1394_capture_dequeue");
+    ROBOTD_DC1394(dc1394_capture_dequeue, camera_, DC1394_CAPTURE_POLICY_POLL, &frame);
     if (frame == nullptr) return std::nullopt;
     IidcRawFrame raw;
     raw.image = frame->image;
@@ -228,8 +223,7 @@ class Libdc1394Device final : public IidcDevice {
   }
 
   void Enqueue(const IidcRawFrame& frame) override {
-    Check(dc1394_capture_enqueue(camera_, static_cast<dc1394video_frame_t*>(frame.handle)),
-          "dc1394_capture_enqueue");
+    ROBOTD_DC1394(dc1394_capture_enqueue, camera_, static_cast<dc1394video_frame_t*>(frame.handle));
   }
 
   uint64_t UnixTimeMicros() const override {
@@ -259,7 +253,7 @@ class Libdc1394Bus final : public IidcBus {
 
   std::vector<IidcCameraId> Enumerate() override {
     dc1394camera_list_t* list = nullptr;
-    Check(dc1394_camera_enumerate(context_, &list), "dc1394_camera_enumerate");
+    ROBOTD_DC1394(dc1394_camera_enumerate, context_, &list);
     std::vector<IidcCameraId> ids;
     for (uint32_t i = 0; i < list->num; ++i)
       ids.push_back(IidcCameraId{list->ids[i].guid, list->ids[i].unit});
@@ -283,5 +277,7 @@ class Libdc1394Bus final : public IidcBus {
 }  // namespace
 
 std::unique_ptr<IidcBus> MakeLibdc1394Bus() { return std::make_unique<Libdc1394Bus>(); }
+
+#undef ROBOTD_DC1394  // a unity build puts other files after this one
 
 }  // namespace robotd::drivers

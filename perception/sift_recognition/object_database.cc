@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstring>
 #include <opencv2/imgproc.hpp>
+#include <type_traits>
 
 #include "core/binary_format.h"
 #include "perception/features/detect_features.h"
@@ -26,63 +27,61 @@ std::string NormalizedCombination(const std::string& detectors) {
   return FormatDetectorCombination(ParseDetectorCombination(detectors));
 }
 
-// Every field of FeatureOptions, in declaration order (version 2 onwards).
+// Every stored field of FeatureOptions, in file order (version 2 onwards), for the writer and the
+// reader alike: one list, so the two cannot drift apart. `dog.first_octave_scale` (version 3
+// onwards) follows them.
+template <typename Options, typename Field>
+void StoredFeatureOptions(Options& o, Field&& field) {
+  field(o.dog.octave_layers);
+  field(o.dog.contrast_threshold);
+  field(o.dog.edge_threshold);
+  field(o.dog.sigma);
+  field(o.mser.delta);
+  field(o.mser.min_area_px);
+  field(o.mser.max_area_fraction);
+  field(o.mser.max_variation);
+  field(o.mser.min_diversity);
+  field(o.mser.measurement_region_scale);
+  field(o.covariant.first_octave);
+  field(o.covariant.num_octaves);
+  field(o.covariant.octave_resolution);
+  field(o.covariant.base_scale);
+  field(o.covariant.harris_peak_threshold);
+  field(o.covariant.hessian_peak_threshold);
+  field(o.covariant.edge_threshold);
+  field(o.covariant.laplacian_peak_threshold);
+  field(o.covariant.max_orientations);
+  field(o.covariant.boundary_margin_px);
+  field(o.descriptor.patch_resolution);
+  field(o.descriptor.patch_extent);
+  field(o.descriptor.patch_smoothing);
+  field(o.descriptor.clip_threshold);
+  field(o.max_features_per_detector);
+}
+
+// The file stores int32, float64 and float32 fields: a type outside those would change the format.
+template <typename T>
+constexpr void CheckStoredType() {
+  static_assert(std::is_same_v<T, int32_t> || std::is_same_v<T, double> || std::is_same_v<T, float>,
+                "a stored feature option must be int32_t, double or float");
+}
+
 void WriteFeatureOptions(BinaryWriter& writer, const FeatureOptions& options) {
-  writer.Put<int32_t>(options.dog.octave_layers);
-  writer.Put(options.dog.contrast_threshold);
-  writer.Put(options.dog.edge_threshold);
-  writer.Put(options.dog.sigma);
-  writer.Put<int32_t>(options.mser.delta);
-  writer.Put<int32_t>(options.mser.min_area_px);
-  writer.Put(options.mser.max_area_fraction);
-  writer.Put(options.mser.max_variation);
-  writer.Put(options.mser.min_diversity);
-  writer.Put(options.mser.measurement_region_scale);
-  writer.Put<int32_t>(options.covariant.first_octave);
-  writer.Put<int32_t>(options.covariant.num_octaves);
-  writer.Put<int32_t>(options.covariant.octave_resolution);
-  writer.Put(options.covariant.base_scale);
-  writer.Put(options.covariant.harris_peak_threshold);
-  writer.Put(options.covariant.hessian_peak_threshold);
-  writer.Put(options.covariant.edge_threshold);
-  writer.Put(options.covariant.laplacian_peak_threshold);
-  writer.Put<int32_t>(options.covariant.max_orientations);
-  writer.Put(options.covariant.boundary_margin_px);
-  writer.Put<int32_t>(options.descriptor.patch_resolution);
-  writer.Put(options.descriptor.patch_extent);
-  writer.Put(options.descriptor.patch_smoothing);
-  writer.Put(options.descriptor.clip_threshold);
-  writer.Put<int32_t>(options.max_features_per_detector);
+  StoredFeatureOptions(options, [&](const auto& value) {
+    using T = std::remove_cvref_t<decltype(value)>;
+    CheckStoredType<T>();
+    writer.Put<T>(value);
+  });
   writer.Put(options.dog.first_octave_scale);  // version 3 onwards
 }
 
 FeatureOptions ReadFeatureOptions(BinaryReader& reader, uint32_t version) {
   FeatureOptions options;
-  options.dog.octave_layers = reader.Get<int32_t>();
-  options.dog.contrast_threshold = reader.Get<double>();
-  options.dog.edge_threshold = reader.Get<double>();
-  options.dog.sigma = reader.Get<double>();
-  options.mser.delta = reader.Get<int32_t>();
-  options.mser.min_area_px = reader.Get<int32_t>();
-  options.mser.max_area_fraction = reader.Get<double>();
-  options.mser.max_variation = reader.Get<double>();
-  options.mser.min_diversity = reader.Get<double>();
-  options.mser.measurement_region_scale = reader.Get<double>();
-  options.covariant.first_octave = reader.Get<int32_t>();
-  options.covariant.num_octaves = reader.Get<int32_t>();
-  options.covariant.octave_resolution = reader.Get<int32_t>();
-  options.covariant.base_scale = reader.Get<double>();
-  options.covariant.harris_peak_threshold = reader.Get<double>();
-  options.covariant.hessian_peak_threshold = reader.Get<double>();
-  options.covariant.edge_threshold = reader.Get<double>();
-  options.covariant.laplacian_peak_threshold = reader.Get<double>();
-  options.covariant.max_orientations = reader.Get<int32_t>();
-  options.covariant.boundary_margin_px = reader.Get<double>();
-  options.descriptor.patch_resolution = reader.Get<int32_t>();
-  options.descriptor.patch_extent = reader.Get<double>();
-  options.descriptor.patch_smoothing = reader.Get<double>();
-  options.descriptor.clip_threshold = reader.Get<float>();
-  options.max_features_per_detector = reader.Get<int32_t>();
+  StoredFeatureOptions(options, [&](auto& value) {
+    using T = std::remove_cvref_t<decltype(value)>;
+    CheckStoredType<T>();
+    value = reader.Get<T>();
+  });
   options.dog.first_octave_scale = version >= 3 ? reader.Get<double>() : kFirstOctaveScaleBeforeVersion3;
   try {
     options.Check();

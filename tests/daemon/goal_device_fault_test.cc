@@ -20,6 +20,7 @@
 namespace robotd {
 namespace goal_device_fault_test {
 
+using ::robotd::test_support::SecondsSince;
 using ::robotd::test_support::WaitUntil;
 
 // Drives the base forward until told otherwise; GotoTask's motion phase in miniature.
@@ -92,10 +93,6 @@ class GoalDeviceFault : public ::testing::Test {
   std::unique_ptr<drivers::P2osBase> base_;
   std::atomic<int> aborts_{0};
 };
-
-double SecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 TEST_F(GoalDeviceFault, BaseUnpluggedMidGoalFailsItWithTheDeviceErrorAndTheRobotStaysStopped) {
   DriveGoal();

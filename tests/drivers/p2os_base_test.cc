@@ -22,6 +22,8 @@ namespace p2os_base_test {
 
 using namespace p2os;
 using fakes::UniqueLinkPath;
+using ::robotd::test_support::SecondsSince;
+using ::robotd::test_support::SecondsToRun;
 using ::robotd::test_support::WaitUntil;
 using Link = P2osRobotModel::Link;
 
@@ -459,30 +461,29 @@ TEST_F(P2osBaseTest, OpenOnASilentRobotReturnsAtOnceAndEachAttemptIsBounded) {
   options.connect_timeout = Seconds(0.5);  // 4 attempts of 0.2 s would take 0.8 s
   base_ = std::make_unique<P2osBase>(options, MakeSteadyClock());
   const auto start = std::chrono::steady_clock::now();
-  auto since = [](std::chrono::steady_clock::time_point t) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-  };
   base_->Open();
-  EXPECT_LT(since(start), 0.2);  // a thread start; the attempt itself takes 0.5 s
+  EXPECT_LT(SecondsSince(start), 0.2);  // a thread start; the attempt itself takes 0.5 s
   EXPECT_THROW(base_->SetVelocity(0.1, 0), DriverError);
   ASSERT_TRUE(WaitUntil([&] { return base_->Health().errors > 0; }, 2));
-  const double first_failure_s = since(start);
+  const double first_failure_s = SecondsSince(start);
   EXPECT_GT(first_failure_s, 0.45);
   EXPECT_LT(first_failure_s, 0.75);
   EXPECT_THAT(base_->Health().last_error, ::testing::HasSubstr("within connect_timeout 0.50 s"));
   // Closing in the middle of an attempt interrupts it.
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  const auto close_start = std::chrono::steady_clock::now();
-  base_.reset();
-  EXPECT_LT(since(close_start), 0.3);
+  EXPECT_LT(SecondsToRun([&] { base_.reset(); }), 0.3);
 }
 
 TEST(P2osOptions, ConfigKeysMapToOptions) {
-  auto doc = ConfigDocument::Parse(
-      "[base]\nport = \"/dev/ttyS0\"\nsubclass = \"p2at8\"\nkeepalive_period_s = 0.3\nmax_angular_deg_s = "
-      "45\n"
-      "connect_timeout_s = 2.5\nmax_send_gap_s = 0.8\n",
-      "hw.toml");
+  constexpr const char* kConfig = R"([base]
+port = "/dev/ttyS0"
+subclass = "p2at8"
+keepalive_period_s = 0.3
+max_angular_deg_s = 45
+connect_timeout_s = 2.5
+max_send_gap_s = 0.8
+)";
+  auto doc = ConfigDocument::Parse(kConfig, "hw.toml");
   const P2osOptions options = ReadP2osOptions(doc.Root().Section("base"));
   EXPECT_DOUBLE_EQ(options.connect_timeout.count(), 2.5);
   EXPECT_DOUBLE_EQ(options.max_send_gap.count(), 0.8);

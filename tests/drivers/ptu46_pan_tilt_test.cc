@@ -53,10 +53,6 @@ bool FirstAttemptDone(const Ptu46PanTilt& ptu, double seconds = 5) {
   return WaitUntil([&] { return ptu.Health().connected || ptu.Health().errors > 0; }, seconds);
 }
 
-double SecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
 class Ptu46PanTiltTest
     : public fakes::SerialDriverTest<Ptu46Simulator, Ptu46SimulatorOptions, Ptu46PanTilt, Ptu46Options> {
  protected:
@@ -384,12 +380,10 @@ TEST_F(Ptu46PanTiltTest, OpenOnASilentUnitReturnsAtOnceAndCloseInterruptsTheAtte
   ptu_ = std::make_unique<Ptu46PanTilt>(options);
   const auto start = std::chrono::steady_clock::now();
   ptu_->Open();
-  EXPECT_LT(SecondsSince(start), 0.2);  // a thread start; the attempt itself takes seconds
+  EXPECT_LT(test_support::SecondsSince(start), 0.2);  // a thread start; the attempt itself takes seconds
   EXPECT_FALSE(ptu_->Health().connected);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // inside the first attempt
-  const auto close_start = std::chrono::steady_clock::now();
-  ptu_.reset();
-  EXPECT_LT(SecondsSince(close_start), 0.3);
+  EXPECT_LT(test_support::SecondsToRun([&] { ptu_.reset(); }), 0.3);
 }
 
 TEST_F(Ptu46PanTiltTest, CloseInterruptsAResetAtConnect) {
@@ -402,20 +396,23 @@ TEST_F(Ptu46PanTiltTest, CloseInterruptsAResetAtConnect) {
   ptu_ = std::make_unique<Ptu46PanTilt>(*driver_options_);
   const auto start = std::chrono::steady_clock::now();
   ptu_->Open();
-  EXPECT_LT(SecondsSince(start), 0.2);  // a thread start; the attempt itself takes seconds
+  EXPECT_LT(test_support::SecondsSince(start), 0.2);  // a thread start; the attempt itself takes seconds
   ASSERT_TRUE(WaitUntil([&] { return Count("r") == 1; }, 2));
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  const auto close_start = std::chrono::steady_clock::now();
-  ptu_.reset();
-  EXPECT_LT(SecondsSince(close_start), 0.3);
+  EXPECT_LT(test_support::SecondsToRun([&] { ptu_.reset(); }), 0.3);
 }
 
 TEST(Ptu46Options, ConfigKeysMapToOptions) {
-  auto doc = ConfigDocument::Parse(
-      "[ptu]\nport = \"/dev/ttyUSB1\"\nreply_timeout_s = 0.5\npan_speed_deg_s = 40\nacceleration_deg_s2 = "
-      "80\n"
-      "invert_pan = true\nreset_timeout_s = 45\nconnect_timeout_s = 2\n",
-      "hw.toml");
+  auto doc = ConfigDocument::Parse(R"([ptu]
+port = "/dev/ttyUSB1"
+reply_timeout_s = 0.5
+pan_speed_deg_s = 40
+acceleration_deg_s2 = 80
+invert_pan = true
+reset_timeout_s = 45
+connect_timeout_s = 2
+)",
+                                   "hw.toml");
   ConfigSection section = doc.Root().Section("ptu");
   const Ptu46Options options = ReadPtu46Options(section);
   EXPECT_EQ(options.serial.path, "/dev/ttyUSB1");

@@ -17,4 +17,16 @@ inline bool WaitUntil(const std::function<bool()>& condition, double timeout_s,
   return condition();
 }
 
+// Seconds of real time since `start`.
+inline double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Seconds of real time `action` took (a Close that must interrupt a device's attempt, ...).
+inline double SecondsToRun(const std::function<void()>& action) {
+  const auto start = std::chrono::steady_clock::now();
+  action();
+  return SecondsSince(start);
+}
+
 }  // namespace robotd::test_support
