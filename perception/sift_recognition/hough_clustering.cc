@@ -145,14 +145,12 @@ std::vector<HoughCluster> ClusterPoseVotes(std::span<const PoseVote> votes,
       }
       if (!is_maximum) continue;
     }
-    HoughCluster cluster;
-    cluster.view = bin.view;
-    cluster.votes = members;
-    cluster.scale_bin = bin.scale;
-    cluster.orientation_bin = bin.orientation;
-    cluster.x_bin = bin.x;
-    cluster.y_bin = bin.y;
-    clusters.push_back(std::move(cluster));
+    clusters.push_back(HoughCluster{.view = bin.view,
+                                    .votes = members,
+                                    .scale_bin = bin.scale,
+                                    .orientation_bin = bin.orientation,
+                                    .x_bin = bin.x,
+                                    .y_bin = bin.y});
   }
   std::sort(clusters.begin(), clusters.end(), [](const HoughCluster& a, const HoughCluster& b) {
     if (a.votes.size() != b.votes.size()) return a.votes.size() > b.votes.size();
