@@ -70,6 +70,7 @@ struct MapSaveOptions {
   // so about 100 levels are used), 128 bytes per feature instead of 512. Matching results are
   // unchanged to within the ratio test's noise; false stores exact floats.
   bool quantize_descriptors = true;
+  // (One switch, nothing to range-check: the only options struct without a Check().)
 };
 
 class TopologicalMap {
@@ -114,7 +115,8 @@ class TopologicalMap {
   std::vector<MapEdge> edges_;
   // Why an edge between these nodes cannot exist ("" when it can): a missing node, a self-loop,
   // a negative or non-finite length.
-  std::string EdgeProblem(const std::string& from, const std::string& to, std::optional<double> length_m) const;
+  std::string EdgeProblem(const std::string& from, const std::string& to,
+                          std::optional<double> length_m) const;
 
   std::vector<MapDamage> damage_;
   std::filesystem::path loaded_from_;

@@ -1,5 +1,6 @@
 #include "tools/selector/frame_labels.h"
 
+#include <algorithm>
 #include <ctime>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -7,6 +8,7 @@
 #include <stdexcept>
 
 #include "core/atomic_file.h"
+#include "core/options_check.h"
 #include "perception/evaluation/detection_scoring.h"
 #include "perception/evaluation/sequence_models.h"
 #include "perception/sift_recognition/sift_frame_recognizer.h"
@@ -86,9 +88,19 @@ perception::FrameLabel LabelOf(int scored_instances, const MethodOutcome& sift, 
   return vt.false_positives < sift.false_positives ? FrameLabel::kVocabularyTree : FrameLabel::kSift;
 }
 
+void LabellingOptions::Check() const {
+  const std::vector<std::string> presets = perception::SiftRecognitionPresetNames();
+  std::string known;
+  for (const std::string& name : presets) known += (known.empty() ? "" : ", ") + name;
+  OptionsCheck("LabellingOptions")
+      .That(std::find(presets.begin(), presets.end(), sift_preset) != presets.end(), "sift_preset",
+            "unknown preset \"" + sift_preset + "\" (known: " + known + ")");
+}
+
 std::vector<LabelledFrame> LabelSequences(const std::vector<std::filesystem::path>& sequences,
                                           const LabellingOptions& options, std::ostream& log) {
   using namespace perception;
+  options.Check();  // before hours of labelling, not after the first sequence
   std::vector<BackgroundImage> backgrounds;
   if (!options.background_sequence.empty())
     backgrounds =

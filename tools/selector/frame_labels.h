@@ -38,6 +38,8 @@ struct LabellingOptions {
   size_t background_frames = 60;              // of it, evenly spread (evaluate_recognition's default)
   size_t max_frames = 0;                      // per sequence, 0 = all
   uint64_t seed = 1;                          // tree training
+  // Throws std::invalid_argument naming the field (an unknown preset lists the known ones).
+  void Check() const;
 };
 
 // Trains both recognizers on each sequence's own model images (procedural posters differ per
