@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "core/logging.h"
@@ -33,9 +34,14 @@ void PanoramaAcquisitionOptions::Check() const {
   RequireAcquisitionOption(frame_timeout_s > 0, "frame_timeout_s", "positive", frame_timeout_s);
 }
 
-PanoramaAcquisitionError::PanoramaAcquisitionError(int shot, int shot_count, const std::string& message)
-    : std::runtime_error("panorama shot " + std::to_string(shot + 1) + " of " + std::to_string(shot_count) +
-                         ": " + message),
+PanoramaAcquisitionError::PanoramaAcquisitionError(int shot, int shot_count, double pan_rad,
+                                                   const std::string& message)
+    : std::runtime_error([&] {
+        char where[96];
+        std::snprintf(where, sizeof where, "panorama shot %d of %d (pan %.1f deg): ", shot + 1, shot_count,
+                      pan_rad * kDegreesPerRadian);
+        return where + message;
+      }()),
       shot_(shot) {}
 
 PanoramaAcquisition::PanoramaAcquisition(drivers::PanTilt& pan_tilt, FrameSource& frames, const Clock& clock,
@@ -53,9 +59,7 @@ void PanoramaAcquisition::Fail(const std::string& message) {
   } catch (const std::exception&) {
     // The unit is already failing; the original error is the one to report.
   }
-  std::ostringstream text;
-  text << "(pan " << plan_.pan_rad[next_] * kDegreesPerRadian << " deg): " << message;
-  throw PanoramaAcquisitionError(static_cast<int>(next_), shot_count(), text.str());
+  throw PanoramaAcquisitionError(static_cast<int>(next_), shot_count(), plan_.pan_rad[next_], message);
 }
 
 void PanoramaAcquisition::StartMove() {

@@ -53,7 +53,8 @@ struct PanoramaShot {
 // Thrown when a shot cannot be taken: names the shot and the device's error.
 class PanoramaAcquisitionError : public std::runtime_error {
  public:
-  PanoramaAcquisitionError(int shot, int shot_count, const std::string& message);
+  // "panorama shot 4 of 12 (pan -88.3 deg): <message>"
+  PanoramaAcquisitionError(int shot, int shot_count, double pan_rad, const std::string& message);
   int shot() const { return shot_; }
 
  private:

@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "navigation/topological_map.h"
+#include "support/wait_until.h"
 #include "tests/integration/support/daemon_under_test.h"
 
 namespace robotd {
@@ -47,10 +49,14 @@ class DeviceFaults : public test_support::DaemonTest {
       ASSERT_FALSE(WaitForSimLine("p2os", "ok", 0, /*exact=*/true).empty())
           << test_support::ReadFileText(dir_ / "p2os.log");
     }
+    if (with_map_) StoreOneNodeMap();
+    // Panoramas from the pattern camera (160 px at 150 px focal length: 10 shots), DoG features.
     std::ofstream(config_)
         << "[camera]\ndriver = \"pattern\"\nwidth_px = 160\nheight_px = 120\n"
+        << "[navigation]\nfocal_length_px = 150\ndetectors = \"D\"\n"
         << "[ptu]\ndriver = \"ptu46\"\nport = \"" << (dir_ / "ptu").string()
         << "\"\nreply_timeout_s = 0.3\nreconnect_period_s = 0.2\nkeepalive_period_s = 0.2\n"
+        << "pan_speed_deg_s = 300\ntilt_speed_deg_s = 300\n"
         << "[base]\ndriver = \"p2os\"\nport = \"" << (dir_ / "p2os").string()
         << "\"\nsip_timeout_s = 0.5\nreconnect_period_s = 0.2\n"
         << (silent_base_ ? "sync_step_timeout_s = 10\nconnect_timeout_s = 10\n"
@@ -116,7 +122,22 @@ class DeviceFaults : public test_support::DaemonTest {
     EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
   }
 
+  std::filesystem::path MapFile() const { return dir_ / "data" / "map.rbtmap"; }
+  // A map of one node ("kitchen", no features), in the daemon's data directory before it starts.
+  void StoreOneNodeMap() {
+    std::filesystem::create_directories(MapFile().parent_path());
+    navigation::TopologicalMap map;
+    navigation::MapNode node;
+    node.name = "kitchen";
+    node.signature.detectors = "D";
+    node.signature.focal_length_px = 150;
+    node.signature.descriptors = cv::Mat(0, perception::kSiftDimensions, CV_32F);
+    map.AddNode(node);
+    map.Save(MapFile());
+  }
+
   bool silent_base_ = false;  // the P2OS simulator is silent before the daemon starts
+  bool with_map_ = false;     // StoreOneNodeMap() before the daemon starts
   std::vector<std::unique_ptr<test_support::BackgroundProcess>> sims_;
   std::map<std::string, int> commands_;
 };
@@ -221,6 +242,43 @@ TEST_F(DeviceFaultsSilentBase, ASilentBaseBlocksNeitherTheServerNorShutdown) {
   EXPECT_EQ(base["errors"].get<int>(), 0) << "the first connect attempt ended already: " << base.dump();
   EXPECT_TRUE(WaitConnected("ptu", true));
   ExpectPromptExitOnSigterm();
+}
+
+class DeviceFaultsWithMap : public DeviceFaults {
+ protected:
+  DeviceFaultsWithMap() { with_map_ = true; }
+};
+
+// Issue 12: a pan-tilt unit that is unplugged in the middle of `map add-node`'s sweep fails the
+// command with the device's error and the shot it hit; the map keeps its bytes and its one node,
+// and the daemon serves on.
+TEST_F(DeviceFaultsWithMap, APtuUnpluggedMidSweepFailsTheNodeAndLeavesTheMapAlone) {
+  ASSERT_TRUE(WaitConnected("ptu", true)) << Log();
+  const std::string before = test_support::ReadFileText(MapFile());
+  ASSERT_FALSE(before.empty());
+  const auto add_log = dir_ / "add-node.log";
+  test_support::BackgroundProcess add({kRobotctl, "--socket", socket_, "map", "add-node", "hall"}, add_log);
+  // Unplugged once the sweep is under way: the second shot is being taken.
+  ASSERT_TRUE(test_support::WaitUntil(
+      [&] { return test_support::ReadFileText(add_log).find("shot 2/") != std::string::npos; }, 30))
+      << test_support::ReadFileText(add_log) << Log();
+  Inject("ptu", "unplug");
+  const std::optional<int> exit_code = add.Wait(milliseconds(20000));
+  ASSERT_TRUE(exit_code.has_value()) << test_support::ReadFileText(add_log);
+  EXPECT_EQ(*exit_code, 1);
+  const std::string out = test_support::ReadFileText(add_log);
+  EXPECT_NE(out.find("failed: device_error: panorama shot "), std::string::npos) << out;
+  EXPECT_NE(out.find("ptu46"), std::string::npos) << out;
+  // The map is unchanged, on disk and in the daemon.
+  EXPECT_EQ(test_support::ReadFileText(MapFile()), before);
+  auto list = Ctl({"--json", "map", "list"});
+  ASSERT_EQ(list.exit_code, 0) << list.err;
+  const json nodes = json::parse(list.out)["result"]["nodes"];
+  ASSERT_EQ(nodes.size(), 1u) << nodes.dump();
+  EXPECT_EQ(nodes[0]["name"], "kitchen");
+  EXPECT_FALSE(Device("ptu")["connected"].get<bool>());
+  Inject("ptu", "plug");
+  EXPECT_TRUE(WaitConnected("ptu", true)) << Log();
 }
 
 }  // namespace device_faults_end_to_end_test
