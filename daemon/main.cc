@@ -70,21 +70,22 @@ int main(int argc, char** argv) {
     std::cerr << "robotd: configuration error: " << error.what() << "\n";
     return 2;
   }
-  if (check_only) {
-    std::cout << config_path << ": OK\n";
-    return 0;
-  }
-  robotd::SetLogLevel(*robotd::ParseLogLevel(loaded->config.log_level));
+  if (!check_only) robotd::SetLogLevel(*robotd::ParseLogLevel(loaded->config.log_level));
 
   auto log = robotd::Logger("daemon");
   std::optional<robotd::Daemon> constructed;
   try {
     // Settings that need the daemon's parts to be checked (daemon.allowed_commands names commands).
+    // Building the daemon opens no device, socket or file (Start does), so --check-config does it too.
     constructed.emplace(std::move(*loaded), overrides);
   } catch (const std::exception& error) {
     std::cerr << "robotd: configuration error: " << error.what() << "\n";
-    log->critical("configuration error: {}", error.what());
+    if (!check_only) log->critical("configuration error: {}", error.what());
     return 2;
+  }
+  if (check_only) {
+    std::cout << config_path << ": OK\n";
+    return 0;
   }
   robotd::Daemon& daemon = *constructed;
   try {

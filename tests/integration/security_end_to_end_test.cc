@@ -86,6 +86,19 @@ TEST_F(Security, AnAllowListEntryThatMatchesNoCommandStopsStartUp) {
   EXPECT_NE(Log().find("daemon.allowed_commands: \"gotoo\" matches no command"), std::string::npos) << Log();
   EXPECT_NE(Log().find(config_.string()), std::string::npos) << Log();
   EXPECT_FALSE(std::filesystem::exists(socket_));
+  // --check-config finds it too (it builds the daemon's parts, which name the commands), and
+  // passes once the entry is fixed.
+  const auto check =
+      test_support::RunCommand({kRobotd, "--config", config_.string(), "--check-config"}, dir_.path());
+  EXPECT_EQ(check.exit_code, 2) << check.out << check.err;
+  EXPECT_NE(check.err.find("daemon.allowed_commands: \"gotoo\" matches no command"), std::string::npos)
+      << check.err;
+  WriteConfig("allowed_commands = [\"map.*\", \"goto\"]");
+  const auto fixed =
+      test_support::RunCommand({kRobotd, "--config", config_.string(), "--check-config"}, dir_.path());
+  EXPECT_EQ(fixed.exit_code, 0) << fixed.out << fixed.err;
+  EXPECT_NE(fixed.out.find(": OK"), std::string::npos) << fixed.out;
+  EXPECT_FALSE(std::filesystem::exists(socket_));
 }
 
 }  // namespace security_end_to_end_test
