@@ -364,6 +364,14 @@ let lastStats = null;
 function onStats(d) {
   const now = performance.now() / 1000;
   const frames = d.camera ? d.camera.frames : 0;
+  const health = d.camera && d.camera.health;
+  if (health) {
+    // streaming, or stalled / wrong_size / disconnected with the reason (goals fail on those).
+    const streaming = health.state === 'streaming';
+    $('camera-state').textContent = 'camera ' + health.state;
+    $('camera-state').title = streaming ? 'frames arriving' : health.last_error;
+    $('camera-state').className = 'badge ' + (streaming ? 'ok' : 'off');
+  }
   const misses = d.scheduler ? d.scheduler.deadline_misses : 0;
   const latency = (d.scheduler && d.scheduler.latency_ms) || {};
   if (lastStats) {

@@ -119,6 +119,8 @@ try {
   await waitFor(page, () => document.querySelectorAll('#devices tbody tr').length >= 4 &&
                             document.getElementById('healthy').textContent === 'healthy', 10000,
                 'health shows the devices and every loop beating');
+  await waitFor(page, () => document.getElementById('camera-state').textContent === 'camera streaming', 10000,
+                'the camera feed\'s state is shown');
 
   // Without the token: the page says so and the daemon starts no goal.
   await page.evaluate(() => localStorage.removeItem('robotd.token'));
