@@ -237,6 +237,16 @@ void MapTable(int node_count, size_t features_per_node) {
   std::printf("| %zu | %.1f | %.0f | %zu | %.2f (%.2f) | %.2f (%.2f) | %.0f |\n", loaded.nodes().size(),
               file_bytes / 1e6, file_bytes / node_count, memory_per_node, save_s, save_cpu_s, load_s,
               load_cpu_s, std::max(MaxRssKb(), rss_before) / 1024.0);
+  // The load above runs in the process that just built and saved the map (its freed heap, the
+  // page cache warm); robotd loads its map at start, in a fresh process: that one is the target.
+  const std::string command =
+      std::filesystem::read_symlink("/proc/self/exe").string() + " --load " + path.string();
+  if (std::FILE* child = ::popen(command.c_str(), "r")) {
+    char line[512] = "";
+    while (std::fgets(line, sizeof line, child) != nullptr)
+      std::printf("\nIn a fresh process, as robotd starting: %s", line);
+    ::pclose(child);
+  }
   if (std::getenv("BENCH_PANORAMA_KEEP_MAP") == nullptr) std::filesystem::remove(path);
 }
 

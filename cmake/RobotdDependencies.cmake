@@ -60,6 +60,12 @@ add_library(robotd_vlfeat INTERFACE)
 target_include_directories(robotd_vlfeat SYSTEM INTERFACE ${VLFEAT_INCLUDE_DIR})
 target_link_libraries(robotd_vlfeat INTERFACE ${VLFEAT_LIBRARY})
 
+# zlib: the CRC-32 of the binary containers (core/binary_format.cc), about 3x our own slicing-by-8.
+find_package(ZLIB QUIET)
+if(NOT ZLIB_FOUND)
+  robotd_missing("zlib" zlib1g-dev)
+endif()
+
 find_package(Threads REQUIRED)
 
 if(ROBOTD_BUILD_TESTS)

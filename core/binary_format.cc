@@ -4,8 +4,8 @@
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <zlib.h>
 
-#include <array>
 #include <bit>
 #include <cerrno>
 
@@ -17,40 +17,12 @@ namespace {
 
 constexpr size_t kHeaderSize = 8 + 4 + 8 + 4;
 
-// Slicing-by-8 tables (Intel, Kounavis & Berry 2005): table[k][b] is the CRC of byte b followed
-// by k zero bytes, so eight bytes are folded per step; stored trees of 100+ MB check in ~0.1 s.
-using CrcTables = std::array<std::array<uint32_t, 256>, 8>;
-
-CrcTables MakeCrcTables() {
-  CrcTables tables{};
-  for (uint32_t i = 0; i < 256; ++i) {
-    uint32_t c = i;
-    for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-    tables[0][i] = c;
-  }
-  for (uint32_t i = 0; i < 256; ++i) {
-    for (int k = 1; k < 8; ++k) tables[k][i] = (tables[k - 1][i] >> 8) ^ tables[0][tables[k - 1][i] & 0xFF];
-  }
-  return tables;
-}
-
 }  // namespace
 
 uint32_t Crc32(std::string_view bytes) {
-  static const CrcTables t = MakeCrcTables();
-  uint32_t crc = 0xFFFFFFFFu;
-  const char* p = bytes.data();
-  size_t left = bytes.size();
-  for (; left >= 8; left -= 8, p += 8) {
-    uint32_t low, high;
-    std::memcpy(&low, p, 4);
-    std::memcpy(&high, p + 4, 4);
-    low ^= crc;
-    crc = t[7][low & 0xFF] ^ t[6][(low >> 8) & 0xFF] ^ t[5][(low >> 16) & 0xFF] ^ t[4][low >> 24] ^
-          t[3][high & 0xFF] ^ t[2][(high >> 8) & 0xFF] ^ t[1][(high >> 16) & 0xFF] ^ t[0][high >> 24];
-  }
-  for (; left > 0; --left, ++p) crc = t[0][(crc ^ static_cast<unsigned char>(*p)) & 0xFF] ^ (crc >> 8);
-  return crc ^ 0xFFFFFFFFu;
+  // zlib's CRC-32 (the same polynomial and result as every stored file's): a 685 MB map checks in
+  // 0.12 s, our own slicing-by-8 took 0.33 s (bench_panorama --load).
+  return static_cast<uint32_t>(crc32_z(0L, reinterpret_cast<const Bytef*>(bytes.data()), bytes.size()));
 }
 
 void BinaryReader::Fail(const std::string& problem) const {
@@ -97,7 +69,8 @@ uint32_t CheckContainer(std::string_view contents, const std::string& name, std:
     throw FileError(name + ": truncated or padded (payload " + std::to_string(contents.size() - kHeaderSize) +
                     " bytes, header says " + std::to_string(size) + ")");
   }
-  if (Crc32(contents.substr(kHeaderSize)) != crc) throw FileError(name + ": checksum mismatch (file is corrupt)");
+  if (Crc32(contents.substr(kHeaderSize)) != crc)
+    throw FileError(name + ": checksum mismatch (file is corrupt)");
   return stored_version;
 }
 

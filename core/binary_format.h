@@ -57,6 +57,8 @@ class BinaryReader {
     const char* from = Take(size);
     if (size != 0) std::memcpy(out, from, size);  // `out` may be null then (an empty vector's data())
   }
+  // The next `size` bytes in place (valid while the reader's bytes are): no copy.
+  std::string_view GetView(size_t size) { return {Take(size), size}; }
   std::string GetString() {
     const uint64_t size = Get<uint64_t>();
     return std::string(Take(size), size);

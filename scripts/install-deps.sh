@@ -6,7 +6,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libopencv-dev opencv-doc libvlfeat-dev libeigen3-dev
   libspdlog-dev libtomlplusplus-dev nlohmann-json3-dev libcli11-dev
-  libserialport-dev libdc1394-dev libv4l-dev libsystemd-dev systemd
+  libserialport-dev libdc1394-dev libv4l-dev libsystemd-dev systemd zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 # The browser dashboard (docs/dashboard.md): its HTTP server, and the browser test's browser and

@@ -162,8 +162,9 @@ MapNode DecodeNode(std::string_view body, const std::string& name, const std::st
   node.name = name;
   const uint64_t count = DecodeNodeHead(reader, node);
   PlaceSignature& signature = node.signature;
-  signature.features.resize(count);
-  for (PlaceFeature& feature : signature.features) {
+  signature.features.reserve(count);  // filled in place: a resize would write every feature twice
+  for (uint64_t i = 0; i < count; ++i) {
+    PlaceFeature& feature = signature.features.emplace_back();
     feature.bearing_rad = reader.Get<double>();
     feature.elevation_rad = reader.Get<double>();
     feature.scale_px = reader.Get<float>();
@@ -183,14 +184,16 @@ MapNode DecodeNode(std::string_view body, const std::string& name, const std::st
   for (int row = 0; row < signature.descriptors.rows; ++row) {
     float* values = signature.descriptors.ptr<float>(row);
     if (encoding == kByteDescriptors) {
-      uint8_t bytes[perception::kSiftDimensions];
-      reader.GetBytes(bytes, sizeof(bytes));
-      // Back to unit length, as perception's descriptors are.
-      float squares = 0;
+      const auto* bytes =
+          reinterpret_cast<const uint8_t*>(reader.GetView(perception::kSiftDimensions).data());
+      // Back to unit length, as perception's descriptors are. The sum of squares in integers
+      // (at most 128 * 255^2 < 2^24: exactly what a float sum gives) vectorizes; a float one
+      // does not without reassociation.
+      uint32_t squares = 0;
+      for (int k = 0; k < perception::kSiftDimensions; ++k) squares += uint32_t{bytes[k]} * bytes[k];
+      const float inverse = squares > 0 ? 1.0f / std::sqrt(static_cast<float>(squares)) : 0.0f;
       for (int k = 0; k < perception::kSiftDimensions; ++k)
-        squares += static_cast<float>(bytes[k]) * bytes[k];
-      const float inverse = squares > 0 ? 1.0f / std::sqrt(squares) : 0.0f;
-      for (int k = 0; k < perception::kSiftDimensions; ++k) values[k] = bytes[k] * inverse;
+        values[k] = static_cast<float>(bytes[k]) * inverse;
     } else {
       reader.GetBytes(values, perception::kSiftDimensions * sizeof(float));
     }
