@@ -46,11 +46,12 @@ std::filesystem::path FileAccess::Resolve(const std::string& requested) const {
   std::filesystem::path path(requested);
   if (path.is_relative()) path = std::filesystem::absolute(options_.data_dir) / path;
   const std::filesystem::path resolved = Resolved(path);
-  if (Inside(resolved, Resolved(std::filesystem::absolute(options_.data_dir)))) return resolved;
+  const std::filesystem::path data_dir = Resolved(std::filesystem::absolute(options_.data_dir));
+  if (Inside(resolved, data_dir)) return resolved;
   for (const std::filesystem::path& dir : options_.dirs) {
     if (Inside(resolved, Resolved(dir))) return resolved;
   }
-  std::string allowed = Resolved(std::filesystem::absolute(options_.data_dir)).string();
+  std::string allowed = data_dir.string();
   for (const std::filesystem::path& dir : options_.dirs) allowed += ", " + dir.string();
   throw CommandError(protocol::kNotAllowed, requested + " is outside the folders commands may use (" +
                                                 allowed + "; add one to daemon.file_dirs)");
