@@ -8,7 +8,6 @@
 // The map is copied into a temporary data directory (the original is never written).
 // Exit status: 0 done (whatever the success rate), 1 failure to run, 2 usage error.
 #include <signal.h>
-#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -92,12 +91,13 @@ int main(int argc, char** argv) {
         << "[base]\ndriver = \"sim\"\n"  // odometry noise and wheel slip: the driver's defaults
         << "[heading]\ndriver = \"" << (no_compass ? "none" : "sim") << "\"\n"
         << "[sim]\nworld = \"" << fs::absolute(world_file).string() << "\"\ntime_scale = " << time_scale
-        << "\n[navigation]\nframe_timeout_s = " << frame_timeout_s << "\n[navigation.homing]\nhome_vector = \""
-        << home_vector << "\"\nseed = " << seed << "\n";
+        << "\n[navigation]\nframe_timeout_s = " << frame_timeout_s
+        << "\n[navigation.homing]\nhome_vector = \"" << home_vector << "\"\nseed = " << seed << "\n";
     const fs::path socket = dir / "robotd.sock";
-    const pid_t daemon = robotd::tools::SpawnLogged({robotd, "--config", config.string(), "--socket", socket.string(),
-                                "--data-dir", (dir / "data").string(), "--log-target", "stderr"},
-                               dir / "robotd.log");
+    const pid_t daemon =
+        robotd::tools::SpawnLogged({robotd, "--config", config.string(), "--socket", socket.string(),
+                                    "--data-dir", (dir / "data").string(), "--log-target", "stderr"},
+                                   dir / "robotd.log");
     std::unique_ptr<robotd::Client> client;
     for (int i = 0; i < 300 && !client; ++i) {
       try {

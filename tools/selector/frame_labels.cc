@@ -89,12 +89,12 @@ perception::FrameLabel LabelOf(int scored_instances, const MethodOutcome& sift, 
 }
 
 void LabellingOptions::Check() const {
-  const std::vector<std::string> presets = perception::SiftRecognitionPresetNames();
-  std::string known;
-  for (const std::string& name : presets) known += (known.empty() ? "" : ", ") + name;
-  OptionsCheck("LabellingOptions")
-      .That(std::find(presets.begin(), presets.end(), sift_preset) != presets.end(), "sift_preset",
-            "unknown preset \"" + sift_preset + "\" (known: " + known + ")");
+  // The preset lookup is the check (its message lists the known presets); only the field is added.
+  try {
+    (void)perception::SiftRecognitionPreset(sift_preset);
+  } catch (const std::invalid_argument& error) {
+    OptionsCheck("LabellingOptions").That(false, "sift_preset", error.what());
+  }
 }
 
 std::vector<LabelledFrame> LabelSequences(const std::vector<std::filesystem::path>& sequences,

@@ -9,7 +9,6 @@
 // Exit status: 0 flat (within the bounds), 1 a bound exceeded or the run failed (daemon died, a
 // client lost its connection, no goto finished), 2 usage error.
 #include <signal.h>
-#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -26,8 +25,8 @@
 #include "core/statistics.h"
 #include "core/tool_main.h"
 #include "daemon/client.h"
-#include "tools/soak/soak_verdict.h"
 #include "tools/child_process.h"
+#include "tools/soak/soak_verdict.h"
 
 namespace {
 
@@ -167,9 +166,10 @@ int main(int argc, char** argv) {
         << "\n[navigation]\ndetectors = \"M\"\nframe_timeout_s = 6\n";
     const fs::path socket = dir / "robotd.sock", log = dir / "robotd.log";
     const auto started = Clock::now();
-    const pid_t daemon = robotd::tools::SpawnLogged({robotd, "--config", config.string(), "--socket", socket.string(),
-                                "--data-dir", (dir / "data").string(), "--log-target", "stderr"},
-                               log);
+    const pid_t daemon =
+        robotd::tools::SpawnLogged({robotd, "--config", config.string(), "--socket", socket.string(),
+                                    "--data-dir", (dir / "data").string(), "--log-target", "stderr"},
+                                   log);
     std::unique_ptr<robotd::Client> control;
     for (int i = 0; i < 300 && !control; ++i) {
       try {
