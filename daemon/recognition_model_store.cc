@@ -92,8 +92,8 @@ std::vector<std::string> RecognitionModelStore::LoadBeforeStart() {
   return LoadAndPublish(1, "")->errors;
 }
 
-std::shared_ptr<const RecognitionModels> RecognitionModelStore::LoadAndPublish(uint64_t wanted,
-                                                                             const std::string& build_note) {
+std::shared_ptr<const RecognitionModels> RecognitionModelStore::LoadAndPublish(
+    uint64_t wanted, const std::string& build_note) {
   auto log = Logger("recognition");
   auto models = std::make_shared<RecognitionModels>(LoadRecognitionModels(options_, data_dir_));
   if (models->Supports(options_.policy)) {
@@ -102,6 +102,16 @@ std::shared_ptr<const RecognitionModels> RecognitionModelStore::LoadAndPublish(u
     log->info(
         "recognition models loaded (generation {}, policy {}): {} SIFT objects, {} vocabulary-tree classes",
         wanted, options_.policy, objects, classes);
+    if (options_.policy == "both" && !models->SharesFeatures()) {
+      const auto& tree_features = models->vocabulary->tree().feature_options();
+      log->warn(
+          "the object database and the vocabulary tree were extracted differently (detectors {} / {}, DoG "
+          "first octave scale {} / {}): policy both extracts features twice per frame; models the daemon "
+          "built for a simulated world are rebuilt alike when their files are deleted",
+          models->objects->detectors(), models->vocabulary->tree().detectors(),
+          models->objects->feature_options().dog.first_octave_scale,
+          tree_features ? fmt::format("{}", tree_features->dog.first_octave_scale) : std::string("unknown"));
+    }
   } else {
     for (const std::string& error : models->errors) log->error("recognition model: {}", error);
     log->error(

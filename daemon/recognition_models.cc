@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/options_check.h"
+#include "perception/features/feature_options_file.h"
 
 namespace robotd {
 
@@ -35,6 +36,13 @@ bool RecognitionModels::Supports(const std::string& policy) const {
   return PolicyUses(policy, "sift") || PolicyUses(policy, "vt");
 }
 
+bool RecognitionModels::SharesFeatures() const {
+  if (objects == nullptr || vocabulary == nullptr) return false;
+  const perception::VocabularyTree& tree = vocabulary->tree();
+  return objects->detectors() == tree.detectors() && tree.feature_options().has_value() &&
+         perception::FeatureOptionsDifference(objects->feature_options(), *tree.feature_options()).empty();
+}
+
 nlohmann::json RecognitionModels::List() const {
   nlohmann::json list = nlohmann::json::object();
   if (objects) {
@@ -53,6 +61,9 @@ nlohmann::json RecognitionModels::List() const {
     for (const std::string& name : vocabulary->classes()) classes.push_back(name);
     const perception::VocabularyTree& tree = vocabulary->tree();
     list["vt"] = {{"detectors", tree.detectors()},
+                  {"first_octave_scale", tree.feature_options()
+                                             ? nlohmann::json(tree.feature_options()->dog.first_octave_scale)
+                                             : nlohmann::json()},
                   {"tree", {{"branch_factor", tree.shape().branch_factor}, {"depth", tree.shape().depth}}},
                   {"documents", vocabulary->document_count()},
                   {"classes", classes}};

@@ -43,6 +43,9 @@ struct RecognitionModels {
 
   // Whether every model `policy` needs is here.
   bool Supports(const std::string& policy) const;
+  // Whether the object database and the vocabulary tree were extracted alike (same detectors and
+  // feature options), so that one extraction per frame serves both.
+  bool SharesFeatures() const;
   // objects.list: per method, the objects and what they were built with.
   nlohmann::json List() const;
 };

@@ -47,9 +47,12 @@ WorldModelBuild BuildMissingWorldModels(const drivers::sim::World& world, const 
   if (images.empty())
     throw std::runtime_error("the world " + world.source + " has no readable photographed poster to model");
   build.objects = images.size();
+  // DoG at the image's own resolution (first octave 0) for both, so one extraction per frame serves
+  // "both": 1/4 of the doubled octave's CPU at the same SIFT recall (docs/features.md "DoG speed";
+  // the tree's in docs/vocabulary_tree.md "DoG first octave").
+  perception::FeatureOptions features;
+  features.dog.first_octave_scale = 1;
   if (need_sift) {
-    perception::FeatureOptions features;
-    features.dog.first_octave_scale = 1;
     perception::SiftObjectDatabase database("D", features);
     for (const perception::LabelledImage& image : images) {
       ThrowIfCancelled(stop, "building the SIFT objects of " + world.name);
@@ -61,6 +64,8 @@ WorldModelBuild BuildMissingWorldModels(const drivers::sim::World& world, const 
   }
   if (need_vt) {
     perception::VocabularyRecognizerTrainingOptions training;
+    training.detectors = "D";
+    training.features = features;
     training.tree.num_threads = 1;  // in the background, beside recognition and navigation
     const perception::TrainedVocabularyRecognizer trained =
         perception::TrainVocabularyRecognizer(images, {}, training, stop);

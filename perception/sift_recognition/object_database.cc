@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cstring>
 #include <opencv2/imgproc.hpp>
-#include <type_traits>
 
 #include "core/binary_format.h"
 #include "perception/features/detect_features.h"
+#include "perception/features/feature_options_file.h"
 
 namespace robotd::perception {
 namespace {
@@ -15,7 +15,6 @@ constexpr char kDatabaseMagic[9] = "RDSIFTDB";
 // 1: detectors + objects; 2: also the feature options the models were extracted with; 3: also
 // DogOptions::first_octave_scale (files of versions 1-2 were extracted with the doubled octave, 2).
 constexpr uint32_t kDatabaseFormatVersion = 3;
-constexpr double kFirstOctaveScaleBeforeVersion3 = 2.0;
 
 std::vector<cv::Point2f> BoxOutline(const cv::Rect& box) {
   const float x0 = static_cast<float>(box.x), y0 = static_cast<float>(box.y);
@@ -25,70 +24,6 @@ std::vector<cv::Point2f> BoxOutline(const cv::Rect& box) {
 
 std::string NormalizedCombination(const std::string& detectors) {
   return FormatDetectorCombination(ParseDetectorCombination(detectors));
-}
-
-// Every stored field of FeatureOptions, in file order (version 2 onwards), for the writer and the
-// reader alike: one list, so the two cannot drift apart. `dog.first_octave_scale` (version 3
-// onwards) follows them.
-template <typename Options, typename Field>
-void StoredFeatureOptions(Options& o, Field&& field) {
-  field(o.dog.octave_layers);
-  field(o.dog.contrast_threshold);
-  field(o.dog.edge_threshold);
-  field(o.dog.sigma);
-  field(o.mser.delta);
-  field(o.mser.min_area_px);
-  field(o.mser.max_area_fraction);
-  field(o.mser.max_variation);
-  field(o.mser.min_diversity);
-  field(o.mser.measurement_region_scale);
-  field(o.covariant.first_octave);
-  field(o.covariant.num_octaves);
-  field(o.covariant.octave_resolution);
-  field(o.covariant.base_scale);
-  field(o.covariant.harris_peak_threshold);
-  field(o.covariant.hessian_peak_threshold);
-  field(o.covariant.edge_threshold);
-  field(o.covariant.laplacian_peak_threshold);
-  field(o.covariant.max_orientations);
-  field(o.covariant.boundary_margin_px);
-  field(o.descriptor.patch_resolution);
-  field(o.descriptor.patch_extent);
-  field(o.descriptor.patch_smoothing);
-  field(o.descriptor.clip_threshold);
-  field(o.max_features_per_detector);
-}
-
-// The file stores int32, float64 and float32 fields: a type outside those would change the format.
-template <typename T>
-constexpr void CheckStoredType() {
-  static_assert(std::is_same_v<T, int32_t> || std::is_same_v<T, double> || std::is_same_v<T, float>,
-                "a stored feature option must be int32_t, double or float");
-}
-
-void WriteFeatureOptions(BinaryWriter& writer, const FeatureOptions& options) {
-  StoredFeatureOptions(options, [&](const auto& value) {
-    using T = std::remove_cvref_t<decltype(value)>;
-    CheckStoredType<T>();
-    writer.Put<T>(value);
-  });
-  writer.Put(options.dog.first_octave_scale);  // version 3 onwards
-}
-
-FeatureOptions ReadFeatureOptions(BinaryReader& reader, uint32_t version) {
-  FeatureOptions options;
-  StoredFeatureOptions(options, [&](auto& value) {
-    using T = std::remove_cvref_t<decltype(value)>;
-    CheckStoredType<T>();
-    value = reader.Get<T>();
-  });
-  options.dog.first_octave_scale = version >= 3 ? reader.Get<double>() : kFirstOctaveScaleBeforeVersion3;
-  try {
-    options.Check();
-  } catch (const std::invalid_argument& error) {
-    reader.Fail(std::string("stored feature options: ") + error.what());
-  }
-  return options;
 }
 
 void WriteFeatures(BinaryWriter& writer, const FeatureSet& set) {
@@ -267,9 +202,9 @@ SiftObjectDatabase SiftObjectDatabase::Load(const std::filesystem::path& path) {
   // Version 1 did not record the options; those files were written with the defaults of then.
   FeatureOptions feature_options;
   if (version >= 2) {
-    feature_options = ReadFeatureOptions(reader, version);
+    feature_options = ReadFeatureOptions(reader, /*with_first_octave_scale=*/version >= 3);
   } else {
-    feature_options.dog.first_octave_scale = kFirstOctaveScaleBeforeVersion3;
+    feature_options.dog.first_octave_scale = 2;  // the doubled octave, OpenCV's only mode then
   }
   std::optional<SiftObjectDatabase> database;
   try {

@@ -121,7 +121,8 @@ SiftRecognizer::SiftRecognizer(std::shared_ptr<const SiftObjectDatabase> databas
 }
 
 std::vector<Detection> SiftRecognizer::Recognize(const cv::Mat& frame, uint64_t frame_sequence,
-                                                 SiftRecognitionStatistics* statistics) const {
+                                                 SiftRecognitionStatistics* statistics,
+                                                 FeatureSet* frame_features) const {
   const std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
   FeatureOptions feature_options = database_->feature_options();
   double threshold_scale = 1;
@@ -135,13 +136,14 @@ std::vector<Detection> SiftRecognizer::Recognize(const cv::Mat& frame, uint64_t 
     feature_options.dog.contrast_threshold *= threshold_scale;
     feature_options.covariant.hessian_peak_threshold *= threshold_scale * threshold_scale;
   }
-  const FeatureSet features = DetectFeatures(frame, database_->detectors(), feature_options);
+  FeatureSet features = DetectFeatures(frame, database_->detectors(), feature_options);
   const double features_ms = MillisecondsSince(start);
   std::vector<Detection> detections = RecognizeFeatures(features, frame.size(), frame_sequence, statistics);
   if (statistics != nullptr) {
     statistics->features_ms = features_ms;
     statistics->threshold_scale = threshold_scale;
   }
+  if (frame_features != nullptr) *frame_features = std::move(features);
   return detections;
 }
 

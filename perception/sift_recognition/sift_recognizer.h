@@ -97,9 +97,12 @@ class SiftRecognizer {
   // database, mismatched detectors or a bad option (named).
   SiftRecognizer(std::shared_ptr<const SiftObjectDatabase> database, SiftRecognizerOptions options = {});
 
-  // Extracts the frame's features (database detectors and feature options), then recognizes.
+  // Extracts the frame's features (database detectors and feature options, the thresholds scaled
+  // by the frame adaptation: statistics->threshold_scale), then recognizes. `frame_features`, when
+  // given, receives those features (so another recognizer can reuse them).
   std::vector<Detection> Recognize(const cv::Mat& frame, uint64_t frame_sequence = 0,
-                                   SiftRecognitionStatistics* statistics = nullptr) const;
+                                   SiftRecognitionStatistics* statistics = nullptr,
+                                   FeatureSet* frame_features = nullptr) const;
   // The same on features extracted by the caller.
   std::vector<Detection> RecognizeFeatures(const FeatureSet& frame_features, cv::Size frame_size,
                                            uint64_t frame_sequence = 0,

@@ -177,6 +177,7 @@ TrainedVocabularyRecognizer TrainVocabularyRecognizer(const std::vector<Labelled
     ThrowIfCancelled(stop, "TrainVocabularyRecognizer");
   });
   trained_tree.set_detectors(options.detectors);
+  trained_tree.set_feature_options(options.features);
   auto tree = std::make_shared<const VocabularyTree>(std::move(trained_tree));
   report.leaves = tree->leaf_count();
   report.tree_ms = MillisecondsSince(start);

@@ -7,6 +7,7 @@
 
 #include "core/binary_format.h"
 #include "perception/features/detect_features.h"
+#include "perception/features/feature_options_file.h"
 #include "perception/vocabulary_tree/internal/descriptor_distance.h"
 
 namespace robotd::perception {
@@ -14,8 +15,9 @@ namespace robotd::perception {
 namespace {
 
 constexpr char kTreeMagic[] = "RBDVTREE";
-// 1: shape, nodes, centres; 2: also the detector combination the tree was trained on.
-constexpr uint32_t kTreeFormatVersion = 2;
+// 1: shape, nodes, centres; 2: also the detector combination the tree was trained on; 3: also the
+// feature options (perception/features/feature_options_file.h), when known.
+constexpr uint32_t kTreeFormatVersion = 3;
 constexpr size_t kCenterAlignment = 64;
 
 void CheckShape(TreeShape shape) {
@@ -192,6 +194,11 @@ void VocabularyTree::set_detectors(const std::string& detectors) {
       detectors.empty() ? std::string() : FormatDetectorCombination(ParseDetectorCombination(detectors));
 }
 
+void VocabularyTree::set_feature_options(std::optional<FeatureOptions> options) {
+  if (options) options->Check();
+  feature_options_ = std::move(options);
+}
+
 void VocabularyTree::Write(const std::filesystem::path& path) const {
   BinaryWriter writer;
   writer.Put<uint32_t>(static_cast<uint32_t>(shape_.branch_factor));
@@ -199,6 +206,8 @@ void VocabularyTree::Write(const std::filesystem::path& path) const {
   writer.Put<uint8_t>(static_cast<uint8_t>(center_type_));
   writer.Put<uint32_t>(fingerprint_);
   writer.PutString(detectors_);
+  writer.Put<uint8_t>(feature_options_.has_value() ? 1 : 0);  // format 3 onwards
+  if (feature_options_) WriteFeatureOptions(writer, *feature_options_);
   writer.PutVector(first_child_);
   writer.PutVector(child_count_);
   // Centres last, 64-byte aligned within the payload, so Read can use them in place.
@@ -212,7 +221,7 @@ void VocabularyTree::Write(const std::filesystem::path& path) const {
 
 VocabularyTree VocabularyTree::Read(const std::filesystem::path& path) {
   auto file = std::make_shared<const MappedContainer>(path, std::string_view(kTreeMagic, 8),
-                                                      std::vector<uint32_t>{1, kTreeFormatVersion});
+                                                      std::vector<uint32_t>{1, 2, kTreeFormatVersion});
   const std::string_view payload = file->payload();
   BinaryReader reader(payload, path.string());
   TreeShape shape;
@@ -228,6 +237,16 @@ VocabularyTree VocabularyTree::Read(const std::filesystem::path& path) {
     } catch (const std::invalid_argument& error) {
       reader.Fail(std::string("bad detector combination: ") + error.what());
     }
+  }
+  std::optional<FeatureOptions> feature_options;
+  if (file->version() >= 3) {
+    const uint8_t recorded = reader.Get<uint8_t>();
+    if (recorded > 1) reader.Fail("bad feature-options flag " + std::to_string(recorded));
+    if (recorded == 1) feature_options = ReadFeatureOptions(reader, /*with_first_octave_scale=*/true);
+  } else if (!detectors.empty()) {
+    // Format 2 trees were trained on images with the default options of then: the doubled octave.
+    feature_options.emplace();
+    feature_options->dog.first_octave_scale = 2;
   }
   std::vector<uint32_t> first_child = reader.GetVector<uint32_t>();
   std::vector<uint16_t> child_count = reader.GetVector<uint16_t>();
@@ -257,6 +276,7 @@ VocabularyTree VocabularyTree::Read(const std::filesystem::path& path) {
   }
   tree.fingerprint_ = fingerprint;
   tree.detectors_ = std::move(detectors);
+  tree.feature_options_ = std::move(feature_options);
   return tree;
 }
 

@@ -11,8 +11,11 @@
 #include <filesystem>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "perception/features/feature_options.h"
 
 namespace robotd::perception {
 
@@ -76,10 +79,17 @@ class VocabularyTree {
   const std::string& detectors() const { return detectors_; }
   // Throws std::invalid_argument for an unknown combination; "" clears it.
   void set_detectors(const std::string& detectors);
+  // The options those descriptors were extracted with (the DoG first octave above all: a frame
+  // described at another one quantizes to other words); nullopt when unknown (a tree trained from
+  // descriptor files). Format-2 files with detectors read as the defaults of then (first octave
+  // scale 2). Not part of the fingerprint.
+  const std::optional<FeatureOptions>& feature_options() const { return feature_options_; }
+  void set_feature_options(std::optional<FeatureOptions> options);
 
   // Persistence in the robotd container (core/binary_format.h), magic "RBDVTREE". Read throws
   // robotd::FileError naming the file for a truncated, corrupt, foreign or inconsistent file.
-  // Format 2 records detectors(); format-1 files still load (detectors() "").
+  // Format 2 records detectors(), format 3 also feature_options(); older files still load
+  // (format 1: detectors() "").
   void Write(const std::filesystem::path& path) const;
   static VocabularyTree Read(const std::filesystem::path& path);
 
@@ -111,6 +121,7 @@ class VocabularyTree {
   size_t leaf_count_ = 1;
   uint32_t fingerprint_ = 0;
   std::string detectors_;
+  std::optional<FeatureOptions> feature_options_;
 };
 
 }  // namespace robotd::perception

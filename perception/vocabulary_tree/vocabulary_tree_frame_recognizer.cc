@@ -6,6 +6,7 @@
 #include "core/clock.h"
 #include "core/options_check.h"
 #include "perception/features/detect_features.h"
+#include "perception/features/feature_options_file.h"
 #include "perception/vocabulary_tree/descriptor_encoding.h"
 #include "perception/vocabulary_tree/non_maxima_suppression.h"
 
@@ -16,7 +17,7 @@ void VocabularyTreeRecognizerOptions::Check() const {
   const std::string detectors_problem = DetectorCombinationProblem(detectors);
   check.That(detectors_problem.empty(), "detectors", detectors_problem)
       .InRange("nms_max_overlap", nms_max_overlap, 0, 1);
-  features.Check();
+  if (features) features->Check();
   detector.Check();
 }
 
@@ -37,12 +38,24 @@ VocabularyTreeFrameRecognizer::VocabularyTreeFrameRecognizer(
         "VocabularyTreeFrameRecognizer: the vocabulary tree was trained on detectors \"" + trained_on +
         "\", but frames would be described with \"" + describing + "\"");
   }
+  const std::optional<FeatureOptions>& recorded = detector_.database().tree().feature_options();
+  if (!options_.features) {
+    options_.features = recorded.value_or(FeatureOptions{});
+  } else if (recorded) {
+    const std::string difference = FeatureOptionsDifference(*options_.features, *recorded);
+    if (!difference.empty()) {
+      throw std::invalid_argument(
+          "VocabularyTreeFrameRecognizer: frames would be described with other feature options than the "
+          "vocabulary tree was trained on (" +
+          difference + ", given against recorded)");
+    }
+  }
 }
 
 std::vector<Detection> VocabularyTreeFrameRecognizer::Recognize(const cv::Mat& frame, uint64_t frame_sequence,
                                                                 std::vector<StageTime>& stages) {
   const std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
-  const FeatureSet features = DetectFeatures(frame, detector_kinds_, options_.features);
+  const FeatureSet features = DetectFeatures(frame, detector_kinds_, *options_.features);
   const double features_ms = MillisecondsSince(start);
   std::vector<StageTime> rest;
   std::vector<Detection> detections = RecognizeFeatures(frame, features, frame_sequence, rest);

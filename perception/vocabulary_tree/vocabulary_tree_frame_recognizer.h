@@ -7,6 +7,7 @@
 // "features", "words", "windows" (proposals), "classification" (integral images, histograms,
 // k-NN, delta filter), "nms" (0 when off).
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,7 +19,9 @@ namespace robotd::perception {
 
 struct VocabularyTreeRecognizerOptions {
   std::string detectors = "D";  // DetectFeatures combination; must be the one the tree was trained on
-  FeatureOptions features;
+  // How frames are described; nullopt takes the options the tree records (the library defaults
+  // for a tree that records none). Given, they must equal the recorded ones.
+  std::optional<FeatureOptions> features;
   VocabularyTreeDetectorOptions detector;
   bool non_maxima_suppression = true;  // SuppressNonMaxima over the detector's output
   double nms_max_overlap = 0.5;        // IoU above which a weaker detection of the same object goes
@@ -29,8 +32,9 @@ struct VocabularyTreeRecognizerOptions {
 class VocabularyTreeFrameRecognizer : public FrameRecognizer {
  public:
   // Throws std::invalid_argument for a null or unbuilt database, an unknown detector combination,
-  // one that differs from the combination the tree records (VocabularyTree::detectors()) or a bad
-  // option (the message names it).
+  // one that differs from the combination the tree records (VocabularyTree::detectors()), feature
+  // options that differ from the recorded ones (VocabularyTree::feature_options(), the first
+  // differing field named) or a bad option (the message names it).
   VocabularyTreeFrameRecognizer(std::shared_ptr<const VocabularyDatabase> database,
                                 VocabularyTreeRecognizerOptions options = {}, std::string name = "vt");
 

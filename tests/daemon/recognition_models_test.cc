@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -46,6 +47,7 @@ class RecognitionModelsTest : public ::testing::Test {
     training.tree.num_threads = 1;
     training.model_sides_px = {240, 150};
     training.model_squeezes = {1.0};
+    training.features = features;  // as the daemon's world models: one extraction serves both
     const auto trained =
         perception::TrainVocabularyRecognizer({{"graffiti", graffiti_}, {"fruits", fruits_}}, {}, training);
     trained.tree->Write(dir_ / "objects.vt");
@@ -75,6 +77,8 @@ TEST_F(RecognitionModelsTest, LoadsWhatThePolicyNeedsAndTheWorkerFindsTheObjectA
   EXPECT_EQ(list["sift"]["objects"].size(), 2u);
   EXPECT_EQ(list["sift"]["first_octave_scale"], 1.0);
   EXPECT_EQ(list["vt"]["detectors"], "D");
+  EXPECT_EQ(list["vt"]["first_octave_scale"], 1.0);
+  EXPECT_TRUE(models->SharesFeatures());
 
   RecognitionWorker worker([models] { return models; });
   const cv::Rect2d truth(200, 120, graffiti_.cols, graffiti_.rows);
@@ -95,6 +99,45 @@ TEST_F(RecognitionModelsTest, LoadsWhatThePolicyNeedsAndTheWorkerFindsTheObjectA
     vt_stage |= stage.stage == "vt.classification";
   }
   EXPECT_TRUE(sift_stage && vt_stage);
+}
+
+// With "both", the tree takes SIFT's features when the two were extracted alike, and extracts its
+// own otherwise.
+TEST_F(RecognitionModelsTest, BothExtractsFeaturesOnceWhenTheModelsWereExtractedAlike) {
+  RecognitionOptions options;
+  options.policy = "both";
+  auto shared = std::make_shared<const RecognitionModels>(LoadRecognitionModels(options, dir_.path()));
+  ASSERT_TRUE(shared->errors.empty()) << shared->errors.front();
+  ASSERT_TRUE(shared->SharesFeatures());
+
+  // The same tree recorded as trained at the doubled octave: no longer shareable.
+  perception::VocabularyTree doubled = perception::VocabularyTree::Read(dir_ / "objects.vt");
+  perception::FeatureOptions features;
+  features.dog.first_octave_scale = 2;
+  doubled.set_feature_options(features);
+  std::filesystem::create_directories(dir_ / "doubled");
+  std::filesystem::copy_file(dir_ / "objects.rdb", dir_ / "doubled/objects.rdb");
+  std::filesystem::copy_file(dir_ / "objects.vtdb", dir_ / "doubled/objects.vtdb");
+  doubled.Write(dir_ / "doubled/objects.vt");
+  auto separate = std::make_shared<const RecognitionModels>(LoadRecognitionModels(options, dir_ / "doubled"));
+  ASSERT_TRUE(separate->errors.empty()) << separate->errors.front();
+  EXPECT_FALSE(separate->SharesFeatures());
+  EXPECT_EQ(separate->List()["vt"]["first_octave_scale"], 2.0);
+
+  auto vt_features_ms = [&](std::shared_ptr<const RecognitionModels> models) {
+    RecognitionWorker worker([models] { return models; });
+    const FrameWorkResult result = worker.Process(FrameWithGraffiti(), WorkPlan{"both", 1.0});
+    double ms = -1;
+    bool graffiti = false;
+    for (const perception::StageTime& stage : result.stages)
+      if (stage.stage == "vt.features") ms = stage.milliseconds;
+    for (const perception::Detection& detection : result.detections)
+      graffiti |= detection.object == "graffiti" && detection.method == perception::RecognitionMethod::kSift;
+    EXPECT_TRUE(graffiti);
+    return ms;
+  };
+  EXPECT_EQ(vt_features_ms(shared), 0.0);  // reused: no extraction of its own
+  EXPECT_GT(vt_features_ms(separate), 0.0);
 }
 
 TEST_F(RecognitionModelsTest, UnusableFilesAreNamedNotThrownAndOnlyWhatThePolicyUsesIsRead) {

@@ -8,6 +8,8 @@
 #include <stdexcept>
 
 #include "core/atomic_file.h"
+#include "core/binary_format.h"
+#include "perception/features/feature_options_file.h"
 #include "perception/support/vt_synthetic_descriptors.h"
 #include "perception/vocabulary_tree/vocabulary_tree_training.h"
 
@@ -97,6 +99,73 @@ TEST_F(VocabularyTreeFileTest, RecordsTheDetectorCombination) {
   tree.set_detectors("");
   tree.Write(dir_ / "unknown.bin");
   EXPECT_EQ(VocabularyTree::Read(dir_ / "unknown.bin").detectors(), "");
+}
+
+TEST_F(VocabularyTreeFileTest, RecordsTheFeatureOptionsItWasTrainedWith) {
+  VocabularyTree tree = SmallTree();
+  EXPECT_FALSE(tree.feature_options().has_value());
+  tree.set_detectors("D");
+  FeatureOptions options;
+  options.dog.first_octave_scale = 1;
+  options.dog.contrast_threshold = 0.03;
+  options.max_features_per_detector = 400;
+  tree.set_feature_options(options);
+  tree.Write(dir_ / "tree.bin");
+  const VocabularyTree loaded = VocabularyTree::Read(dir_ / "tree.bin");
+  ASSERT_TRUE(loaded.feature_options().has_value());
+  EXPECT_EQ(FeatureOptionsDifference(*loaded.feature_options(), options), "");
+  EXPECT_EQ(loaded.fingerprint(), tree.fingerprint());  // not part of the fingerprint
+
+  // Unknown options (a tree from descriptor files) stay unknown.
+  tree.set_feature_options(std::nullopt);
+  tree.Write(dir_ / "unknown.bin");
+  EXPECT_FALSE(VocabularyTree::Read(dir_ / "unknown.bin").feature_options().has_value());
+
+  FeatureOptions bad;
+  bad.dog.first_octave_scale = 3;
+  EXPECT_THROW(tree.set_feature_options(bad), std::invalid_argument);
+}
+
+// A format-2 file: the format-3 payload of a tree without recorded options, less the options
+// flag, with the centre block realigned.
+std::string Format2Payload(const std::filesystem::path& format3_file, const std::string& detectors) {
+  uint32_t version = 0;
+  std::string payload = ReadContainer(format3_file, "RBDVTREE", {3}, &version);
+  const size_t flag_at = 4 + 4 + 1 + 4 + 8 + detectors.size();
+  EXPECT_EQ(payload[flag_at], '\0');
+  payload.erase(flag_at, 1);
+  const size_t centre_bytes_at = flag_at + 8 * 2 + 5 * 4 + 5 * 2;  // the two node vectors
+  const size_t old_offset = centre_bytes_at + 1 + 8;
+  const size_t old_padding = (64 - old_offset % 64) % 64;
+  const size_t new_padding = (64 - (old_offset - 1) % 64) % 64;
+  const size_t padding_at = centre_bytes_at + 8;
+  payload.erase(padding_at, old_padding);
+  payload.insert(padding_at, std::string(new_padding, '\0'));
+  return payload;
+}
+
+TEST_F(VocabularyTreeFileTest, AFormat2TreeReadsAsTrainedWithTheDoubledOctave) {
+  VocabularyTree tree = SmallTree();
+  tree.set_detectors("D");
+  tree.Write(dir_ / "format3.bin");
+  WriteContainer(dir_ / "format2.bin", "RBDVTREE", 2, Format2Payload(dir_ / "format3.bin", "D"));
+  const VocabularyTree loaded = VocabularyTree::Read(dir_ / "format2.bin");
+  EXPECT_EQ(loaded.detectors(), "D");
+  EXPECT_EQ(loaded.fingerprint(), tree.fingerprint());
+  ASSERT_TRUE(loaded.feature_options().has_value());
+  FeatureOptions doubled;
+  doubled.dog.first_octave_scale = 2;
+  EXPECT_EQ(FeatureOptionsDifference(*loaded.feature_options(), doubled), "");
+}
+
+TEST(FeatureOptionsDifference, NamesTheFirstFieldThatDiffers) {
+  FeatureOptions a, b;
+  EXPECT_EQ(FeatureOptionsDifference(a, b), "");
+  a.dog.first_octave_scale = 1;
+  b.dog.first_octave_scale = 2;
+  EXPECT_EQ(FeatureOptionsDifference(a, b), "dog.first_octave_scale: 1 against 2");
+  b.mser.delta = 7;
+  EXPECT_EQ(FeatureOptionsDifference(a, b), "mser.delta: 5 against 7");
 }
 
 TEST_F(VocabularyTreeFileTest, RoundTripsTrainedTree) {

@@ -277,6 +277,18 @@ TEST_F(VocabularyTreeFrameRecognizerTest, RejectsBadConstruction) {
     EXPECT_NE(std::string(error.what()).find("trained on detectors \"D\""), std::string::npos)
         << error.what();
   }
+  // ... and so are frames described with other feature options than the tree records.
+  ASSERT_TRUE(trained_->tree->feature_options().has_value());
+  options = {};
+  options.features = *trained_->tree->feature_options();
+  options.features->dog.first_octave_scale = 1.5;
+  try {
+    VocabularyTreeFrameRecognizer recognizer(trained_->database, options);
+    ADD_FAILURE() << "accepted frames described at another DoG first octave than the tree's";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_NE(std::string(error.what()).find("dog.first_octave_scale: 1.5 against 2"), std::string::npos)
+        << error.what();
+  }
   options = {};
   options.nms_max_overlap = 1.5;
   EXPECT_THROW(VocabularyTreeFrameRecognizer recognizer(trained_->database, options), std::invalid_argument);

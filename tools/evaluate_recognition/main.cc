@@ -19,6 +19,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <sstream>
 
 #include "core/atomic_file.h"
@@ -57,6 +58,7 @@ struct ToolOptions {
   bool no_ratio_filter = false;
   bool uint8 = false;
   std::string detectors = "D";
+  double first_octave_scale = 2;     // DoG first octave of the training; frames follow the tree
   int branch_factor = 9, depth = 4;  // thesis 6.2.1
   int neighbors = 5;
   double delta = 0.8;
@@ -158,6 +160,7 @@ std::unique_ptr<FrameRecognizer> MakeVocabularyTree(const AnnotatedSequence& seq
   } else {
     VocabularyRecognizerTrainingOptions training;
     training.detectors = tool.detectors;
+    training.features.dog.first_octave_scale = tool.first_octave_scale;
     training.tree.shape = {tool.branch_factor, tool.depth};
     training.tree.seed = tool.seed;
     training.seed = tool.seed;
@@ -191,6 +194,9 @@ std::unique_ptr<FrameRecognizer> MakeVocabularyTree(const AnnotatedSequence& seq
     database = trained.database;
   }
   std::string name = "vt:" + tool.windows + " " + tool.detectors + " k" + std::to_string(tool.neighbors);
+  const std::optional<FeatureOptions>& trained_with = database->tree().feature_options();
+  if (trained_with && trained_with->dog.first_octave_scale != 2)
+    name += " octave-scale " + Shortest(trained_with->dog.first_octave_scale);
   name += tool.no_ratio_filter ? " no-delta" : " delta " + Shortest(tool.delta);
   name += tool.no_nms ? " no-NMS" : " NMS";
   if (tool.uint8) name += " uint8";
@@ -348,6 +354,10 @@ int main(int argc, char** argv) {
   app.add_option("--detectors", tool.detectors,
                  "vt: feature detectors, e.g. D, HE, M+HE (docs/features.md); with --tree, the ones it was "
                  "trained on (the files do not record them)");
+  app.add_option("--first-octave-scale", tool.first_octave_scale,
+                 "vt: DoG first octave of the training, 2 (doubled) to 1 (the image's resolution); with "
+                 "--tree, the tree's own")
+      ->check(CLI::Range(1.0, 2.0));
   app.add_option("--branch-factor", tool.branch_factor, "vt: tree branch factor k")
       ->check(CLI::Range(2, 4096));
   app.add_option("--depth", tool.depth, "vt: tree depth L")->check(CLI::Range(1, 12));

@@ -164,6 +164,7 @@ int main(int argc, char** argv) {
   std::string detectors = "D";
   std::string centers = "uint8";
   VocabularyTrainingOptions options;
+  FeatureOptions features;
   size_t max_descriptors = 0;
   app.add_option("inputs", input_arguments, "images, descriptor files or folders of them")->required();
   app.add_option("-o,--output", output, "tree file to write")->required();
@@ -184,6 +185,11 @@ int main(int argc, char** argv) {
   app.add_option("--detectors", detectors,
                  "feature detectors for images, thesis labels joined by + (D, M, HA, HE, ...)")
       ->capture_default_str();
+  app.add_option("--first-octave-scale", features.dog.first_octave_scale,
+                 "DoG first octave relative to the image: 2 doubles it, 1 is the image's own resolution "
+                 "(4x less CPU per frame; docs/features.md \"DoG speed\")")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 2.0));
   app.add_option("--max-descriptors", max_descriptors, "train on a random subset of this many (0 = all)")
       ->capture_default_str();
   app.add_option("--centers", centers, "centre storage")
@@ -206,7 +212,7 @@ int main(int argc, char** argv) {
       if (inputs[i].image) {
         const cv::Mat image = cv::imread(inputs[i].path.string(), cv::IMREAD_GRAYSCALE);
         if (image.empty()) throw std::runtime_error(inputs[i].path.string() + ": cannot read image");
-        descriptors = SiftDescriptorsToBytes(DetectFeatures(image, detector_kinds).descriptors);
+        descriptors = SiftDescriptorsToBytes(DetectFeatures(image, detector_kinds, features).descriptors);
       } else {
         descriptors = ReadDescriptorFile(inputs[i].path);
       }
@@ -240,8 +246,10 @@ int main(int argc, char** argv) {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     // The tree records what it was trained on, so a recognizer refuses frames described otherwise;
     // descriptor files say nothing about their detector, so a tree from them records none.
-    if (std::all_of(inputs.begin(), inputs.end(), [](const Input& input) { return input.image; }))
+    if (std::all_of(inputs.begin(), inputs.end(), [](const Input& input) { return input.image; })) {
       tree.set_detectors(detectors);
+      tree.set_feature_options(features);
+    }
     tree.Write(output);
     std::printf(
         "%s: %d x %d tree, %zu nodes, %zu leaves, trained on %d descriptors (detectors %s) in %.1f s\n",
