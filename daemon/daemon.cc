@@ -10,7 +10,6 @@
 #include "core/logging.h"
 #include "daemon/systemd_notify.h"
 #include "drivers/sim/simulation.h"
-#include "perception/method_selection/method_selector.h"
 
 namespace robotd {
 
@@ -105,7 +104,7 @@ void Daemon::CheckRequiredFiles() {
     }
     if (!config_.scheduler.selector_table.empty()) {
       try {
-        (void)perception::MethodSelector::Read(config_.scheduler.selector_table);
+        scheduler_->LoadSelectorBeforeStart();
       } catch (const std::exception& error) {
         throw std::runtime_error(std::string("the selector table is required ([recognition] models_required): ") +
                                  error.what());

@@ -7,12 +7,12 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/logging.h"
+#include "core/options_check.h"
 #include "core/units.h"
 #include "core/utc_time.h"
-#include "core/options_check.h"
+#include "drivers/sim/simulation.h"
 #include "navigation/node_homing.h"
 #include "navigation/panorama_node.h"
-#include "drivers/sim/simulation.h"
 #include "navigation/shot_registration.h"
 
 namespace robotd {

@@ -99,6 +99,12 @@ Scheduler::Scheduler(SchedulerOptions options, const drivers::Camera& camera, Fr
 
 Scheduler::~Scheduler() { Stop(); }
 
+void Scheduler::LoadSelectorBeforeStart() {
+  if (options_.selector_table.empty()) return;
+  loaded_selector_ =
+      std::make_shared<const perception::MethodSelector>(perception::MethodSelector::Read(options_.selector_table));
+}
+
 void Scheduler::Start() {
   const drivers::CameraInfo info = camera_.Info();
   const double period_s = info.rate_hz > 0 ? 1.0 / info.rate_hz : 0.1;
@@ -112,8 +118,9 @@ void Scheduler::Start() {
   selector_stats.table = options_.selector_table.string();
   if (!options_.selector_table.empty()) {
     try {
-      selector = std::make_shared<const perception::MethodSelector>(
-          perception::MethodSelector::Read(options_.selector_table));
+      selector = loaded_selector_ != nullptr ? std::move(loaded_selector_)
+                                             : std::make_shared<const perception::MethodSelector>(
+                                                   perception::MethodSelector::Read(options_.selector_table));
       selector_stats.active = true;
       selector_stats.describe = selector->Describe();
       Logger("scheduler")

@@ -131,6 +131,10 @@ class Scheduler {
             std::shared_ptr<Clock> clock, MethodPolicy policy, FrameWorkerFactory make_worker,
             FrameResultSink sink);
   ~Scheduler();
+  // Reads the configured selector table now, before Start, for a daemon that must not start
+  // without it ([recognition] models_required); throws what MethodSelector::Read throws. Start
+  // then uses this table instead of reading the file again.
+  void LoadSelectorBeforeStart();
   void Start();
   void Stop();
   SchedulerStats Stats() const;
@@ -188,6 +192,7 @@ class Scheduler {
   uint64_t last_sequence_ = 0;
   std::vector<std::unique_ptr<Worker>> workers_;                // fixed between Start and Stop
   std::shared_ptr<const perception::MethodSelector> selector_;  // set at Start; null: fixed policy
+  std::shared_ptr<const perception::MethodSelector> loaded_selector_;  // by LoadSelectorBeforeStart
 
   mutable std::mutex mutex_;
   SchedulerStats stats_;

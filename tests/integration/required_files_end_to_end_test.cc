@@ -58,6 +58,21 @@ TEST_F(RequiredFiles, RequiredModelsThatDoNotLoadStopStartUpNamingThem) {
   EXPECT_EQ(ReadWholeFile(objects).size(), 28u);
 }
 
+// With models_required, a selector table that does not load stops start-up too (read once, by the
+// scheduler that runs on it).
+TEST_F(RequiredFiles, ARequiredSelectorTableThatDoesNotLoadStopsStartUpNamingIt) {
+  test_support::OnePosterDatabase().Save(Data("objects.rdb"));
+  const std::filesystem::path table = Data("selector.table");
+  WriteFileAtomically(table, "garbage");
+  WriteConfig(
+      "[recognition]\npolicy = \"sift\"\nmodels_required = true\nselector_table = \"selector.table\"\n");
+  EXPECT_EQ(RunUntilExit(), 1);
+  EXPECT_NE(Log().find("the selector table is required ([recognition] models_required)"), std::string::npos)
+      << Log();
+  EXPECT_NE(Log().find(table.string()), std::string::npos) << Log();
+  EXPECT_EQ(ReadWholeFile(table), "garbage");
+}
+
 // Good required models are loaded once, before the socket opens, by the store recognition runs
 // on: the first status already has them, and the model thread does not read them again.
 TEST_F(RequiredFiles, RequiredModelsThatLoadAreReadOnceBeforeTheSocketOpens) {
