@@ -80,6 +80,17 @@ class VocabularyTreeFrameRecognizerTest : public ::testing::Test {
     return frame;
   }
 
+  // What constructing a recognizer on the suite's database with `options` throws ("" when it
+  // does not).
+  static std::string ConstructionError(const VocabularyTreeRecognizerOptions& options) {
+    try {
+      VocabularyTreeFrameRecognizer recognizer(trained_->database, options);
+    } catch (const std::invalid_argument& error) {
+      return error.what();
+    }
+    return "";
+  }
+
   static TrainedVocabularyRecognizer* trained_;
 };
 TrainedVocabularyRecognizer* VocabularyTreeFrameRecognizerTest::trained_ = nullptr;
@@ -270,25 +281,15 @@ TEST_F(VocabularyTreeFrameRecognizerTest, RejectsBadConstruction) {
   // The tree records the detectors it was trained on ("D"): frames described otherwise are refused.
   EXPECT_EQ(trained_->tree->detectors(), "D");
   options.detectors = "M";
-  try {
-    VocabularyTreeFrameRecognizer recognizer(trained_->database, options);
-    ADD_FAILURE() << "accepted frames described with M for a tree trained on D";
-  } catch (const std::invalid_argument& error) {
-    EXPECT_NE(std::string(error.what()).find("trained on detectors \"D\""), std::string::npos)
-        << error.what();
-  }
+  std::string error = ConstructionError(options);
+  EXPECT_NE(error.find("trained on detectors \"D\""), std::string::npos) << error;
   // ... and so are frames described with other feature options than the tree records.
   ASSERT_TRUE(trained_->tree->feature_options().has_value());
   options = {};
   options.features = *trained_->tree->feature_options();
   options.features->dog.first_octave_scale = 1.5;
-  try {
-    VocabularyTreeFrameRecognizer recognizer(trained_->database, options);
-    ADD_FAILURE() << "accepted frames described at another DoG first octave than the tree's";
-  } catch (const std::invalid_argument& error) {
-    EXPECT_NE(std::string(error.what()).find("dog.first_octave_scale: 1.5 against 2"), std::string::npos)
-        << error.what();
-  }
+  error = ConstructionError(options);
+  EXPECT_NE(error.find("dog.first_octave_scale: 1.5 against 2"), std::string::npos) << error;
   options = {};
   options.nms_max_overlap = 1.5;
   EXPECT_THROW(VocabularyTreeFrameRecognizer recognizer(trained_->database, options), std::invalid_argument);
