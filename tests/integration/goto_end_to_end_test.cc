@@ -112,10 +112,12 @@ TEST_F(GotoEndToEnd, GotoFailsClearlyWithoutAMapOrAPath) {
 
   // In another room nothing matches: one short move, a second look, then not_localized.
   Place(6.5, -1.4, 30);
-  auto lost = Ctl({"--json", "goto", "alone", "--wait", "--wait-timeout", "600"});
+  // The wait gives up well inside ctest's 300 s, so a goal that never ends fails here with the
+  // events and the log instead of a bare timeout (it takes 10-30 s, under TSan too).
+  auto lost = Ctl({"--json", "goto", "alone", "--wait", "--wait-timeout", "200"});
   EXPECT_EQ(lost.exit_code, 1) << lost.out << Log();
   EXPECT_NE(lost.out.find("\"phase\":\"relocalize\""), std::string::npos) << lost.out;
-  EXPECT_NE(lost.out.find("not_localized"), std::string::npos) << lost.out;
+  EXPECT_NE(lost.out.find("not_localized"), std::string::npos) << lost.out << lost.err << Log();
   EXPECT_NE(lost.out.find("also after 1 short move"), std::string::npos) << lost.out;
   const json moved = json::parse(Ctl({"--json", "sim", "pose"}).out)["result"];
   EXPECT_GT(std::hypot(moved["x_m"].get<double>() - 6.5, moved["y_m"].get<double>() + 1.4), 0.1) << moved.dump();
