@@ -161,7 +161,9 @@ TEST_F(EndToEnd, SighupReloadsLogLevelAndNamesRestartKeys) {
         << "[camera]\ndriver = \"pattern\"\nrate_hz = 30\nwidth_px = 320\nheight_px = 240\n";
   }
   daemon_->Signal(SIGHUP);
-  for (int i = 0; i < 200 && Log().find("log level is now debug") == std::string::npos; ++i) {
+  // The restart keys are logged after the new level: wait for both (a TSan run read the log
+  // between the two lines).
+  for (int i = 0; i < 500 && Log().find("take effect after a restart") == std::string::npos; ++i) {
     std::this_thread::sleep_for(milliseconds(10));
   }
   EXPECT_NE(Log().find("log level is now debug"), std::string::npos) << Log();
