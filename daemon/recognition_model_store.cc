@@ -106,7 +106,7 @@ std::shared_ptr<const RecognitionModels> RecognitionModelStore::LoadAndPublish(
       const auto& tree_features = models->vocabulary->tree().feature_options();
       log->warn(
           "the object database and the vocabulary tree were extracted differently (detectors {} / {}, DoG "
-          "first octave scale {} / {}): policy both extracts features twice per frame; models the daemon "
+          "first octave scale {} / {}): a frame that runs both extracts features twice; models the daemon "
           "built for a simulated world are rebuilt alike when their files are deleted",
           models->objects->detectors(), models->vocabulary->tree().detectors(),
           models->objects->feature_options().dog.first_octave_scale,

@@ -96,11 +96,14 @@ void MakeVocabulary(const fs::path& scratch) {
   perception::VocabularyTree tree = perception::TrainVocabularyTree(training, options);
   tree.set_detectors("D");
   fs::create_directories(root / "data");
+  perception::FeatureOptions features;
+  features.dog.first_octave_scale = 1;
+  tree.set_feature_options(features);  // format 3: the options block
   tree.Write(root / "data" / "tree.bin");
-  PutContainer("vocabulary_tree", "3x2-v2", root / "data" / "tree.bin", 1);
+  PutContainer("vocabulary_tree", "3x2-v3", root / "data" / "tree.bin", 2);
   options.centers = perception::CenterStorage::kFloat32;
   perception::TrainVocabularyTree(training, options).Write(scratch / "float.bin");
-  PutContainer("vocabulary_tree", "3x2-float-v2", scratch / "float.bin", 1);
+  PutContainer("vocabulary_tree", "3x2-float-v3", scratch / "float.bin", 2);
 
   auto shared = std::make_shared<const perception::VocabularyTree>(perception::VocabularyTree::Read(root / "data" / "tree.bin"));
   perception::VocabularyDatabase database(shared);

@@ -1,4 +1,4 @@
-// The vocabulary tree file (perception/vocabulary_tree/vocabulary_tree.h Read, versions 1-2):
+// The vocabulary tree file (perception/vocabulary_tree/vocabulary_tree.h Read, versions 1-3):
 // byte 0 picks the version, the rest is the payload. Any payload loads or is refused with a
 // FileError naming the file; a tree that loads can quantize a descriptor.
 #include <vector>
@@ -9,7 +9,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   robotd::fuzz::QuietLogs();
-  const auto input = robotd::fuzz::SplitContainerInput(data, size, {1, 2});
+  const auto input = robotd::fuzz::SplitContainerInput(data, size, {1, 2, 3});
   const auto path = robotd::fuzz::ScratchFile("tree.bin",
                                               robotd::fuzz::Container("RBDVTREE", input.version, input.payload));
   try {

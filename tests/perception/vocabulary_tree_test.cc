@@ -200,6 +200,28 @@ std::string ErrorOfReading(const std::filesystem::path& path) {
   return "";
 }
 
+TEST_F(VocabularyTreeFileTest, ABadOptionsFlagOrOutOfRangeOptionsAreRefusedNamingTheFile) {
+  VocabularyTree tree = SmallTree();
+  tree.set_detectors("D");
+  tree.set_feature_options(FeatureOptions{});
+  tree.Write(dir_ / "good.bin");
+  std::string payload = ReadContainer(dir_ / "good.bin", "RBDVTREE", {3});
+  const size_t flag_at = 4 + 4 + 1 + 4 + 8 + 1;
+  ASSERT_EQ(payload[flag_at], '\1');
+  std::string bad_flag = payload;
+  bad_flag[flag_at] = 7;
+  WriteContainer(dir_ / "flag.bin", "RBDVTREE", 3, bad_flag);  // a valid checksum: the reader must look
+  std::string error = ErrorOfReading(dir_ / "flag.bin");
+  EXPECT_NE(error.find("bad feature-options flag 7"), std::string::npos) << error;
+  EXPECT_NE(error.find("flag.bin"), std::string::npos) << error;
+  // dog.octave_layers (the first stored field, int32) of 0 is out of range.
+  std::string bad_options = payload;
+  std::fill_n(bad_options.begin() + static_cast<std::ptrdiff_t>(flag_at + 1), 4, '\0');
+  WriteContainer(dir_ / "options.bin", "RBDVTREE", 3, bad_options);
+  error = ErrorOfReading(dir_ / "options.bin");
+  EXPECT_NE(error.find("stored feature options: DogOptions.octave_layers"), std::string::npos) << error;
+}
+
 TEST_F(VocabularyTreeFileTest, RejectsTruncatedCorruptAndForeignFiles) {
   SmallTree().Write(dir_ / "tree.bin");
   const std::string bytes = ReadWholeFile(dir_ / "tree.bin");

@@ -353,10 +353,10 @@ int main(int argc, char** argv) {
   app.add_flag("--uint8", tool.uint8, "vt: uint8 document signatures (Table 6.1) instead of float32");
   app.add_option("--detectors", tool.detectors,
                  "vt: feature detectors, e.g. D, HE, M+HE (docs/features.md); with --tree, the ones it was "
-                 "trained on (the files do not record them)");
+                 "trained on (a tree that records them refuses others)");
   app.add_option("--first-octave-scale", tool.first_octave_scale,
                  "vt: DoG first octave of the training, 2 (doubled) to 1 (the image's resolution); with "
-                 "--tree, the tree's own")
+                 "--tree, frames follow the tree's recorded options (the library defaults if it records none)")
       ->check(CLI::Range(1.0, 2.0));
   app.add_option("--branch-factor", tool.branch_factor, "vt: tree branch factor k")
       ->check(CLI::Range(2, 4096));
