@@ -41,31 +41,33 @@ FrameWorkResult RecognitionWorker::Process(const drivers::Frame& frame, const Wo
         {"resize",
          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count()});
   }
+  if (vt_models_ != models) {
+    vt_.reset();
+    shares_features_ = models->SharesFeatures();
+    vt_models_ = models;
+  }
   // With "both", the vocabulary tree reuses SIFT's features when the two sets of models were
   // extracted alike. On a low-contrast frame those are found at SIFT's adapted thresholds
   // (FrameAdaptationOptions), which the tree then sees too: the same contrast normalization.
+  const bool share = shares_features_ && PolicyUses(plan.method, "sift") && PolicyUses(plan.method, "vt");
   perception::FeatureSet sift_features;
-  bool sift_features_shareable = false;
   if (PolicyUses(plan.method, "sift")) {
     perception::SiftRecognitionStatistics statistics;
-    const bool keep_features = PolicyUses(plan.method, "vt") && models->vocabulary != nullptr;
     std::vector<perception::Detection> found =
-        models->sift->Recognize(image, frame.sequence, &statistics, keep_features ? &sift_features : nullptr);
+        models->sift->Recognize(image, frame.sequence, &statistics, share ? &sift_features : nullptr);
     recognition_worker::AppendStages("sift", perception::SiftStageTimes(statistics), result.stages);
     result.detections.insert(result.detections.end(), found.begin(), found.end());
-    sift_features_shareable = keep_features && models->SharesFeatures();
   }
   if (PolicyUses(plan.method, "vt")) {
-    if (vt_models_ != models) {
+    if (vt_ == nullptr) {
       perception::VocabularyTreeRecognizerOptions options;
       options.detectors = models->vocabulary->tree().detectors();
       vt_ = std::make_unique<perception::VocabularyTreeFrameRecognizer>(models->vocabulary, options, "vt");
-      vt_models_ = models;
     }
     std::vector<perception::StageTime> stages;
     std::vector<perception::Detection> found =
-        sift_features_shareable ? vt_->RecognizeFeatures(image, sift_features, frame.sequence, stages)
-                                : vt_->Recognize(image, frame.sequence, stages);
+        share ? vt_->RecognizeFeatures(image, sift_features, frame.sequence, stages)
+              : vt_->Recognize(image, frame.sequence, stages);
     recognition_worker::AppendStages("vt", stages, result.stages);
     result.detections.insert(result.detections.end(), found.begin(), found.end());
   }

@@ -25,7 +25,8 @@ class RecognitionWorker : public FrameWorker {
   // The vocabulary-tree recognizer keeps per-frame state, so it is this worker's own, rebuilt
   // when the models change.
   std::shared_ptr<const RecognitionModels> vt_models_;
-  std::unique_ptr<perception::VocabularyTreeFrameRecognizer> vt_;
+  std::unique_ptr<perception::VocabularyTreeFrameRecognizer> vt_;  // built on first use
+  bool shares_features_ = false;  // vt_models_->SharesFeatures(), decided once per model set
 };
 
 }  // namespace robotd

@@ -118,9 +118,8 @@ void Scheduler::Start() {
   selector_stats.table = options_.selector_table.string();
   if (!options_.selector_table.empty()) {
     try {
-      selector = loaded_selector_ != nullptr ? std::move(loaded_selector_)
-                                             : std::make_shared<const perception::MethodSelector>(
-                                                   perception::MethodSelector::Read(options_.selector_table));
+      if (loaded_selector_ == nullptr) LoadSelectorBeforeStart();
+      selector = std::move(loaded_selector_);
       selector_stats.active = true;
       selector_stats.describe = selector->Describe();
       Logger("scheduler")

@@ -50,10 +50,11 @@ WorldModelBuild BuildMissingWorldModels(const drivers::sim::World& world, const 
   // DoG at the image's own resolution (first octave 0) for both, so one extraction per frame serves
   // "both": 1/4 of the doubled octave's CPU at the same SIFT recall (docs/features.md "DoG speed";
   // the tree's in docs/vocabulary_tree.md "DoG first octave").
+  const std::string detectors = "D";
   perception::FeatureOptions features;
   features.dog.first_octave_scale = 1;
   if (need_sift) {
-    perception::SiftObjectDatabase database("D", features);
+    perception::SiftObjectDatabase database(detectors, features);
     for (const perception::LabelledImage& image : images) {
       ThrowIfCancelled(stop, "building the SIFT objects of " + world.name);
       database.AddObject(image.label, {perception::ModelImage{image.image, {}, {}}});
@@ -64,7 +65,7 @@ WorldModelBuild BuildMissingWorldModels(const drivers::sim::World& world, const 
   }
   if (need_vt) {
     perception::VocabularyRecognizerTrainingOptions training;
-    training.detectors = "D";
+    training.detectors = detectors;
     training.features = features;
     training.tree.num_threads = 1;  // in the background, beside recognition and navigation
     const perception::TrainedVocabularyRecognizer trained =

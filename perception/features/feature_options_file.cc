@@ -48,9 +48,13 @@ constexpr void CheckStoredType() {
                 "a stored feature option must be int32_t, double or float");
 }
 
-constexpr double kFirstOctaveScaleBeforeItWasStored = 2.0;
-
 }  // namespace
+
+FeatureOptions FeatureOptionsBeforeFirstOctaveWasStored() {
+  FeatureOptions options;
+  options.dog.first_octave_scale = 2;  // OpenCV's only mode then
+  return options;
+}
 
 void WriteFeatureOptions(BinaryWriter& writer, const FeatureOptions& options) {
   StoredFeatureOptions(options, [&](const char*, const auto& value) {
@@ -68,8 +72,9 @@ FeatureOptions ReadFeatureOptions(BinaryReader& reader, bool with_first_octave_s
     CheckStoredType<T>();
     value = reader.Get<T>();
   });
-  options.dog.first_octave_scale =
-      with_first_octave_scale ? reader.Get<double>() : kFirstOctaveScaleBeforeItWasStored;
+  options.dog.first_octave_scale = with_first_octave_scale
+                                       ? reader.Get<double>()
+                                       : FeatureOptionsBeforeFirstOctaveWasStored().dog.first_octave_scale;
   try {
     options.Check();
   } catch (const std::invalid_argument& error) {

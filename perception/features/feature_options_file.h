@@ -13,9 +13,13 @@ namespace robotd::perception {
 // Every stored field, then dog.first_octave_scale.
 void WriteFeatureOptions(BinaryWriter& writer, const FeatureOptions& options);
 
+// What model files that did not record first_octave_scale (or no options at all) were extracted
+// with: the defaults of then, the doubled octave (2).
+FeatureOptions FeatureOptionsBeforeFirstOctaveWasStored();
+
 // Reads what WriteFeatureOptions wrote. Files written before first_octave_scale was stored
-// (`with_first_octave_scale` false) were extracted with the doubled octave, 2. Out-of-range values
-// fail the reader (FileError naming the file).
+// (`with_first_octave_scale` false) get the doubled octave, as above. Out-of-range values fail the
+// reader (FileError naming the file).
 FeatureOptions ReadFeatureOptions(BinaryReader& reader, bool with_first_octave_scale);
 
 // "" when every stored field is equal; otherwise the first that differs, e.g.

@@ -200,12 +200,9 @@ SiftObjectDatabase SiftObjectDatabase::Load(const std::filesystem::path& path) {
   BinaryReader reader(payload, path.string());
   std::string detectors = reader.GetString();
   // Version 1 did not record the options; those files were written with the defaults of then.
-  FeatureOptions feature_options;
-  if (version >= 2) {
-    feature_options = ReadFeatureOptions(reader, /*with_first_octave_scale=*/version >= 3);
-  } else {
-    feature_options.dog.first_octave_scale = 2;  // the doubled octave, OpenCV's only mode then
-  }
+  const FeatureOptions feature_options = version >= 2
+                                            ? ReadFeatureOptions(reader, /*with_first_octave_scale=*/version >= 3)
+                                            : FeatureOptionsBeforeFirstOctaveWasStored();
   std::optional<SiftObjectDatabase> database;
   try {
     database.emplace(detectors, feature_options);

@@ -244,9 +244,8 @@ VocabularyTree VocabularyTree::Read(const std::filesystem::path& path) {
     if (recorded > 1) reader.Fail("bad feature-options flag " + std::to_string(recorded));
     if (recorded == 1) feature_options = ReadFeatureOptions(reader, /*with_first_octave_scale=*/true);
   } else if (!detectors.empty()) {
-    // Format 2 trees were trained on images with the default options of then: the doubled octave.
-    feature_options.emplace();
-    feature_options->dog.first_octave_scale = 2;
+    // Format 2 trees were trained on images with the default options of then.
+    feature_options = FeatureOptionsBeforeFirstOctaveWasStored();
   }
   std::vector<uint32_t> first_child = reader.GetVector<uint32_t>();
   std::vector<uint16_t> child_count = reader.GetVector<uint16_t>();
