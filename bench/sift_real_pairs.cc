@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
@@ -159,6 +160,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> combinations{"D",    "HA",   "HE",    "M",      "HEL",
                                         "D+HA", "D+HE", "HA+HE", "D+HE+M", "M+HA+HE"};
   bool default_malloc = false;
+  double orientation_deg = -1, scale_factor = -1;  // < 0: the preset's pose-agreement check
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--default-malloc") == 0) {
       default_malloc = true;
@@ -166,8 +168,13 @@ int main(int argc, char** argv) {
       combinations.clear();
       std::stringstream list(argv[++i]);
       for (std::string item; std::getline(list, item, ',');) combinations.push_back(item);
+    } else if (std::strcmp(argv[i], "--agreement") == 0 && i + 2 < argc) {
+      orientation_deg = std::atof(argv[++i]);
+      scale_factor = std::atof(argv[++i]);
     } else {
-      std::fprintf(stderr, "usage: bench_sift_real_pairs [--detectors D,HA,...] [--default-malloc]\n");
+      std::fprintf(stderr,
+                   "usage: bench_sift_real_pairs [--detectors D,HA,...] [--agreement ORIENTATION_DEG SCALE_FACTOR] "
+                   "[--default-malloc]\n");
       return 2;
     }
   }
@@ -189,6 +196,10 @@ int main(int argc, char** argv) {
   for (const std::string& detectors : combinations) {
     SiftRecognizerOptions options = SiftRecognitionPreset("default");
     options.detectors = detectors;
+    if (orientation_deg >= 0) {
+      options.max_orientation_error_rad = orientation_deg * M_PI / 180;
+      options.max_scale_error_factor = scale_factor;
+    }
     auto database = std::make_shared<SiftObjectDatabase>(detectors);
     for (size_t i = 0; i < models.size(); ++i)
       database->AddObject(kObjects[i], {ModelImage{models[i], {}, {}}});

@@ -66,6 +66,8 @@ void SiftRecognizerOptions::Check() const {
       .AtLeast("neighbors", neighbors, 2)
       .AtLeast("min_matches", min_matches, 3)  // three matches fix an affine pose
       .InRange("distinct_location_fraction", distinct_location_fraction, 0, 10)
+      .InRange("max_orientation_error_rad", max_orientation_error_rad, 0, std::numbers::pi)
+      .InRange("max_scale_error_factor", max_scale_error_factor, 1, 100)
       .AtLeast("inlier_threshold_fraction", inlier_threshold_fraction, 0)
       .Positive("min_inlier_threshold_px", min_inlier_threshold_px);
   search.Check();
@@ -180,6 +182,7 @@ std::vector<Detection> SiftRecognizer::RecognizeFeatures(const FeatureSet& frame
   const int k = std::min<int>(options_.neighbors, std::max(1, index_->size()));
   const Neighbors neighbors = index_->Search(frame_features.descriptors, k);
   std::vector<PoseVote> votes;
+  std::vector<std::pair<cv::Matx22f, cv::Matx22f>> vote_frames;  // model, frame feature Frame() per vote
   for (int q = 0; q < neighbors.indices.rows; ++q) {
     const int* idx = neighbors.indices.ptr<int>(q);
     const float* dist = neighbors.distances.ptr<float>(q);
@@ -205,6 +208,7 @@ std::vector<Detection> SiftRecognizer::RecognizeFeatures(const FeatureSet& frame
     vote.frame_scale = frame_feature.scale;
     vote.frame_orientation_rad = frame_feature.orientation_rad;
     votes.push_back(vote);
+    vote_frames.emplace_back(model_feature.Frame(), frame_feature.Frame());
   }
   stats.matches = votes.size();
   stats.matching_ms = MillisecondsSince(stage);
@@ -255,6 +259,15 @@ std::vector<Detection> SiftRecognizer::RecognizeFeatures(const FeatureSet& frame
         enough) {
       ++stats.rejected_clustered;
       continue;
+    }
+    if (options_.max_orientation_error_rad > 0) {
+      std::vector<std::pair<cv::Matx22f, cv::Matx22f>> inlier_frames;
+      for (int i : fit.inliers) inlier_frames.push_back(vote_frames[cluster.votes[i]]);
+      if (CountAgreeingFrames(fit.affine, inlier_frames, options_.max_orientation_error_rad,
+                              options_.max_scale_error_factor) < enough) {
+        ++stats.rejected_disagreeing;
+        continue;
+      }
     }
 
     const ObjectView& view = *views_[cluster.view].view;

@@ -6,6 +6,7 @@
 // RANSAC) and checked by the heuristics of ch. 5. Recognize() is const and keeps no state.
 #include <cstdint>
 #include <memory>
+#include <numbers>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -60,6 +61,20 @@ struct SiftRecognizerOptions {
   // piece of evidence, and any three matches fit an affine pose exactly (ours, issue 18: the
   // near-duplicate and background false positives of bench_sift_real_pairs). 0 counts every match.
   double distinct_location_fraction = 1.0;
+  // Lowe 2004 sec. 7 checks each match against the least-squares pose "within half the error
+  // range used for the Hough bins": the pose's inliers must agree with it in orientation and scale
+  // too, not in position only. The fitted affine maps each model feature's frame (scale, shape,
+  // orientation) into the frame; its direction must lie within `max_orientation_error_rad` of the
+  // frame feature's, and its scale within a factor `max_scale_error_factor`. Fewer than min_matches
+  // agreeing inliers: no detection (stats.rejected_disagreeing). Three matches fit an affine exactly,
+  // wherever they are; three wrong ones rarely also agree with it in orientation and scale (ours,
+  // issue 18: the DoG background false positive of bench_sift_real_pairs). Wider than Lowe's half
+  // bins (15 degrees, sqrt(2)) because a slanted poster bends DoG's orientations and scales
+  // against the affine; 20 degrees and 1.5 removed the same false positive and no true one
+  // (docs/sift_recognition.md). The angle is that of the nearest rotation to
+  // F_frame^-1 A F_model (CountAgreeingFrames). 0 turns the check off.
+  double max_orientation_error_rad = 30.0 * std::numbers::pi / 180;
+  double max_scale_error_factor = 2.0;
   HoughOptions hough;       // min_votes is replaced by min_matches
   bool use_ransac = false;  // RANSAC before IRLS (thesis Fig. 5.9, Table 5.2)
   RansacOptions ransac;     // threshold and min_inliers are replaced (below, min_matches)
@@ -93,6 +108,7 @@ struct SiftRecognitionStatistics {
   size_t poses_fitted = 0;     // clusters that gave a valid pose
   size_t rejected_by_heuristics = 0;
   size_t rejected_clustered = 0;  // poses whose inliers lie at fewer than min_matches distinct places
+  size_t rejected_disagreeing = 0;  // poses with fewer than min_matches inliers agreeing in orientation and scale
   size_t homographies = 0;  // hypotheses whose outline comes from the refined homography
   size_t guided_matches = 0;  // found by guided matching, over all hypotheses of the frame
   size_t detections = 0;

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <memory>
+#include <numbers>
 
 #include "perception/sift_recognition/sift_presets.h"
 #include "perception/sift_recognition/sift_recognizer.h"
@@ -160,6 +161,48 @@ TEST_F(SiftRecognizerTest, InliersAtTooFewPlacesAreNoDetection) {
   SiftRecognitionStatistics statistics;
   EXPECT_TRUE(SiftRecognizer(database_).RecognizeFeatures(frame, {400, 300}, 0, &statistics).empty());
   EXPECT_EQ(statistics.rejected_clustered, 1u);
+}
+
+// Three matches whose positions fit one pose exactly but whose features are all turned by 90
+// degrees against it (the positions say "no rotation", each feature says "a quarter turn"): the
+// Hough bin agrees with itself, the affine fits, and only Lowe's check of orientation against the
+// fitted pose tells that the matches do not describe it. With the check off they are a detection.
+TEST_F(SiftRecognizerTest, InliersTurnedAgainstThePoseAreNoDetection) {
+  const FeatureSet& model = database_->objects()[0].views[0].features;
+  std::vector<int> triple;
+  for (size_t a = 0; a < model.size() && triple.empty(); ++a)
+    for (size_t b = a + 1; b < model.size() && triple.empty(); ++b)
+      for (size_t c = b + 1; c < model.size() && triple.empty(); ++c) {
+        const cv::Point2f pa = model.features[a].position, pb = model.features[b].position,
+                          pc = model.features[c].position;
+        const double area = std::abs((pb - pa).cross(pc - pa)) / 2;
+        const auto near = [](double d) { return d > 15 && d < 30; };
+        if (near(cv::norm(pa - pb)) && near(cv::norm(pa - pc)) && near(cv::norm(pb - pc)) && area > 80)
+          triple = {int(a), int(b), int(c)};
+      }
+  ASSERT_FALSE(triple.empty()) << "no three DoG features 15-30 px apart in the model";
+  // Positions at half size moved by (60, 40); orientations a quarter turn off that pose.
+  FeatureSet frame;
+  for (int f : triple) {
+    Feature feature = model.features[f];
+    feature.position = feature.position * 0.5f + cv::Point2f(60, 40);
+    feature.scale *= 0.5f;
+    feature.orientation_rad += static_cast<float>(std::numbers::pi / 2);
+    frame.features.push_back(feature);
+    frame.descriptors.push_back(model.descriptors.row(f));
+  }
+  SiftRecognizerOptions position_only;
+  position_only.max_orientation_error_rad = 0;
+  SiftRecognitionStatistics control;
+  const std::vector<Detection> found =
+      SiftRecognizer(database_, position_only).RecognizeFeatures(frame, {400, 300}, 0, &control);
+  ASSERT_EQ(found.size(), 1u) << "the control: clusters " << control.clusters << ", poses fitted "
+                              << control.poses_fitted;
+  EXPECT_EQ(control.rejected_disagreeing, 0u);
+  SiftRecognitionStatistics statistics;
+  EXPECT_TRUE(SiftRecognizer(database_).RecognizeFeatures(frame, {400, 300}, 0, &statistics).empty());
+  EXPECT_EQ(statistics.rejected_disagreeing, 1u);
+  EXPECT_EQ(statistics.poses_fitted, 1u);
 }
 
 TEST(SiftRecognizerDefaults, DistanceRatioFollowsTheThesisPerDetector) {

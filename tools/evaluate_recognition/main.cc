@@ -53,6 +53,7 @@ struct ToolOptions {
   bool no_homography = false;
   bool no_guided = false;
   bool every_match_counts = false;
+  bool position_only = false;
   bool fixed_thresholds = false;
   std::vector<double> blurred_views;  // motion blur lengths of extra model views, model pixels
   // Vocabulary tree (--method vt).
@@ -100,6 +101,7 @@ std::unique_ptr<FrameRecognizer> MakeSift(const AnnotatedSequence& sequence, con
   if (tool.no_homography) options.homography.enabled = false;
   if (tool.no_guided) options.guided.enabled = false;
   if (tool.every_match_counts) options.distinct_location_fraction = 0;
+  if (tool.position_only) options.max_orientation_error_rad = 0;
   if (tool.fixed_thresholds) options.frame_adaptation.enabled = false;
   BlurredViewOptions blurred;
   blurred.lengths_px = tool.blurred_views;
@@ -122,6 +124,7 @@ std::unique_ptr<FrameRecognizer> MakeSift(const AnnotatedSequence& sequence, con
   if (tool.no_homography) name += " affine-only";
   if (tool.no_guided) name += " unguided";
   if (tool.every_match_counts) name += " every-match-counts";
+  if (tool.position_only) name += " position-only";
   if (tool.fixed_thresholds) name += " fixed-thresholds";
   for (double length : tool.blurred_views) name += " blur-view " + Shortest(length);
   return std::make_unique<SiftFrameRecognizer>(SiftRecognizer(database, options), name);
@@ -244,7 +247,7 @@ std::map<std::string, RecognizerFactory> MakeRecognizers() {
 const std::vector<std::string> kSiftOnly{
     "--preset",    "--exact",         "--ratio",         "--min-matches",   "--ransac",
     "--no-ransac", "--no-heuristics", "--no-homography", "--no-guided-matching", "--blurred-views",
-    "--fixed-thresholds", "--every-match-counts"};
+    "--fixed-thresholds", "--every-match-counts", "--position-only"};
 const std::vector<std::string> kVocabularyTreeOnly{"--windows",
                                                    "--no-ratio-filter",
                                                    "--uint8",
@@ -347,6 +350,9 @@ int main(int argc, char** argv) {
   app.add_flag("--every-match-counts", tool.every_match_counts,
                "Override: count every inlier toward min_matches, also several at one place "
                "(SiftRecognizerOptions::distinct_location_fraction = 0)");
+  app.add_flag("--position-only", tool.position_only,
+               "Override: inliers need not agree with the pose in orientation and scale "
+               "(SiftRecognizerOptions::max_orientation_error_rad = 0)");
   app.add_option("--blurred-views", tool.blurred_views,
                  "Train extra model views motion-blurred by these lengths, model pixels (e.g. 18 27)")
       ->check(CLI::Range(1.01, 200.0));
