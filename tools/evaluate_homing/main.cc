@@ -17,6 +17,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -29,6 +30,7 @@
 #include "navigation/average_landmark_vector.h"
 #include "navigation/homing_evaluation/grid_database.h"
 #include "navigation/homing_evaluation/grid_homing_score.h"
+#include "navigation/matched_alv.h"
 #include "navigation/unwrapped_panorama.h"
 #include "tools/evaluate_homing/field_plot.h"
 #include "tools/evaluate_homing/grid_source.h"
@@ -80,6 +82,13 @@ int main(int argc, char** argv) {
   std::vector<double> region;
   double horizon_row = -1, vertical_scale = -1, forward_column = -1;
   int max_panoramas = 0;
+  std::vector<std::string> matched_modes;
+  double max_bearing_change_deg = 90;
+  int matched_min_matches = 5;
+  double consensus_tolerance_deg = 1;
+  std::string pairs_out;
+  std::string fallback_filter = "full";
+  double matched_ratio = 0.8;
   app.add_option("--world", world_file,
                  "World file: renders the grid in it (or, with --bob/--csv, draws its plan)")
       ->check(CLI::ExistingFile);
@@ -99,6 +108,28 @@ int main(int argc, char** argv) {
          "Bearing sectors counted once (AlvOptions.bearing_bin_rad), degrees, one row each; 0: every feature "
          "(the thesis' ALV); default 0 and 3 (3 tuned on the square room)")
       ->check(CLI::Range(0.0, 45.0));
+  app.add_option("--matched", matched_modes,
+                 "Also the ALV over matched landmarks (navigation/matched_alv.h), one row per filter and mode: "
+                 "plain (eq. 4.3 on the matches), corrected (with M^-1), consensus (corrected, on the matches "
+                 "the consensus filter keeps)")
+      ->check(CLI::IsMember({"plain", "corrected", "consensus"}));
+  app.add_option("--consensus-tolerance-deg", consensus_tolerance_deg,
+                 "Matched ALV, consensus mode: widening of each match's arc, degrees")
+      ->check(CLI::Range(0.0, 45.0));
+  app.add_option("--max-bearing-change-deg", max_bearing_change_deg,
+                 "Matched ALV: drop matches whose aligned bearings differ by more, degrees")
+      ->check(CLI::Range(1.0, 180.0));
+  app.add_option("--matched-min-matches", matched_min_matches,
+                 "Matched ALV: fewer matches fall back to the bearing-sector ALV (bins 3)")
+      ->check(CLI::Range(2, 100000));
+  app.add_option("--matched-ratio", matched_ratio, "Matched ALV: Lowe ratio of the descriptor matches")
+      ->check(CLI::Range(0.1, 1.0));
+  app.add_option("--fallback-filter", fallback_filter,
+                 "Matched ALV: elevation filter of the bearing-sector ALV (bins 3) used with too few matches")
+      ->check(CLI::IsMember({"full", "lower", "upper", "band"}));
+  app.add_option("--pairs-out", pairs_out,
+                 "Write every matched-ALV pair (mode, filter, current, home, distance, matches, consensus, "
+                 "error) as CSV");
   app.add_option("--spacing", grid.spacing_m, "Grid spacing in metres (default per world: 0.5, lab 1.0)");
   app.add_option("--margin", grid.margin_m, "Least clearance of grid points from obstacles, metres");
   app.add_option("--region", region, "Grid region X0 Y0 X1 Y1 in metres (default per world)")->expected(4);
@@ -192,6 +223,9 @@ int main(int argc, char** argv) {
     std::cout << "\n\n";
 
     std::vector<Row> rows;
+    std::vector<double> matched_us;
+    std::ostringstream pairs_csv;
+    pairs_csv << "mode,filter,current,home,distance_m,matches,consensus,error_deg\n";
     std::ostringstream timing;
     timing << "| detector | features / panorama | feature extraction, ms CPU / panorama | ALV + home vector, "
               "us CPU | home vector incl. features, ms CPU |\n"
@@ -251,6 +285,74 @@ int main(int argc, char** argv) {
         }
       }
 
+      std::vector<std::unique_ptr<navigation::IndexedPlace>> indexed;  // not movable
+      navigation::PlaceMatchOptions match_options;
+      match_options.max_distance_ratio = static_cast<float>(matched_ratio);
+      if (!matched_modes.empty()) {
+        for (const auto& s : signatures) indexed.push_back(std::make_unique<navigation::IndexedPlace>(s, match_options));
+      }
+      for (const std::string& filter_name : matched_modes.empty() ? std::vector<std::string>{} : filters) {
+        for (const std::string& mode : matched_modes) {
+          navigation::MatchedAlvOptions matched;
+          matched.alv.filter = navigation::ParseElevationFilter(filter_name);
+          matched.alv.band_half_width_rad = band_deg * M_PI / 180;
+          matched.match = match_options;
+          matched.correct_anisotropy = mode != "plain";
+          matched.consensus_filter = mode == "consensus";
+          matched.consensus_tolerance_rad = consensus_tolerance_deg * M_PI / 180;
+          matched.max_bearing_change_rad = max_bearing_change_deg * M_PI / 180;
+          matched.min_matches = matched_min_matches;
+          navigation::AlvOptions fallback_options = matched.alv;
+          fallback_options.filter = navigation::ParseElevationFilter(fallback_filter);
+          fallback_options.bearing_bin_rad = 3 * M_PI / 180;
+          std::vector<navigation::GridAlv> fallback_grid;
+          for (size_t i = 0; i < panoramas.size(); ++i) {
+            fallback_grid.push_back({positions[i], panoramas[i].heading_rad,
+                                     navigation::ComputeAlv(signatures[i], fallback_options)});
+          }
+          const std::vector<navigation::GridHomeVector> fallback = navigation::HomeVectorsOnGrid(fallback_grid);
+          size_t pair = 0;
+          int fell_back = 0;
+          std::vector<navigation::GridHomeVector> vectors;
+          const double matched_start = CpuSeconds();
+          for (size_t home = 0; home < panoramas.size(); ++home) {
+            for (size_t current = 0; current < panoramas.size(); ++current) {
+              if (current == home) continue;
+              navigation::GridHomeVector vector;
+              vector.current = static_cast<int>(current);
+              vector.home = static_cast<int>(home);
+              const cv::Point2d to_home = positions[home] - positions[current];
+              vector.true_rad = std::atan2(to_home.y, to_home.x);
+              const navigation::MatchedHomeVector h = navigation::ComputeMatchedHomeVector(
+                  *indexed[current], *indexed[home], panoramas[current].heading_rad - panoramas[home].heading_rad,
+                  matched);
+              // HomeVectorsOnGrid runs the same home-major order.
+              const navigation::GridHomeVector& other = fallback[pair++];
+              if (!h.valid) {
+                ++fell_back;
+                vectors.push_back(other);
+                continue;
+              }
+              vector.estimated_rad = navigation::WrapAngle(h.vector.direction_rad() + panoramas[current].heading_rad);
+              vector.error_rad = navigation::AngularErrorRad(vector.estimated_rad, vector.true_rad);
+              if (!pairs_out.empty()) {
+                pairs_csv << fmt::format("{},{},{},{},{:.3f},{},{},{:.2f}\n", mode, filter_name, current, home,
+                                         cv::norm(to_home), h.matches, h.consensus,
+                                         vector.error_rad * 180 / M_PI);
+              }
+              vectors.push_back(vector);
+            }
+          }
+          matched_us.push_back(1e6 * (CpuSeconds() - matched_start) / std::max<size_t>(1, vectors.size()));
+          std::string type = FilterLabel(matched.alv.filter, band_deg) + ", matched";
+          if (matched.correct_anisotropy) type += ", M^-1";
+          if (matched.consensus_filter) type += fmt::format(", consensus {:g}", consensus_tolerance_deg);
+          type += fmt::format(" ({:.0f}% fell back)", 100.0 * fell_back / std::max<size_t>(1, vectors.size()));
+          rows.push_back({dataset, type, DetectorLabel(detector),
+                          navigation::ScoreHomingGrid(vectors, static_cast<int>(panoramas.size()))});
+        }
+      }
+
       // Time per home vector without features: the current ALV from its signature plus eq. 4.3
       // against a stored home ALV; repeated over all pairs until about 0.2 s have passed.
       navigation::AlvOptions alv_options;
@@ -294,6 +396,7 @@ int main(int argc, char** argv) {
         std::cout << fmt::format("|   | ({} pairs without features counted as 90 deg) |\n", s.invalid_pairs);
     }
     std::cout << "\n" << timing.str();
+    if (!pairs_out.empty()) WriteFileAtomically(pairs_out, pairs_csv.str());
     return 0;
   });
 }
