@@ -35,9 +35,10 @@ void ReadHoming(ConfigSection section, GotoOptions& options) {
                       : alignment == "heading" ? AlignmentMode::kHeading
                                                : AlignmentMode::kVisualCompass;
   options.approach = section.Bool("approach", options.approach);
-  options.vector_source = section.Choice("home_vector", "essential", {"essential", "alv"}) == "alv"
-                              ? GotoOptions::VectorSource::kAlv
-                              : GotoOptions::VectorSource::kEssential;
+  const std::string vector_source = section.Choice("home_vector", "essential", {"essential", "alv", "matched_alv"});
+  options.vector_source = vector_source == "alv"           ? GotoOptions::VectorSource::kAlv
+                          : vector_source == "matched_alv" ? GotoOptions::VectorSource::kMatchedAlv
+                                                           : GotoOptions::VectorSource::kEssential;
   options.timeout_s = section.Number("timeout_s", options.timeout_s, 1, 86400);
   options.min_confidence = section.Number("min_confidence", options.min_confidence, 0, 1);
   options.replan_confidence = section.Number("replan_confidence", options.replan_confidence, 0, 1);

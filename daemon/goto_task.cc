@@ -262,6 +262,18 @@ GotoTask::Thought GotoTask::Think(Purpose purpose, const navigation::PlaceSignat
     const double direction = navigation::WrapAngle(relative->translation_direction_rad + M_PI - relative->yaw_rad);
     observation.home_vector = navigation::HomeVector{{std::cos(direction), std::sin(direction)}};
   }
+  if (options_.vector_source == GotoOptions::VectorSource::kMatchedAlv && (use_heading_ || relative->found)) {
+    // b_node = b_here + yaw: the heading difference, or the visual compass's yaw.
+    const double yaw =
+        use_heading_ ? heading.value_or(odometry.theta_rad) - target_.heading_rad : relative->yaw_rad;
+    const navigation::PlaceSignature node_features =
+        navigation::HomingFeatures(target_.signature, options_.homing_detectors);
+    const navigation::MatchedHomeVector matched =
+        navigation::ComputeMatchedHomeVector(navigation::IndexedPlace(features, options_.matched_alv.match),
+                                             navigation::IndexedPlace(node_features, options_.matched_alv.match),
+                                             yaw, options_.matched_alv);
+    if (matched.valid) observation.home_vector = matched.vector;  // else the controller's ALV
+  }
   if (use_heading_) {
     observation.alignment = {navigation::AlignmentSource::kHeading, heading.value_or(odometry.theta_rad)};
   } else {

@@ -23,6 +23,7 @@
 #include "drivers/driver_set.h"
 #include "navigation/base_motion.h"
 #include "navigation/homing_controller.h"
+#include "navigation/matched_alv.h"
 
 namespace robotd {
 
@@ -43,8 +44,11 @@ struct GotoOptions {
   // Where the home vector comes from: the ALV (thesis ch. 4; its direction errs by 20-30 degrees
   // in rooms, Table 4.4), or the direction of the planar essential matrix between the panorama and
   // the node's (ch. 3.2; a few degrees, but it needs the node's features in view). "essential"
-  // falls back to the ALV for a step whose essential matrix is not found.
-  enum class VectorSource { kAlv, kEssential } vector_source = VectorSource::kEssential;
+  // falls back to the ALV for a step whose essential matrix is not found. "matched_alv": the ALV
+  // over the landmarks this panorama and the node's have in common (navigation/matched_alv.h,
+  // docs/homing.md), falling back to the ALV below its minimum of matches.
+  enum class VectorSource { kAlv, kEssential, kMatchedAlv } vector_source = VectorSource::kEssential;
+  navigation::MatchedAlvOptions matched_alv;  // for kMatchedAlv
   navigation::BaseMotionOptions motion;
   // Drive the odometric approach between two nodes before homing (the ALV's catchment area is a
   // room, not a floor); false homes the whole way, as in the thesis.

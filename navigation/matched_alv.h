@@ -21,11 +21,15 @@
 
 namespace robotd::navigation {
 
+// The defaults are the setting chosen on the square room and the apartment (docs/homing.md,
+// "ALV over matched landmarks"): the band of 20 degrees around the horizon (floor and ceiling
+// tiles repeat, and their wrong matches swamp the average), the consensus filter, 5 matches.
 struct MatchedAlvOptions {
+  MatchedAlvOptions() { alv.filter = ElevationFilter::kAroundHorizon; }
   AlvOptions alv;  // the elevation filter (both ends of a match must pass it); bins are not used
   PlaceMatchOptions match;  // ratio test, reciprocal, per detector (the localization's matcher)
   // Fewer matches than this: no home vector (valid false), a "lost view" (ch. 4.3.1).
-  int min_matches = 8;
+  int min_matches = 5;
   // Matches whose aligned bearings differ by more than this are dropped as wrong (a displacement
   // of a few metres turns few landmarks by more; radians, pi = keep all).
   double max_bearing_change_rad = M_PI / 2;
@@ -35,8 +39,8 @@ struct MatchedAlvOptions {
   // match allows an arc of directions, and a wrong match's arc usually misses the direction where
   // the most arcs overlap. Arcs are widened by `consensus_tolerance_rad` on each side (bearing
   // noise). Only the filter uses the cones; the home vector is still the average.
-  bool consensus_filter = false;
-  double consensus_tolerance_rad = 2.0 * M_PI / 180;
+  bool consensus_filter = true;
+  double consensus_tolerance_rad = 1.0 * M_PI / 180;
   bool correct_anisotropy = true;
   // Added to M's diagonal before inverting, relative to its trace (keeps M^-1 bounded when every
   // landmark lies in one direction).

@@ -79,6 +79,17 @@ TEST_F(DaemonConfigTest, ReadsTheRecognitionSection) {
   EXPECT_THAT(ErrorOf("[recognition]\nobjects = \"\"\n"), ::testing::HasSubstr("objects"));
 }
 
+TEST_F(DaemonConfigTest, ReadsTheHomeVectorSource) {
+  EXPECT_EQ(LoadConfig(Write(""), {}).config.goto_options.vector_source, GotoOptions::VectorSource::kEssential);
+  EXPECT_EQ(LoadConfig(Write("[navigation.homing]\nhome_vector = \"alv\"\n"), {}).config.goto_options.vector_source,
+            GotoOptions::VectorSource::kAlv);
+  EXPECT_EQ(LoadConfig(Write("[navigation.homing]\nhome_vector = \"matched_alv\"\n"), {})
+                .config.goto_options.vector_source,
+            GotoOptions::VectorSource::kMatchedAlv);
+  EXPECT_THAT(ErrorOf("[navigation.homing]\nhome_vector = \"sonar\"\n"),
+              ::testing::HasSubstr("navigation.homing.home_vector"));
+}
+
 TEST_F(DaemonConfigTest, EachErrorKindNamesFileLineAndKey) {
   const std::string file = (dir_ / "robotd.toml").string();
   std::string error = ErrorOf("[daemon]\nlog_levle = \"debug\"\n");

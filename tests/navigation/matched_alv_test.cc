@@ -37,10 +37,27 @@ PlaceSignature Seen(const std::vector<Landmark>& landmarks, double x, double y, 
 
 double AngleErrorDeg(double a_rad, double b_rad) { return std::abs(WrapAngle(a_rad - b_rad)) * 180 / M_PI; }
 
+// Every landmark counts (the defaults keep a band around the horizon), no consensus filter.
+MatchedAlvOptions AllLandmarks() {
+  MatchedAlvOptions options;
+  options.alv.filter = ElevationFilter::kFull;
+  options.consensus_filter = false;
+  return options;
+}
+
+TEST(MatchedAlv, DefaultsAreTheTunedSetting) {
+  const MatchedAlvOptions options;
+  EXPECT_EQ(options.alv.filter, ElevationFilter::kAroundHorizon);
+  EXPECT_NEAR(options.alv.band_half_width_rad, 20 * M_PI / 180, 1e-12);
+  EXPECT_TRUE(options.consensus_filter);
+  EXPECT_EQ(options.min_matches, 5);
+  EXPECT_NO_THROW(options.Check());
+}
+
 TEST(MatchedAlv, PointsHomeInARoomOfLandmarks) {
   const std::vector<Landmark> landmarks = LandmarksOnWalls(6, 5, 200, 3);
   const IndexedPlace home(Seen(landmarks, 3, 2.5), {});
-  MatchedAlvOptions options;
+  const MatchedAlvOptions options = AllLandmarks();
   for (const cv::Point2d& start : {cv::Point2d(1, 1), cv::Point2d(5, 4), cv::Point2d(4.5, 1.5)}) {
     const IndexedPlace current(Seen(landmarks, start.x, start.y), {});
     const MatchedHomeVector vector = ComputeMatchedHomeVector(current, home, 0, options);
@@ -60,10 +77,10 @@ TEST(MatchedAlv, TheAnisotropyCorrectionHelpsWhenLandmarksClusterInOneDirection)
   const IndexedPlace home(Seen(wall, 0, 0), {});
   const IndexedPlace current(Seen(wall, -1, -0.5), {});
   const double truth = std::atan2(0.5, 1.0);
-  MatchedAlvOptions plain;
+  MatchedAlvOptions plain = AllLandmarks();
   plain.correct_anisotropy = false;
   const MatchedHomeVector uncorrected = ComputeMatchedHomeVector(current, home, 0, plain);
-  const MatchedHomeVector corrected = ComputeMatchedHomeVector(current, home, 0, MatchedAlvOptions{});
+  const MatchedHomeVector corrected = ComputeMatchedHomeVector(current, home, 0, AllLandmarks());
   ASSERT_TRUE(uncorrected.valid && corrected.valid);
   const double plain_error = AngleErrorDeg(uncorrected.vector.direction_rad(), truth);
   const double corrected_error = AngleErrorDeg(corrected.vector.direction_rad(), truth);
@@ -76,7 +93,7 @@ TEST(MatchedAlv, HeadingAlignmentGivesTheSameWorldDirection) {
   const IndexedPlace home(Seen(landmarks, 3, 2.5, 0.4), {});
   const IndexedPlace current(Seen(landmarks, 1, 4, -1.1), {});
   // b_home = b_current + (current heading - home heading).
-  const MatchedHomeVector vector = ComputeMatchedHomeVector(current, home, -1.1 - 0.4, {});
+  const MatchedHomeVector vector = ComputeMatchedHomeVector(current, home, -1.1 - 0.4, AllLandmarks());
   ASSERT_TRUE(vector.valid);
   const double world = vector.vector.direction_rad() - 1.1;  // robot frame -> world
   EXPECT_LT(AngleErrorDeg(world, std::atan2(2.5 - 4, 3 - 1)), 15);
@@ -93,7 +110,7 @@ TEST(MatchedAlv, TheConsensusFilterDropsWrongMatches) {
     seen.features[i].bearing_rad = WrapAngle(seen.features[i].bearing_rad + M_PI * 0.8);
   const IndexedPlace current(seen, {});
   const double truth = std::atan2(1.0, 1.5);
-  MatchedAlvOptions all;
+  MatchedAlvOptions all = AllLandmarks();
   all.max_bearing_change_rad = M_PI;
   MatchedAlvOptions filtered = all;
   filtered.consensus_filter = true;
@@ -110,15 +127,15 @@ TEST(MatchedAlv, TheConsensusFilterDropsWrongMatches) {
 }
 
 TEST(MatchedAlv, TooFewMatchesIsNoHomeVector) {
-  const std::vector<Landmark> landmarks = LandmarksOnWalls(6, 5, 5, 2);
+  const std::vector<Landmark> landmarks = LandmarksOnWalls(6, 5, 5, 2);  // five landmarks
   const IndexedPlace home(Seen(landmarks, 3, 2.5), {});
   const IndexedPlace current(Seen(landmarks, 2, 2), {});
-  const MatchedHomeVector vector = ComputeMatchedHomeVector(current, home, 0, {});  // min 8
+  MatchedAlvOptions six = AllLandmarks();
+  six.min_matches = 6;
+  const MatchedHomeVector vector = ComputeMatchedHomeVector(current, home, 0, six);
   EXPECT_FALSE(vector.valid);
   EXPECT_EQ(vector.matches, 5);
-  MatchedAlvOptions five;
-  five.min_matches = 5;
-  EXPECT_TRUE(ComputeMatchedHomeVector(current, home, 0, five).valid);
+  EXPECT_TRUE(ComputeMatchedHomeVector(current, home, 0, AllLandmarks()).valid);  // 5 suffice
 }
 
 TEST(MatchedAlv, OptionsNameTheirField) {

@@ -4,7 +4,7 @@
 // and overall: success, final true distance from the node, homing steps, time per step,
 // panorama acquisition time.
 //   robotd-evaluate-goto --robotd build/release/daemon/robotd --map data/map.rbtmap
-//       --world config/worlds/multi_room.toml --runs 20 [--no-compass] [--home-vector alv]
+//       --world config/worlds/multi_room.toml --runs 20 [--no-compass] [--home-vector alv|matched_alv]
 // The map is copied into a temporary data directory (the original is never written).
 // Exit status: 0 done (whatever the success rate), 1 failure to run, 2 usage error.
 #include <signal.h>
@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 100000));
   app.add_option("--seed", seed, "start poses, goals, homing randomness")->capture_default_str();
   app.add_flag("--no-compass", no_compass, "no heading device ([heading] driver = none)");
-  app.add_option("--home-vector", home_vector, "essential or alv")->capture_default_str();
+  app.add_option("--home-vector", home_vector, "essential, alv or matched_alv")->capture_default_str();
   app.add_option("--time-scale", time_scale, "simulated seconds per real second")->capture_default_str();
   app.add_option("--offset", offset_m, "largest distance of a start from its spot, metres")
       ->capture_default_str();
