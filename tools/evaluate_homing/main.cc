@@ -223,13 +223,35 @@ int main(int argc, char** argv) {
     std::cout << "\n\n";
 
     std::vector<Row> rows;
-    std::vector<double> matched_us;
+    std::ostringstream matched_timing;  // per matched row: CPU per home vector, matching included
     std::ostringstream pairs_csv;
     pairs_csv << "mode,filter,current,home,distance_m,matches,consensus,error_deg\n";
     std::ostringstream timing;
     timing << "| detector | features / panorama | feature extraction, ms CPU / panorama | ALV + home vector, "
               "us CPU | home vector incl. features, ms CPU |\n"
            << "|---|---|---|---|---|\n";
+    // Fig. 4.5: the field towards the best home (or --home) of one row, into --out.
+    const auto WritePlot = [&](const Row& row, const std::vector<navigation::GridHomeVector>& vectors,
+                               const std::string& suffix) {
+      if (out_dir.empty()) return;
+      int home = row.score.best_home;
+      for (size_t i = 0; i < panoramas.size(); ++i) {
+        if (!home_label.empty() && panoramas[i].label == home_label) home = static_cast<int>(i);
+      }
+      tools::FieldPlotInput plot;
+      plot.world = world ? &*world : nullptr;
+      plot.positions_m = positions;
+      plot.vectors = vectors;
+      plot.home = home;
+      plot.title = fmt::format("{} - {} - {}: home {} ({}), mean error {:.1f} deg over all homes", dataset,
+                               row.detector, row.filter, home, panoramas[home].label, row.score.mean_deg);
+      std::filesystem::create_directories(out_dir);
+      const std::filesystem::path png =
+          std::filesystem::path(out_dir) / (FileSafe(fmt::format("{}_{}_{}", dataset, row.detector, suffix)) + ".png");
+      if (!cv::imwrite(png.string(), tools::DrawHomeVectorField(plot))) {
+        throw FileError(fmt::format("{}: cannot write", png.string()));
+      }
+    };
     for (const std::string& detector : detectors) {
       navigation::UnwrappedFeatureOptions feature_options;
       feature_options.detectors = detector;
@@ -260,28 +282,7 @@ int main(int argc, char** argv) {
           Row row{dataset, type, DetectorLabel(detector),
                   navigation::ScoreHomingGrid(vectors, static_cast<int>(panoramas.size()))};
           rows.push_back(row);
-          if (!out_dir.empty()) {
-            int home = row.score.best_home;
-            for (size_t i = 0; i < panoramas.size(); ++i) {
-              if (!home_label.empty() && panoramas[i].label == home_label) home = static_cast<int>(i);
-            }
-            tools::FieldPlotInput plot;
-            plot.world = world ? &*world : nullptr;
-            plot.positions_m = positions;
-            plot.vectors = vectors;
-            plot.home = home;
-            plot.title =
-                fmt::format("{} - {} - {}: home {} ({}), mean error {:.1f} deg over all homes", dataset,
-                            row.detector, row.filter, home, panoramas[home].label, row.score.mean_deg);
-            std::filesystem::create_directories(out_dir);
-            const std::filesystem::path png =
-                std::filesystem::path(out_dir) /
-                (FileSafe(fmt::format("{}_{}_{}_bins{:g}", dataset, row.detector, filter_name, bin_deg)) +
-                 ".png");
-            if (!cv::imwrite(png.string(), tools::DrawHomeVectorField(plot))) {
-              throw FileError(fmt::format("{}: cannot write", png.string()));
-            }
-          }
+          WritePlot(row, vectors, fmt::format("{}_bins{:g}", filter_name, bin_deg));
         }
       }
 
@@ -343,13 +344,15 @@ int main(int argc, char** argv) {
               vectors.push_back(vector);
             }
           }
-          matched_us.push_back(1e6 * (CpuSeconds() - matched_start) / std::max<size_t>(1, vectors.size()));
+          const double matched_ms = 1e3 * (CpuSeconds() - matched_start) / std::max<size_t>(1, vectors.size());
           std::string type = FilterLabel(matched.alv.filter, band_deg) + ", matched";
           if (matched.correct_anisotropy) type += ", M^-1";
           if (matched.consensus_filter) type += fmt::format(", consensus {:g}", consensus_tolerance_deg);
           type += fmt::format(" ({:.0f}% fell back)", 100.0 * fell_back / std::max<size_t>(1, vectors.size()));
           rows.push_back({dataset, type, DetectorLabel(detector),
                           navigation::ScoreHomingGrid(vectors, static_cast<int>(panoramas.size()))});
+          WritePlot(rows.back(), vectors, fmt::format("{}_matched_{}", filter_name, mode));
+          matched_timing << fmt::format("| {} | {} | {:.2f} |\n", DetectorLabel(detector), type, matched_ms);
         }
       }
 
@@ -396,6 +399,11 @@ int main(int argc, char** argv) {
         std::cout << fmt::format("|   | ({} pairs without features counted as 90 deg) |\n", s.invalid_pairs);
     }
     std::cout << "\n" << timing.str();
+    if (!matched_timing.str().empty()) {
+      std::cout << "\n| detector | matched ALV | home vector, ms CPU (descriptor matching included, features "
+                   "given) |\n|---|---|---|\n"
+                << matched_timing.str();
+    }
     if (!pairs_out.empty()) WriteFileAtomically(pairs_out, pairs_csv.str());
     return 0;
   });
