@@ -196,10 +196,8 @@ int main(int argc, char** argv) {
   for (const std::string& detectors : combinations) {
     SiftRecognizerOptions options = SiftRecognitionPreset("default");
     options.detectors = detectors;
-    if (orientation_deg >= 0) {
-      options.max_orientation_error_rad = orientation_deg * M_PI / 180;
-      options.max_scale_error_factor = scale_factor;
-    }
+    if (orientation_deg >= 0) options.max_orientation_error_rad = orientation_deg * M_PI / 180;  // 0: off
+    if (scale_factor >= 1) options.max_scale_error_factor = scale_factor;
     auto database = std::make_shared<SiftObjectDatabase>(detectors);
     for (size_t i = 0; i < models.size(); ++i)
       database->AddObject(kObjects[i], {ModelImage{models[i], {}, {}}});

@@ -222,6 +222,13 @@ void GotoTask::StartHoming(const GoalFeedback& feedback) {
   if (target_.signature.empty()) throw GoalFailure("homing_failed", "node \"" + target_.name + "\" has no features");
   const navigation::HomeAlv home =
       navigation::HomeAlvOfNode(target_, options_.homing_detectors, options_.homing.alv);
+  // The node's side of the matched ALV, indexed once per node (Think runs only between steps of
+  // this thread, as for target_).
+  target_index_.reset();
+  if (options_.vector_source == GotoOptions::VectorSource::kMatchedAlv) {
+    target_index_ = std::make_unique<navigation::IndexedPlace>(
+        navigation::HomingFeatures(target_.signature, options_.homing_detectors), options_.matched_alv.match);
+  }
   navigation::HomingOptions homing = options_.homing;
   homing.seed = options_.homing.seed + static_cast<uint64_t>(steps_);
   const std::string target_name = target_.name;
@@ -262,16 +269,12 @@ GotoTask::Thought GotoTask::Think(Purpose purpose, const navigation::PlaceSignat
     const double direction = navigation::WrapAngle(relative->translation_direction_rad + M_PI - relative->yaw_rad);
     observation.home_vector = navigation::HomeVector{{std::cos(direction), std::sin(direction)}};
   }
-  if (options_.vector_source == GotoOptions::VectorSource::kMatchedAlv && (use_heading_ || relative->found)) {
+  if (target_index_ && (use_heading_ || relative->found)) {
     // b_node = b_here + yaw: the heading difference, or the visual compass's yaw.
     const double yaw =
         use_heading_ ? heading.value_or(odometry.theta_rad) - target_.heading_rad : relative->yaw_rad;
-    const navigation::PlaceSignature node_features =
-        navigation::HomingFeatures(target_.signature, options_.homing_detectors);
-    const navigation::MatchedHomeVector matched =
-        navigation::ComputeMatchedHomeVector(navigation::IndexedPlace(features, options_.matched_alv.match),
-                                             navigation::IndexedPlace(node_features, options_.matched_alv.match),
-                                             yaw, options_.matched_alv);
+    const navigation::MatchedHomeVector matched = navigation::ComputeMatchedHomeVector(
+        navigation::IndexedPlace(features, options_.matched_alv.match), *target_index_, yaw, options_.matched_alv);
     if (matched.valid) observation.home_vector = matched.vector;  // else the controller's ALV
   }
   if (use_heading_) {

@@ -46,7 +46,9 @@ struct GotoOptions {
   // the node's (ch. 3.2; a few degrees, but it needs the node's features in view). "essential"
   // falls back to the ALV for a step whose essential matrix is not found. "matched_alv": the ALV
   // over the landmarks this panorama and the node's have in common (navigation/matched_alv.h,
-  // docs/homing.md), falling back to the ALV below its minimum of matches.
+  // docs/homing.md), falling back to the ALV below its minimum of matches. It uses
+  // homing_detectors (MSER by default; DoG is better for it on the grids, but the daemon's
+  // panoramas have none) and its own band filter (matched_alv.alv), not homing.alv's.
   enum class VectorSource { kAlv, kEssential, kMatchedAlv } vector_source = VectorSource::kEssential;
   navigation::MatchedAlvOptions matched_alv;  // for kMatchedAlv
   navigation::BaseMotionOptions motion;
@@ -155,6 +157,7 @@ class GotoTask : public GoalTask {
   size_t hop_ = 0;
   std::unique_ptr<navigation::HomingController> controller_;
   navigation::MapNode target_;
+  std::unique_ptr<navigation::IndexedPlace> target_index_;  // its homing features, for kMatchedAlv
   std::optional<navigation::LocalizationResult> arrival_;  // the last arrival check's localization
   navigation::HomingAction last_action_;
   int steps_ = 0, replans_ = 0, captures_ = 0, relocalize_moves_ = 0;

@@ -23,9 +23,9 @@ void MatchedAlvOptions::Check() const {
     throw std::invalid_argument(fmt::format(
         "MatchedAlvOptions.consensus_tolerance_rad: must be in [0, pi/4], got {}", consensus_tolerance_rad));
   }
-  if (!(regularization >= 0 && regularization <= 1)) {
+  if (!(regularization > 0 && regularization <= 1)) {
     throw std::invalid_argument(
-        fmt::format("MatchedAlvOptions.regularization: must be in [0, 1], got {}", regularization));
+        fmt::format("MatchedAlvOptions.regularization: must be in (0, 1], got {}", regularization));
   }
 }
 
@@ -37,7 +37,8 @@ struct Ray {
 };
 
 // The arc of home directions one match allows: from u_current counter-clockwise to -u_home when
-// that is the short way, else the other way round; [start, start + width], width in [0, pi].
+// that is the short way, else the other way round; [start, start + width], width in [0, pi]
+// before the tolerance, plus 2 x tolerance after it.
 std::pair<double, double> AllowedArc(const Ray& ray, double tolerance_rad) {
   const double a = ray.current_rad, b = ray.home_rad + M_PI;
   const double ccw = std::remainder(b - a, 2 * M_PI);  // (-pi, pi]: signed short way from a to b

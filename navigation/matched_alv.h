@@ -28,7 +28,8 @@ struct MatchedAlvOptions {
   MatchedAlvOptions() { alv.filter = ElevationFilter::kAroundHorizon; }
   AlvOptions alv;  // the elevation filter (both ends of a match must pass it); bins are not used
   PlaceMatchOptions match;  // ratio test, reciprocal, per detector (the localization's matcher)
-  // Fewer matches than this: no home vector (valid false), a "lost view" (ch. 4.3.1).
+  // Fewer matches than this left after the bearing check and the consensus filter: no home
+  // vector (valid false), a "lost view" (ch. 4.3.1).
   int min_matches = 5;
   // Matches whose aligned bearings differ by more than this are dropped as wrong (a displacement
   // of a few metres turns few landmarks by more; radians, pi = keep all).
@@ -43,7 +44,7 @@ struct MatchedAlvOptions {
   double consensus_tolerance_rad = 1.0 * M_PI / 180;
   bool correct_anisotropy = true;
   // Added to M's diagonal before inverting, relative to its trace (keeps M^-1 bounded when every
-  // landmark lies in one direction).
+  // landmark lies in one direction); > 0.
   double regularization = 0.05;
 
   void Check() const;  // throws std::invalid_argument naming the field

@@ -156,12 +156,13 @@ size_t DistinctFrameLocations(std::span<const PointCorrespondence> points, std::
   return count;
 }
 
-size_t CountAgreeingFrames(const cv::Matx23d& affine, std::span<const std::pair<cv::Matx22f, cv::Matx22f>> frames,
-                           double max_orientation_error_rad, double max_scale_error_factor) {
+std::vector<int> AgreeingFrames(const cv::Matx23d& affine, std::span<const std::pair<cv::Matx22f, cv::Matx22f>> frames,
+                                double max_orientation_error_rad, double max_scale_error_factor) {
   const cv::Matx22d a(affine(0, 0), affine(0, 1), affine(1, 0), affine(1, 1));
   const double max_log_scale = std::log(max_scale_error_factor);
-  size_t agreeing = 0;
-  for (const auto& [model, frame] : frames) {
+  std::vector<int> agreeing;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const auto& [model, frame] = frames[i];
     const cv::Matx22d observed(frame);
     if (!(cv::determinant(observed) > 0)) continue;
     // What is left of the pose after the frame feature's own frame: the identity for a perfect
@@ -173,7 +174,8 @@ size_t CountAgreeingFrames(const cv::Matx23d& affine, std::span<const std::pair<
     const double angle_error =
         std::abs(std::atan2(residual(1, 0) - residual(0, 1), residual(0, 0) + residual(1, 1)));
     const double log_scale_error = 0.5 * std::abs(std::log(det));
-    if (angle_error <= max_orientation_error_rad && log_scale_error <= max_log_scale) ++agreeing;
+    if (angle_error <= max_orientation_error_rad && log_scale_error <= max_log_scale)
+      agreeing.push_back(static_cast<int>(i));
   }
   return agreeing;
 }

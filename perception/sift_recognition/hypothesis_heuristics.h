@@ -66,11 +66,11 @@ std::vector<int> SuppressRepeatedObjects(std::span<const PlacedHypothesis> hypot
 size_t DistinctFrameLocations(std::span<const PointCorrespondence> points, std::span<const int> indices,
                               double radius_px, size_t enough);
 
-// How many of the (model feature frame, frame feature frame) pairs agree with the affine pose in
+// Which of the (model feature frame, frame feature frame) pairs (indices, ascending) agree with the affine pose in
 // orientation and scale (Lowe 2004 sec. 7): with R = F_frame^-1 A F_model, the identity for a
 // perfect match, the nearest rotation to R turns by at most `max_orientation_error_rad` and
 // sqrt(det R) lies within a factor `max_scale_error_factor` of 1. Frames as Feature::Frame().
-size_t CountAgreeingFrames(const cv::Matx23d& affine, std::span<const std::pair<cv::Matx22f, cv::Matx22f>> frames,
-                           double max_orientation_error_rad, double max_scale_error_factor);
+std::vector<int> AgreeingFrames(const cv::Matx23d& affine, std::span<const std::pair<cv::Matx22f, cv::Matx22f>> frames,
+                                double max_orientation_error_rad, double max_scale_error_factor);
 
 }  // namespace robotd::perception

@@ -261,10 +261,15 @@ std::vector<Detection> SiftRecognizer::RecognizeFeatures(const FeatureSet& frame
       continue;
     }
     if (options_.max_orientation_error_rad > 0) {
+      // The agreeing inliers, again at min_matches distinct places (as above).
       std::vector<std::pair<cv::Matx22f, cv::Matx22f>> inlier_frames;
       for (int i : fit.inliers) inlier_frames.push_back(vote_frames[cluster.votes[i]]);
-      if (CountAgreeingFrames(fit.affine, inlier_frames, options_.max_orientation_error_rad,
-                              options_.max_scale_error_factor) < enough) {
+      std::vector<int> agreeing;
+      for (int k : AgreeingFrames(fit.affine, inlier_frames, options_.max_orientation_error_rad,
+                                  options_.max_scale_error_factor))
+        agreeing.push_back(fit.inliers[static_cast<size_t>(k)]);
+      if (DistinctFrameLocations(points, agreeing, options_.distinct_location_fraction * threshold_px, enough) <
+          enough) {
         ++stats.rejected_disagreeing;
         continue;
       }

@@ -63,16 +63,16 @@ struct SiftRecognizerOptions {
   double distinct_location_fraction = 1.0;
   // Lowe 2004 sec. 7 checks each match against the least-squares pose "within half the error
   // range used for the Hough bins": the pose's inliers must agree with it in orientation and scale
-  // too, not in position only. The fitted affine maps each model feature's frame (scale, shape,
-  // orientation) into the frame; its direction must lie within `max_orientation_error_rad` of the
-  // frame feature's, and its scale within a factor `max_scale_error_factor`. Fewer than min_matches
-  // agreeing inliers: no detection (stats.rejected_disagreeing). Three matches fit an affine exactly,
+  // too, not in position only. With R = F_frame^-1 A F_model (the features' frames, the identity
+  // for a perfect match), the nearest rotation to R may turn by at most
+  // `max_orientation_error_rad`, and sqrt(det R) may be at most a factor `max_scale_error_factor`
+  // from 1. Agreeing inliers at fewer than min_matches distinct places: no detection
+  // (stats.rejected_disagreeing). Three matches fit an affine exactly,
   // wherever they are; three wrong ones rarely also agree with it in orientation and scale (ours,
   // issue 18: the DoG background false positive of bench_sift_real_pairs). Wider than Lowe's half
   // bins (15 degrees, sqrt(2)) because a slanted poster bends DoG's orientations and scales
   // against the affine; 20 degrees and 1.5 removed the same false positive and no true one
-  // (docs/sift_recognition.md). The angle is that of the nearest rotation to
-  // F_frame^-1 A F_model (CountAgreeingFrames). 0 turns the check off.
+  // (docs/sift_recognition.md; AgreeingFrames). 0 turns the check off.
   double max_orientation_error_rad = 30.0 * std::numbers::pi / 180;
   double max_scale_error_factor = 2.0;
   HoughOptions hough;       // min_votes is replaced by min_matches

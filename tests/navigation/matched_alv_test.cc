@@ -149,7 +149,7 @@ TEST(MatchedAlv, OptionsNameTheirField) {
   options.consensus_tolerance_rad = 1;
   EXPECT_THAT(CheckErrorOf(options), ::testing::HasSubstr("consensus_tolerance_rad"));
   options = {};
-  options.regularization = -1;
+  options.regularization = 0;
   EXPECT_THAT(CheckErrorOf(options), ::testing::HasSubstr("regularization"));
 }
 

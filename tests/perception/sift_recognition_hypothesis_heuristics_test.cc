@@ -72,7 +72,7 @@ cv::Matx22f FrameOf(double scale, double angle_rad, cv::Matx22f shape = cv::Matx
   return static_cast<float>(scale) * shape * cv::Matx22f(c, -s, s, c);
 }
 
-TEST(HypothesisHeuristics, CountAgreeingFramesChecksOrientationAndScaleAgainstThePose) {
+TEST(HypothesisHeuristics, AgreeingFramesCheckOrientationAndScaleAgainstThePose) {
   const double deg = std::numbers::pi / 180;
   // A similarity pose: rotation 30 degrees, scale 2.
   const double c = 2 * std::cos(30 * deg), s = 2 * std::sin(30 * deg);
@@ -80,26 +80,26 @@ TEST(HypothesisHeuristics, CountAgreeingFramesChecksOrientationAndScaleAgainstTh
   using Pair = std::pair<cv::Matx22f, cv::Matx22f>;
   const cv::Matx22f model = FrameOf(3, 10 * deg);
   const std::vector<Pair> exact{{model, FrameOf(6, 40 * deg)}};
-  EXPECT_EQ(CountAgreeingFrames(pose, exact, 30 * deg, 2), 1u);
+  EXPECT_EQ(AgreeingFrames(pose, exact, 30 * deg, 2).size(), 1u);
   // 25 degrees and a factor 1.9 off still agree; 35 degrees or a factor 2.1 do not.
-  EXPECT_EQ(CountAgreeingFrames(pose, std::vector<Pair>{{model, FrameOf(6 * 1.9, 65 * deg)}}, 30 * deg, 2), 1u);
-  EXPECT_EQ(CountAgreeingFrames(pose, std::vector<Pair>{{model, FrameOf(6, 75 * deg)}}, 30 * deg, 2), 0u);
-  EXPECT_EQ(CountAgreeingFrames(pose, std::vector<Pair>{{model, FrameOf(6, 5 * deg)}}, 30 * deg, 2), 0u);
-  EXPECT_EQ(CountAgreeingFrames(pose, std::vector<Pair>{{model, FrameOf(6 * 2.1, 40 * deg)}}, 30 * deg, 2), 0u);
-  EXPECT_EQ(CountAgreeingFrames(pose, std::vector<Pair>{{model, FrameOf(6 / 2.1, 40 * deg)}}, 30 * deg, 2), 0u);
+  EXPECT_EQ(AgreeingFrames(pose, std::vector<Pair>{{model, FrameOf(6 * 1.9, 65 * deg)}}, 30 * deg, 2).size(), 1u);
+  EXPECT_EQ(AgreeingFrames(pose, std::vector<Pair>{{model, FrameOf(6, 75 * deg)}}, 30 * deg, 2).size(), 0u);
+  EXPECT_EQ(AgreeingFrames(pose, std::vector<Pair>{{model, FrameOf(6, 5 * deg)}}, 30 * deg, 2).size(), 0u);
+  EXPECT_EQ(AgreeingFrames(pose, std::vector<Pair>{{model, FrameOf(6 * 2.1, 40 * deg)}}, 30 * deg, 2).size(), 0u);
+  EXPECT_EQ(AgreeingFrames(pose, std::vector<Pair>{{model, FrameOf(6 / 2.1, 40 * deg)}}, 30 * deg, 2).size(), 0u);
   // An anisotropic pose (a slant: x halved) and an affine-covariant feature that followed it
   // exactly: its frame is the pose times the model's, so it agrees whatever its orientation.
   const cv::Matx23d slant(0.5, 0, 0, 0, 1, 0);
   const cv::Matx22f model_region = FrameOf(4, 70 * deg);
   const cv::Matx22f followed = cv::Matx22f(0.5f, 0, 0, 1) * model_region;
-  EXPECT_EQ(CountAgreeingFrames(slant, std::vector<Pair>{{model_region, followed}}, 5 * deg, 1.05), 1u);
+  EXPECT_EQ(AgreeingFrames(slant, std::vector<Pair>{{model_region, followed}}, 5 * deg, 1.05).size(), 1u);
   // A mirrored residual (frame of negative determinant) never agrees.
   const cv::Matx22f mirrored = cv::Matx22f(-1, 0, 0, 1) * FrameOf(6, 40 * deg);
-  EXPECT_EQ(CountAgreeingFrames(pose, std::vector<Pair>{{model, mirrored}}, 179 * deg, 100), 0u);
+  EXPECT_EQ(AgreeingFrames(pose, std::vector<Pair>{{model, mirrored}}, 179 * deg, 100).size(), 0u);
   // Counting: two of three agree.
   const std::vector<Pair> three{{model, FrameOf(6, 40 * deg)}, {model, FrameOf(6, 130 * deg)},
                                 {FrameOf(1, -20 * deg), FrameOf(2, 10 * deg)}};
-  EXPECT_EQ(CountAgreeingFrames(pose, three, 30 * deg, 2), 2u);
+  EXPECT_EQ(AgreeingFrames(pose, three, 30 * deg, 2), (std::vector<int>{0, 2}));
 }
 
 TEST(HypothesisHeuristics, DistinctFrameLocationsCountsPlacesNotMatches) {

@@ -120,7 +120,8 @@ int main(int argc, char** argv) {
                  "Matched ALV: drop matches whose aligned bearings differ by more, degrees")
       ->check(CLI::Range(1.0, 180.0));
   app.add_option("--matched-min-matches", matched_min_matches,
-                 "Matched ALV: fewer matches fall back to the bearing-sector ALV (bins 3)")
+                 "Matched ALV: fewer matches left after the bearing check and the consensus filter fall back to "
+                 "the bearing-sector ALV (bins 3)")
       ->check(CLI::Range(2, 100000));
   app.add_option("--matched-ratio", matched_ratio, "Matched ALV: Lowe ratio of the descriptor matches")
       ->check(CLI::Range(0.1, 1.0));
@@ -129,7 +130,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"full", "lower", "upper", "band"}));
   app.add_option("--pairs-out", pairs_out,
                  "Write every matched-ALV pair (mode, filter, current, home, distance, matches, consensus, "
-                 "error) as CSV");
+                 "error, fell_back: 1 when the bearing-sector ALV's error is given) as CSV");
   app.add_option("--spacing", grid.spacing_m, "Grid spacing in metres (default per world: 0.5, lab 1.0)");
   app.add_option("--margin", grid.margin_m, "Least clearance of grid points from obstacles, metres");
   app.add_option("--region", region, "Grid region X0 Y0 X1 Y1 in metres (default per world)")->expected(4);
@@ -225,7 +226,7 @@ int main(int argc, char** argv) {
     std::vector<Row> rows;
     std::ostringstream matched_timing;  // per matched row: CPU per home vector, matching included
     std::ostringstream pairs_csv;
-    pairs_csv << "mode,filter,current,home,distance_m,matches,consensus,error_deg\n";
+    pairs_csv << "mode,filter,current,home,distance_m,matches,consensus,error_deg,fell_back\n";
     std::ostringstream timing;
     timing << "| detector | features / panorama | feature extraction, ms CPU / panorama | ALV + home vector, "
               "us CPU | home vector incl. features, ms CPU |\n"
@@ -332,12 +333,16 @@ int main(int argc, char** argv) {
               if (!h.valid) {
                 ++fell_back;
                 vectors.push_back(other);
+                if (!pairs_out.empty()) {
+                  pairs_csv << fmt::format("{},{},{},{},{:.3f},{},{},{:.2f},1\n", mode, filter_name, current, home,
+                                           cv::norm(to_home), h.matches, h.consensus, other.error_rad * 180 / M_PI);
+                }
                 continue;
               }
               vector.estimated_rad = navigation::WrapAngle(h.vector.direction_rad() + panoramas[current].heading_rad);
               vector.error_rad = navigation::AngularErrorRad(vector.estimated_rad, vector.true_rad);
               if (!pairs_out.empty()) {
-                pairs_csv << fmt::format("{},{},{},{},{:.3f},{},{},{:.2f}\n", mode, filter_name, current, home,
+                pairs_csv << fmt::format("{},{},{},{},{:.3f},{},{},{:.2f},0\n", mode, filter_name, current, home,
                                          cv::norm(to_home), h.matches, h.consensus,
                                          vector.error_rad * 180 / M_PI);
               }
