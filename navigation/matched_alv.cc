@@ -31,6 +31,9 @@ void MatchedAlvOptions::Check() const {
 
 namespace {
 
+// An angle wrapped to [0, 2 pi).
+double WrapPositive(double angle_rad) { return std::fmod(std::fmod(angle_rad, 2 * M_PI) + 2 * M_PI, 2 * M_PI); }
+
 struct Ray {
   double home_rad;     // bearing from home, home frame
   double current_rad;  // bearing from here, home frame
@@ -52,7 +55,7 @@ double DeepestDirection(const std::vector<std::pair<double, double>>& arcs) {
   std::vector<std::pair<double, int>> events;  // angle in [0, 2 pi), +1 enter / -1 leave
   int depth = 0;
   for (const auto& [start, width] : arcs) {
-    const double from = std::fmod(std::fmod(start, 2 * M_PI) + 2 * M_PI, 2 * M_PI);
+    const double from = WrapPositive(start);
     const double to = from + width;
     events.push_back({from, +1});
     if (to >= 2 * M_PI) {
@@ -80,8 +83,7 @@ double DeepestDirection(const std::vector<std::pair<double, double>>& arcs) {
 }
 
 bool ArcContains(const std::pair<double, double>& arc, double direction_rad) {
-  const double offset = std::fmod(std::fmod(direction_rad - arc.first, 2 * M_PI) + 2 * M_PI, 2 * M_PI);
-  return offset <= arc.second;
+  return WrapPositive(direction_rad - arc.first) <= arc.second;
 }
 
 }  // namespace

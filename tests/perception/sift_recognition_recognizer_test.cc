@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <memory>
 #include <numbers>
 
@@ -32,6 +33,38 @@ std::vector<cv::Point2d> Corners(const cv::Matx23d& a, cv::Size size) {
                               cv::Point2d(size.width - 1, size.height - 1), cv::Point2d(0, size.height - 1)})
     corners.emplace_back(a(0, 0) * p.x + a(0, 1) * p.y + a(0, 2), a(1, 0) * p.x + a(1, 1) * p.y + a(1, 2));
   return corners;
+}
+
+// The first three model features (in index order) whose pairwise distances all satisfy
+// `side_ok` and whose triangle is larger than `min_area` px^2; empty when there are none.
+std::vector<int> FindFeatureTriangle(const FeatureSet& model, const std::function<bool(double)>& side_ok,
+                                     double min_area) {
+  for (size_t a = 0; a < model.size(); ++a)
+    for (size_t b = a + 1; b < model.size(); ++b)
+      for (size_t c = b + 1; c < model.size(); ++c) {
+        const cv::Point2f pa = model.features[a].position, pb = model.features[b].position,
+                          pc = model.features[c].position;
+        const double area = std::abs((pb - pa).cross(pc - pa)) / 2;
+        if (side_ok(cv::norm(pa - pb)) && side_ok(cv::norm(pa - pc)) && side_ok(cv::norm(pb - pc)) &&
+            area > min_area)
+          return {int(a), int(b), int(c)};
+      }
+  return {};
+}
+
+// Copies of the model features `indices` in a frame at half size, moved by (60, 40), with their
+// descriptors: exact matches of one pose; `turn_rad` is added to each orientation.
+FeatureSet HalfSizeCopies(const FeatureSet& model, const std::vector<int>& indices, float turn_rad = 0) {
+  FeatureSet frame;
+  for (int f : indices) {
+    Feature feature = model.features[f];
+    feature.position = feature.position * 0.5f + cv::Point2f(60, 40);
+    feature.scale *= 0.5f;
+    feature.orientation_rad += turn_rad;
+    frame.features.push_back(feature);
+    frame.descriptors.push_back(model.descriptors.row(f));
+  }
+  return frame;
 }
 
 class SiftRecognizerTest : public ::testing::Test {
@@ -125,16 +158,7 @@ TEST_F(SiftRecognizerTest, InliersAtTooFewPlacesAreNoDetection) {
   const FeatureSet& model = database_->objects()[0].views[0].features;
   // Three model features within 5 px of each other (not at one point: the affine must be
   // determined), and one far from them.
-  std::vector<int> cluster;
-  for (size_t a = 0; a < model.size() && cluster.empty(); ++a)
-    for (size_t b = a + 1; b < model.size() && cluster.empty(); ++b)
-      for (size_t c = b + 1; c < model.size() && cluster.empty(); ++c) {
-        const cv::Point2f pa = model.features[a].position, pb = model.features[b].position,
-                          pc = model.features[c].position;
-        const double area = std::abs((pb - pa).cross(pc - pa)) / 2;
-        if (cv::norm(pa - pb) < 5 && cv::norm(pa - pc) < 5 && cv::norm(pb - pc) < 5 && area > 1)
-          cluster = {int(a), int(b), int(c)};
-      }
+  const std::vector<int> cluster = FindFeatureTriangle(model, [](double d) { return d < 5; }, 1);
   ASSERT_FALSE(cluster.empty()) << "no three DoG features within 5 px in the model";
   int far = -1;
   for (size_t f = 0; f < model.size() && far < 0; ++f)
@@ -142,14 +166,7 @@ TEST_F(SiftRecognizerTest, InliersAtTooFewPlacesAreNoDetection) {
   ASSERT_GE(far, 0);
   // Their copies in a 400x300 frame at half size, moved by (60, 40): exact matches agreeing with
   // one pose, the three within 2.5 px of each other, under the 3 px minimum inlier threshold.
-  FeatureSet frame;
-  for (int f : {cluster[0], cluster[1], cluster[2], far}) {
-    Feature feature = model.features[f];
-    feature.position = feature.position * 0.5f + cv::Point2f(60, 40);
-    feature.scale *= 0.5f;
-    frame.features.push_back(feature);
-    frame.descriptors.push_back(model.descriptors.row(f));
-  }
+  const FeatureSet frame = HalfSizeCopies(model, {cluster[0], cluster[1], cluster[2], far});
   SiftRecognizerOptions every_match;
   every_match.distinct_location_fraction = 0;
   SiftRecognitionStatistics counted_all;
@@ -169,28 +186,10 @@ TEST_F(SiftRecognizerTest, InliersAtTooFewPlacesAreNoDetection) {
 // fitted pose tells that the matches do not describe it. With the check off they are a detection.
 TEST_F(SiftRecognizerTest, InliersTurnedAgainstThePoseAreNoDetection) {
   const FeatureSet& model = database_->objects()[0].views[0].features;
-  std::vector<int> triple;
-  for (size_t a = 0; a < model.size() && triple.empty(); ++a)
-    for (size_t b = a + 1; b < model.size() && triple.empty(); ++b)
-      for (size_t c = b + 1; c < model.size() && triple.empty(); ++c) {
-        const cv::Point2f pa = model.features[a].position, pb = model.features[b].position,
-                          pc = model.features[c].position;
-        const double area = std::abs((pb - pa).cross(pc - pa)) / 2;
-        const auto near = [](double d) { return d > 15 && d < 30; };
-        if (near(cv::norm(pa - pb)) && near(cv::norm(pa - pc)) && near(cv::norm(pb - pc)) && area > 80)
-          triple = {int(a), int(b), int(c)};
-      }
+  const std::vector<int> triple = FindFeatureTriangle(model, [](double d) { return d > 15 && d < 30; }, 80);
   ASSERT_FALSE(triple.empty()) << "no three DoG features 15-30 px apart in the model";
   // Positions at half size moved by (60, 40); orientations a quarter turn off that pose.
-  FeatureSet frame;
-  for (int f : triple) {
-    Feature feature = model.features[f];
-    feature.position = feature.position * 0.5f + cv::Point2f(60, 40);
-    feature.scale *= 0.5f;
-    feature.orientation_rad += static_cast<float>(std::numbers::pi / 2);
-    frame.features.push_back(feature);
-    frame.descriptors.push_back(model.descriptors.row(f));
-  }
+  const FeatureSet frame = HalfSizeCopies(model, triple, static_cast<float>(std::numbers::pi / 2));
   SiftRecognizerOptions position_only;
   position_only.max_orientation_error_rad = 0;
   SiftRecognitionStatistics control;

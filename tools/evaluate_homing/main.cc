@@ -330,21 +330,18 @@ int main(int argc, char** argv) {
                   matched);
               // HomeVectorsOnGrid runs the same home-major order.
               const navigation::GridHomeVector& other = fallback[pair++];
-              if (!h.valid) {
+              if (h.valid) {
+                vector.estimated_rad =
+                    navigation::WrapAngle(h.vector.direction_rad() + panoramas[current].heading_rad);
+                vector.error_rad = navigation::AngularErrorRad(vector.estimated_rad, vector.true_rad);
+              } else {
                 ++fell_back;
-                vectors.push_back(other);
-                if (!pairs_out.empty()) {
-                  pairs_csv << fmt::format("{},{},{},{},{:.3f},{},{},{:.2f},1\n", mode, filter_name, current, home,
-                                           cv::norm(to_home), h.matches, h.consensus, other.error_rad * 180 / M_PI);
-                }
-                continue;
+                vector = other;
               }
-              vector.estimated_rad = navigation::WrapAngle(h.vector.direction_rad() + panoramas[current].heading_rad);
-              vector.error_rad = navigation::AngularErrorRad(vector.estimated_rad, vector.true_rad);
               if (!pairs_out.empty()) {
-                pairs_csv << fmt::format("{},{},{},{},{:.3f},{},{},{:.2f},0\n", mode, filter_name, current, home,
-                                         cv::norm(to_home), h.matches, h.consensus,
-                                         vector.error_rad * 180 / M_PI);
+                pairs_csv << fmt::format("{},{},{},{},{:.3f},{},{},{:.2f},{}\n", mode, filter_name, current, home,
+                                         cv::norm(to_home), h.matches, h.consensus, vector.error_rad * 180 / M_PI,
+                                         h.valid ? 0 : 1);
               }
               vectors.push_back(vector);
             }
