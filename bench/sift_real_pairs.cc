@@ -2,7 +2,9 @@
 // detector combination finds under real and synthetic viewpoint changes, and how far the reported
 // outline's corners land from the ground truth: our outline (homography refined after the affine
 // stage, or the affine when the refinement declines), the affine outline of the same detection,
-// and plain OpenCV findHomography (RANSAC, 3 px) on the same matches, all in the same run.
+// and plain OpenCV findHomography (RANSAC, 3 px) on the same matches, all in the same run. A
+// second table gives the real pair's corner error for OpenCV's estimators at other thresholds
+// (RANSAC 1.5-5 px, LMEDS, USAC_MAGSAC) on the same matches: how far the estimator alone moves it.
 //
 // Sets (12 opencv-doc photos in the database at 640 px, thesis 5.2):
 //   real: graf3.png, a photograph of the graffiti wall from a viewpoint ~40-50 degrees from
@@ -24,9 +26,11 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <limits>
 #include <map>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -140,9 +144,33 @@ std::vector<Scene> MakeScenes(const std::vector<cv::Mat>& models, double model_s
   return scenes;
 }
 
+// OpenCV's robust homography estimators beside the baseline (RANSAC, 3 px): how far the real
+// pair's corner errors move with the estimator and its threshold alone, on the same matches.
+struct Estimator {
+  const char* name;
+  int method;
+  double threshold_px;
+};
+constexpr Estimator kEstimators[] = {
+    {"RANSAC 1.5 px", cv::RANSAC, 1.5}, {"RANSAC 2 px", cv::RANSAC, 2.0}, {"RANSAC 2.5 px", cv::RANSAC, 2.5},
+    {"RANSAC 3 px (the baseline)", cv::RANSAC, 3.0}, {"RANSAC 4 px", cv::RANSAC, 4.0},
+    {"RANSAC 5 px", cv::RANSAC, 5.0}, {"LMEDS", cv::LMEDS, 3.0}, {"USAC_MAGSAC 3 px", cv::USAC_MAGSAC, 3.0}};
+
+std::optional<cv::Matx33d> OpenCvHomography(const std::vector<cv::Point2f>& model_points,
+                                            const std::vector<cv::Point2f>& frame_points, int method,
+                                            double threshold_px) {
+  const cv::Mat h = cv::findHomography(model_points, frame_points, method, threshold_px);
+  if (h.empty()) return std::nullopt;
+  cv::Matx33d result;
+  h.convertTo(cv::Mat(3, 3, CV_64F, result.val), CV_64F);
+  return result;
+}
+
 struct SetResult {
   int instances = 0, true_positives = 0, false_positives = 0, homography_used = 0;
   std::vector<double> ours_px, unguided_px, affine_px, opencv_px;
+  // Real set only: OpenCV's robust estimators over the same ratio-test matches, by estimator.
+  std::map<std::string, std::vector<double>> estimator_px;
   double features_cpu_ms = 0, rest_cpu_ms = 0;
   int frames = 0;
 };
@@ -193,6 +221,7 @@ int main(int argc, char** argv) {
       "| detectors | set | found / instances | FP | recall | precision | homography used | corner px: ours "
       "| ours, unguided | affine | OpenCV findHomography | features ms | rest ms |\n");
   std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::vector<std::pair<std::string, SetResult>> spread;  // each combination's real set
   for (const std::string& detectors : combinations) {
     SiftRecognizerOptions options = SiftRecognitionPreset("default");
     options.detectors = detectors;
@@ -285,13 +314,14 @@ int main(int argc, char** argv) {
           frame_points.emplace_back(p.frame);
         }
         if (model_points.size() >= 4) {
-          const cv::Mat h = cv::findHomography(model_points, frame_points, cv::RANSAC, 3.0);
-          if (!h.empty()) {
-            cv::Matx33d opencv;
-            h.convertTo(cv::Mat(3, 3, CV_64F, opencv.val), CV_64F);
-            for (double e : CornerErrorsPx(ProjectCorners(opencv, corners), scene.truth, corners))
+          if (const auto opencv = OpenCvHomography(model_points, frame_points, cv::RANSAC, 3.0))
+            for (double e : CornerErrorsPx(ProjectCorners(*opencv, corners), scene.truth, corners))
               result.opencv_px.push_back(e);
-          }
+          if (scene.set == "real")
+            for (const Estimator& estimator : kEstimators)
+              if (const auto h = OpenCvHomography(model_points, frame_points, estimator.method, estimator.threshold_px))
+                for (double e : CornerErrorsPx(ProjectCorners(*h, corners), scene.truth, corners))
+                  result.estimator_px[estimator.name].push_back(e);
         }
       }
     }
@@ -308,6 +338,26 @@ int main(int argc, char** argv) {
                   Fixed(r.rest_cpu_ms / std::max(r.frames, 1), 1).c_str());
     }
     std::fflush(stdout);
+    spread.push_back({detectors, results["real"]});
+  }
+  // The real pair's corner errors by estimator on the same matches: the spread of OpenCV's own
+  // estimators is what the ground truth (itself an estimate) lets a median over 12 corners show.
+  std::printf("\nReal pair (graf1 -> graf3, 3 frames, 12 corners), median corner px by estimator on the same ratio-test matches:\n\n");
+  std::printf("| detectors | ours |");
+  for (const Estimator& estimator : kEstimators) std::printf(" %s |", estimator.name);
+  std::printf(" OpenCV min - max |\n|---|---:|");
+  for (size_t i = 0; i < std::size(kEstimators); ++i) std::printf("---:|");
+  std::printf("---:|\n");
+  for (const auto& [detectors, real] : spread) {
+    std::printf("| %s | %s |", detectors.c_str(), Fixed(Median(real.ours_px), 2).c_str());
+    double low = std::numeric_limits<double>::infinity(), high = -low;
+    for (const Estimator& estimator : kEstimators) {
+      const auto found = real.estimator_px.find(estimator.name);
+      const double median = found == real.estimator_px.end() ? NAN : Median(found->second);
+      if (!std::isnan(median)) low = std::min(low, median), high = std::max(high, median);
+      std::printf(" %s |", Fixed(median, 2).c_str());
+    }
+    std::printf(" %s - %s |\n", Fixed(low, 2).c_str(), Fixed(high, 2).c_str());
   }
   return 0;
 }
