@@ -22,19 +22,19 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <limits>
 #include <map>
 #include <memory>
 #include <numbers>
-#include <optional>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -152,9 +152,10 @@ struct Estimator {
   double threshold_px;
 };
 constexpr Estimator kEstimators[] = {
-    {"RANSAC 1.5 px", cv::RANSAC, 1.5}, {"RANSAC 2 px", cv::RANSAC, 2.0}, {"RANSAC 2.5 px", cv::RANSAC, 2.5},
-    {"RANSAC 3 px (the baseline)", cv::RANSAC, 3.0}, {"RANSAC 4 px", cv::RANSAC, 4.0},
-    {"RANSAC 5 px", cv::RANSAC, 5.0}, {"LMEDS", cv::LMEDS, 3.0}, {"USAC_MAGSAC 3 px", cv::USAC_MAGSAC, 3.0}};
+    {"RANSAC 1.5 px", cv::RANSAC, 1.5}, {"RANSAC 2 px", cv::RANSAC, 2.0},
+    {"RANSAC 2.5 px", cv::RANSAC, 2.5}, {"RANSAC 3 px (the baseline)", cv::RANSAC, 3.0},
+    {"RANSAC 4 px", cv::RANSAC, 4.0},   {"RANSAC 5 px", cv::RANSAC, 5.0},
+    {"LMEDS", cv::LMEDS, 3.0},          {"USAC_MAGSAC 3 px", cv::USAC_MAGSAC, 3.0}};
 
 std::optional<cv::Matx33d> OpenCvHomography(const std::vector<cv::Point2f>& model_points,
                                             const std::vector<cv::Point2f>& frame_points, int method,
@@ -319,7 +320,8 @@ int main(int argc, char** argv) {
               result.opencv_px.push_back(e);
           if (scene.set == "real")
             for (const Estimator& estimator : kEstimators)
-              if (const auto h = OpenCvHomography(model_points, frame_points, estimator.method, estimator.threshold_px))
+              if (const auto h =
+                      OpenCvHomography(model_points, frame_points, estimator.method, estimator.threshold_px))
                 for (double e : CornerErrorsPx(ProjectCorners(*h, corners), scene.truth, corners))
                   result.estimator_px[estimator.name].push_back(e);
         }
@@ -342,7 +344,9 @@ int main(int argc, char** argv) {
   }
   // The real pair's corner errors by estimator on the same matches: the spread of OpenCV's own
   // estimators is what the ground truth (itself an estimate) lets a median over 12 corners show.
-  std::printf("\nReal pair (graf1 -> graf3, 3 frames, 12 corners), median corner px by estimator on the same ratio-test matches:\n\n");
+  std::printf(
+      "\nReal pair (graf1 -> graf3, 3 frames, 12 corners), median corner px by estimator on the same "
+      "ratio-test matches:\n\n");
   std::printf("| detectors | ours |");
   for (const Estimator& estimator : kEstimators) std::printf(" %s |", estimator.name);
   std::printf(" OpenCV min - max |\n|---|---:|");
