@@ -13,6 +13,11 @@ endforeach()
 if(TARGET bench_localization)
   target_link_libraries(bench_localization PRIVATE robotd_localization_evaluation)
 endif()
+# The real-pair benchmark's photometric reference uses OpenCV's ECC (video module), only there.
+if(TARGET bench_sift_real_pairs)
+  find_package(OpenCV 4.6 REQUIRED COMPONENTS video)
+  target_link_libraries(bench_sift_real_pairs PRIVATE opencv_video)
+endif()
 # The recognition scheduler benchmark runs the daemon's scheduler and workers.
 if(TARGET bench_recognition_scheduler)
   target_link_libraries(bench_recognition_scheduler PRIVATE robotd_daemon_lib)

@@ -5,11 +5,13 @@
 // and plain OpenCV findHomography (RANSAC, 3 px) on the same matches, all in the same run. A
 // second table gives the real pair's corner error for OpenCV's estimators at other thresholds
 // (RANSAC 1.5-5 px, LMEDS, USAC_MAGSAC) on the same matches: how far the estimator alone moves it.
+// A third compares the real pair's outlines with a reference that uses no feature (photometric
+// alignment, PhotometricReference), checked first against the exact truth of the synthetic slants.
 //
 // Sets (12 opencv-doc photos in the database at 640 px, thesis 5.2):
 //   real: graf3.png, a photograph of the graffiti wall from a viewpoint ~40-50 degrees from
 //         graf1.png's (the model), ground truth H1to3p.xml; at full size (640x512) and shrunk
-//         to 0.75 and 0.55 onto a cluttered 640x480 frame (real viewpoint, synthetic scale);
+//         to 0.6 and 0.45 of graf3 onto a cluttered 640x480 frame (real viewpoint, synthetic scale);
 //   slant S: every database photo warped as a pinhole camera (f = 525 px) sees a poster turned by
 //         S = 20, 40 or 60 degrees about its vertical axis and +-10 about its horizontal one,
 //         pasted onto a cluttered frame (synthetic warps of real photos, exact ground truth).
@@ -34,6 +36,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -99,7 +102,46 @@ struct Scene {
   cv::Mat frame;
   int object = 0;     // index into kObjects
   cv::Matx33d truth;  // model -> frame
+  cv::Rect photo;     // where the photo (graf3, or the warped poster's frame) lies in the frame
+  std::optional<cv::Matx33d> photometric;  // PhotometricReference
 };
+
+// A second reference for the real pair, independent of every feature: the homography that aligns
+// the model photo with graf3 in the frame photometrically (OpenCV's ECC, the enhanced correlation
+// coefficient, over every model pixel that lands inside graf3, started from H1to3p). Where it
+// and H1to3p disagree at the corners, a median corner error against either one cannot resolve
+// that much.
+std::optional<cv::Matx33d> PhotometricReference(const cv::Mat& model, const Scene& scene) {
+  // OpenCV 4.6's ECC wants both images at one size: both are padded (bottom, right) to the larger.
+  const cv::Size canvas(std::max(model.cols, scene.frame.cols), std::max(model.rows, scene.frame.rows));
+  cv::Mat model_gray, frame_gray;
+  cv::cvtColor(model, model_gray, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(scene.frame, frame_gray, cv::COLOR_BGR2GRAY);
+  cv::copyMakeBorder(model_gray, model_gray, 0, canvas.height - model.rows, 0, canvas.width - model.cols,
+                     cv::BORDER_REPLICATE);
+  cv::copyMakeBorder(frame_gray, frame_gray, 0, canvas.height - scene.frame.rows, 0,
+                     canvas.width - scene.frame.cols, cv::BORDER_REPLICATE);
+  const cv::Rect inner(scene.photo.x + 3, scene.photo.y + 3, scene.photo.width - 6, scene.photo.height - 6);
+  cv::Mat mask(canvas, CV_8U, cv::Scalar(0));
+  for (int y = 0; y < model.rows; ++y)
+    for (int x = 0; x < model.cols; ++x) {
+      const std::optional<cv::Point2d> p = ProjectPoint(scene.truth, cv::Point2d(x, y));
+      if (p && inner.contains(cv::Point(static_cast<int>(std::floor(p->x)), static_cast<int>(std::floor(p->y)))))
+        mask.at<uchar>(y, x) = 255;
+    }
+  cv::Mat warp;
+  cv::Mat(scene.truth * (1 / scene.truth(2, 2))).convertTo(warp, CV_32F);
+  try {
+    cv::findTransformECC(model_gray, frame_gray, warp, cv::MOTION_HOMOGRAPHY,
+                         cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 200, 1e-7), mask, 5);
+  } catch (const cv::Exception& e) {
+    std::fprintf(stderr, "bench_sift_real_pairs: ECC did not converge: %s\n", e.what());
+    return std::nullopt;
+  }
+  cv::Matx33d result;
+  warp.convertTo(cv::Mat(3, 3, CV_64F, result.val), CV_64F);
+  return result * (1 / result(2, 2));
+}
 
 std::vector<Scene> MakeScenes(const std::vector<cv::Mat>& models, double model_scale_graf) {
   std::vector<Scene> scenes;
@@ -110,7 +152,8 @@ std::vector<Scene> MakeScenes(const std::vector<cv::Mat>& models, double model_s
   }
   // model pixels -> graf1 pixels -> graf3 pixels -> frame pixels.
   const cv::Matx33d model_to_graf3 = graffiti->graf1_to_graf3 * Scaling(1 / model_scale_graf);
-  scenes.push_back({"real", Resized(graffiti->graf3, 0.8), 0, Scaling(0.8) * model_to_graf3});
+  const cv::Mat graf3 = Resized(graffiti->graf3, 0.8);
+  scenes.push_back({"real", graf3, 0, Scaling(0.8) * model_to_graf3, cv::Rect(cv::Point(), graf3.size())});
   int background = 0;
   for (const double s : {0.6, 0.45}) {
     cv::Mat frame = Clutter(background++);
@@ -118,7 +161,7 @@ std::vector<Scene> MakeScenes(const std::vector<cv::Mat>& models, double model_s
     const cv::Point offset((640 - small.cols) / 2 + (s < 0.5 ? 60 : -20), (480 - small.rows) / 2);
     small.copyTo(frame(cv::Rect(offset, small.size())));
     const cv::Matx33d shift(1, 0, offset.x, 0, 1, offset.y, 0, 0, 1);
-    scenes.push_back({"real", frame, 0, shift * Scaling(s) * model_to_graf3});
+    scenes.push_back({"real", frame, 0, shift * Scaling(s) * model_to_graf3, cv::Rect(offset, small.size())});
   }
   cv::RNG rng(20261215);
   for (const double slant_deg : {20.0, 40.0, 60.0}) {
@@ -135,12 +178,15 @@ std::vector<Scene> MakeScenes(const std::vector<cv::Mat>& models, double model_s
       scene.object = static_cast<int>(o);
       scene.truth = SlantedPosterHomography(models[o].size(), view);
       scene.frame = Clutter(background++);
+      scene.photo = cv::Rect(0, 0, scene.frame.cols, scene.frame.rows);
       PastePerspective(scene.frame, models[o], scene.truth);
       cv::GaussianBlur(scene.frame, scene.frame, cv::Size(0, 0), 0.6);
       scenes.push_back(std::move(scene));
     }
   }
   for (Scene& scene : scenes) AddNoise(scene.frame, rng);
+  for (Scene& scene : scenes)
+    scene.photometric = PhotometricReference(models[scene.object], scene);
   return scenes;
 }
 
@@ -172,6 +218,8 @@ struct SetResult {
   std::vector<double> ours_px, unguided_px, affine_px, opencv_px;
   // Real set only: OpenCV's robust estimators over the same ratio-test matches, by estimator.
   std::map<std::string, std::vector<double>> estimator_px;
+  // Real set only: corner errors against the photometric reference (PhotometricReference).
+  std::vector<double> ours_photometric_px, opencv_photometric_px, truth_photometric_px;
   double features_cpu_ms = 0, rest_cpu_ms = 0;
   int frames = 0;
 };
@@ -286,6 +334,12 @@ int main(int argc, char** argv) {
           std::fprintf(stderr, "%s %s frame %zu: affine kept (%s)\n", detectors.c_str(), scene.set.c_str(), s,
                        std::string(HomographyVerdictName(stats.detection_verdicts[d])).c_str());
         for (double e : CornerErrorsPx(detection.outline, scene.truth, corners)) result.ours_px.push_back(e);
+        if (scene.photometric) {
+          for (double e : CornerErrorsPx(detection.outline, *scene.photometric, corners))
+            result.ours_photometric_px.push_back(e);
+          for (double e : CornerErrorsPx(ProjectCorners(scene.truth, corners), *scene.photometric, corners))
+            result.truth_photometric_px.push_back(e);
+        }
         if (scene.set == "real") {
           // How well the ground truth and our homography explain the ratio-test matches: when ours
           // explains more of them than the truth does, the matches themselves pull away from it.
@@ -304,6 +358,14 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "; %s: %d matches within 3 px, RMS %.2f px", label, within,
                          std::sqrt(sum / std::max(within, 1)));
           }
+          if (scene.photometric) {
+            std::fprintf(stderr, "; against the photometric reference, corners px: ours");
+            for (double e : CornerErrorsPx(detection.outline, *scene.photometric, corners))
+              std::fprintf(stderr, " %.2f", e);
+            std::fprintf(stderr, ", H1to3p");
+            for (double e : CornerErrorsPx(ProjectCorners(scene.truth, corners), *scene.photometric, corners))
+              std::fprintf(stderr, " %.2f", e);
+          }
           std::fprintf(stderr, "\n");
         }
         for (double e : CornerErrorsPx(ProjectCorners(AffineAsHomography(detection.affine), corners),
@@ -318,6 +380,10 @@ int main(int argc, char** argv) {
           if (const auto opencv = OpenCvHomography(model_points, frame_points, cv::RANSAC, 3.0))
             for (double e : CornerErrorsPx(ProjectCorners(*opencv, corners), scene.truth, corners))
               result.opencv_px.push_back(e);
+          if (const auto opencv = OpenCvHomography(model_points, frame_points, cv::RANSAC, 3.0);
+              opencv && scene.photometric)
+            for (double e : CornerErrorsPx(ProjectCorners(*opencv, corners), *scene.photometric, corners))
+              result.opencv_photometric_px.push_back(e);
           if (scene.set == "real")
             for (const Estimator& estimator : kEstimators)
               if (const auto h =
@@ -363,5 +429,34 @@ int main(int argc, char** argv) {
     }
     std::printf(" %s - %s |\n", Fixed(low, 2).c_str(), Fixed(high, 2).c_str());
   }
+  std::printf(
+      "\nReal pair, median corner px against the photometric reference (ECC over every pixel of graf1 inside "
+      "graf3, from H1to3p), beside H1to3p:\n\n");
+  std::printf(
+      "| detectors | ours vs H1to3p | ours vs photometric | OpenCV RANSAC 3 px vs photometric | H1to3p vs "
+      "photometric |\n|---|---:|---:|---:|---:|\n");
+  for (const auto& [detectors, real] : spread)
+    std::printf("| %s | %s | %s | %s | %s |\n", detectors.c_str(), Fixed(Median(real.ours_px), 2).c_str(),
+                Fixed(Median(real.ours_photometric_px), 2).c_str(),
+                Fixed(Median(real.opencv_photometric_px), 2).c_str(),
+                Fixed(Median(real.truth_photometric_px), 2).c_str());
+  // The same reference where the truth is exact: how close ECC comes to it on the synthetic slants.
+  std::printf("\nThe photometric reference against the exact truth of the synthetic slants, median corner px:");
+  for (const std::string& set : sets) {
+    if (set == "real") continue;
+    std::vector<double> errors;
+    for (const Scene& scene : scenes)
+      if (scene.set == set && scene.photometric) {
+        const cv::Size size = models[scene.object].size();
+        const std::vector<cv::Point2f> corners{{0, 0},
+                                               {static_cast<float>(size.width), 0},
+                                               {static_cast<float>(size.width), static_cast<float>(size.height)},
+                                               {0, static_cast<float>(size.height)}};
+        for (double e : CornerErrorsPx(ProjectCorners(*scene.photometric, corners), scene.truth, corners))
+          errors.push_back(e);
+      }
+    std::printf(" %s %s (%zu corners);", set.c_str(), Fixed(Median(errors), 2).c_str(), errors.size());
+  }
+  std::printf("\n");
   return 0;
 }
