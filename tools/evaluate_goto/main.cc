@@ -5,6 +5,7 @@
 // panorama acquisition time.
 //   robotd-evaluate-goto --robotd build/release/daemon/robotd --map data/map.rbtmap
 //       --world config/worlds/multi_room.toml --runs 20 [--no-compass] [--home-vector alv|matched_alv]
+//       [--homing-detectors HE]
 // The map is copied into a temporary data directory (the original is never written).
 // Exit status: 0 done (whatever the success rate), 1 failure to run, 2 usage error.
 #include <signal.h>
@@ -47,7 +48,7 @@ struct Run {
 int main(int argc, char** argv) {
   CLI::App app{"Go-to-node runs through robotd on the simulated robot"};
   std::string robotd = "build/release/daemon/robotd", map_file, world_file = "config/worlds/multi_room.toml";
-  std::string home_vector = "essential", out_dir;
+  std::string home_vector = "essential", homing_detectors, out_dir;
   int runs = 20, first_run = 1;
   uint64_t seed = 1;
   bool no_compass = false;
@@ -68,6 +69,8 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "start poses, goals, homing randomness")->capture_default_str();
   app.add_flag("--no-compass", no_compass, "no heading device ([heading] driver = none)");
   app.add_option("--home-vector", home_vector, "essential, alv or matched_alv")->capture_default_str();
+  app.add_option("--homing-detectors", homing_detectors,
+                 "[navigation.homing] detectors, e.g. HE (default: the daemon's, M)");
   app.add_option("--time-scale", time_scale, "simulated seconds per real second")->capture_default_str();
   app.add_option("--offset", offset_m, "largest distance of a start from its spot, metres")
       ->capture_default_str();
@@ -99,7 +102,8 @@ int main(int argc, char** argv) {
         << "[heading]\ndriver = \"" << (no_compass ? "none" : "sim") << "\"\n"
         << "[sim]\nworld = \"" << fs::absolute(world_file).string() << "\"\ntime_scale = " << time_scale
         << "\n[navigation]\nframe_timeout_s = " << frame_timeout_s
-        << "\n[navigation.homing]\nhome_vector = \"" << home_vector << "\"\nseed = " << seed << "\n";
+        << "\n[navigation.homing]\nhome_vector = \"" << home_vector << "\"\nseed = " << seed << "\n"
+        << (homing_detectors.empty() ? "" : "detectors = \"" + homing_detectors + "\"\n");
     const fs::path socket = dir / "robotd.sock";
     const pid_t daemon =
         robotd::tools::SpawnLogged({robotd, "--config", config.string(), "--socket", socket.string(),
@@ -196,11 +200,12 @@ int main(int argc, char** argv) {
     }
     std::printf(
         "\n%d/%zu succeeded (%.0f%%), final error median %.2f m, max %.2f m; simulated time per homing "
-        "step median %.1f s, per panorama %.1f s (%s compass, home vector %s, time scale %g, seed %llu, "
-        "runs %d-%d)\n",
+        "step median %.1f s, per panorama %.1f s (%s compass, home vector %s, homing detectors %s, time scale %g, "
+        "seed %llu, runs %d-%d)\n",
         ok, results.size(), 100.0 * ok / std::max<size_t>(1, results.size()), Median(errors),
         errors.empty() ? NAN : *std::max_element(errors.begin(), errors.end()), Median(per_step),
-        Median(per_pano), no_compass ? "no" : "with", home_vector.c_str(), time_scale,
+        Median(per_pano), no_compass ? "no" : "with", home_vector.c_str(),
+        homing_detectors.empty() ? "M (the default)" : homing_detectors.c_str(), time_scale,
         static_cast<unsigned long long>(seed), first_run, first_run + runs - 1);
     ::kill(daemon, SIGTERM);
     ::waitpid(daemon, nullptr, 0);
