@@ -104,36 +104,35 @@ struct Scene {
   cv::Matx33d truth;  // model -> frame
   cv::Rect photo;     // where the photo (graf3, or the warped poster's frame) lies in the frame
   std::optional<cv::Matx33d> photometric;  // PhotometricReference
+  double photometric_rho = 0;              // its correlation coefficient
 };
+
+// The corners of a whole model image, as the database outlines a view without a box.
+std::vector<cv::Point2f> ImageOutline(cv::Size size) {
+  const float x1 = static_cast<float>(size.width - 1), y1 = static_cast<float>(size.height - 1);
+  return {{0, 0}, {x1, 0}, {x1, y1}, {0, y1}};
+}
 
 // A second reference for the real pair, independent of every feature: the homography that aligns
 // the model photo with graf3 in the frame photometrically (OpenCV's ECC, the enhanced correlation
-// coefficient, over every model pixel that lands inside graf3, started from H1to3p). Where it
-// and H1to3p disagree at the corners, a median corner error against either one cannot resolve
-// that much.
-std::optional<cv::Matx33d> PhotometricReference(const cv::Mat& model, const Scene& scene) {
-  // OpenCV 4.6's ECC wants both images at one size: both are padded (bottom, right) to the larger.
-  const cv::Size canvas(std::max(model.cols, scene.frame.cols), std::max(model.rows, scene.frame.rows));
+// coefficient, over every pixel of the model that lands inside graf3, started from H1to3p). Where
+// it and H1to3p disagree at the corners, a median corner error against either one cannot resolve
+// that much. `rho`: ECC's final correlation coefficient.
+std::optional<cv::Matx33d> PhotometricReference(const cv::Mat& model, const Scene& scene, double* rho) {
   cv::Mat model_gray, frame_gray;
   cv::cvtColor(model, model_gray, cv::COLOR_BGR2GRAY);
   cv::cvtColor(scene.frame, frame_gray, cv::COLOR_BGR2GRAY);
-  cv::copyMakeBorder(model_gray, model_gray, 0, canvas.height - model.rows, 0, canvas.width - model.cols,
-                     cv::BORDER_REPLICATE);
-  cv::copyMakeBorder(frame_gray, frame_gray, 0, canvas.height - scene.frame.rows, 0,
-                     canvas.width - scene.frame.cols, cv::BORDER_REPLICATE);
+  // ECC's mask lies in the input (frame) image; it is warped back onto the model each iteration,
+  // so model pixels that land outside graf3 (on the clutter, or off the frame) do not count.
   const cv::Rect inner(scene.photo.x + 3, scene.photo.y + 3, scene.photo.width - 6, scene.photo.height - 6);
-  cv::Mat mask(canvas, CV_8U, cv::Scalar(0));
-  for (int y = 0; y < model.rows; ++y)
-    for (int x = 0; x < model.cols; ++x) {
-      const std::optional<cv::Point2d> p = ProjectPoint(scene.truth, cv::Point2d(x, y));
-      if (p && inner.contains(cv::Point(static_cast<int>(std::floor(p->x)), static_cast<int>(std::floor(p->y)))))
-        mask.at<uchar>(y, x) = 255;
-    }
+  cv::Mat mask(scene.frame.size(), CV_8U, cv::Scalar(0));
+  mask(inner).setTo(255);
   cv::Mat warp;
   cv::Mat(scene.truth * (1 / scene.truth(2, 2))).convertTo(warp, CV_32F);
   try {
-    cv::findTransformECC(model_gray, frame_gray, warp, cv::MOTION_HOMOGRAPHY,
-                         cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 200, 1e-7), mask, 5);
+    *rho = cv::findTransformECC(model_gray, frame_gray, warp, cv::MOTION_HOMOGRAPHY,
+                                cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 200, 1e-7),
+                                mask, 5);
   } catch (const cv::Exception& e) {
     std::fprintf(stderr, "bench_sift_real_pairs: ECC did not converge: %s\n", e.what());
     return std::nullopt;
@@ -185,8 +184,23 @@ std::vector<Scene> MakeScenes(const std::vector<cv::Mat>& models, double model_s
     }
   }
   for (Scene& scene : scenes) AddNoise(scene.frame, rng);
-  for (Scene& scene : scenes)
-    scene.photometric = PhotometricReference(models[scene.object], scene);
+  for (size_t s = 0; s < scenes.size(); ++s) {
+    Scene& scene = scenes[s];
+    scene.photometric = PhotometricReference(models[scene.object], scene, &scene.photometric_rho);
+    if (scene.photometric && scene.photometric_rho < 0.6)
+      std::fprintf(stderr, "bench_sift_real_pairs: frame %zu (%s): ECC correlation only %.3f\n", s,
+                   scene.set.c_str(), scene.photometric_rho);
+    if (scene.set == "real" && scene.photometric) {
+      std::fprintf(
+          stderr,
+          "real frame %zu: ECC correlation %.3f; H1to3p against the photometric reference, corners px", s,
+          scene.photometric_rho);
+      const std::vector<cv::Point2f> corners = ImageOutline(models[scene.object].size());
+      for (double e : CornerErrorsPx(ProjectCorners(scene.truth, corners), *scene.photometric, corners))
+        std::fprintf(stderr, " %.2f", e);
+      std::fprintf(stderr, "\n");
+    }
+  }
   return scenes;
 }
 
@@ -218,8 +232,8 @@ struct SetResult {
   std::vector<double> ours_px, unguided_px, affine_px, opencv_px;
   // Real set only: OpenCV's robust estimators over the same ratio-test matches, by estimator.
   std::map<std::string, std::vector<double>> estimator_px;
-  // Real set only: corner errors against the photometric reference (PhotometricReference).
-  std::vector<double> ours_photometric_px, opencv_photometric_px, truth_photometric_px;
+  // Corner errors of the true positives against the photometric reference (PhotometricReference).
+  std::vector<double> ours_photometric_px, opencv_photometric_px;
   double features_cpu_ms = 0, rest_cpu_ms = 0;
   int frames = 0;
 };
@@ -334,12 +348,9 @@ int main(int argc, char** argv) {
           std::fprintf(stderr, "%s %s frame %zu: affine kept (%s)\n", detectors.c_str(), scene.set.c_str(), s,
                        std::string(HomographyVerdictName(stats.detection_verdicts[d])).c_str());
         for (double e : CornerErrorsPx(detection.outline, scene.truth, corners)) result.ours_px.push_back(e);
-        if (scene.photometric) {
+        if (scene.photometric)
           for (double e : CornerErrorsPx(detection.outline, *scene.photometric, corners))
             result.ours_photometric_px.push_back(e);
-          for (double e : CornerErrorsPx(ProjectCorners(scene.truth, corners), *scene.photometric, corners))
-            result.truth_photometric_px.push_back(e);
-        }
         if (scene.set == "real") {
           // How well the ground truth and our homography explain the ratio-test matches: when ours
           // explains more of them than the truth does, the matches themselves pull away from it.
@@ -362,9 +373,6 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "; against the photometric reference, corners px: ours");
             for (double e : CornerErrorsPx(detection.outline, *scene.photometric, corners))
               std::fprintf(stderr, " %.2f", e);
-            std::fprintf(stderr, ", H1to3p");
-            for (double e : CornerErrorsPx(ProjectCorners(scene.truth, corners), *scene.photometric, corners))
-              std::fprintf(stderr, " %.2f", e);
           }
           std::fprintf(stderr, "\n");
         }
@@ -377,13 +385,13 @@ int main(int argc, char** argv) {
           frame_points.emplace_back(p.frame);
         }
         if (model_points.size() >= 4) {
-          if (const auto opencv = OpenCvHomography(model_points, frame_points, cv::RANSAC, 3.0))
+          if (const auto opencv = OpenCvHomography(model_points, frame_points, cv::RANSAC, 3.0)) {
             for (double e : CornerErrorsPx(ProjectCorners(*opencv, corners), scene.truth, corners))
               result.opencv_px.push_back(e);
-          if (const auto opencv = OpenCvHomography(model_points, frame_points, cv::RANSAC, 3.0);
-              opencv && scene.photometric)
-            for (double e : CornerErrorsPx(ProjectCorners(*opencv, corners), *scene.photometric, corners))
-              result.opencv_photometric_px.push_back(e);
+            if (scene.photometric)
+              for (double e : CornerErrorsPx(ProjectCorners(*opencv, corners), *scene.photometric, corners))
+                result.opencv_photometric_px.push_back(e);
+          }
           if (scene.set == "real")
             for (const Estimator& estimator : kEstimators)
               if (const auto h =
@@ -429,29 +437,37 @@ int main(int argc, char** argv) {
     }
     std::printf(" %s - %s |\n", Fixed(low, 2).c_str(), Fixed(high, 2).c_str());
   }
+  // H1to3p against the photometric reference: per scene, whatever each combination found.
+  std::vector<double> truth_photometric_px;
+  for (const Scene& scene : scenes)
+    if (scene.set == "real" && scene.photometric) {
+      const std::vector<cv::Point2f> corners = ImageOutline(models[scene.object].size());
+      for (double e : CornerErrorsPx(ProjectCorners(scene.truth, corners), *scene.photometric, corners))
+        truth_photometric_px.push_back(e);
+    }
   std::printf(
       "\nReal pair, median corner px against the photometric reference (ECC over every pixel of graf1 inside "
-      "graf3, from H1to3p), beside H1to3p:\n\n");
+      "graf3, from H1to3p), beside H1to3p; H1to3p itself is %s px (%zu corners) from it:\n\n",
+      Fixed(Median(truth_photometric_px), 2).c_str(), truth_photometric_px.size());
   std::printf(
-      "| detectors | ours vs H1to3p | ours vs photometric | OpenCV RANSAC 3 px vs photometric | H1to3p vs "
+      "| detectors | ours vs H1to3p | ours vs photometric | OpenCV RANSAC 3 px vs H1to3p | OpenCV RANSAC 3 "
+      "px vs "
       "photometric |\n|---|---:|---:|---:|---:|\n");
   for (const auto& [detectors, real] : spread)
-    std::printf("| %s | %s | %s | %s | %s |\n", detectors.c_str(), Fixed(Median(real.ours_px), 2).c_str(),
-                Fixed(Median(real.ours_photometric_px), 2).c_str(),
-                Fixed(Median(real.opencv_photometric_px), 2).c_str(),
-                Fixed(Median(real.truth_photometric_px), 2).c_str());
-  // The same reference where the truth is exact: how close ECC comes to it on the synthetic slants.
+    std::printf("| %s | %s (%zu) | %s (%zu) | %s | %s |\n", detectors.c_str(),
+                Fixed(Median(real.ours_px), 2).c_str(), real.ours_px.size(),
+                Fixed(Median(real.ours_photometric_px), 2).c_str(), real.ours_photometric_px.size(),
+                Fixed(Median(real.opencv_px), 2).c_str(),
+                Fixed(Median(real.opencv_photometric_px), 2).c_str());
+  // The same reference where the truth is exact: how close ECC comes to it on the synthetic slants
+  // (the whole frame is the photo there, so the mask only keeps out what leaves the frame).
   std::printf("\nThe photometric reference against the exact truth of the synthetic slants, median corner px:");
   for (const std::string& set : sets) {
     if (set == "real") continue;
     std::vector<double> errors;
     for (const Scene& scene : scenes)
       if (scene.set == set && scene.photometric) {
-        const cv::Size size = models[scene.object].size();
-        const std::vector<cv::Point2f> corners{{0, 0},
-                                               {static_cast<float>(size.width), 0},
-                                               {static_cast<float>(size.width), static_cast<float>(size.height)},
-                                               {0, static_cast<float>(size.height)}};
+        const std::vector<cv::Point2f> corners = ImageOutline(models[scene.object].size());
         for (double e : CornerErrorsPx(ProjectCorners(*scene.photometric, corners), scene.truth, corners))
           errors.push_back(e);
       }

@@ -20,12 +20,15 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <stdexcept>
 #include <thread>
 
 #include "core/statistics.h"
 #include "core/tool_main.h"
 #include "daemon/client.h"
 #include "drivers/sim/world_file.h"
+#include "navigation/panorama.h"
+#include "perception/features/detect_features.h"
 #include "tools/child_process.h"
 
 namespace {
@@ -69,8 +72,9 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "start poses, goals, homing randomness")->capture_default_str();
   app.add_flag("--no-compass", no_compass, "no heading device ([heading] driver = none)");
   app.add_option("--home-vector", home_vector, "essential, alv or matched_alv")->capture_default_str();
-  app.add_option("--homing-detectors", homing_detectors,
-                 "[navigation.homing] detectors, e.g. HE (default: the daemon's, M)");
+  app.add_option(
+      "--homing-detectors", homing_detectors,
+      "[navigation.homing] detectors, among the panoramas' M+HA+HE, e.g. HE (default: the daemon's)");
   app.add_option("--time-scale", time_scale, "simulated seconds per real second")->capture_default_str();
   app.add_option("--offset", offset_m, "largest distance of a start from its spot, metres")
       ->capture_default_str();
@@ -81,6 +85,24 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.01, 60.0));
   app.add_option("--keep", out_dir, "keep the data directory (pictures, log) here");
   CLI11_PARSE(app, argc, argv);
+  if (!homing_detectors.empty()) {
+    // The run's config leaves [navigation] detectors at the daemon's default, so the node
+    // panoramas hold only those: homing on another detector would find no features.
+    const std::string panorama_detectors = robotd::navigation::PanoramaOptions{}.detectors;
+    try {
+      const auto wanted = robotd::perception::ParseDetectorCombination(homing_detectors);
+      const auto available = robotd::perception::ParseDetectorCombination(panorama_detectors);
+      for (const auto detector : wanted)
+        if (std::find(available.begin(), available.end(), detector) == available.end())
+          throw std::invalid_argument(robotd::perception::FormatDetectorCombination({detector}) +
+                                      " is not among the panoramas' detectors, " + panorama_detectors);
+      homing_detectors = robotd::perception::FormatDetectorCombination(wanted);
+    } catch (const std::invalid_argument& error) {
+      std::fprintf(stderr, "robotd-evaluate-goto: --homing-detectors %s: %s\n", homing_detectors.c_str(),
+                   error.what());
+      return 2;
+    }
+  }
 
   return robotd::RunTool("robotd-evaluate-goto", [&]() -> int {
     const auto world = robotd::drivers::sim::LoadWorld(world_file);
@@ -200,12 +222,13 @@ int main(int argc, char** argv) {
     }
     std::printf(
         "\n%d/%zu succeeded (%.0f%%), final error median %.2f m, max %.2f m; simulated time per homing "
-        "step median %.1f s, per panorama %.1f s (%s compass, home vector %s, homing detectors %s, time scale %g, "
+        "step median %.1f s, per panorama %.1f s (%s compass, home vector %s, homing detectors %s, time "
+        "scale %g, "
         "seed %llu, runs %d-%d)\n",
         ok, results.size(), 100.0 * ok / std::max<size_t>(1, results.size()), Median(errors),
         errors.empty() ? NAN : *std::max_element(errors.begin(), errors.end()), Median(per_step),
         Median(per_pano), no_compass ? "no" : "with", home_vector.c_str(),
-        homing_detectors.empty() ? "M (the default)" : homing_detectors.c_str(), time_scale,
+        homing_detectors.empty() ? "the daemon's default" : homing_detectors.c_str(), time_scale,
         static_cast<unsigned long long>(seed), first_run, first_run + runs - 1);
     ::kill(daemon, SIGTERM);
     ::waitpid(daemon, nullptr, 0);
