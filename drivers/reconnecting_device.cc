@@ -48,6 +48,7 @@ bool ReconnectingDevice::Attempt(bool rethrow) {
   if (ever_connected_) ++health_.reconnects;
   ever_connected_ = true;
   in_outage_ = false;
+  outage_cause_.clear();
   health_.connected = true;
   health_.last_error.clear();
   return true;
@@ -62,6 +63,7 @@ void ReconnectingDevice::RecordFailure(const std::string& message) {
     return;
   }
   in_outage_ = true;
+  outage_cause_ = message;
   ++health_.errors;
   Logger(log_name_)->error("cannot connect: {} (retrying every {:.1f} s)", message, interval_.count());
 }
@@ -76,6 +78,7 @@ void ReconnectingDevice::Lost(const std::string& reason) {
     health_.last_error = reason;
     ++health_.errors;
     in_outage_ = true;
+    outage_cause_ = reason;
   }
   callbacks_.disconnect();
   Logger(log_name_)->error("link lost: {} (reconnecting every {:.1f} s)", reason, interval_.count());
@@ -124,5 +127,12 @@ bool ReconnectingDevice::ever_connected() const { return LockedCopy(mutex_, ever
 DeviceHealth ReconnectingDevice::Health() const { return LockedCopy(mutex_, health_); }
 
 std::string ReconnectingDevice::last_error() const { return LockedCopy(mutex_, health_.last_error); }
+
+std::string ReconnectingDevice::OutageReason() const {
+  std::lock_guard lock(mutex_);
+  if (health_.connected || outage_cause_.empty() || health_.last_error.empty()) return health_.last_error;
+  if (health_.last_error == outage_cause_) return outage_cause_;
+  return outage_cause_ + "; since then: " + health_.last_error;
+}
 
 }  // namespace robotd::drivers

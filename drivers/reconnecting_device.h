@@ -61,6 +61,10 @@ class ReconnectingDevice {
   bool ever_connected() const;
   DeviceHealth Health() const;
   std::string last_error() const;
+  // Why the device is not connected, for a command's error: what ended the link (or the first
+  // failed attempt of this outage), and the latest attempt's failure when that says something
+  // else ("the device hung up; since then: no such device"). last_error() alone when connected.
+  std::string OutageReason() const;
   Seconds interval() const { return interval_; }
 
  private:
@@ -78,6 +82,7 @@ class ReconnectingDevice {
   bool open_ = false;           // between MarkOpen and MarkClosed
   bool in_outage_ = false;      // an error was counted for the current outage
   Seconds last_attempt_{-1e9};  // clock time of the last attempt (or of the loss)
+  std::string outage_cause_;    // the loss, or the first failure, of the current outage
 };
 
 }  // namespace robotd::drivers

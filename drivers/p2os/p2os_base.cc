@@ -364,7 +364,7 @@ void P2osBase::Command(Update update) {
   {
     std::lock_guard lock(state_mutex_);
     if (!connection_.connected() || !port_)
-      throw DriverError("p2os", "cannot drive: not connected (" + connection_.last_error() + ")");
+      throw DriverError("p2os", "cannot drive: not connected (" + connection_.OutageReason() + ")");
   }
   try {
     StopAfterInterruptionLocked();  // zero motion first if we stalled; the new setpoint follows

@@ -295,7 +295,7 @@ auto Ptu46PanTilt::WithLink(const std::string& what, Action action) {
   if (resetting_) throw DriverError("ptu46", "busy: cannot " + what + " while the unit resets");
   std::unique_lock io(io_mutex_);
   if (!link_)
-    throw DriverError("ptu46", "cannot " + what + ": not connected (" + connection_.last_error() + ")");
+    throw DriverError("ptu46", "cannot " + what + ": not connected (" + connection_.OutageReason() + ")");
   try {
     auto result = action(*link_);
     std::lock_guard lock(state_mutex_);
@@ -379,7 +379,7 @@ PanTiltLimits Ptu46PanTilt::Limits() const {
 
 Ptu46PanTilt::Positions Ptu46PanTilt::CheckedTarget(PanTiltPose target) const {
   if (!connection_.connected()) {
-    throw DriverError("ptu46", "cannot move: not connected (" + connection_.last_error() + ")");
+    throw DriverError("ptu46", "cannot move: not connected (" + connection_.OutageReason() + ")");
   }
   std::lock_guard lock(state_mutex_);
   if (!info_) throw DriverError("ptu46", "cannot move: never connected");
@@ -507,7 +507,7 @@ void Ptu46PanTilt::Halt() {
 
 void Ptu46PanTilt::Reset() {
   std::unique_lock io(io_mutex_);
-  if (!link_) throw DriverError("ptu46", "cannot reset: not connected (" + connection_.last_error() + ")");
+  if (!link_) throw DriverError("ptu46", "cannot reset: not connected (" + connection_.OutageReason() + ")");
   try {
     ResetUnit(*link_);
     const Ptu46UnitInfo info = Initialize(*link_);

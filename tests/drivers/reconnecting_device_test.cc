@@ -72,6 +72,31 @@ TEST_F(ReconnectingDeviceTest, ALostLinkIsRetriedAtTheIntervalAndCountedOnce) {
   EXPECT_TRUE(health.last_error.empty());
 }
 
+// A command refused during an outage says what ended the link even after reconnect attempts
+// failed for another reason (the goal fault test saw "no such device" hide "hung up").
+TEST_F(ReconnectingDeviceTest, TheOutageReasonKeepsWhatEndedTheLinkBesideTheLatestAttempt) {
+  ASSERT_TRUE(Device().TryConnect());
+  EXPECT_EQ(Device().OutageReason(), "");
+  Device().Lost("the device hung up");
+  EXPECT_EQ(Device().OutageReason(), "the device hung up");
+  present_ = false;
+  EXPECT_FALSE(Device().ReconnectBefore(clock_->Now() + Seconds(1.5)));
+  EXPECT_THAT(Device().last_error(), HasSubstr("no device"));
+  EXPECT_THAT(Device().OutageReason(), ::testing::StartsWith("the device hung up; since then: "));
+  EXPECT_THAT(Device().OutageReason(), HasSubstr("no device"));
+  // Connected again, the outage is over; a later outage that starts with a failed attempt has
+  // that attempt as its cause.
+  present_ = true;
+  ASSERT_TRUE(Device().ReconnectBefore(clock_->Now() + Seconds(1.5)));
+  EXPECT_EQ(Device().OutageReason(), "");
+  Device().Disconnect();
+  present_ = false;
+  EXPECT_FALSE(Device().TryConnect());
+  EXPECT_THAT(Device().OutageReason(), HasSubstr("no device"));
+  EXPECT_THAT(Device().OutageReason(), ::testing::Not(HasSubstr("since then")));
+  EXPECT_THAT(Device().OutageReason(), ::testing::Not(HasSubstr("hung up")));
+}
+
 TEST_F(ReconnectingDeviceTest, ErrorsThatKeepTheLinkAreCountedAndCanBeCleared) {
   ASSERT_TRUE(Device().TryConnect());
   Device().RecordError("garbled reply");
