@@ -58,12 +58,12 @@ void ReconnectingDevice::RecordFailure(const std::string& message) {
   std::lock_guard lock(mutex_);
   health_.connected = false;
   health_.last_error = message;
+  if (outage_cause_.empty()) outage_cause_ = message;
   if (in_outage_) {
     Logger(log_name_)->debug("still cannot connect: {}", message);
     return;
   }
   in_outage_ = true;
-  outage_cause_ = message;
   ++health_.errors;
   Logger(log_name_)->error("cannot connect: {} (retrying every {:.1f} s)", message, interval_.count());
 }
@@ -99,6 +99,7 @@ void ReconnectingDevice::Disconnect() {
   callbacks_.disconnect();
   std::lock_guard lock(mutex_);
   health_.connected = false;
+  outage_cause_.clear();  // closed on purpose: the next outage has a cause of its own
 }
 
 bool ReconnectingDevice::AttemptDue() const {
@@ -130,8 +131,8 @@ std::string ReconnectingDevice::last_error() const { return LockedCopy(mutex_, h
 
 std::string ReconnectingDevice::OutageReason() const {
   std::lock_guard lock(mutex_);
-  if (health_.connected || outage_cause_.empty() || health_.last_error.empty()) return health_.last_error;
-  if (health_.last_error == outage_cause_) return outage_cause_;
+  if (health_.connected || outage_cause_.empty()) return health_.last_error;
+  if (health_.last_error.empty() || health_.last_error == outage_cause_) return outage_cause_;
   return outage_cause_ + "; since then: " + health_.last_error;
 }
 

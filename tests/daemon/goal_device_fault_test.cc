@@ -103,12 +103,12 @@ TEST_F(GoalDeviceFault, BaseUnpluggedMidGoalFailsItWithTheDeviceErrorAndTheRobot
   EXPECT_LT(SecondsSince(fault), 1.0);
   EXPECT_EQ(end["state"], "failed");
   EXPECT_EQ(end["error"]["code"], "device_error");
-  // Whichever comes first, the link thread's hang-up or our own failed write, says so.
+  // Whichever comes first, the link thread's hang-up ("not connected (...hung up...)", however
+  // many reconnect attempts failed since) or our own failed write, says so.
   EXPECT_THAT(end["error"]["message"].get<std::string>(),
-              ::testing::AllOf(::testing::HasSubstr("p2os: cannot drive"),
-                               ::testing::AnyOf(::testing::AllOf(::testing::HasSubstr("not connected"),
-                                                                 ::testing::HasSubstr("hung up")),
-                                                ::testing::HasSubstr("write failed"))));
+              ::testing::AllOf(
+                  ::testing::HasSubstr("p2os: cannot drive"),
+                  ::testing::AnyOf(::testing::HasSubstr("hung up"), ::testing::HasSubstr("write failed"))));
   EXPECT_EQ(aborts_, 1);
   EXPECT_FALSE(navigator_.Busy());
   EXPECT_FALSE(ownership_.Owner("base").has_value());

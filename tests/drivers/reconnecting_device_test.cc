@@ -95,6 +95,15 @@ TEST_F(ReconnectingDeviceTest, TheOutageReasonKeepsWhatEndedTheLinkBesideTheLate
   EXPECT_THAT(Device().OutageReason(), HasSubstr("no device"));
   EXPECT_THAT(Device().OutageReason(), ::testing::Not(HasSubstr("since then")));
   EXPECT_THAT(Device().OutageReason(), ::testing::Not(HasSubstr("hung up")));
+  // Closed during an outage and opened again: the old loss is not this session's cause.
+  present_ = true;
+  ASSERT_TRUE(Device().TryConnect());
+  Device().Lost("the device hung up");
+  Device().Disconnect();
+  present_ = false;
+  EXPECT_FALSE(Device().TryConnect());
+  EXPECT_THAT(Device().OutageReason(), ::testing::Not(HasSubstr("hung up")));
+  EXPECT_THAT(Device().OutageReason(), HasSubstr("no device"));
 }
 
 TEST_F(ReconnectingDeviceTest, ErrorsThatKeepTheLinkAreCountedAndCanBeCleared) {
