@@ -103,8 +103,8 @@ struct Scene {
   int object = 0;     // index into kObjects
   cv::Matx33d truth;  // model -> frame
   cv::Rect photo;     // where the photo (graf3, or the warped poster's frame) lies in the frame
-  std::optional<cv::Matx33d> photometric;  // PhotometricReference
-  double photometric_rho = 0;              // its correlation coefficient
+  std::optional<cv::Matx33d> photometric = std::nullopt;  // PhotometricReference
+  std::vector<double> truth_photometric_px = {};          // the truth's corners against it (empty without it)
 };
 
 // The corners of a whole model image, as the database outlines a view without a box.
@@ -152,7 +152,10 @@ std::vector<Scene> MakeScenes(const std::vector<cv::Mat>& models, double model_s
   // model pixels -> graf1 pixels -> graf3 pixels -> frame pixels.
   const cv::Matx33d model_to_graf3 = graffiti->graf1_to_graf3 * Scaling(1 / model_scale_graf);
   const cv::Mat graf3 = Resized(graffiti->graf3, 0.8);
-  scenes.push_back({"real", graf3, 0, Scaling(0.8) * model_to_graf3, cv::Rect(cv::Point(), graf3.size())});
+  scenes.push_back({.set = "real",
+                    .frame = graf3,
+                    .truth = Scaling(0.8) * model_to_graf3,
+                    .photo = cv::Rect(cv::Point(), graf3.size())});
   int background = 0;
   for (const double s : {0.6, 0.45}) {
     cv::Mat frame = Clutter(background++);
@@ -160,7 +163,10 @@ std::vector<Scene> MakeScenes(const std::vector<cv::Mat>& models, double model_s
     const cv::Point offset((640 - small.cols) / 2 + (s < 0.5 ? 60 : -20), (480 - small.rows) / 2);
     small.copyTo(frame(cv::Rect(offset, small.size())));
     const cv::Matx33d shift(1, 0, offset.x, 0, 1, offset.y, 0, 0, 1);
-    scenes.push_back({"real", frame, 0, shift * Scaling(s) * model_to_graf3, cv::Rect(offset, small.size())});
+    scenes.push_back({.set = "real",
+                      .frame = frame,
+                      .truth = shift * Scaling(s) * model_to_graf3,
+                      .photo = cv::Rect(offset, small.size())});
   }
   cv::RNG rng(20261215);
   for (const double slant_deg : {20.0, 40.0, 60.0}) {
@@ -186,18 +192,21 @@ std::vector<Scene> MakeScenes(const std::vector<cv::Mat>& models, double model_s
   for (Scene& scene : scenes) AddNoise(scene.frame, rng);
   for (size_t s = 0; s < scenes.size(); ++s) {
     Scene& scene = scenes[s];
-    scene.photometric = PhotometricReference(models[scene.object], scene, &scene.photometric_rho);
-    if (scene.photometric && scene.photometric_rho < 0.6)
+    double rho = 0;
+    scene.photometric = PhotometricReference(models[scene.object], scene, &rho);
+    if (!scene.photometric) continue;
+    const std::vector<cv::Point2f> corners = ImageOutline(models[scene.object].size());
+    scene.truth_photometric_px =
+        CornerErrorsPx(ProjectCorners(scene.truth, corners), *scene.photometric, corners);
+    if (rho < 0.6)
       std::fprintf(stderr, "bench_sift_real_pairs: frame %zu (%s): ECC correlation only %.3f\n", s,
-                   scene.set.c_str(), scene.photometric_rho);
-    if (scene.set == "real" && scene.photometric) {
+                   scene.set.c_str(), rho);
+    if (scene.set == "real") {
       std::fprintf(
           stderr,
           "real frame %zu: ECC correlation %.3f; H1to3p against the photometric reference, corners px", s,
-          scene.photometric_rho);
-      const std::vector<cv::Point2f> corners = ImageOutline(models[scene.object].size());
-      for (double e : CornerErrorsPx(ProjectCorners(scene.truth, corners), *scene.photometric, corners))
-        std::fprintf(stderr, " %.2f", e);
+          rho);
+      for (double e : scene.truth_photometric_px) std::fprintf(stderr, " %.2f", e);
       std::fprintf(stderr, "\n");
     }
   }
@@ -348,9 +357,11 @@ int main(int argc, char** argv) {
           std::fprintf(stderr, "%s %s frame %zu: affine kept (%s)\n", detectors.c_str(), scene.set.c_str(), s,
                        std::string(HomographyVerdictName(stats.detection_verdicts[d])).c_str());
         for (double e : CornerErrorsPx(detection.outline, scene.truth, corners)) result.ours_px.push_back(e);
-        if (scene.photometric)
-          for (double e : CornerErrorsPx(detection.outline, *scene.photometric, corners))
-            result.ours_photometric_px.push_back(e);
+        const std::vector<double> ours_photometric =
+            scene.photometric ? CornerErrorsPx(detection.outline, *scene.photometric, corners)
+                              : std::vector<double>{};
+        result.ours_photometric_px.insert(result.ours_photometric_px.end(), ours_photometric.begin(),
+                                          ours_photometric.end());
         if (scene.set == "real") {
           // How well the ground truth and our homography explain the ratio-test matches: when ours
           // explains more of them than the truth does, the matches themselves pull away from it.
@@ -371,8 +382,7 @@ int main(int argc, char** argv) {
           }
           if (scene.photometric) {
             std::fprintf(stderr, "; against the photometric reference, corners px: ours");
-            for (double e : CornerErrorsPx(detection.outline, *scene.photometric, corners))
-              std::fprintf(stderr, " %.2f", e);
+            for (double e : ours_photometric) std::fprintf(stderr, " %.2f", e);
           }
           std::fprintf(stderr, "\n");
         }
@@ -437,22 +447,22 @@ int main(int argc, char** argv) {
     }
     std::printf(" %s - %s |\n", Fixed(low, 2).c_str(), Fixed(high, 2).c_str());
   }
-  // H1to3p against the photometric reference: per scene, whatever each combination found.
-  std::vector<double> truth_photometric_px;
-  for (const Scene& scene : scenes)
-    if (scene.set == "real" && scene.photometric) {
-      const std::vector<cv::Point2f> corners = ImageOutline(models[scene.object].size());
-      for (double e : CornerErrorsPx(ProjectCorners(scene.truth, corners), *scene.photometric, corners))
-        truth_photometric_px.push_back(e);
-    }
+  // The truth against the photometric reference, by set (per scene: whatever each combination found).
+  const auto truth_photometric_of = [&](const std::string& set) {
+    std::vector<double> errors;
+    for (const Scene& scene : scenes)
+      if (scene.set == set)
+        errors.insert(errors.end(), scene.truth_photometric_px.begin(), scene.truth_photometric_px.end());
+    return errors;
+  };
+  const std::vector<double> truth_photometric_px = truth_photometric_of("real");
   std::printf(
       "\nReal pair, median corner px against the photometric reference (ECC over every pixel of graf1 inside "
       "graf3, from H1to3p), beside H1to3p; H1to3p itself is %s px (%zu corners) from it:\n\n",
       Fixed(Median(truth_photometric_px), 2).c_str(), truth_photometric_px.size());
   std::printf(
-      "| detectors | ours vs H1to3p | ours vs photometric | OpenCV RANSAC 3 px vs H1to3p | OpenCV RANSAC 3 "
-      "px vs "
-      "photometric |\n|---|---:|---:|---:|---:|\n");
+      "| detectors | ours vs H1to3p | ours vs photometric | OpenCV RANSAC 3 px vs H1to3p "
+      "| OpenCV RANSAC 3 px vs photometric |\n|---|---:|---:|---:|---:|\n");
   for (const auto& [detectors, real] : spread)
     std::printf("| %s | %s (%zu) | %s (%zu) | %s | %s |\n", detectors.c_str(),
                 Fixed(Median(real.ours_px), 2).c_str(), real.ours_px.size(),
@@ -464,13 +474,7 @@ int main(int argc, char** argv) {
   std::printf("\nThe photometric reference against the exact truth of the synthetic slants, median corner px:");
   for (const std::string& set : sets) {
     if (set == "real") continue;
-    std::vector<double> errors;
-    for (const Scene& scene : scenes)
-      if (scene.set == set && scene.photometric) {
-        const std::vector<cv::Point2f> corners = ImageOutline(models[scene.object].size());
-        for (double e : CornerErrorsPx(ProjectCorners(*scene.photometric, corners), scene.truth, corners))
-          errors.push_back(e);
-      }
+    const std::vector<double> errors = truth_photometric_of(set);
     std::printf(" %s %s (%zu corners);", set.c_str(), Fixed(Median(errors), 2).c_str(), errors.size());
   }
   std::printf("\n");
