@@ -72,9 +72,12 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "start poses, goals, homing randomness")->capture_default_str();
   app.add_flag("--no-compass", no_compass, "no heading device ([heading] driver = none)");
   app.add_option("--home-vector", home_vector, "essential, alv or matched_alv")->capture_default_str();
-  app.add_option(
-      "--homing-detectors", homing_detectors,
-      "[navigation.homing] detectors, among the panoramas' M+HA+HE, e.g. HE (default: the daemon's)");
+  // The run's config leaves [navigation] detectors at the daemon's default, so the node
+  // panoramas hold only those: homing on another detector would find no features.
+  const std::string panorama_detectors = robotd::navigation::PanoramaOptions{}.detectors;
+  app.add_option("--homing-detectors", homing_detectors,
+                 "[navigation.homing] detectors, among the panoramas' " + panorama_detectors +
+                     ", e.g. HE (default: the daemon's)");
   app.add_option("--time-scale", time_scale, "simulated seconds per real second")->capture_default_str();
   app.add_option("--offset", offset_m, "largest distance of a start from its spot, metres")
       ->capture_default_str();
@@ -86,9 +89,6 @@ int main(int argc, char** argv) {
   app.add_option("--keep", out_dir, "keep the data directory (pictures, log) here");
   CLI11_PARSE(app, argc, argv);
   if (!homing_detectors.empty()) {
-    // The run's config leaves [navigation] detectors at the daemon's default, so the node
-    // panoramas hold only those: homing on another detector would find no features.
-    const std::string panorama_detectors = robotd::navigation::PanoramaOptions{}.detectors;
     try {
       const auto wanted = robotd::perception::ParseDetectorCombination(homing_detectors);
       const auto available = robotd::perception::ParseDetectorCombination(panorama_detectors);
@@ -222,9 +222,8 @@ int main(int argc, char** argv) {
     }
     std::printf(
         "\n%d/%zu succeeded (%.0f%%), final error median %.2f m, max %.2f m; simulated time per homing "
-        "step median %.1f s, per panorama %.1f s (%s compass, home vector %s, homing detectors %s, time "
-        "scale %g, "
-        "seed %llu, runs %d-%d)\n",
+        "step median %.1f s, per panorama %.1f s (%s compass, home vector %s, homing detectors %s, "
+        "time scale %g, seed %llu, runs %d-%d)\n",
         ok, results.size(), 100.0 * ok / std::max<size_t>(1, results.size()), Median(errors),
         errors.empty() ? NAN : *std::max_element(errors.begin(), errors.end()), Median(per_step),
         Median(per_pano), no_compass ? "no" : "with", home_vector.c_str(),
